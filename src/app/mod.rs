@@ -1,0 +1,38 @@
+//! The subcommands behind the CLI, as library functions: arguments in, a result or an
+//! `AppError` (whose kind decides the exit code) out.
+pub mod render;
+
+use std::fmt;
+
+/// A failed command.
+#[derive(Debug)]
+pub enum AppError {
+    /// Bad input or an unusable environment, found before any work: exit code 2.
+    Usage(String),
+    /// A failure during the run: exit code 1.
+    Runtime(anyhow::Error),
+}
+
+impl AppError {
+    pub fn exit_code(&self) -> i32 {
+        match self {
+            AppError::Usage(_) => 2,
+            AppError::Runtime(_) => 1,
+        }
+    }
+}
+
+impl fmt::Display for AppError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            AppError::Usage(m) => f.write_str(m),
+            AppError::Runtime(e) => write!(f, "{e:#}"),
+        }
+    }
+}
+
+impl From<anyhow::Error> for AppError {
+    fn from(e: anyhow::Error) -> Self {
+        AppError::Runtime(e)
+    }
+}

@@ -1,0 +1,222 @@
+//! `SimConfig`: every physical and numerical parameter of a run, derived and validated
+//! once — lattice size from `--particles`, kernel radius, grid, and the stability limits
+//! (CFL and viscous) that may lower Δt and raise the substeps per frame.
+
+use std::fmt;
+
+use crate::kernel::{H_OVER_DX, SUPPORT_OVER_H};
+use crate::scene::taylor_green::{lattice_side, BOX_SIZE};
+
+/// Default Δt of one substep: five substeps make a 1/60 s frame.
+pub const DEFAULT_DT: f64 = 1.0 / 300.0;
+/// Default physics substeps per rendered frame (paper §8.5).
+pub const DEFAULT_SUBSTEPS: u32 = 5;
+/// CFL number λ in Δt ≤ λ h / v_max.
+pub const CFL_LAMBDA: f64 = 0.25;
+/// Viscous limit Δt ≤ C h² / ν.
+pub const VISCOUS_C: f64 = 0.125;
+/// Smallest lattice side: the support (2.6 dx) must span at most a third of the box so
+/// the 3×3 cell query sees distinct cells and the minimum image is unique.
+pub const MIN_SIDE: u32 = 8;
+/// Relaxation ω of the Jacobi update (Eq. 28).
+pub const OMEGA: f64 = 0.5;
+/// Minimum Jacobi iterations per substep.
+pub const MIN_ITERATIONS: u32 = 2;
+
+/// What the user asked for (CLI flags or test code).
+#[derive(Clone, Debug)]
+pub struct SimInput {
+    pub particles: u32,
+    pub viscosity: f64,
+    /// Explicit Δt per substep; `None` takes the default, lowered if unstable.
+    pub dt: Option<f64>,
+    pub substeps: u32,
+    pub tolerance: f64,
+    pub max_iterations: u32,
+}
+
+impl Default for SimInput {
+    fn default() -> Self {
+        SimInput {
+            particles: 6000,
+            viscosity: 0.1,
+            dt: None,
+            substeps: DEFAULT_SUBSTEPS,
+            tolerance: 1e-3,
+            max_iterations: 100,
+        }
+    }
+}
+
+/// A rejected parameter, with a message that says what is allowed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ConfigError(pub String);
+
+impl fmt::Display for ConfigError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for ConfigError {}
+
+/// The validated parameters of a run (SI-free units of the paper: box [0, 2π]², ρ0 = 1).
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct SimConfig {
+    pub requested_particles: u32,
+    /// Lattice side n: round(√particles); the run has n² particles.
+    pub n_side: u32,
+    pub count: u32,
+    pub box_size: f64,
+    pub dx: f64,
+    /// Smoothing length h = 1.3 dx.
+    pub h: f64,
+    /// Kernel support radius 2h.
+    pub support: f64,
+    pub rho0: f64,
+    /// m = ρ0 dx².
+    pub mass: f64,
+    pub nu: f64,
+    /// Δt of one substep.
+    pub dt: f64,
+    pub substeps: u32,
+    /// Simulated time per frame, dt × substeps.
+    pub frame_dt: f64,
+    pub omega: f64,
+    pub tolerance: f64,
+    pub min_iterations: u32,
+    pub max_iterations: u32,
+    /// Grid cells per side: the largest count whose cell is ≥ the support.
+    pub grid_n: u32,
+    pub cell_size: f64,
+    /// Largest stable Δt (min of CFL and viscous limits).
+    pub dt_max: f64,
+    /// Set when the default Δt was lowered for stability.
+    pub dt_note: Option<String>,
+}
+
+impl SimConfig {
+    pub fn new(input: &SimInput) -> Result<SimConfig, ConfigError> {
+        let err = |m: String| Err(ConfigError(m));
+        let min_count = MIN_SIDE * MIN_SIDE;
+        if input.particles < min_count {
+            return err(format!(
+                "--particles must be at least {min_count} (an {MIN_SIDE}×{MIN_SIDE} lattice), got {}",
+                input.particles
+            ));
+        }
+        if !(input.viscosity >= 0.0 && input.viscosity.is_finite()) {
+            return err(format!("--viscosity must be ≥ 0, got {}", input.viscosity));
+        }
+        if !(input.tolerance > 0.0 && input.tolerance.is_finite()) {
+            return err(format!("--tolerance must be > 0, got {}", input.tolerance));
+        }
+        if input.substeps == 0 {
+            return err("--substeps must be ≥ 1".into());
+        }
+        if input.max_iterations < MIN_ITERATIONS {
+            return err(format!("--max-iterations must be ≥ {MIN_ITERATIONS}, got {}", input.max_iterations));
+        }
+        let n_side = lattice_side(input.particles);
+        let box_size = BOX_SIZE;
+        let dx = box_size / n_side as f64;
+        let h = H_OVER_DX * dx;
+        let support = SUPPORT_OVER_H * h;
+        let rho0 = 1.0;
+        let nu = input.viscosity;
+        let grid_n = (box_size / support).floor() as u32;
+        // Taylor–Green: the speed never exceeds its initial maximum 1.
+        let v_max = 1.0;
+        let dt_cfl = CFL_LAMBDA * h / v_max;
+        let dt_visc = if nu > 0.0 { VISCOUS_C * h * h / nu } else { f64::INFINITY };
+        let dt_max = dt_cfl.min(dt_visc);
+        let which = if dt_cfl <= dt_visc { "CFL" } else { "viscous" };
+        let (dt, substeps, dt_note) = match input.dt {
+            Some(dt) => {
+                if !(dt > 0.0 && dt.is_finite()) {
+                    return err(format!("--dt must be > 0, got {dt}"));
+                }
+                if dt > dt_max {
+                    return err(format!(
+                        "--dt {dt} exceeds the {which} stability limit for {} particles (h = {h:.5}, ν = {nu}): \
+                         the largest stable dt is {dt_max:.6e}",
+                        n_side * n_side
+                    ));
+                }
+                (dt, input.substeps, None)
+            }
+            None => {
+                let frame_dt = DEFAULT_DT * input.substeps as f64;
+                if DEFAULT_DT <= dt_max {
+                    (DEFAULT_DT, input.substeps, None)
+                } else {
+                    let substeps = (frame_dt / dt_max).ceil() as u32;
+                    let dt = frame_dt / substeps as f64;
+                    let note = format!(
+                        "the {which} stability limit needs dt ≤ {dt_max:.4e}: using dt = {dt:.4e} with {substeps} \
+                         substeps per frame (frame time {frame_dt:.5} unchanged)"
+                    );
+                    (dt, substeps, Some(note))
+                }
+            }
+        };
+        Ok(SimConfig {
+            requested_particles: input.particles,
+            n_side,
+            count: n_side * n_side,
+            box_size,
+            dx,
+            h,
+            support,
+            rho0,
+            mass: rho0 * dx * dx,
+            nu,
+            dt,
+            substeps,
+            frame_dt: dt * substeps as f64,
+            omega: OMEGA,
+            tolerance: input.tolerance,
+            min_iterations: MIN_ITERATIONS,
+            max_iterations: input.max_iterations,
+            grid_n,
+            cell_size: box_size / grid_n as f64,
+            dt_max,
+            dt_note,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_run_is_stable_and_uses_the_default_dt() {
+        let c = SimConfig::new(&SimInput::default()).unwrap();
+        assert_eq!(c.n_side, 77);
+        assert_eq!(c.count, 5929);
+        assert_eq!(c.substeps, 5);
+        assert!((c.frame_dt - 1.0 / 60.0).abs() < 1e-12);
+        assert!(c.cell_size >= c.support && c.grid_n >= 3);
+    }
+
+    #[test]
+    fn fine_lattice_lowers_dt_and_keeps_the_frame_time() {
+        let c = SimConfig::new(&SimInput { particles: 1_000_000, ..Default::default() }).unwrap();
+        assert!(c.dt <= c.dt_max && c.substeps > 5 && c.dt_note.is_some());
+        assert!((c.frame_dt - 1.0 / 60.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn explicit_unstable_dt_is_refused_with_the_limit() {
+        let e = SimConfig::new(&SimInput { dt: Some(0.1), ..Default::default() }).unwrap_err();
+        assert!(e.0.contains("largest stable dt"), "{e}");
+    }
+
+    #[test]
+    fn too_few_particles_is_refused() {
+        assert!(SimConfig::new(&SimInput { particles: 0, ..Default::default() }).is_err());
+        assert!(SimConfig::new(&SimInput { particles: 63, ..Default::default() }).is_err());
+        assert!(SimConfig::new(&SimInput { particles: 64, ..Default::default() }).is_ok());
+    }
+}

@@ -1,0 +1,86 @@
+//! The 2D cubic spline smoothing kernel (Monaghan 1992) in f64: W, dW/dr and ∇W.
+//!
+//! This is the CPU twin of the kernel in `shaders/common.wgsl`; the reference solver
+//! (`crate::reference`) and the tests use it. In 2D
+//!
+//! ```text
+//! σ = 10 / (7π h²),   q = r / h,
+//! W(r, h) = σ (1 − 1.5 q² + 0.75 q³)   for 0 ≤ q < 1,
+//!         = σ/4 (2 − q)³               for 1 ≤ q < 2,
+//!         = 0                          for q ≥ 2,
+//! ```
+//!
+//! so ∫ W dA = 1 and the support radius is 2h.
+
+use std::f64::consts::PI;
+
+/// Smoothing length over particle spacing: h = 1.3·dx. At this ratio the Shepard sum
+/// Σ_j dx² W_ij on the square lattice is 0.99995.
+pub const H_OVER_DX: f64 = 1.3;
+
+/// Support radius over smoothing length: W vanishes for r ≥ 2h.
+pub const SUPPORT_OVER_H: f64 = 2.0;
+
+/// 2D normalisation constant σ = 10 / (7π h²).
+pub fn sigma(h: f64) -> f64 {
+    10.0 / (7.0 * PI * h * h)
+}
+
+/// Kernel value W(r, h) for distance r ≥ 0.
+pub fn w(r: f64, h: f64) -> f64 {
+    let q = r / h;
+    let s = sigma(h);
+    if q < 1.0 {
+        s * (1.0 - 1.5 * q * q + 0.75 * q * q * q)
+    } else if q < 2.0 {
+        let t = 2.0 - q;
+        0.25 * s * t * t * t
+    } else {
+        0.0
+    }
+}
+
+/// Derivative dW/dr at distance r ≥ 0 (≤ 0 everywhere, 0 at r = 0 and for r ≥ 2h).
+pub fn dw_dr(r: f64, h: f64) -> f64 {
+    let q = r / h;
+    let s = sigma(h) / h;
+    if q < 1.0 {
+        s * (-3.0 * q + 2.25 * q * q)
+    } else if q < 2.0 {
+        let t = 2.0 - q;
+        -0.75 * s * t * t
+    } else {
+        0.0
+    }
+}
+
+/// Kernel gradient ∇_i W(x_ij) = dW/dr(|x_ij|) · x_ij / |x_ij|, with x_ij = x_i − x_j.
+/// Returns the zero vector at x_ij = 0.
+pub fn grad_w(xij: [f64; 2], h: f64) -> [f64; 2] {
+    let r = (xij[0] * xij[0] + xij[1] * xij[1]).sqrt();
+    if r == 0.0 {
+        return [0.0, 0.0];
+    }
+    let f = dw_dr(r, h) / r;
+    [f * xij[0], f * xij[1]]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn peak_value_is_sigma() {
+        let h = 0.7;
+        assert_eq!(w(0.0, h), sigma(h));
+        assert_eq!(dw_dr(0.0, h), 0.0);
+        assert_eq!(grad_w([0.0, 0.0], h), [0.0, 0.0]);
+    }
+
+    #[test]
+    fn derivative_continuous_at_q1() {
+        let h = 1.0;
+        let eps = 1e-12;
+        assert!((dw_dr(1.0 - eps, h) - dw_dr(1.0, h)).abs() < 1e-9);
+    }
+}

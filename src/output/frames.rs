@@ -1,0 +1,181 @@
+//! PNG frames off the GPU thread: a bounded queue feeds worker threads that encode each
+//! frame (`image`, png only; identical input gives identical bytes), write it under a
+//! temporary name in the same folder and rename it, so `frame_NNNNN.png` appears whole
+//! or not at all. The first failure (with its path and the OS error) is kept and handed
+//! back by the next `submit` and by `finish`.
+
+use std::fs;
+use std::io;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU32, Ordering};
+use std::sync::mpsc::{self, Receiver, SyncSender};
+use std::sync::{Arc, Mutex};
+use std::thread::JoinHandle;
+
+use anyhow::{anyhow, bail, Context};
+use image::codecs::png::{CompressionType, FilterType, PngEncoder};
+use image::{ExtendedColorType, ImageEncoder};
+
+/// One frame waiting to be encoded.
+struct Job {
+    index: u32,
+    width: u32,
+    height: u32,
+    rgba: Vec<u8>,
+}
+
+/// What the workers report back.
+#[derive(Default)]
+struct Shared {
+    /// The first error; once set, workers drop the frames still queued.
+    error: Mutex<Option<anyhow::Error>>,
+    written: AtomicU32,
+}
+
+impl Shared {
+    fn first_error(&self) -> Option<String> {
+        lock(&self.error).as_ref().map(|e| format!("{e:#}"))
+    }
+}
+
+/// Writes frames as PNG files into one folder, using worker threads and a bounded queue
+/// (2 × threads frames) so memory stays flat when encoding is slower than rendering.
+pub struct FrameWriter {
+    dir: PathBuf,
+    sender: Option<SyncSender<Job>>,
+    workers: Vec<JoinHandle<()>>,
+    shared: Arc<Shared>,
+}
+
+impl FrameWriter {
+    /// Starts `threads` workers (at least one) writing into `dir`, which must exist; a
+    /// missing or unwritable folder is reported by `submit`/`finish`.
+    pub fn new(dir: &Path, threads: usize) -> Self {
+        let threads = threads.max(1);
+        let (sender, receiver) = mpsc::sync_channel::<Job>(2 * threads);
+        let receiver = Arc::new(Mutex::new(receiver));
+        let shared = Arc::new(Shared::default());
+        let workers = (0..threads)
+            .map(|i| {
+                let (dir, receiver, shared) = (dir.to_path_buf(), Arc::clone(&receiver), Arc::clone(&shared));
+                std::thread::Builder::new()
+                    .name(format!("png-{i}"))
+                    .spawn(move || work(&dir, &receiver, &shared))
+                    .expect("cannot start a PNG worker thread")
+            })
+            .collect();
+        FrameWriter { dir: dir.to_path_buf(), sender: Some(sender), workers, shared }
+    }
+
+    /// Queues frame `index` (RGBA8, `width` × `height`, top row first); blocks while the
+    /// queue is full. Fails early with the first worker error if one occurred, or if
+    /// `rgba` does not hold `width * height * 4` bytes.
+    pub fn submit(&self, index: u32, width: u32, height: u32, rgba: Vec<u8>) -> anyhow::Result<()> {
+        if let Some(e) = self.shared.first_error() {
+            bail!("{e}");
+        }
+        let expected = u64::from(width) * u64::from(height) * 4;
+        if width == 0 || height == 0 || rgba.len() as u64 != expected {
+            bail!(
+                "frame {index}: {} bytes of RGBA8 do not make a {width}×{height} image ({expected} bytes)",
+                rgba.len()
+            );
+        }
+        let sender = self.sender.as_ref().expect("FrameWriter used after finish");
+        sender.send(Job { index, width, height, rgba }).map_err(|_| {
+            self.shared
+                .first_error()
+                .map_or_else(|| anyhow!("the PNG workers for {} have stopped", self.dir.display()), |e| anyhow!("{e}"))
+        })
+    }
+
+    /// `dir/frame_00000.png`: the index zero-padded to 5 digits (more when it needs them).
+    pub fn frame_path(dir: &Path, index: u32) -> PathBuf {
+        dir.join(format!("frame_{index:05}.png"))
+    }
+
+    /// Waits until every queued frame is written; returns how many were, or the first
+    /// error (with the path and the OS error).
+    pub fn finish(mut self) -> anyhow::Result<u32> {
+        let panicked = self.join();
+        if let Some(e) = lock(&self.shared.error).take() {
+            return Err(e);
+        }
+        if panicked > 0 {
+            bail!("{panicked} PNG worker thread(s) panicked writing into {}", self.dir.display());
+        }
+        Ok(self.shared.written.load(Ordering::SeqCst))
+    }
+
+    /// Closes the queue and waits for the workers; returns how many panicked.
+    fn join(&mut self) -> usize {
+        drop(self.sender.take());
+        self.workers.drain(..).map(JoinHandle::join).filter(Result::is_err).count()
+    }
+}
+
+impl Drop for FrameWriter {
+    /// Dropped without `finish`: still writes what was queued, errors are discarded.
+    fn drop(&mut self) {
+        self.join();
+    }
+}
+
+/// A worker: takes frames until the queue closes, writes each unless an error is known.
+fn work(dir: &Path, receiver: &Mutex<Receiver<Job>>, shared: &Shared) {
+    loop {
+        // The guard is a temporary: the lock is released as soon as a job arrives.
+        let Ok(job) = lock(receiver).recv() else { return };
+        if lock(&shared.error).is_some() {
+            continue;
+        }
+        match write_frame(dir, &job) {
+            Ok(()) => {
+                shared.written.fetch_add(1, Ordering::SeqCst);
+            }
+            Err(e) => {
+                let mut first = lock(&shared.error);
+                if first.is_none() {
+                    *first = Some(e);
+                }
+            }
+        }
+    }
+}
+
+/// Encodes one frame, writes it to `.frame_NNNNN.png.tmp` and renames it into place; the
+/// temporary file is removed if either step fails.
+fn write_frame(dir: &Path, job: &Job) -> anyhow::Result<()> {
+    let path = FrameWriter::frame_path(dir, job.index);
+    let name = path.file_name().expect("frame path has a file name").to_string_lossy();
+    let tmp = dir.join(format!(".{name}.tmp"));
+
+    let mut png = Vec::with_capacity(job.rgba.len() / 8);
+    PngEncoder::new_with_quality(&mut png, CompressionType::Fast, FilterType::Adaptive)
+        .write_image(&job.rgba, job.width, job.height, ExtendedColorType::Rgba8)
+        .with_context(|| format!("cannot encode frame {} as PNG", path.display()))?;
+
+    let written = fs::write(&tmp, &png)
+        .with_context(|| format!("cannot write frame {} (temporary file {})", path.display(), tmp.display()))
+        .and_then(|()| {
+            fs::rename(&tmp, &path).with_context(|| format!("cannot rename {} to {}", tmp.display(), path.display()))
+        });
+    if written.is_err() {
+        remove_quietly(&tmp);
+    }
+    written
+}
+
+/// Removes a temporary file if it exists; a failure here changes nothing for the caller.
+fn remove_quietly(path: &Path) {
+    if let Err(e) = fs::remove_file(path) {
+        if e.kind() != io::ErrorKind::NotFound {
+            log::warn!("cannot remove temporary file {}: {e}", path.display());
+        }
+    }
+}
+
+/// Locks a mutex, ignoring poisoning (a panicking worker leaves consistent data behind).
+fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(|p| p.into_inner())
+}

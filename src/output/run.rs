@@ -1,0 +1,170 @@
+//! The run folder `out/<run>/`: checking and preparing it (a non-empty folder is refused
+//! unless forced), and `run.json` — every parameter, the adapter, the status and the
+//! per-frame solver statistics — written atomically (temporary file, then rename).
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Context;
+use serde::Serialize;
+
+use crate::config::SimConfig;
+use crate::sim::SubstepStat;
+
+/// Why a folder cannot take a run's output.
+pub fn check_out_dir(dir: &Path, force: bool) -> Result<(), String> {
+    match std::fs::metadata(dir) {
+        Err(_) => Ok(()),
+        Ok(m) if !m.is_dir() => Err(format!("--out {} exists and is not a folder", dir.display())),
+        Ok(_) => {
+            let non_empty = std::fs::read_dir(dir)
+                .map_err(|e| format!("cannot read --out {}: {e}", dir.display()))?
+                .next()
+                .is_some();
+            if non_empty && !force {
+                Err(format!(
+                    "--out {} is not empty; choose another folder or pass --force to replace its frames",
+                    dir.display()
+                ))
+            } else {
+                Ok(())
+            }
+        }
+    }
+}
+
+/// Creates the folder; with `force`, removes the frames and run.json of an earlier run
+/// there (and nothing else).
+pub fn prepare_out_dir(dir: &Path, force: bool) -> anyhow::Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    if force {
+        for entry in std::fs::read_dir(dir).with_context(|| format!("cannot read {}", dir.display()))? {
+            let path = entry?.path();
+            let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("");
+            let ours = (name.starts_with("frame_") && name.ends_with(".png"))
+                || name == "run.json"
+                || (name.starts_with('.') && name.ends_with(".tmp"));
+            if ours && path.is_file() {
+                std::fs::remove_file(&path).with_context(|| format!("cannot remove {}", path.display()))?;
+            }
+        }
+    }
+    Ok(())
+}
+
+/// `out/tg<count>-<UTC date>-<time>` under `base`.
+pub fn default_run_dir(base: &Path, count: u32) -> PathBuf {
+    let secs = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_secs()).unwrap_or(0);
+    let (days, rem) = (secs / 86_400, secs % 86_400);
+    let (y, m, d) = civil_from_days(days as i64);
+    base.join(format!("tg{count}-{y:04}{m:02}{d:02}-{:02}{:02}{:02}", rem / 3600, rem / 60 % 60, rem % 60))
+}
+
+/// Proleptic Gregorian date of a day count since 1970-01-01 (H. Hinnant's algorithm).
+fn civil_from_days(z: i64) -> (i64, u32, u32) {
+    let z = z + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z - era * 146_097;
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = (doy - (153 * mp + 2) / 5 + 1) as u32;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 } as u32;
+    (yoe + era * 400 + i64::from(m <= 2), m, d)
+}
+
+/// Writes `value` as pretty JSON to `path` via a temporary file and a rename.
+pub fn write_json_atomic<T: Serialize>(path: &Path, value: &T) -> anyhow::Result<()> {
+    let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("out.json");
+    let tmp = path.with_file_name(format!(".{name}.tmp"));
+    let text = serde_json::to_string_pretty(value)?;
+    std::fs::write(&tmp, text + "\n").with_context(|| format!("cannot write {}", tmp.display()))?;
+    std::fs::rename(&tmp, path).with_context(|| format!("cannot rename {} to {}", tmp.display(), path.display()))
+}
+
+/// One rendered frame in run.json.
+#[derive(Clone, Debug, Serialize)]
+pub struct FrameRecord {
+    pub index: u32,
+    /// Simulated time shown by the frame.
+    pub t: f64,
+    pub file: String,
+    /// The substeps that led from the previous frame to this one (none for frame 0).
+    pub substeps: Vec<SubstepStat>,
+    /// GPU time of those substeps (timestamp queries), where available.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gpu_ms: Option<f64>,
+}
+
+/// How the frames are drawn.
+#[derive(Clone, Debug, Serialize)]
+pub struct RenderRecord {
+    pub size: u32,
+    pub frames: u32,
+    /// Disc diameter in world units (the lattice spacing).
+    pub disc_diameter: f64,
+    pub color_by: &'static str,
+    pub colormap: &'static str,
+    pub speed_range: [f32; 2],
+}
+
+/// Totals over the run.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct Summary {
+    pub frames_written: u32,
+    pub substeps: u64,
+    pub mean_iterations: f64,
+    pub max_iterations_seen: u32,
+    pub max_avg_density_error: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gpu_ms_per_substep: Option<f64>,
+    pub wall_s: f64,
+}
+
+/// The whole of run.json.
+#[derive(Clone, Debug, Serialize)]
+pub struct RunRecord {
+    pub program: String,
+    pub command: String,
+    /// "running", "complete" or "failed".
+    pub status: String,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub error: Option<String>,
+    pub scene: &'static str,
+    pub adapter: String,
+    pub backend: String,
+    pub parameters: SimConfig,
+    pub render: RenderRecord,
+    pub summary: Summary,
+    pub frames: Vec<FrameRecord>,
+}
+
+impl RunRecord {
+    /// Recomputes the summary from the frames.
+    pub fn summarize(&mut self, wall_s: f64) {
+        let stats: Vec<&SubstepStat> = self.frames.iter().flat_map(|f| f.substeps.iter()).collect();
+        let n = stats.len().max(1) as f64;
+        let gpu: Vec<f64> = self.frames.iter().filter(|f| !f.substeps.is_empty()).filter_map(|f| f.gpu_ms).collect();
+        let timed_substeps: usize = self.frames.iter().filter(|f| f.gpu_ms.is_some()).map(|f| f.substeps.len()).sum();
+        self.summary = Summary {
+            frames_written: self.frames.len() as u32,
+            substeps: stats.len() as u64,
+            mean_iterations: stats.iter().map(|s| s.iterations as f64).sum::<f64>() / n,
+            max_iterations_seen: stats.iter().map(|s| s.iterations).max().unwrap_or(0),
+            max_avg_density_error: stats.iter().map(|s| s.avg_density_error as f64).fold(0.0, f64::max),
+            gpu_ms_per_substep: (timed_substeps > 0).then(|| gpu.iter().sum::<f64>() / timed_substeps as f64),
+            wall_s,
+        };
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn civil_dates() {
+        assert_eq!(civil_from_days(0), (1970, 1, 1));
+        assert_eq!(civil_from_days(20_434), (2025, 12, 12));
+        assert_eq!(civil_from_days(11_016), (2000, 2, 29));
+    }
+}

@@ -1,0 +1,195 @@
+//! The passes of one IISPH substep (paper §5–6, Algorithm 1) on the CPU in f64, one
+//! function per GPU pass so that tests can compare them one by one.
+//!
+//! All particles have the same mass m = `params.mass`. Every sum runs over the
+//! neighbour lists of [`super::neighbors::brute_force`], which include j = i (with
+//! W_ii = σ and ∇W_ii = 0).
+
+use super::neighbors::Neighbor;
+use super::RefParams;
+
+fn dot(a: [f64; 2], b: [f64; 2]) -> f64 {
+    a[0] * b[0] + a[1] * b[1]
+}
+
+/// Density by summation: ρ_i = Σ_j m W_ij (j = i included).
+pub fn density(params: &RefParams, nb: &[Vec<Neighbor>]) -> Vec<f64> {
+    nb.iter().map(|ni| params.mass * ni.iter().map(|n| n.w).sum::<f64>()).collect()
+}
+
+/// Laminar viscosity of Morris et al. 1997 with μ = ρν:
+/// a_i = Σ_{j≠i} m (μ_i+μ_j)/(ρ_i ρ_j) · (x_ij·∇W_ij)/(|x_ij|² + 0.01h²) · v_ij.
+pub fn viscous_acceleration(params: &RefParams, nb: &[Vec<Neighbor>], rho: &[f64], v: &[[f64; 2]]) -> Vec<[f64; 2]> {
+    let eta2 = 0.01 * params.h * params.h;
+    nb.iter()
+        .enumerate()
+        .map(|(i, ni)| {
+            let mu_i = rho[i] * params.nu;
+            let mut a = [0.0, 0.0];
+            for n in ni.iter().filter(|n| n.j != i) {
+                let j = n.j;
+                let mu_j = rho[j] * params.nu;
+                let f = params.mass * (mu_i + mu_j) / (rho[i] * rho[j]) * dot(n.xij, n.grad_w) / (n.r * n.r + eta2);
+                a[0] += f * (v[i][0] - v[j][0]);
+                a[1] += f * (v[i][1] - v[j][1]);
+            }
+            a
+        })
+        .collect()
+}
+
+/// Advection prediction v*_i = v_i + Δt a_i^nonp.
+pub fn predict_velocity(params: &RefParams, v: &[[f64; 2]], a_nonp: &[[f64; 2]]) -> Vec<[f64; 2]> {
+    v.iter().zip(a_nonp).map(|(v, a)| [v[0] + params.dt * a[0], v[1] + params.dt * a[1]]).collect()
+}
+
+/// Source term (Eq. 23, 27): s_i = ρ0 − ρ*_i = ρ0 − ρ_i − Δt Σ_j m (v*_i − v*_j)·∇W_ij.
+pub fn source_term(params: &RefParams, nb: &[Vec<Neighbor>], rho: &[f64], v_star: &[[f64; 2]]) -> Vec<f64> {
+    nb.iter()
+        .enumerate()
+        .map(|(i, ni)| {
+            let div: f64 = ni
+                .iter()
+                .map(|n| {
+                    let vij = [v_star[i][0] - v_star[n.j][0], v_star[i][1] - v_star[n.j][1]];
+                    params.mass * dot(vij, n.grad_w)
+                })
+                .sum();
+            params.rho0 - rho[i] - params.dt * div
+        })
+        .collect()
+}
+
+/// Per-particle gradient sums of the diagonal: D_i = Σ_j m ∇W_ij and G_i = Σ_j m |∇W_ij|².
+pub fn gradient_sums(params: &RefParams, nb: &[Vec<Neighbor>]) -> (Vec<[f64; 2]>, Vec<f64>) {
+    nb.iter()
+        .map(|ni| {
+            let mut d = [0.0, 0.0];
+            let mut g = 0.0;
+            for n in ni {
+                d[0] += params.mass * n.grad_w[0];
+                d[1] += params.mass * n.grad_w[1];
+                g += params.mass * dot(n.grad_w, n.grad_w);
+            }
+            (d, g)
+        })
+        .unzip()
+}
+
+/// Diagonal element (Eq. 29, corrected as in DESIGN.md): the coefficient of p_i in (Ap)_i,
+/// a_ii = −Δt² (D_i·D_i + m G_i) / ρ_i² (< 0 for any particle with neighbours).
+pub fn diagonal(params: &RefParams, nb: &[Vec<Neighbor>], rho: &[f64]) -> Vec<f64> {
+    let (d, g) = gradient_sums(params, nb);
+    let dt2 = params.dt * params.dt;
+    (0..nb.len()).map(|i| -dt2 * (dot(d[i], d[i]) + params.mass * g[i]) / (rho[i] * rho[i])).collect()
+}
+
+/// Pressure acceleration (Eq. 24): a^p_i = −Σ_j m (p_i/ρ_i² + p_j/ρ_j²) ∇W_ij.
+pub fn pressure_acceleration(params: &RefParams, nb: &[Vec<Neighbor>], rho: &[f64], p: &[f64]) -> Vec<[f64; 2]> {
+    nb.iter()
+        .enumerate()
+        .map(|(i, ni)| {
+            let pi = p[i] / (rho[i] * rho[i]);
+            let mut a = [0.0, 0.0];
+            for n in ni {
+                let f = -params.mass * (pi + p[n.j] / (rho[n.j] * rho[n.j]));
+                a[0] += f * n.grad_w[0];
+                a[1] += f * n.grad_w[1];
+            }
+            a
+        })
+        .collect()
+}
+
+/// Pressure Laplacian (Eq. 26): (Ap)_i = Δt² Σ_j m (a^p_i − a^p_j)·∇W_ij.
+pub fn pressure_laplacian(params: &RefParams, nb: &[Vec<Neighbor>], a_p: &[[f64; 2]]) -> Vec<f64> {
+    let dt2 = params.dt * params.dt;
+    nb.iter()
+        .enumerate()
+        .map(|(i, ni)| {
+            let sum: f64 = ni
+                .iter()
+                .map(|n| {
+                    let aij = [a_p[i][0] - a_p[n.j][0], a_p[i][1] - a_p[n.j][1]];
+                    params.mass * dot(aij, n.grad_w)
+                })
+                .sum();
+            dt2 * sum
+        })
+        .collect()
+}
+
+/// Average relative density error (Eq. 30–31): (1/n) Σ_i |(Ap)_i − s_i| / ρ0.
+pub fn average_density_error(params: &RefParams, ap: &[f64], s: &[f64]) -> f64 {
+    if ap.is_empty() {
+        return 0.0;
+    }
+    let sum: f64 = ap.iter().zip(s).map(|(ap, s)| (ap - s).abs()).sum();
+    sum / (params.rho0 * ap.len() as f64)
+}
+
+/// Relaxed Jacobi update (Eq. 28): p_i ← p_i + ω (s_i − (Ap)_i) / a_ii, leaving p_i as
+/// it is where |a_ii| < 1e-30 (a particle without neighbours).
+pub fn jacobi_update(params: &RefParams, p: &mut [f64], ap: &[f64], s: &[f64], a_ii: &[f64]) {
+    for i in 0..p.len() {
+        if a_ii[i].abs() >= 1e-30 {
+            p[i] += params.omega * (s[i] - ap[i]) / a_ii[i];
+        }
+    }
+}
+
+/// Result of the pressure solve.
+#[derive(Clone, Debug)]
+pub struct PressureSolve {
+    /// Final pressure p_i.
+    pub p: Vec<f64>,
+    /// Iterations run, l.
+    pub iterations: u32,
+    /// Average density error of the last iteration, measured before its update.
+    pub avg_density_error: f64,
+}
+
+/// Algorithm 1: p = 0, then repeat {a^p, (Ap), error, Jacobi update; l += 1} until
+/// (l ≥ min_iterations and error < tolerance) or l ≥ max_iterations. The error of an
+/// iteration is computed from that iteration's pressure, before its update.
+pub fn solve_pressure(params: &RefParams, nb: &[Vec<Neighbor>], rho: &[f64], s: &[f64], a_ii: &[f64]) -> PressureSolve {
+    let mut p = vec![0.0; nb.len()];
+    let mut l = 0u32;
+    let mut err;
+    loop {
+        let a_p = pressure_acceleration(params, nb, rho, &p);
+        let ap = pressure_laplacian(params, nb, &a_p);
+        err = average_density_error(params, &ap, s);
+        jacobi_update(params, &mut p, &ap, s, a_ii);
+        l += 1;
+        if (l >= params.min_iterations && err < params.tolerance) || l >= params.max_iterations {
+            break;
+        }
+    }
+    PressureSolve { p, iterations: l, avg_density_error: err }
+}
+
+/// Wrap a coordinate into [0, L).
+pub fn wrap(x: f64, l: f64) -> f64 {
+    let r = x.rem_euclid(l);
+    if r >= l {
+        0.0
+    } else {
+        r
+    }
+}
+
+/// Symplectic Euler: v_i = v*_i + Δt a^p_i, then x_i ← x_i + Δt v_i wrapped into [0, L)².
+pub fn integrate(
+    params: &RefParams,
+    x: &[[f64; 2]],
+    v_star: &[[f64; 2]],
+    a_p: &[[f64; 2]],
+) -> (Vec<[f64; 2]>, Vec<[f64; 2]>) {
+    let l = params.box_size;
+    let v: Vec<[f64; 2]> =
+        v_star.iter().zip(a_p).map(|(vs, a)| [vs[0] + params.dt * a[0], vs[1] + params.dt * a[1]]).collect();
+    let x =
+        x.iter().zip(&v).map(|(x, v)| [wrap(x[0] + params.dt * v[0], l), wrap(x[1] + params.dt * v[1], l)]).collect();
+    (x, v)
+}

@@ -1,0 +1,211 @@
+//! The particle pipeline: reads the simulation's `pos`/`vel` storage buffers directly in
+//! the vertex shader (`shaders/render.wgsl`), draws one instanced quad per particle as a
+//! hard-edged disc coloured by speed (viridis on a fixed scale), over a dark background.
+//! No blending and no multisampling, so identical input gives identical pixels.
+
+use bytemuck::{Pod, Zeroable};
+use wgpu::util::DeviceExt;
+
+use crate::gpu::{shader, Gpu};
+use crate::render::target::{self, RenderTarget};
+
+/// The background in sRGB (what the stored bytes encode: ≈ 13, 13, 18).
+pub const BACKGROUND_SRGB: [f64; 3] = [0.05, 0.05, 0.07];
+
+/// Smallest disc diameter drawn, in pixels: a disc at least this wide covers at least one
+/// pixel centre wherever it lies, so no particle vanishes between frames.
+pub const MIN_DIAMETER_PX: f32 = std::f32::consts::SQRT_2;
+
+const SHADER: &str = include_str!("../../shaders/render.wgsl");
+
+/// What a frame looks like.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RenderSettings {
+    /// Width and height of the square frame in pixels (1 ..= `max_texture_dimension_2d`).
+    pub size: u32,
+    /// Side L of the periodic box [0, L]² in world units.
+    pub box_size: f32,
+    /// Disc diameter in world units (drawn at least `MIN_DIAMETER_PX` pixels wide).
+    pub disc_diameter: f32,
+    /// Speeds drawn as viridis(0) and viridis(1); speeds outside are clamped.
+    pub speed_range: [f32; 2],
+}
+
+impl Default for RenderSettings {
+    /// 1024² px, L = 2π, discs of L/256, speeds [0, 1].
+    fn default() -> Self {
+        let box_size = std::f32::consts::TAU;
+        RenderSettings { size: 1024, box_size, disc_diameter: box_size / 256.0, speed_range: [0.0, 1.0] }
+    }
+}
+
+/// The uniform block of `render.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Pod, Zeroable)]
+struct Params {
+    box_size: f32,
+    radius: f32,
+    speed_lo: f32,
+    speed_hi: f32,
+}
+
+/// Draws particle buffers into its own off-screen target and reads the frame back.
+pub struct ParticleRenderer {
+    pipeline: wgpu::RenderPipeline,
+    layout: wgpu::BindGroupLayout,
+    params: wgpu::Buffer,
+    target: RenderTarget,
+    clear: wgpu::Color,
+}
+
+impl ParticleRenderer {
+    /// Builds the pipeline, the uniform buffer, the target texture and the staging buffer.
+    /// Panics if `settings.size` is 0 or above the device's `max_texture_dimension_2d` (or
+    /// its readback buffer above `max_buffer_size`), or if `box_size` is not positive.
+    pub fn new(gpu: &Gpu, settings: RenderSettings) -> Self {
+        assert!(settings.box_size > 0.0, "render box size must be positive, got {}", settings.box_size);
+        let device = &gpu.device;
+        let target = RenderTarget::new(device, &gpu.limits, settings.size);
+
+        let min_diameter = MIN_DIAMETER_PX * settings.box_size / settings.size as f32;
+        let params = Params {
+            box_size: settings.box_size,
+            radius: 0.5 * settings.disc_diameter.max(min_diameter),
+            speed_lo: settings.speed_range[0],
+            speed_hi: settings.speed_range[1],
+        };
+        let params = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("render params"),
+            contents: bytemuck::bytes_of(&params),
+            usage: wgpu::BufferUsages::UNIFORM,
+        });
+
+        let storage = |binding| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::VERTEX,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Storage { read_only: true },
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        };
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("render particles"),
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::VERTEX,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: false,
+                        min_binding_size: wgpu::BufferSize::new(std::mem::size_of::<Params>() as u64),
+                    },
+                    count: None,
+                },
+                storage(1),
+                storage(2),
+            ],
+        });
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("render particles"),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
+        let module = shader::module(device, "render.wgsl", SHADER);
+        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("render particles"),
+            layout: Some(&pipeline_layout),
+            vertex: wgpu::VertexState {
+                module: &module,
+                entry_point: Some("vs_main"),
+                compilation_options: Default::default(),
+                buffers: &[],
+            },
+            primitive: wgpu::PrimitiveState {
+                topology: wgpu::PrimitiveTopology::TriangleList,
+                cull_mode: None,
+                ..Default::default()
+            },
+            depth_stencil: None,
+            multisample: wgpu::MultisampleState::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &module,
+                entry_point: Some("fs_main"),
+                compilation_options: Default::default(),
+                targets: &[Some(wgpu::ColorTargetState {
+                    format: target::FORMAT,
+                    blend: None,
+                    write_mask: wgpu::ColorWrites::ALL,
+                })],
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+
+        // Clear colours of an sRGB target are given in linear light.
+        let [r, g, b] = BACKGROUND_SRGB.map(srgb_to_linear);
+        let clear = wgpu::Color { r, g, b, a: 1.0 };
+        ParticleRenderer { pipeline, layout, params, target, clear }
+    }
+
+    /// A bind group for one (pos, vel) buffer pair (`array<vec2<f32>>` each, at least as
+    /// long as the `count` later drawn); create it once per pair.
+    pub fn bind(&self, gpu: &Gpu, pos: &wgpu::Buffer, vel: &wgpu::Buffer) -> wgpu::BindGroup {
+        gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("render particles"),
+            layout: &self.layout,
+            entries: &[
+                wgpu::BindGroupEntry { binding: 0, resource: self.params.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 1, resource: pos.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 2, resource: vel.as_entire_binding() },
+            ],
+        })
+    }
+
+    /// Records the render pass (clear, then `count` discs) and the copy of the texture
+    /// into the staging buffer.
+    pub fn encode(&self, encoder: &mut wgpu::CommandEncoder, bind: &wgpu::BindGroup, count: u32) {
+        {
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("render particles"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: self.target.view(),
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations { load: wgpu::LoadOp::Clear(self.clear), store: wgpu::StoreOp::Store },
+                })],
+                depth_stencil_attachment: None,
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            if count > 0 {
+                pass.set_pipeline(&self.pipeline);
+                pass.set_bind_group(0, bind, &[]);
+                pass.draw(0..6, 0..count);
+            }
+        }
+        self.target.encode_copy(encoder);
+    }
+
+    /// After the encoder was submitted: waits, maps the staging buffer, strips the row
+    /// padding and returns tightly packed RGBA8 (`size * size * 4` bytes, top row first).
+    pub fn read_frame(&self, gpu: &Gpu) -> Vec<u8> {
+        self.target.read(&gpu.device)
+    }
+
+    /// Width and height of the frame in pixels.
+    pub fn size(&self) -> u32 {
+        self.target.size()
+    }
+}
+
+/// The sRGB transfer function, inverted (sRGB-encoded value → linear light).
+pub fn srgb_to_linear(c: f64) -> f64 {
+    if c <= 0.04045 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
+}

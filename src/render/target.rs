@@ -1,0 +1,117 @@
+//! The render target: an `Rgba8UnormSrgb` texture, a staging buffer whose rows are
+//! padded to `COPY_BYTES_PER_ROW_ALIGNMENT`, the texture→buffer copy, and the readback
+//! that strips the padding (top row first). Everything is allocated once.
+
+/// The texture format frames are rendered in (bytes are the sRGB-encoded colours).
+pub const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+
+const BYTES_PER_PIXEL: u32 = 4;
+
+/// A square off-screen colour target of `size`² pixels and its readback buffer.
+pub struct RenderTarget {
+    size: u32,
+    padded_row: u32,
+    texture: wgpu::Texture,
+    view: wgpu::TextureView,
+    staging: wgpu::Buffer,
+}
+
+impl RenderTarget {
+    /// Allocates the texture and the padded staging buffer. Panics if `size` is 0, above
+    /// the device's `max_texture_dimension_2d`, or if the staging buffer would exceed its
+    /// `max_buffer_size`.
+    pub fn new(device: &wgpu::Device, limits: &wgpu::Limits, size: u32) -> Self {
+        let max = limits.max_texture_dimension_2d;
+        assert!(
+            size >= 1 && size <= max,
+            "frame size {size} px is outside 1..={max} (the device's max_texture_dimension_2d)"
+        );
+        let padded_row = padded_bytes_per_row(size);
+        let staging_bytes = u64::from(padded_row) * u64::from(size);
+        assert!(
+            staging_bytes <= limits.max_buffer_size,
+            "a {size}² frame needs a {staging_bytes}-byte readback buffer, above the device's max_buffer_size ({})",
+            limits.max_buffer_size
+        );
+        let texture = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("render target"),
+            size: wgpu::Extent3d { width: size, height: size, depth_or_array_layers: 1 },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: FORMAT,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        });
+        let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+        let staging = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("render readback"),
+            size: staging_bytes,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        RenderTarget { size, padded_row, texture, view, staging }
+    }
+
+    /// Width and height in pixels.
+    pub fn size(&self) -> u32 {
+        self.size
+    }
+
+    /// The view render passes draw into.
+    pub fn view(&self) -> &wgpu::TextureView {
+        &self.view
+    }
+
+    /// Records the copy of the whole texture into the staging buffer.
+    pub fn encode_copy(&self, encoder: &mut wgpu::CommandEncoder) {
+        encoder.copy_texture_to_buffer(
+            wgpu::TexelCopyTextureInfo {
+                texture: &self.texture,
+                mip_level: 0,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::All,
+            },
+            wgpu::TexelCopyBufferInfo {
+                buffer: &self.staging,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(self.padded_row),
+                    rows_per_image: Some(self.size),
+                },
+            },
+            wgpu::Extent3d { width: self.size, height: self.size, depth_or_array_layers: 1 },
+        );
+    }
+
+    /// After the copy was submitted: waits for it, maps the staging buffer and returns the
+    /// pixels tightly packed (`size * size * 4` bytes, top row first). Panics if the
+    /// device was lost.
+    pub fn read(&self, device: &wgpu::Device) -> Vec<u8> {
+        let slice = self.staging.slice(..);
+        let (tx, rx) = std::sync::mpsc::channel();
+        slice.map_async(wgpu::MapMode::Read, move |r| {
+            let _ = tx.send(r);
+        });
+        // A poll error means a lost device; the map callback then reports it.
+        let _ = device.poll(wgpu::PollType::wait_indefinitely());
+        rx.recv()
+            .expect("render readback: map callback dropped")
+            .expect("render readback: buffer map failed (device lost?)");
+        let row = (self.size * BYTES_PER_PIXEL) as usize;
+        let mut pixels = Vec::with_capacity(row * self.size as usize);
+        {
+            let mapped = slice.get_mapped_range().expect("render readback: mapped range");
+            for padded in mapped.chunks_exact(self.padded_row as usize) {
+                pixels.extend_from_slice(&padded[..row]);
+            }
+        }
+        self.staging.unmap();
+        pixels
+    }
+}
+
+/// `size * 4` rounded up to `COPY_BYTES_PER_ROW_ALIGNMENT` (256).
+pub fn padded_bytes_per_row(size: u32) -> u32 {
+    (size * BYTES_PER_PIXEL).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
+}

@@ -1,0 +1,4 @@
+//! Scenes: initial particle sets and, where one exists, the analytic solution.
+
+pub mod initial;
+pub mod taylor_green;

@@ -1,0 +1,140 @@
+//! The IISPH passes (paper §5–6, Algorithm 1; shaders/iisph.wgsl): density by summation,
+//! v* with Morris viscosity, s_i and a_ii, then the relaxed Jacobi loop — a^p (Eq. 24),
+//! (Ap)_i and the update (Eq. 26, 28) with the per-workgroup error of Eq. 30 — whose
+//! average (Eq. 31) is reduced on the GPU. All `max_iterations` iterations are recorded;
+//! once the stop criterion holds, `finalize` zeroes the indirect workgroup count, so the
+//! rest cost almost nothing and no iteration needs a CPU round trip.
+
+use crate::gpu::shader::module_with_common;
+use crate::gpu::util::{bind_group, compute_pipeline, storage};
+use crate::sim::params::SimParams;
+use crate::sim::particles::ParticleBuffers;
+use crate::sim::workgroups;
+
+/// Bytes of `struct Stat` in iisph.wgsl.
+pub const STAT_BYTES: u64 = 16;
+
+struct Pass {
+    pipeline: wgpu::ComputePipeline,
+    /// Per parity (which particle set is current).
+    binds: [wgpu::BindGroup; 2],
+}
+
+pub struct IisphSolver {
+    density: Pass,
+    predict: Pass,
+    source: Pass,
+    begin: Pass,
+    accel: Pass,
+    jacobi: Pass,
+    finalize: Pass,
+    integrate: Pass,
+    /// [workgroups, 1, 1] of the loop passes; zero once converged.
+    pub indirect: wgpu::Buffer,
+    /// Iterations and ρ_avg,err of each substep of the frame (struct Stat).
+    pub stats: wgpu::Buffer,
+    /// SolverState: iterations, converged, avg_err, slot, next_slot.
+    pub state: wgpu::Buffer,
+    _partials: wgpu::Buffer,
+    n: u32,
+    max_iterations: u32,
+}
+
+impl IisphSolver {
+    /// `stat_slots`: substeps per frame (rows of `stats`).
+    pub fn new(
+        device: &wgpu::Device,
+        p: &SimParams,
+        params: &wgpu::Buffer,
+        particles: &ParticleBuffers,
+        cell_range: &wgpu::Buffer,
+        stat_slots: u32,
+    ) -> IisphSolver {
+        let module = module_with_common(device, "iisph.wgsl", include_str!("../../shaders/iisph.wgsl"));
+        let partials = storage(device, "partials", 4 * workgroups(p.n) as u64);
+        let state = storage(device, "solver state", 32);
+        let stats = storage(device, "stats", STAT_BYTES * stat_slots as u64);
+        let indirect = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("jacobi indirect"),
+            size: 16,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::INDIRECT,
+            mapped_at_creation: false,
+        });
+        let pb = particles;
+        let make = |entry: &str, bindings: &[u32]| {
+            let pipeline = compute_pipeline(device, &module, entry);
+            let binds = [0usize, 1].map(|b| {
+                let cur = &pb.sets[1 - b];
+                let entries: Vec<(u32, &wgpu::Buffer)> = bindings
+                    .iter()
+                    .map(|&k| {
+                        let buffer = match k {
+                            0 => params,
+                            1 => &cur.pos,
+                            2 => &cur.vel,
+                            3 => cell_range,
+                            4 => &pb.rho,
+                            5 => &pb.v_star,
+                            6 => &pb.s,
+                            7 => &pb.a_ii,
+                            8 => &pb.p,
+                            9 => &pb.a_p,
+                            10 => &partials,
+                            11 => &state,
+                            12 => &indirect,
+                            13 => &stats,
+                            _ => unreachable!("iisph.wgsl has no binding {k}"),
+                        };
+                        (k, buffer)
+                    })
+                    .collect();
+                bind_group(device, &pipeline, entry, &entries)
+            });
+            Pass { pipeline, binds }
+        };
+        IisphSolver {
+            density: make("density", &[0, 1, 3, 4]),
+            predict: make("predict", &[0, 1, 2, 3, 4, 5]),
+            source: make("source", &[0, 1, 3, 4, 5, 6, 7, 8]),
+            begin: make("solver_begin", &[0, 11, 12]),
+            accel: make("pressure_accel", &[0, 1, 3, 4, 8, 9]),
+            jacobi: make("jacobi", &[0, 1, 3, 6, 7, 8, 9, 10]),
+            finalize: make("finalize", &[0, 10, 11, 12, 13]),
+            integrate: make("integrate", &[0, 1, 2, 5, 9]),
+            indirect,
+            stats,
+            state,
+            _partials: partials,
+            n: p.n,
+            max_iterations: p.max_iterations,
+        }
+    }
+
+    fn run(pass: &mut wgpu::ComputePass<'_>, p: &Pass, b: usize, groups: u32) {
+        pass.set_pipeline(&p.pipeline);
+        pass.set_bind_group(0, &p.binds[b], &[]);
+        pass.dispatch_workgroups(groups, 1, 1);
+    }
+
+    fn run_indirect(&self, pass: &mut wgpu::ComputePass<'_>, p: &Pass, b: usize) {
+        pass.set_pipeline(&p.pipeline);
+        pass.set_bind_group(0, &p.binds[b], &[]);
+        pass.dispatch_workgroups_indirect(&self.indirect, 0);
+    }
+
+    /// Records one substep's solver on particles already in cell order (parity `b`).
+    pub fn encode(&self, pass: &mut wgpu::ComputePass<'_>, b: usize) {
+        let g = workgroups(self.n);
+        Self::run(pass, &self.density, b, g);
+        Self::run(pass, &self.predict, b, g);
+        Self::run(pass, &self.source, b, g); // also p⁰ = 0
+        Self::run(pass, &self.begin, b, 1);
+        for _ in 0..self.max_iterations {
+            self.run_indirect(pass, &self.accel, b);
+            self.run_indirect(pass, &self.jacobi, b);
+            Self::run(pass, &self.finalize, b, 1);
+        }
+        Self::run(pass, &self.accel, b, g); // a^p of the final pressure
+        Self::run(pass, &self.integrate, b, g);
+    }
+}

@@ -1,0 +1,21 @@
+//! The GPU simulation. Each pass family is a Rust file paired with `shaders/<name>.wgsl`:
+//! `neighbors` (cell keys, cell ranges, reordering), `sort` (bitonic), `iisph` (density,
+//! prediction, a_ii, s_i, Jacobi, integration); `particles` owns the buffers, `params` the
+//! uniform block, and `step` the `Simulation` that encodes substeps.
+pub mod iisph;
+pub mod neighbors;
+pub mod params;
+pub mod particles;
+pub mod query;
+pub mod sort;
+pub mod step;
+
+pub use step::{Field, FrameStats, ParticleState, Simulation, SubstepStat};
+
+/// Invocations per workgroup of every particle pass (`WG` in common.wgsl).
+pub const WORKGROUP: u32 = 256;
+
+/// Workgroups to cover `items` invocations.
+pub fn workgroups(items: u32) -> u32 {
+    items.div_ceil(WORKGROUP).max(1)
+}

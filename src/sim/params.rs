@@ -1,0 +1,61 @@
+//! The uniform parameter block shared by every simulation shader (`Params` in
+//! shaders/common.wgsl), derived from a validated `SimConfig`.
+
+use crate::config::SimConfig;
+use crate::kernel;
+
+/// Mirror of `struct Params` in common.wgsl (80 bytes, field for field).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct SimParams {
+    pub n: u32,
+    pub n_padded: u32,
+    pub grid_n: u32,
+    pub max_iterations: u32,
+    pub box_size: f32,
+    pub cell_size: f32,
+    pub h: f32,
+    pub support: f32,
+    pub mass: f32,
+    pub rho0: f32,
+    pub nu: f32,
+    pub dt: f32,
+    pub omega: f32,
+    pub tolerance: f32,
+    pub min_iterations: u32,
+    pub sigma: f32,
+    pub eps_visc: f32,
+    pub _pad: [u32; 3],
+}
+
+const _: () = assert!(std::mem::size_of::<SimParams>() == 80);
+
+/// Sort length: a power of two ≥ n and ≥ one 512-pair block.
+pub fn padded_len(n: u32) -> u32 {
+    n.next_power_of_two().max(crate::sim::sort::BLOCK)
+}
+
+impl SimParams {
+    pub fn new(cfg: &SimConfig) -> SimParams {
+        SimParams {
+            n: cfg.count,
+            n_padded: padded_len(cfg.count),
+            grid_n: cfg.grid_n,
+            max_iterations: cfg.max_iterations,
+            box_size: cfg.box_size as f32,
+            cell_size: cfg.cell_size as f32,
+            h: cfg.h as f32,
+            support: cfg.support as f32,
+            mass: cfg.mass as f32,
+            rho0: cfg.rho0 as f32,
+            nu: cfg.nu as f32,
+            dt: cfg.dt as f32,
+            omega: cfg.omega as f32,
+            tolerance: cfg.tolerance as f32,
+            min_iterations: cfg.min_iterations,
+            sigma: kernel::sigma(cfg.h) as f32,
+            eps_visc: (0.01 * cfg.h * cfg.h) as f32,
+            _pad: [0; 3],
+        }
+    }
+}

@@ -1,0 +1,57 @@
+//! The particle buffers (structure of arrays). Position, velocity and original id exist
+//! twice: each substep gathers one set into the other in cell order, so `set[b]` is the
+//! source and `set[1 − b]` the current state in a substep of parity b. The per-particle
+//! solver fields exist once.
+
+use crate::gpu::util::{storage, storage_init};
+
+/// x, v and id of every particle, in one order.
+pub struct ParticleSet {
+    pub pos: wgpu::Buffer,
+    pub vel: wgpu::Buffer,
+    pub id: wgpu::Buffer,
+}
+
+/// All per-particle storage of the simulation.
+pub struct ParticleBuffers {
+    pub sets: [ParticleSet; 2],
+    /// ρ_i, density by summation.
+    pub rho: wgpu::Buffer,
+    /// v*_i = v_i + Δt a_i^nonp.
+    pub v_star: wgpu::Buffer,
+    /// s_i = ρ0 − ρ*_i (Eq. 27).
+    pub s: wgpu::Buffer,
+    /// a_ii (Eq. 29).
+    pub a_ii: wgpu::Buffer,
+    /// p_i, the Jacobi iterate.
+    pub p: wgpu::Buffer,
+    /// a^p_i (Eq. 24).
+    pub a_p: wgpu::Buffer,
+}
+
+impl ParticleBuffers {
+    /// Uploads the initial state into set 0 (set 1 is filled by the first reorder).
+    pub fn new(device: &wgpu::Device, x: &[[f32; 2]], v: &[[f32; 2]]) -> ParticleBuffers {
+        let n = x.len() as u64;
+        let ids: Vec<u32> = (0..x.len() as u32).collect();
+        let set0 = ParticleSet {
+            pos: storage_init(device, "pos0", bytemuck::cast_slice(x)),
+            vel: storage_init(device, "vel0", bytemuck::cast_slice(v)),
+            id: storage_init(device, "id0", bytemuck::cast_slice(&ids)),
+        };
+        let set1 = ParticleSet {
+            pos: storage(device, "pos1", 8 * n),
+            vel: storage(device, "vel1", 8 * n),
+            id: storage(device, "id1", 4 * n),
+        };
+        ParticleBuffers {
+            sets: [set0, set1],
+            rho: storage(device, "rho", 4 * n),
+            v_star: storage(device, "v_star", 8 * n),
+            s: storage(device, "s", 4 * n),
+            a_ii: storage(device, "a_ii", 4 * n),
+            p: storage(device, "p", 4 * n),
+            a_p: storage(device, "a_p", 8 * n),
+        }
+    }
+}

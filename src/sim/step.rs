@@ -1,0 +1,252 @@
+//! `Simulation`: owns the parameter block, the particle buffers, the neighbour search and
+//! the IISPH solver, and records substeps — all substeps of a frame into one compute pass
+//! of one submission. Statistics stay on the GPU until the host reads them once a frame.
+
+use crate::config::SimConfig;
+use crate::gpu::timing::PassTimer;
+use crate::gpu::util::{map_and_read, read_buffer};
+use crate::gpu::Gpu;
+use crate::sim::iisph::{IisphSolver, STAT_BYTES};
+use crate::sim::neighbors::GridSearch;
+use crate::sim::params::SimParams;
+use crate::sim::particles::ParticleBuffers;
+
+/// Solver statistics of one substep.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct SubstepStat {
+    /// Jacobi iterations.
+    pub iterations: u32,
+    /// ρ_avg,err (Eq. 31) of the last iteration, as a fraction (0.001 = 0.1 %).
+    pub avg_density_error: f32,
+}
+
+/// Particle state read back to the host, indexed by original particle id.
+#[derive(Clone, Debug)]
+pub struct ParticleState {
+    pub pos: Vec<[f32; 2]>,
+    pub vel: Vec<[f32; 2]>,
+}
+
+pub struct Simulation {
+    pub params: SimParams,
+    params_buffer: wgpu::Buffer,
+    pub particles: ParticleBuffers,
+    pub search: GridSearch,
+    pub solver: IisphSolver,
+    /// Parity of the next substep: set `parity` is its source.
+    parity: usize,
+    stat_slots: u32,
+    stats_staging: wgpu::Buffer,
+    /// GPU time of each frame's compute pass, where timestamps exist.
+    timer: Option<PassTimer>,
+}
+
+/// What the host learns about a frame after its submission.
+#[derive(Clone, Debug)]
+pub struct FrameStats {
+    pub substeps: Vec<SubstepStat>,
+    /// GPU milliseconds of the frame's substeps (timestamp queries), if available.
+    pub gpu_ms: Option<f64>,
+}
+
+impl Simulation {
+    /// Uploads the initial particles. `x`, `v` in original id order.
+    pub fn new(gpu: &Gpu, cfg: &SimConfig, x: &[[f32; 2]], v: &[[f32; 2]]) -> Simulation {
+        assert_eq!(x.len(), cfg.count as usize);
+        assert_eq!(v.len(), cfg.count as usize);
+        let device = &gpu.device;
+        let params = SimParams::new(cfg);
+        let params_buffer = wgpu::util::DeviceExt::create_buffer_init(
+            device,
+            &wgpu::util::BufferInitDescriptor {
+                label: Some("params"),
+                contents: bytemuck::bytes_of(&params),
+                usage: wgpu::BufferUsages::UNIFORM,
+            },
+        );
+        let particles = ParticleBuffers::new(device, x, v);
+        let search = GridSearch::new(device, &params, &params_buffer, &particles);
+        let stat_slots = cfg.substeps;
+        let solver = IisphSolver::new(device, &params, &params_buffer, &particles, &search.cell_range, stat_slots);
+        let stats_staging = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("stats staging"),
+            size: STAT_BYTES * stat_slots as u64,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let sim = Simulation {
+            params,
+            params_buffer,
+            particles,
+            search,
+            solver,
+            parity: 0,
+            stat_slots,
+            stats_staging,
+            timer: PassTimer::new(gpu),
+        };
+        sim.reset_stats(gpu);
+        sim
+    }
+
+    /// Index of the particle set that holds the current state.
+    pub fn current_set(&self) -> usize {
+        // Before the first substep the state is in set 0 (the upload); after a substep of
+        // parity b it is in set 1 − b, which is the next substep's source.
+        self.parity
+    }
+
+    /// Rewinds the statistics rows; call before recording a frame's substeps.
+    pub fn reset_stats(&self, gpu: &Gpu) {
+        // SolverState.next_slot is the 5th u32 (byte 16).
+        gpu.queue.write_buffer(&self.solver.state, 16, bytemuck::bytes_of(&0u32));
+    }
+
+    /// Records `count` substeps into one compute pass. At most `stat_slots` substeps
+    /// between two `reset_stats` calls keep their statistics.
+    pub fn encode_substeps(&mut self, encoder: &mut wgpu::CommandEncoder, count: u32) {
+        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some("substeps"),
+            timestamp_writes: self.timer.as_ref().map(PassTimer::writes),
+        });
+        for _ in 0..count {
+            let b = self.parity;
+            self.search.encode(&mut pass, b);
+            self.solver.encode(&mut pass, b);
+            self.parity = 1 - b;
+        }
+    }
+
+    /// Runs only the neighbour search of a substep (keys, sort, ranges, reorder): the
+    /// particles move into cell order without any physics (tests, diagnostics).
+    pub fn encode_search_only(&mut self, gpu: &Gpu) {
+        let mut encoder = gpu.device.create_command_encoder(&Default::default());
+        {
+            let mut pass = encoder.begin_compute_pass(&Default::default());
+            self.search.encode(&mut pass, self.parity);
+        }
+        gpu.queue.submit([encoder.finish()]);
+        self.parity = 1 - self.parity;
+    }
+
+    /// Records one frame: the stats rewind, the frame's substeps, and the copy of the
+    /// statistics into their staging buffer (read with `read_frame_stats` after submit).
+    pub fn encode_frame(&mut self, gpu: &Gpu, encoder: &mut wgpu::CommandEncoder) {
+        self.reset_stats(gpu);
+        self.encode_substeps(encoder, self.stat_slots);
+        encoder.copy_buffer_to_buffer(&self.solver.stats, 0, &self.stats_staging, 0, self.stats_staging.size());
+        if let Some(timer) = &self.timer {
+            timer.resolve(encoder);
+        }
+    }
+
+    /// The statistics of the frame recorded last (after its submission).
+    pub fn read_frame_stats(&self, gpu: &Gpu) -> FrameStats {
+        FrameStats {
+            substeps: parse_stats(&map_and_read(&gpu.device, &self.stats_staging), self.stat_slots),
+            gpu_ms: self.timer.as_ref().map(|t| t.read_ms(gpu)),
+        }
+    }
+
+    /// Substeps per frame.
+    pub fn substeps_per_frame(&self) -> u32 {
+        self.stat_slots
+    }
+
+    /// Runs `count` substeps now and returns their statistics (tests, tools).
+    pub fn step(&mut self, gpu: &Gpu, count: u32) -> Vec<SubstepStat> {
+        let mut out = Vec::new();
+        let mut left = count;
+        while left > 0 {
+            let k = left.min(self.stat_slots);
+            self.reset_stats(gpu);
+            let mut encoder = gpu.device.create_command_encoder(&Default::default());
+            self.encode_substeps(&mut encoder, k);
+            gpu.queue.submit([encoder.finish()]);
+            let stats = parse_stats(&read_buffer(&gpu.device, &gpu.queue, &self.solver.stats), k);
+            out.extend(stats);
+            left -= k;
+        }
+        out
+    }
+
+    /// Position and velocity buffers of the current state (in cell order).
+    pub fn current_buffers(&self) -> (&wgpu::Buffer, &wgpu::Buffer) {
+        let set = &self.particles.sets[self.current_set()];
+        (&set.pos, &set.vel)
+    }
+
+    /// The particle buffers of set `k` (the renderer binds both once).
+    pub fn set_buffers(&self, k: usize) -> (&wgpu::Buffer, &wgpu::Buffer) {
+        (&self.particles.sets[k].pos, &self.particles.sets[k].vel)
+    }
+
+    pub fn count(&self) -> u32 {
+        self.params.n
+    }
+
+    pub fn params_buffer(&self) -> &wgpu::Buffer {
+        &self.params_buffer
+    }
+
+    /// Original ids of the current order (slot → id).
+    pub fn read_ids(&self, gpu: &Gpu) -> Vec<u32> {
+        let set = &self.particles.sets[self.current_set()];
+        bytemuck::cast_slice(&read_buffer(&gpu.device, &gpu.queue, &set.id)[..4 * self.count() as usize]).to_vec()
+    }
+
+    /// Current positions and velocities, indexed by original particle id.
+    pub fn read_state(&self, gpu: &Gpu) -> ParticleState {
+        let set = &self.particles.sets[self.current_set()];
+        let n = self.count() as usize;
+        let pos: Vec<[f32; 2]> =
+            bytemuck::cast_slice(&read_buffer(&gpu.device, &gpu.queue, &set.pos)[..8 * n]).to_vec();
+        let vel: Vec<[f32; 2]> =
+            bytemuck::cast_slice(&read_buffer(&gpu.device, &gpu.queue, &set.vel)[..8 * n]).to_vec();
+        let ids = self.read_ids(gpu);
+        let mut state = ParticleState { pos: vec![[0.0; 2]; n], vel: vec![[0.0; 2]; n] };
+        for (slot, &id) in ids.iter().enumerate() {
+            state.pos[id as usize] = pos[slot];
+            state.vel[id as usize] = vel[slot];
+        }
+        state
+    }
+
+    /// A per-particle scalar field of the last substep (ρ, s, a_ii, p), by original id.
+    pub fn read_scalar(&self, gpu: &Gpu, field: Field) -> Vec<f32> {
+        let b = &self.particles;
+        let buffer = match field {
+            Field::Density => &b.rho,
+            Field::Source => &b.s,
+            Field::Diagonal => &b.a_ii,
+            Field::Pressure => &b.p,
+        };
+        let n = self.count() as usize;
+        let values: Vec<f32> = bytemuck::cast_slice(&read_buffer(&gpu.device, &gpu.queue, buffer)[..4 * n]).to_vec();
+        let mut out = vec![0.0; n];
+        for (slot, id) in self.read_ids(gpu).into_iter().enumerate() {
+            out[id as usize] = values[slot];
+        }
+        out
+    }
+}
+
+/// Per-particle solver fields that can be read back.
+#[derive(Clone, Copy, Debug)]
+pub enum Field {
+    Density,
+    Source,
+    Diagonal,
+    Pressure,
+}
+
+fn parse_stats(bytes: &[u8], count: u32) -> Vec<SubstepStat> {
+    bytes
+        .chunks_exact(STAT_BYTES as usize)
+        .take(count as usize)
+        .map(|c| SubstepStat {
+            iterations: u32::from_le_bytes(c[0..4].try_into().unwrap()),
+            avg_density_error: f32::from_le_bytes(c[4..8].try_into().unwrap()),
+        })
+        .collect()
+}

@@ -1,0 +1,50 @@
+//! Shared test setup: one GPU context per test binary on the default adapter (lavapipe in
+//! CI), with Mesa's shader cache and XDG_RUNTIME_DIR in folders of the test's own.
+#![allow(dead_code)]
+
+use std::sync::OnceLock;
+
+use iisph::config::{SimConfig, SimInput};
+use iisph::gpu::{Gpu, GpuOptions};
+use iisph::scene::initial::taylor_green_state;
+use iisph::sim::Simulation;
+
+pub fn setup_env() {
+    static ONCE: OnceLock<()> = OnceLock::new();
+    ONCE.get_or_init(|| {
+        let base = std::env::temp_dir().join(format!("iisph-test-{}", std::process::id()));
+        let runtime = base.join("xdg");
+        std::fs::create_dir_all(&runtime).unwrap();
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            std::fs::set_permissions(&runtime, std::fs::Permissions::from_mode(0o700)).unwrap();
+        }
+        if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
+            std::env::set_var("XDG_RUNTIME_DIR", &runtime);
+        }
+        if std::env::var_os("MESA_SHADER_CACHE_DIR").is_none() {
+            std::env::set_var("MESA_SHADER_CACHE_DIR", base.join("mesa"));
+        }
+    });
+}
+
+/// The process-wide GPU.
+pub fn gpu() -> &'static Gpu {
+    static GPU: OnceLock<Gpu> = OnceLock::new();
+    GPU.get_or_init(|| {
+        setup_env();
+        let gpu =
+            Gpu::new(&GpuOptions::default()).expect("a GPU adapter (lavapipe: apt-get install mesa-vulkan-drivers)");
+        eprintln!("test adapter: {}", gpu.adapter_description());
+        gpu
+    })
+}
+
+/// A Taylor–Green simulation with `particles` and the given overrides.
+pub fn taylor_green(input: SimInput) -> (SimConfig, Simulation) {
+    let cfg = SimConfig::new(&input).expect("valid config");
+    let (x, v) = taylor_green_state(&cfg);
+    let sim = Simulation::new(gpu(), &cfg, &x, &v);
+    (cfg, sim)
+}

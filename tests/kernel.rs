@@ -1,0 +1,127 @@
+//! Properties of the cubic spline kernel (`iisph::kernel`) on its own and on the
+//! Taylor–Green lattice (`iisph::scene::taylor_green`).
+
+use iisph::kernel::{dw_dr, grad_w, sigma, w, H_OVER_DX, SUPPORT_OVER_H};
+use iisph::reference::min_image;
+use iisph::scene::taylor_green::{initial_positions, Lattice, BOX_SIZE};
+use std::f64::consts::PI;
+
+#[test]
+fn integral_is_one_polar() {
+    // ∫ W dA = ∫_0^{2h} 2π r W(r) dr, midpoint rule.
+    for h in [0.1, 1.0, 3.7] {
+        let cells = 100_000;
+        let dr = SUPPORT_OVER_H * h / cells as f64;
+        let sum: f64 = (0..cells)
+            .map(|k| {
+                let r = (k as f64 + 0.5) * dr;
+                2.0 * PI * r * w(r, h) * dr
+            })
+            .sum();
+        assert!((sum - 1.0).abs() < 1e-4, "h = {h}: ∫W = {sum}");
+    }
+}
+
+#[test]
+fn integral_is_one_cartesian() {
+    let h = 0.5;
+    let half = SUPPORT_OVER_H * h;
+    let cells = 1000;
+    let d = 2.0 * half / cells as f64;
+    let mut sum = 0.0;
+    for a in 0..cells {
+        let x = -half + (a as f64 + 0.5) * d;
+        for b in 0..cells {
+            let y = -half + (b as f64 + 0.5) * d;
+            sum += w((x * x + y * y).sqrt(), h) * d * d;
+        }
+    }
+    assert!((sum - 1.0).abs() < 1e-4, "∫W = {sum}");
+}
+
+#[test]
+fn shepard_sum_on_lattice_is_one() {
+    for n in [20, 33, 64] {
+        let lat = Lattice::new(n);
+        let h = H_OVER_DX * lat.dx;
+        let rho0 = 1.0;
+        let m = rho0 * lat.dx * lat.dx;
+        let x = initial_positions(n);
+        for &i in &[0usize, (n as usize) * 3 + 5, x.len() - 1] {
+            let sum: f64 = x
+                .iter()
+                .map(|xj| {
+                    let dx = min_image(x[i][0] - xj[0], BOX_SIZE);
+                    let dy = min_image(x[i][1] - xj[1], BOX_SIZE);
+                    m / rho0 * w((dx * dx + dy * dy).sqrt(), h)
+                })
+                .sum();
+            assert!((sum - 1.0).abs() < 1e-4, "n = {n}, i = {i}: Σ m/ρ W = {sum}");
+        }
+    }
+}
+
+#[test]
+fn gradient_is_odd_and_points_inward() {
+    let h = 0.8;
+    for k in 0..200 {
+        let ang = 0.1 + 0.37 * k as f64;
+        let r = 2.1 * h * (k as f64 + 0.5) / 200.0;
+        let x = [r * ang.cos(), r * ang.sin()];
+        let g = grad_w(x, h);
+        let gm = grad_w([-x[0], -x[1]], h);
+        assert_eq!(g, [-gm[0], -gm[1]], "not odd at {x:?}");
+        assert!(x[0] * g[0] + x[1] * g[1] <= 0.0, "points outward at {x:?}");
+        let len = (g[0] * g[0] + g[1] * g[1]).sqrt();
+        assert!((len - dw_dr(r, h).abs()).abs() < 1e-12 * (1.0 + len));
+    }
+}
+
+#[test]
+fn zero_at_and_beyond_support() {
+    let h = 0.3;
+    let s = SUPPORT_OVER_H * h;
+    for r in [s, s * (1.0 + 1e-12), 1.5 * s, 10.0 * s] {
+        assert_eq!(w(r, h), 0.0, "W({r})");
+        assert_eq!(dw_dr(r, h), 0.0, "dW/dr({r})");
+        assert_eq!(grad_w([r, 0.0], h), [0.0, 0.0]);
+        assert_eq!(grad_w([0.6 * r, 0.8 * r], h), [0.0, 0.0]);
+    }
+    assert!(w(s * (1.0 - 1e-9), h) >= 0.0);
+}
+
+#[test]
+fn derivative_matches_finite_difference() {
+    let h = 1.3;
+    let e = 1e-6;
+    for k in 1..400 {
+        let r = 2.0 * h * k as f64 / 400.0;
+        let fd = (w(r + e, h) - w(r - e, h)) / (2.0 * e);
+        assert!((fd - dw_dr(r, h)).abs() < 1e-6 * sigma(h), "r = {r}: fd {fd}, dw_dr {}", dw_dr(r, h));
+    }
+}
+
+#[test]
+fn continuous_at_q1_and_q2() {
+    let h = 0.9;
+    let e = 1e-10;
+    let inner = w(h * (1.0 - e), h);
+    let outer = w(h * (1.0 + e), h);
+    assert!((inner - outer).abs() < 1e-8 * sigma(h));
+    assert!((w(h, h) - 0.25 * sigma(h)).abs() < 1e-15 * sigma(h));
+    assert!(w(2.0 * h * (1.0 - e), h) < 1e-8 * sigma(h));
+    assert!((dw_dr(h * (1.0 - e), h) - dw_dr(h * (1.0 + e), h)).abs() < 1e-8 * sigma(h) / h);
+}
+
+#[test]
+fn values_are_positive_and_decreasing() {
+    let h = 1.0;
+    let mut prev = w(0.0, h);
+    assert!((prev - 10.0 / (7.0 * PI)).abs() < 1e-15);
+    for k in 1..200 {
+        let r = 2.0 * h * k as f64 / 200.0;
+        let v = w(r, h);
+        assert!(v > 0.0 && v < prev, "W({r}) = {v}");
+        prev = v;
+    }
+}

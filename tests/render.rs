@@ -1,0 +1,480 @@
+//! Render and frame-output tests: colours (viridis ends and middle, background),
+//! orientation, row padding at sizes whose rows are not 256-byte multiples, the GL
+//! backend, determinism, and `FrameWriter` (decodable PNGs, no temporary files left,
+//! errors instead of panics).
+
+use std::f32::consts::TAU;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use iisph::gpu::{util, BackendChoice, Gpu, GpuError, GpuOptions};
+use iisph::output::FrameWriter;
+use iisph::render::particles::MIN_DIAMETER_PX;
+use iisph::render::{ParticleRenderer, RenderSettings};
+
+const L: f32 = TAU;
+
+/// viridis at t = 0, 0.25, 0.5, 0.75, 1 as 8-bit sRGB: matplotlib's 256-entry table
+/// (`matplotlib._cm_listed._viridis_data`), interpolated at t·255, times 255, rounded.
+const VIRIDIS_0: [u8; 3] = [68, 1, 84];
+const VIRIDIS_025: [u8; 3] = [59, 82, 139];
+const VIRIDIS_05: [u8; 3] = [33, 144, 140];
+const VIRIDIS_075: [u8; 3] = [93, 201, 99];
+const VIRIDIS_1: [u8; 3] = [253, 231, 37];
+/// sRGB (0.05, 0.05, 0.07) × 255, rounded.
+const BACKGROUND: [u8; 3] = [13, 13, 18];
+
+/// One particle to draw: position (world units) and velocity.
+#[derive(Clone, Copy)]
+struct P {
+    pos: [f32; 2],
+    vel: [f32; 2],
+}
+
+fn p(x: f32, y: f32, vx: f32, vy: f32) -> P {
+    P { pos: [x, y], vel: [vx, vy] }
+}
+
+fn settings(size: u32, disc_diameter: f32) -> RenderSettings {
+    RenderSettings { size, box_size: L, disc_diameter, speed_range: [0.0, 1.0] }
+}
+
+fn open(backend: Option<BackendChoice>) -> Result<Gpu, GpuError> {
+    Gpu::new(&GpuOptions { backend, ..Default::default() })
+}
+
+fn default_gpu() -> Gpu {
+    open(None).unwrap_or_else(|e| panic!("no default adapter: {e}"))
+}
+
+/// Uploads the particles, renders one frame, reads it back.
+fn render(gpu: &Gpu, settings: RenderSettings, particles: &[P]) -> Vec<u8> {
+    let renderer = ParticleRenderer::new(gpu, settings);
+    render_with(gpu, &renderer, particles)
+}
+
+fn render_with(gpu: &Gpu, renderer: &ParticleRenderer, particles: &[P]) -> Vec<u8> {
+    render_count(gpu, renderer, particles, particles.len() as u32)
+}
+
+/// Renders the first `count` of `particles` (which must not be empty).
+fn render_count(gpu: &Gpu, renderer: &ParticleRenderer, particles: &[P], count: u32) -> Vec<u8> {
+    let pos: Vec<[f32; 2]> = particles.iter().map(|p| p.pos).collect();
+    let vel: Vec<[f32; 2]> = particles.iter().map(|p| p.vel).collect();
+    let pos = util::storage_init(&gpu.device, "pos", bytemuck::cast_slice(&pos));
+    let vel = util::storage_init(&gpu.device, "vel", bytemuck::cast_slice(&vel));
+    let bind = renderer.bind(gpu, &pos, &vel);
+    let mut encoder = gpu.device.create_command_encoder(&Default::default());
+    renderer.encode(&mut encoder, &bind, count);
+    gpu.queue.submit([encoder.finish()]);
+    let frame = renderer.read_frame(gpu);
+    let size = renderer.size() as usize;
+    assert_eq!(frame.len(), size * size * 4, "tightly packed RGBA8");
+    frame
+}
+
+/// Pixel (column, row), row 0 at the top.
+fn pixel(frame: &[u8], size: u32, col: u32, row: u32) -> [u8; 4] {
+    let i = ((row * size + col) * 4) as usize;
+    frame[i..i + 4].try_into().unwrap()
+}
+
+fn close(got: [u8; 4], want: [u8; 3], tol: u8) -> bool {
+    got[3] == 255 && (0..3).all(|c| got[c].abs_diff(want[c]) <= tol)
+}
+
+#[track_caller]
+fn assert_pixel(frame: &[u8], size: u32, col: u32, row: u32, want: [u8; 3], tol: u8) {
+    let got = pixel(frame, size, col, row);
+    assert!(close(got, want, tol), "pixel ({col}, {row}) of {size}²: got {got:?}, want {want:?} ±{tol}");
+}
+
+/// Checks every pixel whose centre lies clearly inside one disc (colour `want`) or
+/// clearly outside all of them (background); pixels within ¾ px of an edge are skipped.
+/// Returns how many pixels were inside a disc.
+#[track_caller]
+fn check_discs(frame: &[u8], s: &RenderSettings, discs: &[([f32; 2], [u8; 3])], tol: u8) -> usize {
+    let size = s.size;
+    let px = s.box_size / size as f32;
+    let r = 0.5 * s.disc_diameter.max(MIN_DIAMETER_PX * px);
+    let margin = 0.75 * px;
+    let mut inside = 0;
+    let mut bad = Vec::new();
+    for row in 0..size {
+        for col in 0..size {
+            let x = (col as f32 + 0.5) * px;
+            let y = (size as f32 - row as f32 - 0.5) * px;
+            let dist = |c: [f32; 2]| ((x - c[0]).powi(2) + (y - c[1]).powi(2)).sqrt();
+            let got = pixel(frame, size, col, row);
+            let want = if let Some(&(_, colour)) = discs.iter().find(|(c, _)| dist(*c) < r - margin) {
+                inside += 1;
+                colour
+            } else if discs.iter().all(|(c, _)| dist(*c) > r + margin) {
+                BACKGROUND
+            } else {
+                continue;
+            };
+            if !close(got, want, tol) && bad.len() < 8 {
+                bad.push(format!("({col}, {row}): got {got:?}, want {want:?}"));
+            }
+        }
+    }
+    assert!(bad.is_empty(), "{size}² frame differs from the expected discs ±{tol}: {}", bad.join("; "));
+    inside
+}
+
+#[test]
+fn centre_particle_at_rest_is_viridis_0_on_background() {
+    let gpu = default_gpu();
+    let s = settings(64, L / 8.0); // 8 px wide
+    let frame = render(&gpu, s, &[p(L / 2.0, L / 2.0, 0.0, 0.0)]);
+    for (col, row) in [(31, 31), (32, 32), (31, 32), (32, 31)] {
+        assert_pixel(&frame, 64, col, row, VIRIDIS_0, 0);
+    }
+    for (col, row) in [(0, 0), (63, 0), (0, 63), (63, 63)] {
+        assert_pixel(&frame, 64, col, row, BACKGROUND, 0);
+    }
+    let inside = check_discs(&frame, &s, &[([L / 2.0, L / 2.0], VIRIDIS_0)], 0);
+    assert!(inside >= 24, "only {inside} pixels inside the disc");
+}
+
+#[test]
+fn speed_maps_through_viridis_on_a_fixed_clamped_scale() {
+    let gpu = default_gpu();
+    let s = settings(128, L / 16.0);
+    let y = L / 2.0;
+    let xs = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0].map(|i| i * L / 7.0);
+    let particles = [
+        p(xs[0], y, 3.0, 4.0),  // |v| = 5: clamped to viridis(1)
+        p(xs[1], y, -0.6, 0.8), // |v| = 1
+        p(xs[2], y, 0.0, -0.5), // 0.5
+        p(xs[3], y, 0.25, 0.0), // 0.25
+        p(xs[4], y, 0.0, 0.75), // 0.75
+        p(xs[5], y, 0.0, 0.0),  // 0
+    ];
+    let frame = render(&gpu, s, &particles);
+    let want = [VIRIDIS_1, VIRIDIS_1, VIRIDIS_05, VIRIDIS_025, VIRIDIS_075, VIRIDIS_0];
+    let discs: Vec<_> = particles.iter().zip(want).map(|(p, w)| (p.pos, w)).collect();
+    // The shader interpolates 52 of the 256 table entries: at most 0.62 of a step off,
+    // plus the sRGB round trip.
+    check_discs(&frame, &s, &discs, 1);
+    // The ends are table entries: exact.
+    for (i, want) in [(0, VIRIDIS_1), (1, VIRIDIS_1), (5, VIRIDIS_0)] {
+        let col = (xs[i] / L * 128.0) as u32;
+        assert_pixel(&frame, 128, col, 64, want, 0);
+    }
+
+    // A range that does not start at 0: 3 in [2, 4] is the middle, 1 is clamped to 0.
+    let s = RenderSettings { speed_range: [2.0, 4.0], ..s };
+    let particles = [p(xs[1], y, 3.0, 0.0), p(xs[3], y, 1.0, 0.0), p(xs[5], y, 0.0, 9.0)];
+    let frame = render(&gpu, s, &particles);
+    let discs = [(particles[0].pos, VIRIDIS_05), (particles[1].pos, VIRIDIS_0), (particles[2].pos, VIRIDIS_1)];
+    check_discs(&frame, &s, &discs, 1);
+}
+
+#[test]
+fn small_x_small_y_is_bottom_left() {
+    let gpu = default_gpu();
+    let size = 100;
+    let s = settings(size, L / 20.0); // 5 px
+    let frame = render(&gpu, s, &[p(0.1 * L, 0.2 * L, 0.0, 0.0)]);
+    // Column 10, row 80 from the top (y = 0.2 L is 20 px above the bottom edge).
+    assert_pixel(&frame, size, 10, 79, VIRIDIS_0, 0);
+    assert_pixel(&frame, size, 89, 79, BACKGROUND, 0); // mirrored in x
+    assert_pixel(&frame, size, 10, 20, BACKGROUND, 0); // mirrored in y
+    check_discs(&frame, &s, &[([0.1 * L, 0.2 * L], VIRIDIS_0)], 0);
+}
+
+/// Particles near all four corners, the centre and the edges: a row padding mistake
+/// shears or shifts them.
+fn corner_scene() -> Vec<P> {
+    vec![
+        p(0.04 * L, 0.04 * L, 0.0, 0.0),
+        p(0.96 * L, 0.05 * L, 1.0, 0.0),
+        p(0.05 * L, 0.95 * L, 0.0, 0.5),
+        p(0.97 * L, 0.97 * L, 2.0, 2.0),
+        p(0.5 * L, 0.5 * L, 0.25, 0.0),
+        p(0.5 * L, 0.02 * L, 0.0, 0.0),
+    ]
+}
+
+fn corner_discs(scene: &[P]) -> Vec<([f32; 2], [u8; 3])> {
+    let want = [VIRIDIS_0, VIRIDIS_1, VIRIDIS_05, VIRIDIS_1, VIRIDIS_025, VIRIDIS_0];
+    scene.iter().zip(want).map(|(p, w)| (p.pos, w)).collect()
+}
+
+#[test]
+fn odd_sizes_read_back_without_row_shear() {
+    let gpu = default_gpu();
+    let scene = corner_scene();
+    for size in [100, 250, 1000, 7, 1] {
+        let s = settings(size, L / 25.0);
+        let frame = render(&gpu, s, &scene);
+        if size >= 100 {
+            let inside = check_discs(&frame, &s, &corner_discs(&scene), 1);
+            assert!(inside >= 6 * 2, "{size}²: only {inside} pixels inside discs");
+            // The bottom-left disc sits at the bottom-left of the image.
+            let c = (0.04 * size as f32) as u32;
+            assert_pixel(&frame, size, c, size - 1 - c, VIRIDIS_0, 0);
+        }
+    }
+}
+
+#[test]
+fn identical_input_gives_identical_frames() {
+    let gpu = default_gpu();
+    let s = settings(250, L / 40.0);
+    let renderer = ParticleRenderer::new(&gpu, s);
+    let scene = many_particles(3000, 7);
+    let a = render_with(&gpu, &renderer, &scene);
+    let b = render_with(&gpu, &renderer, &scene);
+    assert!(a == b, "two renders of the same particles differ");
+    // Drawing nothing gives a clear frame.
+    let empty = render_count(&gpu, &renderer, &scene, 0);
+    assert!(empty.chunks_exact(4).all(|px| px == [13, 13, 18, 255]));
+}
+
+#[test]
+fn gl_backend_renders_the_same() {
+    let gl = match open(Some(BackendChoice::Gl)) {
+        Ok(gpu) => gpu,
+        Err(e @ GpuError::NoAdapter { .. }) => {
+            println!("NOTE: skipping the GL backend test: {e}");
+            return;
+        }
+        Err(e) => panic!("GL adapter found but unusable: {e}"),
+    };
+    println!("GL adapter: {}", gl.adapter_description());
+    let s = settings(64, L / 8.0);
+    let frame = render(&gl, s, &[p(L / 2.0, L / 2.0, 0.0, 0.0)]);
+    check_discs(&frame, &s, &[([L / 2.0, L / 2.0], VIRIDIS_0)], 0);
+
+    let s = settings(100, L / 20.0);
+    let frame = render(&gl, s, &[p(0.1 * L, 0.2 * L, 0.0, 0.0)]);
+    assert_pixel(&frame, 100, 10, 79, VIRIDIS_0, 0);
+    check_discs(&frame, &s, &[([0.1 * L, 0.2 * L], VIRIDIS_0)], 0);
+
+    let scene = corner_scene();
+    let vk = default_gpu();
+    for size in [100, 250] {
+        let s = settings(size, L / 25.0);
+        let frame = render(&gl, s, &scene);
+        check_discs(&frame, &s, &corner_discs(&scene), 1);
+        if vk.info.backend != wgpu::Backend::Gl {
+            let other = render(&vk, s, &scene);
+            let differ = frame.chunks_exact(4).zip(other.chunks_exact(4)).filter(|(a, b)| a != b).count();
+            println!("{size}²: GL vs {}: {differ} pixels differ", vk.adapter_description());
+        }
+    }
+}
+
+/// `n` particles spread over the box with speeds in [0, 1.2), from a fixed seed.
+fn many_particles(n: usize, seed: u64) -> Vec<P> {
+    let mut state = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
+    let mut next = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 40) as f32 / (1u64 << 24) as f32
+    };
+    (0..n).map(|_| p(next() * L, next() * L, next() * 0.85, next() * 0.85)).collect()
+}
+
+#[test]
+fn timing_1024_frame_of_6000_particles() {
+    let gpu = default_gpu();
+    let frame = time_frames(&gpu);
+    let dir = scratch("timing");
+    let writer = FrameWriter::new(&dir, 1);
+    let t = Instant::now();
+    writer.submit(0, 1024, 1024, frame).unwrap();
+    assert_eq!(writer.finish().unwrap(), 1);
+    let png_ms = t.elapsed().as_secs_f64() * 1e3;
+    let bytes = std::fs::metadata(FrameWriter::frame_path(&dir, 0)).unwrap().len();
+    println!("1024² PNG encode+write: {png_ms:.1} ms ({} KiB)", bytes / 1024);
+    let _ = std::fs::remove_dir_all(&dir);
+    if gpu.info.backend != wgpu::Backend::Gl {
+        if let Ok(gl) = open(Some(BackendChoice::Gl)) {
+            time_frames(&gl);
+        }
+    }
+}
+
+/// Renders a 1024² frame of 6000 particles six times; prints the times, returns the frame.
+fn time_frames(gpu: &Gpu) -> Vec<u8> {
+    let s = RenderSettings { size: 1024, box_size: L, disc_diameter: L / 150.0, speed_range: [0.0, 1.0] };
+    let renderer = ParticleRenderer::new(gpu, s);
+    let scene = many_particles(6000, 3);
+    let pos: Vec<[f32; 2]> = scene.iter().map(|p| p.pos).collect();
+    let vel: Vec<[f32; 2]> = scene.iter().map(|p| p.vel).collect();
+    let pos = util::storage_init(&gpu.device, "pos", bytemuck::cast_slice(&pos));
+    let vel = util::storage_init(&gpu.device, "vel", bytemuck::cast_slice(&vel));
+    let bind = renderer.bind(gpu, &pos, &vel);
+    let mut times = Vec::new();
+    let mut frame = Vec::new();
+    for _ in 0..6 {
+        let t = Instant::now();
+        let mut encoder = gpu.device.create_command_encoder(&Default::default());
+        renderer.encode(&mut encoder, &bind, scene.len() as u32);
+        gpu.queue.submit([encoder.finish()]);
+        frame = renderer.read_frame(gpu);
+        times.push(t.elapsed().as_secs_f64() * 1e3);
+    }
+    println!(
+        "1024² frame, 6000 particles on {}: render+copy+readback {:.1} ms first, {:.1} ms median of the rest",
+        gpu.adapter_description(),
+        times[0],
+        median(&times[1..])
+    );
+    frame
+}
+
+#[test]
+fn large_frames_work_and_oversized_ones_are_refused() {
+    let gpu = default_gpu();
+    let size = 4096.min(gpu.limits.max_texture_dimension_2d);
+    let s = settings(size, L / 64.0);
+    let scene = corner_scene();
+    let frame = render(&gpu, s, &scene);
+    check_discs(&frame, &s, &corner_discs(&scene), 1);
+
+    let too_big = gpu.limits.max_texture_dimension_2d + 1;
+    let new = std::panic::AssertUnwindSafe(|| ParticleRenderer::new(&gpu, settings(too_big, 0.1)));
+    let Err(refused) = std::panic::catch_unwind(new) else { panic!("a {too_big}² renderer was accepted") };
+    let msg = refused.downcast_ref::<String>().cloned().unwrap_or_default();
+    assert!(msg.contains("max_texture_dimension_2d"), "{msg}");
+}
+
+fn median(v: &[f64]) -> f64 {
+    let mut v = v.to_vec();
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+// ---- FrameWriter ----
+
+/// A fresh empty folder under the system temp dir.
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("iisph-render-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn noise_frame(width: u32, height: u32, seed: u32) -> Vec<u8> {
+    let mut x = seed.wrapping_mul(2_654_435_761) | 1;
+    (0..width * height * 4)
+        .map(|i| {
+            if i % 4 == 3 {
+                return 255;
+            }
+            x ^= x << 13;
+            x ^= x >> 17;
+            x ^= x << 5;
+            // Mostly smooth with some noise, like a frame.
+            ((i / 64) as u8).wrapping_add((x & 7) as u8)
+        })
+        .collect()
+}
+
+fn names(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> =
+        std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    names.sort();
+    names
+}
+
+#[test]
+fn frame_paths_are_zero_padded() {
+    let dir = Path::new("out/x");
+    assert_eq!(FrameWriter::frame_path(dir, 0), Path::new("out/x/frame_00000.png"));
+    assert_eq!(FrameWriter::frame_path(dir, 42), Path::new("out/x/frame_00042.png"));
+    assert_eq!(FrameWriter::frame_path(dir, 123_456), Path::new("out/x/frame_123456.png"));
+}
+
+#[test]
+fn frame_writer_writes_decodable_pngs_and_no_temporaries() {
+    let dir = scratch("frames");
+    let (w, h) = (100, 37);
+    let frames: Vec<Vec<u8>> = (0..12).map(|i| noise_frame(w, h, i)).collect();
+    let writer = FrameWriter::new(&dir, 3);
+    for (i, f) in frames.iter().enumerate() {
+        writer.submit(i as u32, w, h, f.clone()).unwrap();
+    }
+    assert_eq!(writer.finish().unwrap(), 12);
+    let expected: Vec<String> = (0..12).map(|i| format!("frame_{i:05}.png")).collect();
+    assert_eq!(names(&dir), expected, "exactly the frames, no temporary files");
+    for (i, f) in frames.iter().enumerate() {
+        let img = image::open(FrameWriter::frame_path(&dir, i as u32)).unwrap().to_rgba8();
+        assert_eq!(img.dimensions(), (w, h));
+        assert!(img.as_raw() == f, "frame {i} decodes to different pixels");
+    }
+
+    // Same input, same bytes (also with a different number of threads).
+    let again = scratch("frames-again");
+    let writer = FrameWriter::new(&again, 1);
+    writer.submit(5, w, h, frames[5].clone()).unwrap();
+    assert_eq!(writer.finish().unwrap(), 1);
+    let a = std::fs::read(FrameWriter::frame_path(&dir, 5)).unwrap();
+    let b = std::fs::read(FrameWriter::frame_path(&again, 5)).unwrap();
+    assert!(a == b, "PNG bytes differ for identical input");
+
+    // A rendered frame round-trips too.
+    let gpu = default_gpu();
+    let rgba = render(&gpu, settings(250, L / 25.0), &corner_scene());
+    let writer = FrameWriter::new(&again, 2);
+    writer.submit(7, 250, 250, rgba.clone()).unwrap();
+    writer.finish().unwrap();
+    let img = image::open(FrameWriter::frame_path(&again, 7)).unwrap().to_rgba8();
+    assert!(img.as_raw() == &rgba);
+
+    // A wrong buffer length is an error, not a panic.
+    let writer = FrameWriter::new(&again, 1);
+    let e = writer.submit(8, 10, 10, vec![0; 399]).unwrap_err();
+    assert!(format!("{e:#}").contains("10×10"), "{e:#}");
+    assert_eq!(writer.finish().unwrap(), 0);
+
+    let _ = std::fs::remove_dir_all(&dir);
+    let _ = std::fs::remove_dir_all(&again);
+}
+
+#[test]
+fn frame_writer_reports_a_removed_folder() {
+    let dir = scratch("removed");
+    std::fs::remove_dir(&dir).unwrap();
+    let writer = FrameWriter::new(&dir, 2);
+    writer.submit(3, 8, 8, noise_frame(8, 8, 1)).unwrap();
+    let e = format!("{:#}", writer.finish().unwrap_err());
+    println!("removed folder: {e}");
+    assert!(e.contains(&dir.join(".frame_00003.png.tmp").display().to_string()), "{e}");
+    assert!(e.contains("os error"), "{e}");
+    assert!(!dir.exists());
+}
+
+#[test]
+fn frame_writer_reports_a_folder_under_a_file_and_submit_fails_early() {
+    let base = scratch("under-file");
+    let file = base.join("plain-file");
+    std::fs::write(&file, b"not a folder").unwrap();
+    let dir = file.join("frames");
+    let writer = FrameWriter::new(&dir, 2);
+    let start = Instant::now();
+    let mut early = None;
+    for i in 0..10_000 {
+        match writer.submit(i, 16, 16, noise_frame(16, 16, i)) {
+            Ok(()) => std::thread::sleep(std::time::Duration::from_millis(1)),
+            Err(e) => {
+                early = Some(format!("{e:#}"));
+                break;
+            }
+        }
+        assert!(start.elapsed().as_secs() < 30, "submit never reported the worker error");
+    }
+    let early = early.expect("submit never reported the worker error");
+    println!("folder under a file: {early}");
+    assert!(early.contains(&dir.display().to_string()) && early.contains("os error"), "{early}");
+    let e = format!("{:#}", writer.finish().unwrap_err());
+    assert!(e.contains("os error"), "{e}");
+    assert_eq!(names(&base), ["plain-file"]);
+    let _ = std::fs::remove_dir_all(&base);
+}
