@@ -8,7 +8,7 @@ struct SolverState {
     avg_err: f32,    // ρ_avg,err of the last iteration (Eq. 31)
     slot: u32,       // this substep's row in `stats`
     next_slot: u32,  // reset to 0 by the host before each frame
-    _pad0: u32,
+    s_mean: f32,     // box mean of s_i (periodic compatibility, see `center_source`)
     _pad1: u32,
     _pad2: u32,
 }
@@ -16,7 +16,7 @@ struct SolverState {
 struct Stat {
     iterations: u32,
     avg_err: f32,
-    _pad0: u32,
+    s_mean: f32,
     _pad1: u32,
 }
 
@@ -98,11 +98,23 @@ fn predict(@builtin(global_invocation_id) gid: vec3<u32>) {
 // diagonal a_ii (Eq. 29, as the coefficient of p_i in Eq. 26):
 // a_ii = −Δt² (D_i·D_i + m_i G_i)/ρ_i², D_i = Σ_j m_j ∇W_ij, G_i = Σ_j m_j |∇W_ij|².
 @compute @workgroup_size(WG)
-fn source(@builtin(global_invocation_id) gid: vec3<u32>) {
+fn source(
+    @builtin(global_invocation_id) gid: vec3<u32>,
+    @builtin(local_invocation_id) lid: vec3<u32>,
+    @builtin(workgroup_id) wid: vec3<u32>,
+) {
     let i = gid.x;
-    if (i >= params.n) {
-        return;
+    var si = 0.0;
+    if (i < params.n) {
+        si = source_and_diagonal(i);
     }
+    let total = workgroup_sum(lid.x, si);
+    if (lid.x == 0u) {
+        partials[wid.x] = total;
+    }
+}
+
+fn source_and_diagonal(i: u32) -> f32 {
     let xi = pos[i];
     let vi = v_star[i];
     let cells = neighbour_cells(cell_of(xi));
@@ -125,15 +137,46 @@ fn source(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     let m = params.mass;
     let rhoi = rho[i];
-    s[i] = params.rho0 - rhoi - params.dt * m * div;
+    let si = params.rho0 - rhoi - params.dt * m * div;
+    s[i] = si;
     d *= m;
     a_ii[i] = -params.dt * params.dt * (dot(d, d) + m * m * g) / (rhoi * rhoi);
     p[i] = 0.0; // p⁰ = 0 (Algorithm 1, line 4)
+    return si;
 }
 
-// Resets the solver state for this substep and arms the indirect dispatch of the loop.
-@compute @workgroup_size(1)
-fn solver_begin() {
+// Sum of `value` over the workgroup (a fixed tree: deterministic); valid in thread 0,
+// returned to all. Every invocation of the workgroup must call it.
+fn workgroup_sum(t: u32, value: f32) -> f32 {
+    wg_sum[t] = value;
+    workgroupBarrier();
+    for (var stride = WG / 2u; stride > 0u; stride >>= 1u) {
+        if (t < stride) {
+            wg_sum[t] += wg_sum[t + stride];
+        }
+        workgroupBarrier();
+    }
+    return wg_sum[0];
+}
+
+// Sum of the per-workgroup partials in a fixed order, by one workgroup.
+fn sum_partials(t: u32) -> f32 {
+    var sum = 0.0;
+    for (var k = t; k < workgroups_for_particles(); k += WG) {
+        sum += partials[k];
+    }
+    return workgroup_sum(t, sum);
+}
+
+// Resets the solver state for this substep, arms the indirect dispatch of the loop and
+// records the box mean of s_i (from the partials of `source`).
+@compute @workgroup_size(WG)
+fn solver_begin(@builtin(local_invocation_id) lid: vec3<u32>) {
+    let total = sum_partials(lid.x);
+    if (lid.x != 0u) {
+        return;
+    }
+    state.s_mean = total / f32(params.n);
     state.iterations = 0u;
     state.converged = 0u;
     state.avg_err = 0.0;
@@ -142,6 +185,19 @@ fn solver_begin() {
     indirect[0] = workgroups_for_particles();
     indirect[1] = 1u;
     indirect[2] = 1u;
+}
+
+// Periodic compatibility (optional, `--source-mean remove`): in a closed periodic box
+// the mean density is fixed at ρ0, and a uniform source — the kernel-sampling bias of
+// summation density on disordered particles — is outside the range of the operator of
+// Eq. 26 (a uniform pressure exerts no force), so no pressure can meet it. Removing the
+// box mean makes the discrete PPE solvable.
+@compute @workgroup_size(WG)
+fn center_source(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.x;
+    if (i < params.n) {
+        s[i] = s[i] - state.s_mean;
+    }
 }
 
 // Pressure acceleration a^p_i = −Σ_j m_j (p_i/ρ_i² + p_j/ρ_j²) ∇W_ij (Eq. 24).
@@ -206,16 +262,9 @@ fn jacobi(
             p[i] = p[i] + params.omega * (si - ap) / aii;
         }
     }
-    wg_sum[lid.x] = err;
-    workgroupBarrier();
-    for (var stride = WG / 2u; stride > 0u; stride >>= 1u) {
-        if (lid.x < stride) {
-            wg_sum[lid.x] += wg_sum[lid.x + stride];
-        }
-        workgroupBarrier();
-    }
+    let total = workgroup_sum(lid.x, err);
     if (lid.x == 0u) {
-        partials[wid.x] = wg_sum[0];
+        partials[wid.x] = total;
     }
 }
 
@@ -224,21 +273,9 @@ fn jacobi(
 // once it holds, sets the indirect workgroup count of the remaining iterations to zero.
 @compute @workgroup_size(WG)
 fn finalize(@builtin(local_invocation_id) lid: vec3<u32>) {
-    let count = workgroups_for_particles();
-    var sum = 0.0;
-    for (var k = lid.x; k < count; k += WG) {
-        sum += partials[k];
-    }
-    wg_sum[lid.x] = sum;
-    workgroupBarrier();
-    for (var stride = WG / 2u; stride > 0u; stride >>= 1u) {
-        if (lid.x < stride) {
-            wg_sum[lid.x] += wg_sum[lid.x + stride];
-        }
-        workgroupBarrier();
-    }
+    let total = sum_partials(lid.x);
     if (lid.x == 0u && state.converged == 0u) {
-        let avg = wg_sum[0] / f32(params.n);
+        let avg = total / f32(params.n);
         let l = state.iterations + 1u;
         state.iterations = l;
         state.avg_err = avg;
@@ -246,7 +283,7 @@ fn finalize(@builtin(local_invocation_id) lid: vec3<u32>) {
             state.converged = 1u;
             indirect[0] = 0u;
         }
-        stats[state.slot] = Stat(l, avg, 0u, 0u);
+        stats[state.slot] = Stat(l, avg, state.s_mean, 0u);
     }
 }
 

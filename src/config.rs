@@ -23,6 +23,16 @@ pub const OMEGA: f64 = 0.5;
 /// Minimum Jacobi iterations per substep.
 pub const MIN_ITERATIONS: u32 = 2;
 
+/// What happens to the box mean of the source term s_i before the Jacobi loop.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SourceMean {
+    /// Algorithm 1 as printed: s_i as Eq. 27 gives it.
+    Keep,
+    /// Subtract the box mean of s_i (the periodic PPE's solvability condition).
+    Remove,
+}
+
 /// What the user asked for (CLI flags or test code).
 #[derive(Clone, Debug)]
 pub struct SimInput {
@@ -33,6 +43,7 @@ pub struct SimInput {
     pub substeps: u32,
     pub tolerance: f64,
     pub max_iterations: u32,
+    pub source_mean: SourceMean,
 }
 
 impl Default for SimInput {
@@ -44,6 +55,7 @@ impl Default for SimInput {
             substeps: DEFAULT_SUBSTEPS,
             tolerance: 1e-3,
             max_iterations: 100,
+            source_mean: SourceMean::Keep,
         }
     }
 }
@@ -93,6 +105,7 @@ pub struct SimConfig {
     pub dt_max: f64,
     /// Set when the default Δt was lowered for stability.
     pub dt_note: Option<String>,
+    pub source_mean: SourceMean,
 }
 
 impl SimConfig {
@@ -182,6 +195,7 @@ impl SimConfig {
             cell_size: box_size / grid_n as f64,
             dt_max,
             dt_note,
+            source_mean: input.source_mean,
         })
     }
 }

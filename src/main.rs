@@ -6,7 +6,7 @@ use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand};
 use iisph::app::{self, render::RenderOptions};
-use iisph::config::{SimInput, DEFAULT_SUBSTEPS};
+use iisph::config::{SimInput, SourceMean, DEFAULT_SUBSTEPS};
 use iisph::gpu::{BackendChoice, GpuOptions};
 
 #[derive(Parser, Debug)]
@@ -45,21 +45,26 @@ struct SimArgs {
     #[arg(long, default_value_t = 6000)]
     particles: u32,
     /// Kinematic viscosity ν (box units²/time unit).
-    #[arg(long, default_value_t = 0.1)]
+    #[arg(long, default_value_t = 0.1, allow_negative_numbers = true)]
     viscosity: f64,
     /// Time step of one substep (time units) [default: 1/300, lowered automatically when
     /// unstable; an explicit value beyond the CFL/viscous limit is refused].
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     dt: Option<f64>,
     /// Physics substeps per rendered frame.
     #[arg(long, default_value_t = DEFAULT_SUBSTEPS)]
     substeps: u32,
     /// Stop the Jacobi iterations when the average density error (Eq. 31) is below this fraction (0.001 = 0.1 %).
-    #[arg(long, default_value_t = 1e-3)]
+    #[arg(long, default_value_t = 1e-3, allow_negative_numbers = true)]
     tolerance: f64,
     /// At most this many Jacobi iterations per substep (at least 2 are always done).
     #[arg(long, default_value_t = 100)]
     max_iterations: u32,
+    /// The box mean of the source term s_i: `keep` is Algorithm 1 as printed; `remove`
+    /// subtracts it (the solvability condition of the periodic pressure equation). Without
+    /// a disorder remedy, `remove` lets particles clump and the run fails near t ≈ 2.
+    #[arg(long, value_enum, default_value_t = SourceMean::Keep)]
+    source_mean: SourceMean,
 }
 
 impl SimArgs {
@@ -71,6 +76,7 @@ impl SimArgs {
             substeps: self.substeps,
             tolerance: self.tolerance,
             max_iterations: self.max_iterations,
+            source_mean: self.source_mean,
         }
     }
 }
@@ -98,7 +104,27 @@ struct RenderArgs {
     quiet: bool,
 }
 
+/// Mesa's EGL warns on stderr when XDG_RUNTIME_DIR is unset (headless machines): give it
+/// a private folder before any GPU instance exists.
+fn ensure_runtime_dir() {
+    if std::env::var_os("XDG_RUNTIME_DIR").is_some() {
+        return;
+    }
+    let user = std::env::var("USER").unwrap_or_else(|_| "user".into());
+    let dir = std::env::temp_dir().join(format!("iisph-runtime-{user}"));
+    if std::fs::create_dir_all(&dir).is_ok() {
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            let _ = std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o700));
+        }
+        // Single-threaded here: nothing else reads the environment yet.
+        std::env::set_var("XDG_RUNTIME_DIR", &dir);
+    }
+}
+
 fn main() -> ExitCode {
+    ensure_runtime_dir();
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
     let cli = Cli::parse();
     let result = match cli.command {

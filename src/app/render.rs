@@ -181,7 +181,7 @@ fn render_frames(opts: &RenderOptions, cfg: &SimConfig, gpu: &Gpu, dir: PathBuf)
                     s.wall_s,
                     s.mean_iterations,
                     100.0 * s.max_avg_density_error,
-                    s.gpu_ms_per_substep.map(|ms| format!(", {ms:.3} ms GPU per substep")).unwrap_or_default()
+                    s.gpu_ms_per_substep_median.map(|ms| format!(", {ms:.2} ms GPU per substep (median)")).unwrap_or_default()
                 ),
             );
             Ok(RenderOutcome { dir, record })

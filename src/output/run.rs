@@ -115,8 +115,9 @@ pub struct Summary {
     pub mean_iterations: f64,
     pub max_iterations_seen: u32,
     pub max_avg_density_error: f64,
+    /// Median over frames of (GPU ms of the frame's substeps) / substeps.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub gpu_ms_per_substep: Option<f64>,
+    pub gpu_ms_per_substep_median: Option<f64>,
     pub wall_s: f64,
 }
 
@@ -143,15 +144,22 @@ impl RunRecord {
     pub fn summarize(&mut self, wall_s: f64) {
         let stats: Vec<&SubstepStat> = self.frames.iter().flat_map(|f| f.substeps.iter()).collect();
         let n = stats.len().max(1) as f64;
-        let gpu: Vec<f64> = self.frames.iter().filter(|f| !f.substeps.is_empty()).filter_map(|f| f.gpu_ms).collect();
-        let timed_substeps: usize = self.frames.iter().filter(|f| f.gpu_ms.is_some()).map(|f| f.substeps.len()).sum();
+        // Median over frames of GPU ms per substep: robust to the first frame's warm-up
+        // (pipeline compilation on first use) and to the solver's occasional long frames.
+        let mut per_substep: Vec<f64> = self
+            .frames
+            .iter()
+            .filter(|f| !f.substeps.is_empty())
+            .filter_map(|f| f.gpu_ms.map(|ms| ms / f.substeps.len() as f64))
+            .collect();
+        per_substep.sort_by(f64::total_cmp);
         self.summary = Summary {
             frames_written: self.frames.len() as u32,
             substeps: stats.len() as u64,
             mean_iterations: stats.iter().map(|s| s.iterations as f64).sum::<f64>() / n,
             max_iterations_seen: stats.iter().map(|s| s.iterations).max().unwrap_or(0),
             max_avg_density_error: stats.iter().map(|s| s.avg_density_error as f64).fold(0.0, f64::max),
-            gpu_ms_per_substep: (timed_substeps > 0).then(|| gpu.iter().sum::<f64>() / timed_substeps as f64),
+            gpu_ms_per_substep_median: per_substep.get(per_substep.len() / 2).copied(),
             wall_s,
         };
     }

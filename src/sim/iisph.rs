@@ -5,6 +5,7 @@
 //! once the stop criterion holds, `finalize` zeroes the indirect workgroup count, so the
 //! rest cost almost nothing and no iteration needs a CPU round trip.
 
+use crate::config::SourceMean;
 use crate::gpu::shader::module_with_common;
 use crate::gpu::util::{bind_group, compute_pipeline, storage};
 use crate::sim::params::SimParams;
@@ -25,6 +26,7 @@ pub struct IisphSolver {
     predict: Pass,
     source: Pass,
     begin: Pass,
+    center: Pass,
     accel: Pass,
     jacobi: Pass,
     finalize: Pass,
@@ -38,10 +40,12 @@ pub struct IisphSolver {
     _partials: wgpu::Buffer,
     n: u32,
     max_iterations: u32,
+    remove_source_mean: bool,
 }
 
 impl IisphSolver {
-    /// `stat_slots`: substeps per frame (rows of `stats`).
+    /// `stat_slots`: substeps per frame (rows of `stats`); `source_mean`: whether the box
+    /// mean of s_i is removed before the Jacobi loop.
     pub fn new(
         device: &wgpu::Device,
         p: &SimParams,
@@ -49,6 +53,7 @@ impl IisphSolver {
         particles: &ParticleBuffers,
         cell_range: &wgpu::Buffer,
         stat_slots: u32,
+        source_mean: SourceMean,
     ) -> IisphSolver {
         let module = module_with_common(device, "iisph.wgsl", include_str!("../../shaders/iisph.wgsl"));
         let partials = storage(device, "partials", 4 * workgroups(p.n) as u64);
@@ -95,8 +100,9 @@ impl IisphSolver {
         IisphSolver {
             density: make("density", &[0, 1, 3, 4]),
             predict: make("predict", &[0, 1, 2, 3, 4, 5]),
-            source: make("source", &[0, 1, 3, 4, 5, 6, 7, 8]),
-            begin: make("solver_begin", &[0, 11, 12]),
+            source: make("source", &[0, 1, 3, 4, 5, 6, 7, 8, 10]),
+            begin: make("solver_begin", &[0, 10, 11, 12]),
+            center: make("center_source", &[0, 6, 11]),
             accel: make("pressure_accel", &[0, 1, 3, 4, 8, 9]),
             jacobi: make("jacobi", &[0, 1, 3, 6, 7, 8, 9, 10]),
             finalize: make("finalize", &[0, 10, 11, 12, 13]),
@@ -107,6 +113,7 @@ impl IisphSolver {
             _partials: partials,
             n: p.n,
             max_iterations: p.max_iterations,
+            remove_source_mean: source_mean == SourceMean::Remove,
         }
     }
 
@@ -128,7 +135,10 @@ impl IisphSolver {
         Self::run(pass, &self.density, b, g);
         Self::run(pass, &self.predict, b, g);
         Self::run(pass, &self.source, b, g); // also p⁰ = 0
-        Self::run(pass, &self.begin, b, 1);
+        Self::run(pass, &self.begin, b, 1); // also the box mean of s_i
+        if self.remove_source_mean {
+            Self::run(pass, &self.center, b, g);
+        }
         for _ in 0..self.max_iterations {
             self.run_indirect(pass, &self.accel, b);
             self.run_indirect(pass, &self.jacobi, b);

@@ -47,7 +47,7 @@ pub struct BitonicSort {
 }
 
 impl BitonicSort {
-    /// A sort of `pairs` (len = params.n_padded pairs of vec2<u32>).
+    /// A sort of `pairs` (len = params.n_padded pairs of `vec2<u32>`).
     pub fn new(device: &wgpu::Device, params: &wgpu::Buffer, pairs: &wgpu::Buffer, len: u32) -> BitonicSort {
         assert!(len.is_power_of_two() && len >= BLOCK);
         let module = module_with_common(device, "sort.wgsl", include_str!("../../shaders/sort.wgsl"));

@@ -18,6 +18,8 @@ pub struct SubstepStat {
     pub iterations: u32,
     /// ρ_avg,err (Eq. 31) of the last iteration, as a fraction (0.001 = 0.1 %).
     pub avg_density_error: f32,
+    /// Box mean of s_i = ρ0 − ρ*_i before any removal: minus the mean density bias.
+    pub source_mean: f32,
 }
 
 /// Particle state read back to the host, indexed by original particle id.
@@ -67,7 +69,15 @@ impl Simulation {
         let particles = ParticleBuffers::new(device, x, v);
         let search = GridSearch::new(device, &params, &params_buffer, &particles);
         let stat_slots = cfg.substeps;
-        let solver = IisphSolver::new(device, &params, &params_buffer, &particles, &search.cell_range, stat_slots);
+        let solver = IisphSolver::new(
+            device,
+            &params,
+            &params_buffer,
+            &particles,
+            &search.cell_range,
+            stat_slots,
+            cfg.source_mean,
+        );
         let stats_staging = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("stats staging"),
             size: STAT_BYTES * stat_slots as u64,
@@ -247,6 +257,7 @@ fn parse_stats(bytes: &[u8], count: u32) -> Vec<SubstepStat> {
         .map(|c| SubstepStat {
             iterations: u32::from_le_bytes(c[0..4].try_into().unwrap()),
             avg_density_error: f32::from_le_bytes(c[4..8].try_into().unwrap()),
+            source_mean: f32::from_le_bytes(c[8..12].try_into().unwrap()),
         })
         .collect()
 }

@@ -1,0 +1,378 @@
+//! Golden images and determinism of `iisph render`, through the binary.
+//!
+//! Frames 0 and 10 of `--particles 1500 --frames 11 --size 256` (a 39×39 lattice, t = 0
+//! and t = 10/60) are compared with the references in `assets/golden/`. To create or
+//! update them, run
+//!
+//! ```text
+//! IISPH_UPDATE_GOLDEN=1 cargo test --release --test golden
+//! ```
+//!
+//! look at the images, and commit them.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::sync::OnceLock;
+
+use image::codecs::png::{CompressionType, FilterType, PngEncoder};
+use image::{ExtendedColorType, ImageEncoder, RgbaImage};
+use serde_json::Value;
+
+/// The golden run.
+const GOLDEN_ARGS: [&str; 6] = ["--particles", "1500", "--frames", "11", "--size", "256"];
+/// The frames kept as references.
+const GOLDEN_FRAMES: [u32; 2] = [0, 10];
+/// Largest reference file we are willing to commit.
+const MAX_REFERENCE_BYTES: u64 = 100 * 1024;
+
+/// Folders for the child processes: XDG_RUNTIME_DIR (mode 0700) and Mesa's shader cache,
+/// unless the environment already names them. One fixed place under the temp folder,
+/// shared by the test binaries and kept between runs (the shader cache is worth keeping).
+fn child_env() -> &'static [(&'static str, PathBuf)] {
+    static ENV: OnceLock<Vec<(&'static str, PathBuf)>> = OnceLock::new();
+    ENV.get_or_init(|| {
+        let base = std::env::temp_dir().join("iisph-test-env");
+        let mut vars = Vec::new();
+        let runtime = std::env::var_os("XDG_RUNTIME_DIR").map(PathBuf::from).unwrap_or_else(|| base.join("xdg"));
+        std::fs::create_dir_all(&runtime).unwrap_or_else(|e| panic!("cannot create {}: {e}", runtime.display()));
+        #[cfg(unix)]
+        if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
+            use std::os::unix::fs::PermissionsExt;
+            std::fs::set_permissions(&runtime, std::fs::Permissions::from_mode(0o700)).unwrap();
+        }
+        vars.push(("XDG_RUNTIME_DIR", runtime));
+        let cache = std::env::var_os("MESA_SHADER_CACHE_DIR").map(PathBuf::from).unwrap_or_else(|| base.join("mesa"));
+        std::fs::create_dir_all(&cache).unwrap_or_else(|e| panic!("cannot create {}: {e}", cache.display()));
+        vars.push(("MESA_SHADER_CACHE_DIR", cache));
+        vars
+    })
+}
+
+/// A fresh folder path under the system temp folder, unique to this process and test,
+/// not created; removed (with its contents) when dropped.
+struct Scratch(PathBuf);
+
+impl Scratch {
+    fn new(test: &str) -> Scratch {
+        let path = std::env::temp_dir().join(format!("iisph-golden-{}-{test}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&path);
+        Scratch(path)
+    }
+
+    fn path(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+/// `iisph render ARGS --out DIR -q`, which must succeed.
+fn render(args: &[&str], dir: &Path) -> Output {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_iisph"));
+    for (k, v) in child_env() {
+        cmd.env(k, v);
+    }
+    let out = cmd.arg("render").args(args).arg("--out").arg(dir).arg("-q").output().expect("cannot start iisph");
+    assert!(
+        out.status.success(),
+        "iisph render {} failed ({}): {}",
+        args.join(" "),
+        out.status,
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
+fn frame_path(dir: &Path, k: u32) -> PathBuf {
+    dir.join(format!("frame_{k:05}.png"))
+}
+
+fn decode(path: &Path) -> RgbaImage {
+    image::open(path).unwrap_or_else(|e| panic!("cannot decode {}: {e}", path.display())).to_rgba8()
+}
+
+/// Frames 0 to 10 of the golden run on `backend` (None: the default adapter), decoded;
+/// the run folder is removed again.
+fn golden_run(backend: Option<&str>) -> Vec<RgbaImage> {
+    let dir = Scratch::new(&format!("run-{}", backend.unwrap_or("default")));
+    let mut args = GOLDEN_ARGS.to_vec();
+    if let Some(b) = backend {
+        args.extend(["--backend", b]);
+    }
+    render(&args, dir.path());
+    let adapter = read_json(&dir.path().join("run.json"))["adapter"].as_str().unwrap_or("?").to_string();
+    eprintln!("golden run on {adapter}");
+    (0..11).map(|k| decode(&frame_path(dir.path(), k))).collect()
+}
+
+/// The golden run on the default adapter, once per test binary.
+fn default_frames() -> &'static [RgbaImage] {
+    static FRAMES: OnceLock<Vec<RgbaImage>> = OnceLock::new();
+    FRAMES.get_or_init(|| golden_run(None))
+}
+
+fn reference_path(k: u32) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/golden").join(format!("tg1500_256_frame{k:02}.png"))
+}
+
+fn updating() -> bool {
+    std::env::var("IISPH_UPDATE_GOLDEN").is_ok_and(|v| v == "1")
+}
+
+/// The committed reference for frame `k` (the freshly rendered frame while updating, so
+/// the tests do not read files that another test is writing).
+fn reference(k: u32) -> RgbaImage {
+    if updating() {
+        return default_frames()[k as usize].clone();
+    }
+    let path = reference_path(k);
+    if !path.exists() {
+        panic!(
+            "missing golden reference {}: create it with `IISPH_UPDATE_GOLDEN=1 cargo test --release --test golden`, \
+             look at the image, and commit it",
+            path.display()
+        );
+    }
+    decode(&path)
+}
+
+/// Writes `img` as a compact PNG to `path` (temporary file, then rename).
+fn write_reference(path: &Path, img: &RgbaImage) {
+    std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+    let mut png = Vec::new();
+    PngEncoder::new_with_quality(&mut png, CompressionType::Best, FilterType::Adaptive)
+        .write_image(img.as_raw(), img.width(), img.height(), ExtendedColorType::Rgba8)
+        .unwrap();
+    assert!(
+        png.len() as u64 <= MAX_REFERENCE_BYTES,
+        "{} would be {} bytes, over the {MAX_REFERENCE_BYTES}-byte budget",
+        path.display(),
+        png.len()
+    );
+    let tmp = path.with_extension("png.tmp");
+    std::fs::write(&tmp, &png).unwrap();
+    std::fs::rename(&tmp, path).unwrap();
+    println!("IISPH_UPDATE_GOLDEN=1: wrote {} ({} bytes)", path.display(), png.len());
+}
+
+/// How far one frame is from another.
+#[derive(Debug)]
+struct Diff {
+    /// Mean |a − b| over every pixel's R, G and B, in 8-bit levels.
+    mean_abs: f64,
+    /// Fraction of pixels where some channel (alpha included) differs by more than
+    /// `OUTLIER_LEVELS`.
+    outliers: f64,
+    /// Largest difference of any channel.
+    max: u8,
+}
+
+/// A channel difference above this counts a pixel as an outlier.
+const OUTLIER_LEVELS: u8 = 32;
+/// Largest mean absolute difference, in levels of 255.
+const MAX_MEAN_ABS: f64 = 1.0;
+/// Largest fraction of outlier pixels.
+const MAX_OUTLIERS: f64 = 0.005;
+
+fn diff(a: &RgbaImage, b: &RgbaImage) -> Diff {
+    assert_eq!(a.dimensions(), b.dimensions(), "frame sizes differ");
+    let (mut sum, mut outliers, mut max) = (0u64, 0u64, 0u8);
+    for (p, q) in a.pixels().zip(b.pixels()) {
+        let d: Vec<u8> = p.0.iter().zip(q.0.iter()).map(|(x, y)| x.abs_diff(*y)).collect();
+        sum += d[..3].iter().map(|&x| x as u64).sum::<u64>();
+        outliers += u64::from(d.iter().any(|&x| x > OUTLIER_LEVELS));
+        max = max.max(*d.iter().max().unwrap());
+    }
+    let pixels = (a.width() as u64 * a.height() as u64) as f64;
+    Diff { mean_abs: sum as f64 / (3.0 * pixels), outliers: outliers as f64 / pixels, max }
+}
+
+/// The golden tolerance: a frame matches its reference when
+///
+/// * the mean absolute difference over all pixels' R, G, B is at most 1.0 level (of 255),
+///   and
+/// * at most 0.5 % of the pixels (327 of 256×256) differ by more than 32 levels in any
+///   channel.
+///
+/// Why: another adapter (or driver version) computes the same f32 physics with different
+/// rounding (fused multiply-adds, reduction order, `exp`/`sqrt` precision), which moves
+/// particles by tiny amounts. That changes colours by a level or two (speed → viridis)
+/// and moves a few disc edges across pixel centres, giving some large but isolated pixel
+/// differences: a disc is ≈ 6.6 px wide here, so one edge shift touches a handful of
+/// pixels, and 0.5 % allows dozens of such shifts. The GL backend of llvmpipe, whose
+/// frame 10 is not bit-identical to Vulkan's, passes with a wide margin
+/// (`gl_backend_matches_the_references`). Anything really wrong moves most discs or
+/// changes most colours: the Taylor–Green frame one step later already fails, and so do
+/// a swapped colour channel and frame 10 against frame 0
+/// (`the_tolerance_rejects_wrong_frames`).
+fn matches(d: &Diff) -> bool {
+    d.mean_abs <= MAX_MEAN_ABS && d.outliers <= MAX_OUTLIERS
+}
+
+fn describe(d: &Diff) -> String {
+    format!(
+        "mean |Δ| = {:.4} levels (limit {MAX_MEAN_ABS}), {:.3} % of pixels off by > {OUTLIER_LEVELS} (limit {:.1} %), \
+         max Δ = {}",
+        d.mean_abs,
+        100.0 * d.outliers,
+        100.0 * MAX_OUTLIERS,
+        d.max
+    )
+}
+
+#[test]
+fn golden_frames_match_the_references() {
+    let frames = default_frames();
+    for k in GOLDEN_FRAMES {
+        let path = reference_path(k);
+        let frame = &frames[k as usize];
+        if updating() {
+            write_reference(&path, frame);
+            continue;
+        }
+        let d = diff(frame, &reference(k));
+        eprintln!("frame {k} vs {}: {}", path.display(), describe(&d));
+        assert!(
+            matches(&d),
+            "frame {k} differs from {}: {}. If the change is intended, update the references with \
+             IISPH_UPDATE_GOLDEN=1 cargo test --release --test golden",
+            path.display(),
+            describe(&d)
+        );
+    }
+}
+
+/// viridis' green channel (8-bit sRGB) at t = 0, 0.25, 0.5, 0.75, 1 (matplotlib's table);
+/// it rises monotonically, so it reads the speed back from a pixel.
+const VIRIDIS_GREEN: [f64; 5] = [1.0, 82.0, 144.0, 201.0, 231.0];
+
+fn viridis_green(t: f64) -> f64 {
+    let x = t.clamp(0.0, 1.0) * 4.0;
+    let i = (x.floor() as usize).min(3);
+    VIRIDIS_GREEN[i] + (x - i as f64) * (VIRIDIS_GREEN[i + 1] - VIRIDIS_GREEN[i])
+}
+
+#[test]
+fn frame_0_shows_the_taylor_green_cells() {
+    // Independent of the references (so a broken program cannot write bad ones unnoticed):
+    // at t = 0 every disc of the 39×39 lattice has the analytic speed
+    // |u| = √(sin²x cos²y + cos²x sin²y), zero at the vortex centres (π/2 + kπ, π/2 + lπ)
+    // and at the cell corners (kπ, lπ), one midway along the cell edges.
+    let frame = &default_frames()[0];
+    let (n, size) = (39u32, frame.width());
+    let (l, dx) = (std::f64::consts::TAU, std::f64::consts::TAU / 39.0);
+    let mut worst = (0.0f64, String::new());
+    let (mut dark, mut bright) = (0, 0);
+    for j in 0..n {
+        for i in 0..n {
+            let (x, y) = ((i as f64 + 0.5) * dx, (j as f64 + 0.5) * dx);
+            let speed = (x.sin().powi(2) * y.cos().powi(2) + x.cos().powi(2) * y.sin().powi(2)).sqrt();
+            // y up: y = 0 is the bottom row.
+            let col = ((x / l * size as f64) as u32).min(size - 1);
+            let row = (((1.0 - y / l) * size as f64) as u32).min(size - 1);
+            let got = frame.get_pixel(col, row)[1] as f64;
+            let err = (got - viridis_green(speed)).abs();
+            if err > worst.0 {
+                worst = (err, format!("particle ({i}, {j}) at pixel ({col}, {row}): speed {speed:.3}, green {got}"));
+            }
+            dark += usize::from(speed < 0.1);
+            bright += usize::from(speed > 0.95);
+        }
+    }
+    eprintln!("frame 0: worst green-channel error {:.1} levels, {}", worst.0, worst.1);
+    assert!(dark >= 8 && bright >= 8, "the lattice samples both ends of the speed range");
+    assert!(worst.0 <= 12.0, "frame 0 is not the Taylor–Green speed field: {}", worst.1);
+}
+
+#[test]
+fn references_are_small() {
+    if updating() {
+        return; // being written right now
+    }
+    for k in GOLDEN_FRAMES {
+        let path = reference_path(k);
+        let len = std::fs::metadata(&path)
+            .unwrap_or_else(|e| {
+                panic!(
+                    "missing golden reference {}: {e}; create it with IISPH_UPDATE_GOLDEN=1 cargo test --release \
+                     --test golden",
+                    path.display()
+                )
+            })
+            .len();
+        assert!(len <= MAX_REFERENCE_BYTES, "{} is {len} bytes", path.display());
+        assert_eq!(decode(&path).dimensions(), (256, 256));
+    }
+}
+
+#[test]
+fn gl_backend_matches_the_references() {
+    // A second adapter (llvmpipe through EGL/GL, its own shader compilation): the kind
+    // of difference the tolerance is for.
+    let frames = golden_run(Some("gl"));
+    for k in GOLDEN_FRAMES {
+        let d = diff(&frames[k as usize], &reference(k));
+        eprintln!("GL frame {k} vs reference: {}", describe(&d));
+        assert!(matches(&d), "GL frame {k}: {}", describe(&d));
+    }
+}
+
+#[test]
+fn the_tolerance_rejects_wrong_frames() {
+    let frames = default_frames();
+    // The wrong time: frame 10 against frame 0's reference, and one frame early.
+    let d = diff(&frames[10], &reference(0));
+    eprintln!("frame 10 vs reference 0: {}", describe(&d));
+    assert!(!matches(&d), "frame 10 passes as frame 0: {}", describe(&d));
+    let d = diff(&frames[9], &reference(10));
+    eprintln!("frame 9 vs reference 10: {}", describe(&d));
+    assert!(!matches(&d), "frame 9 passes as frame 10: {}", describe(&d));
+    // A wrong colour map: red and blue swapped.
+    let mut swapped = reference(0);
+    for p in swapped.pixels_mut() {
+        p.0.swap(0, 2);
+    }
+    let d = diff(&frames[0], &swapped);
+    eprintln!("frame 0 vs reference 0 with R and B swapped: {}", describe(&d));
+    assert!(!matches(&d), "a swapped colour map passes: {}", describe(&d));
+}
+
+fn read_json(path: &Path) -> Value {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));
+    serde_json::from_str(&text).unwrap_or_else(|e| panic!("{} is not JSON: {e}", path.display()))
+}
+
+/// run.json without what legitimately changes from run to run: wall-clock and GPU times.
+fn without_timings(mut j: Value) -> Value {
+    let summary = j["summary"].as_object_mut().expect("summary");
+    assert!(summary.remove("wall_s").is_some(), "summary has wall_s");
+    summary.remove("gpu_ms_per_substep_median");
+    for f in j["frames"].as_array_mut().expect("frames") {
+        f.as_object_mut().unwrap().remove("gpu_ms");
+    }
+    j
+}
+
+#[test]
+fn identical_runs_write_identical_output() {
+    let args = ["--particles", "900", "--frames", "6", "--size", "128"];
+    let (a, b) = (Scratch::new("det-a"), Scratch::new("det-b"));
+    render(&args, a.path());
+    render(&args, b.path());
+    for k in 0..6 {
+        let (pa, pb) = (frame_path(a.path(), k), frame_path(b.path(), k));
+        let (fa, fb) = (std::fs::read(&pa).unwrap(), std::fs::read(&pb).unwrap());
+        assert!(fa == fb, "frame {k}: {} and {} differ", pa.display(), pb.display());
+    }
+    let (ja, jb) = (read_json(&a.path().join("run.json")), read_json(&b.path().join("run.json")));
+    let frames = ja["frames"].as_array().expect("frames");
+    assert_eq!(frames.len(), 6);
+    assert_eq!(frames[5]["substeps"].as_array().unwrap().len(), 5);
+    let (ja, jb) = (without_timings(ja), without_timings(jb));
+    assert_eq!(ja["frames"], jb["frames"], "per-substep statistics differ between identical runs");
+    assert_eq!(ja, jb, "run.json differs beyond its timings");
+}

@@ -1,0 +1,109 @@
+//! One GPU substep (f32) against the CPU f64 reference (src/reference), pass by pass, on
+//! 1024 randomly perturbed periodic particles with a random smooth velocity field.
+//!
+//! Tolerances, from f32 round-off (measured on lavapipe in brackets): positions near
+//! L = 2π carry ±2.4e-7 absolute error, so distances r ≈ h carry ~1e-6 relative error and
+//! kernel values a few 1e-6; sums of ~21 terms add a few ulp. Hence ρ (≈ 1) within 1e-5
+//! [1.2e-6], a_ii within 1e-4 relative [1.7e-6], s_i, a difference of O(1) densities,
+//! within 2e-5 absolute [1.2e-6]. The pressure solve is linear in s with 20 iterations:
+//! 1e-3 of max |p| [1.1e-5]. The perturbed lattice's mean summation density exceeds ρ0,
+//! which no pressure can correct in a periodic box, so p carries a uniform offset of ~4e3
+//! whose f32 ulp (≈ 2.4e-4) enters a^p through the non-zero Σ_j ∇W_ij of a disordered
+//! neighbourhood: velocity within 5e-4 absolute [9.9e-5], position (Δt·v) within 2e-6
+//! [3.7e-7].
+mod common;
+
+use iisph::config::{SimConfig, SimInput};
+use iisph::reference::{min_image, substep, RefParams};
+use iisph::sim::{Field, Simulation};
+use rand::{Rng, SeedableRng};
+
+fn max_abs(v: impl Iterator<Item = f64>) -> f64 {
+    v.fold(0.0, |a, b| a.max(b.abs()))
+}
+
+#[test]
+fn one_substep_matches_the_f64_reference_pass_by_pass() {
+    let iterations = 20;
+    // A tolerance that is never met: both sides run exactly `iterations` Jacobi steps.
+    let input = SimInput { particles: 1024, tolerance: 1e-12, max_iterations: iterations, ..Default::default() };
+    let cfg = SimConfig::new(&input).unwrap();
+    let mut rng = rand::rngs::SmallRng::seed_from_u64(2024);
+    let l = cfg.box_size;
+    let n = cfg.n_side as usize;
+    let mut x = Vec::new();
+    for j in 0..n {
+        for i in 0..n {
+            let px = (i as f64 + 0.5 + rng.random_range(-0.15..0.15)) * cfg.dx;
+            let py = (j as f64 + 0.5 + rng.random_range(-0.15..0.15)) * cfg.dx;
+            x.push([px.rem_euclid(l) as f32, py.rem_euclid(l) as f32]);
+        }
+    }
+    let a: [f64; 6] = std::array::from_fn(|_| rng.random_range(-0.5..0.5));
+    let phase: [f64; 4] = std::array::from_fn(|_| rng.random_range(0.0..std::f64::consts::TAU));
+    let v: Vec<[f32; 2]> = x
+        .iter()
+        .map(|p| {
+            let (px, py) = (p[0] as f64, p[1] as f64);
+            let u = a[0] * (py + phase[0]).sin() + a[1] * (2.0 * px + phase[1]).cos() + a[4] * (px + py).sin();
+            let w = a[2] * (px + phase[2]).sin() + a[3] * (px + 2.0 * py + phase[3]).cos() + a[5] * (px - py).cos();
+            [u as f32, w as f32]
+        })
+        .collect();
+
+    let gpu = common::gpu();
+    let mut sim = Simulation::new(gpu, &cfg, &x, &v);
+    let stats = sim.step(gpu, 1);
+    assert_eq!(stats[0].iterations, iterations);
+    let rho = sim.read_scalar(gpu, Field::Density);
+    let a_ii = sim.read_scalar(gpu, Field::Diagonal);
+    let s = sim.read_scalar(gpu, Field::Source);
+    let p = sim.read_scalar(gpu, Field::Pressure);
+    let state = sim.read_state(gpu);
+
+    let params = RefParams {
+        box_size: cfg.box_size,
+        h: cfg.h,
+        mass: cfg.mass,
+        rho0: cfg.rho0,
+        nu: cfg.nu,
+        dt: cfg.dt,
+        omega: cfg.omega,
+        tolerance: cfg.tolerance,
+        min_iterations: cfg.min_iterations,
+        max_iterations: cfg.max_iterations,
+    };
+    let x64: Vec<[f64; 2]> = x.iter().map(|p| [p[0] as f64, p[1] as f64]).collect();
+    let v64: Vec<[f64; 2]> = v.iter().map(|p| [p[0] as f64, p[1] as f64]).collect();
+    let r = substep(&params, &x64, &v64);
+    assert_eq!(r.iterations, iterations);
+
+    let count = x.len();
+    let d_rho = max_abs((0..count).map(|i| rho[i] as f64 - r.rho[i]));
+    let aii_scale = max_abs(r.a_ii.iter().copied());
+    let d_aii = max_abs((0..count).map(|i| a_ii[i] as f64 - r.a_ii[i])) / aii_scale;
+    let s_scale = max_abs(r.s.iter().copied());
+    let d_s = max_abs((0..count).map(|i| s[i] as f64 - r.s[i]));
+    let p_scale = max_abs(r.p.iter().copied());
+    let d_p = max_abs((0..count).map(|i| p[i] as f64 - r.p[i])) / p_scale;
+    let d_v =
+        max_abs((0..count).flat_map(|i| (0..2).map(move |k| (i, k))).map(|(i, k)| state.vel[i][k] as f64 - r.v[i][k]));
+    let d_x = max_abs(
+        (0..count)
+            .flat_map(|i| (0..2).map(move |k| (i, k)))
+            .map(|(i, k)| min_image(state.pos[i][k] as f64 - r.x[i][k], l)),
+    );
+    eprintln!(
+        "max errors: rho {d_rho:.2e}, a_ii {d_aii:.2e} rel, s {d_s:.2e} (|s| ≤ {s_scale:.2e}), p {d_p:.2e} rel \
+         (|p| ≤ {p_scale:.3e}), v {d_v:.2e}, x {d_x:.2e}; reference error {:.3e}, GPU {:.3e}",
+        r.avg_density_error, stats[0].avg_density_error
+    );
+    assert!(d_rho < 1e-5, "density {d_rho}");
+    assert!(d_aii < 1e-4, "a_ii {d_aii}");
+    assert!(d_s < 2e-5, "source {d_s}");
+    assert!(d_p < 1e-3, "pressure {d_p}");
+    assert!(d_v < 5e-4, "velocity {d_v}");
+    assert!(d_x < 2e-6, "position {d_x}");
+    let d_err = (stats[0].avg_density_error as f64 - r.avg_density_error).abs() / r.avg_density_error;
+    assert!(d_err < 2e-2, "average density error {} vs {}", stats[0].avg_density_error, r.avg_density_error);
+}
