@@ -1,6 +1,7 @@
 // common.wgsl — prepended to every simulation shader (see src/gpu/shader.rs):
 // the parameter block, the 2D cubic-spline kernel (twin of src/kernel.rs), the periodic
-// minimum image and the 3×3 cell neighbourhood of the uniform grid.
+// minimum image, and the neighbour search's cell keys and 3×3 cell neighbourhood, for
+// both the dense grid and the compact hash (paper §7.1–7.2; src/sim/neighbors.rs).
 
 struct Params {
     n: u32,              // particle count
@@ -20,9 +21,9 @@ struct Params {
     min_iterations: u32, // at least this many Jacobi iterations
     sigma: f32,          // kernel normalisation 10/(7π h²)
     eps_visc: f32,       // 0.01 h² (Morris et al. 1997 regulariser)
+    search: u32,         // neighbour search: SEARCH_HASH bit (else dense grid), SEARCH_UNBOUNDED bit
+    hash_size: u32,      // m, the hash table's slots (compact hash); cell_range has m + 1 entries
     _pad0: u32,
-    _pad1: u32,
-    _pad2: u32,
 }
 
 @group(0) @binding(0) var<uniform> params: Params;
@@ -63,14 +64,37 @@ fn grad_w(xij: vec2<f32>, r: f32) -> vec2<f32> {
     return kernel_dw(r) / r * xij;
 }
 
-// Periodic minimum image of a difference vector.
+// Bits of `params.search` (twins in src/sim/neighbors.rs).
+const SEARCH_HASH: u32 = 1u;      // compact hashing: keys and cell_range are hash slots
+const SEARCH_UNBOUNDED: u32 = 2u; // no periodic box: no minimum image, no cell wrap (hash only)
+
+// Primes of the spatial hash (paper §7.1.1; Teschner et al. 2003).
+const HASH_P1: u32 = 73856093u;
+const HASH_P2: u32 = 19349663u;
+
+fn search_hash() -> bool {
+    return (params.search & SEARCH_HASH) != 0u;
+}
+
+fn search_periodic() -> bool {
+    return (params.search & SEARCH_UNBOUNDED) == 0u;
+}
+
+// Periodic minimum image of a difference vector (the difference itself when unbounded).
 fn min_image(d: vec2<f32>) -> vec2<f32> {
+    if (!search_periodic()) {
+        return d;
+    }
     return d - params.box_size * round(d / params.box_size);
 }
 
-// Cell coordinates of a position in [0, L)².
+// Cell coordinates of a position. Periodic: clamped into [0, grid_n)² (positions are in
+// [0, L)²). Unbounded: ⌊x/d⌋ as i32, any sign, carried bit for bit in a vec2<u32>.
 fn cell_of(x: vec2<f32>) -> vec2<u32> {
     let c = vec2<i32>(floor(x / params.cell_size));
+    if (!search_periodic()) {
+        return bitcast<vec2<u32>>(c);
+    }
     let g = i32(params.grid_n);
     return vec2<u32>(clamp(c, vec2<i32>(0), vec2<i32>(g - 1)));
 }
@@ -79,14 +103,67 @@ fn cell_index(c: vec2<u32>) -> u32 {
     return c.y * params.grid_n + c.x;
 }
 
-// The 9 cells around cell c, wrapped periodically (grid_n ≥ 3, so they are distinct).
+// Compact-hash slot of the cell with (signed) coordinates c:
+// ((c.x·p1) xor (c.y·p2)) mod m in wrapping u32 arithmetic (twin: `hash_cell` in
+// src/sim/neighbors.rs), so negative coordinates hash like any other.
+fn hash_cell(c: vec2<i32>) -> u32 {
+    return ((bitcast<u32>(c.x) * HASH_P1) ^ (bitcast<u32>(c.y) * HASH_P2)) % params.hash_size;
+}
+
+// The sort key of a particle in cell c, which is also its cell's index into cell_range.
+fn cell_key(c: vec2<u32>) -> u32 {
+    if (search_hash()) {
+        return hash_cell(bitcast<vec2<i32>>(c));
+    }
+    return cell_index(c);
+}
+
+// Entries of cell_range: grid_n² cells, or m hash slots plus one always-empty entry.
+fn table_len() -> u32 {
+    if (search_hash()) {
+        return params.hash_size + 1u;
+    }
+    return params.grid_n * params.grid_n;
+}
+
+// The 9 entries of cell_range around cell c that a query visits.
+//
+// Grid: the 9 cells, wrapped periodically (grid_n ≥ 3, so they are distinct).
+//
+// Hash: the slots of the 9 cells (wrapped first when periodic, so a cell and its periodic
+// image are one cell). Two of the 9 may hash to one slot; such a repeat is replaced by
+// slot m, which is always empty, so every slot — and so every particle — is visited at
+// most once. A visited slot may also hold particles of far cells that collide in the
+// hash; the caller's test r < support rejects them: the cell size d is ≥ the support,
+// so any particle within the support of x_i lies in one of the 9 cells around x_i's cell,
+// and a particle the test accepts is therefore a true neighbour whatever slot it came
+// through. Every true neighbour is found, since its cell's slot is among the 9.
 fn neighbour_cells(c: vec2<u32>) -> array<u32, 9> {
     var cells: array<u32, 9>;
-    let g = params.grid_n;
+    if (!search_hash()) {
+        let g = params.grid_n;
+        for (var k = 0u; k < 9u; k++) {
+            let cx = (c.x + g + (k % 3u) - 1u) % g;
+            let cy = (c.y + g + (k / 3u) - 1u) % g;
+            cells[k] = cy * g + cx;
+        }
+        return cells;
+    }
+    let ci = bitcast<vec2<i32>>(c);
+    let g = i32(params.grid_n);
+    let periodic = search_periodic();
     for (var k = 0u; k < 9u; k++) {
-        let cx = (c.x + g + (k % 3u) - 1u) % g;
-        let cy = (c.y + g + (k / 3u) - 1u) % g;
-        cells[k] = cy * g + cx;
+        var nc = ci + vec2<i32>(i32(k % 3u) - 1, i32(k / 3u) - 1);
+        if (periodic) {
+            nc = (nc + vec2<i32>(g)) % vec2<i32>(g);
+        }
+        var slot = hash_cell(nc);
+        for (var j = 0u; j < k; j++) {
+            if (cells[j] == slot) {
+                slot = params.hash_size;
+            }
+        }
+        cells[k] = slot;
     }
     return cells;
 }

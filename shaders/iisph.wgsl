@@ -15,9 +15,9 @@ struct SolverState {
 
 struct Stat {
     iterations: u32,
-    avg_err: f32,
-    s_mean: f32,
-    _pad1: u32,
+    avg_err: f32,  // ρ_avg,err of the last iteration (Eq. 31)
+    s_mean: f32,   // box mean of s_i
+    max_err: f32,  // max_i |ρ_err,i| of the last iteration (Eq. 30)
 }
 
 @group(0) @binding(1) var<storage, read_write> pos: array<vec2<f32>>;
@@ -29,12 +29,32 @@ struct Stat {
 @group(0) @binding(7) var<storage, read_write> a_ii: array<f32>;
 @group(0) @binding(8) var<storage, read_write> p: array<f32>;
 @group(0) @binding(9) var<storage, read_write> a_p: array<vec2<f32>>;
-@group(0) @binding(10) var<storage, read_write> partials: array<f32>;
+@group(0) @binding(10) var<storage, read_write> partials: array<vec2<f32>>; // per workgroup: (sum, max)
 @group(0) @binding(11) var<storage, read_write> state: SolverState;
 @group(0) @binding(12) var<storage, read_write> indirect: array<u32, 3>;
 @group(0) @binding(13) var<storage, read_write> stats: array<Stat>;
+@group(0) @binding(14) var<storage, read_write> shift: array<vec4<f32>>; // (δr_i, δv_i)
+@group(0) @binding(15) var<uniform> remedy: Remedy;
+
+// Particle shifting (Lind et al. 2012 with Skillen et al. 2013's D = A h U Δt and
+// Monaghan's anti-clump weight 1 + R (W_ij/W(Δx))^n, as in Sun et al. 2017).
+struct Remedy {
+    a: f32,     // A, the shifting coefficient
+    w_dx: f32,  // W(Δx), the kernel at the lattice spacing
+    r: f32,     // R = 0.2
+    n: f32,     // n = 4
+    u: f32,     // U, the velocity scale of D
+    n_side: u32, // lattice side n (remeshing)
+    dx: f32,     // lattice spacing (remeshing)
+    _pad0: f32,
+}
+
+@group(0) @binding(16) var<storage, read_write> remesh_pos: array<vec2<f32>>;
+@group(0) @binding(17) var<storage, read_write> remesh_vel: array<vec2<f32>>;
+@group(0) @binding(18) var<storage, read_write> remesh_id: array<u32>;
 
 var<workgroup> wg_sum: array<f32, WG>;
+var<workgroup> wg_max: array<f32, WG>;
 
 fn workgroups_for_particles() -> u32 {
     return (params.n + WG - 1u) / WG;
@@ -110,7 +130,7 @@ fn source(
     }
     let total = workgroup_sum(lid.x, si);
     if (lid.x == 0u) {
-        partials[wid.x] = total;
+        partials[wid.x] = vec2<f32>(total, 0.0);
     }
 }
 
@@ -145,34 +165,44 @@ fn source_and_diagonal(i: u32) -> f32 {
     return si;
 }
 
-// Sum of `value` over the workgroup (a fixed tree: deterministic); valid in thread 0,
-// returned to all. Every invocation of the workgroup must call it.
+// Sum of `value` over the workgroup (a fixed tree: deterministic), returned to all.
+// Every invocation of the workgroup must call it.
 fn workgroup_sum(t: u32, value: f32) -> f32 {
-    wg_sum[t] = value;
+    return workgroup_reduce(t, vec2<f32>(value, 0.0)).x;
+}
+
+// (Σ x, max y) over the workgroup, by a fixed tree; returned to all invocations.
+fn workgroup_reduce(t: u32, value: vec2<f32>) -> vec2<f32> {
+    wg_sum[t] = value.x;
+    wg_max[t] = value.y;
     workgroupBarrier();
     for (var stride = WG / 2u; stride > 0u; stride >>= 1u) {
         if (t < stride) {
             wg_sum[t] += wg_sum[t + stride];
+            wg_max[t] = max(wg_max[t], wg_max[t + stride]);
         }
         workgroupBarrier();
     }
-    return wg_sum[0];
+    let result = vec2<f32>(wg_sum[0], wg_max[0]);
+    workgroupBarrier();
+    return result;
 }
 
-// Sum of the per-workgroup partials in a fixed order, by one workgroup.
-fn sum_partials(t: u32) -> f32 {
-    var sum = 0.0;
+// (Σ sums, max maxima) of the per-workgroup partials in a fixed order, by one workgroup.
+fn reduce_partials(t: u32) -> vec2<f32> {
+    var acc = vec2<f32>(0.0);
     for (var k = t; k < workgroups_for_particles(); k += WG) {
-        sum += partials[k];
+        let q = partials[k];
+        acc = vec2<f32>(acc.x + q.x, max(acc.y, q.y));
     }
-    return workgroup_sum(t, sum);
+    return workgroup_reduce(t, acc);
 }
 
 // Resets the solver state for this substep, arms the indirect dispatch of the loop and
 // records the box mean of s_i (from the partials of `source`).
 @compute @workgroup_size(WG)
 fn solver_begin(@builtin(local_invocation_id) lid: vec3<u32>) {
-    let total = sum_partials(lid.x);
+    let total = reduce_partials(lid.x).x;
     if (lid.x != 0u) {
         return;
     }
@@ -262,7 +292,7 @@ fn jacobi(
             p[i] = p[i] + params.omega * (si - ap) / aii;
         }
     }
-    let total = workgroup_sum(lid.x, err);
+    let total = workgroup_reduce(lid.x, vec2<f32>(err, err));
     if (lid.x == 0u) {
         partials[wid.x] = total;
     }
@@ -273,9 +303,9 @@ fn jacobi(
 // once it holds, sets the indirect workgroup count of the remaining iterations to zero.
 @compute @workgroup_size(WG)
 fn finalize(@builtin(local_invocation_id) lid: vec3<u32>) {
-    let total = sum_partials(lid.x);
+    let total = reduce_partials(lid.x);
     if (lid.x == 0u && state.converged == 0u) {
-        let avg = total / f32(params.n);
+        let avg = total.x / f32(params.n);
         let l = state.iterations + 1u;
         state.iterations = l;
         state.avg_err = avg;
@@ -283,22 +313,118 @@ fn finalize(@builtin(local_invocation_id) lid: vec3<u32>) {
             state.converged = 1u;
             indirect[0] = 0u;
         }
-        stats[state.slot] = Stat(l, avg, state.s_mean, 0u);
+        stats[state.slot] = Stat(l, avg, state.s_mean, total.y);
     }
 }
 
-// Symplectic Euler with the final pressure: v = v* + Δt a^p, x = x + Δt v, wrapped into [0, L)².
+// Particle shifting, computed on the cell-ordered start-of-substep positions (so the
+// neighbour query is exact) and applied by `integrate_shifted`:
+// δr_i = −A h U Δt Σ_j (m_j/ρ_j) (1 + R (W_ij/W(Δx))^n) ∇W_ij, and the velocity is
+// carried to the shifted position to first order, δv_i = (∇v)_i δr_i with
+// (∇v)_i δr = Σ_j (m_j/ρ_j) (v_j − v_i) (∇W_ij · δr).
 @compute @workgroup_size(WG)
-fn integrate(@builtin(global_invocation_id) gid: vec3<u32>) {
+fn shift_particles(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
     if (i >= params.n) {
         return;
     }
+    let xi = pos[i];
+    let vi = vel[i];
+    let cells = neighbour_cells(cell_of(xi));
+    let h2 = params.support * params.support;
+    var grad_c = vec2<f32>(0.0);
+    for (var c = 0u; c < 9u; c++) {
+        let range = cell_range[cells[c]];
+        for (var j = range.x; j < range.y; j++) {
+            let xij = min_image(xi - pos[j]);
+            let r2 = dot(xij, xij);
+            if (r2 < h2 && j != i) {
+                let r = sqrt(r2);
+                let f = kernel_w(r) / remedy.w_dx;
+                grad_c += (1.0 + remedy.r * pow(f, remedy.n)) / rho[j] * grad_w(xij, r);
+            }
+        }
+    }
+    let dr = -remedy.a * params.h * remedy.u * params.dt * params.mass * grad_c;
+    var dv = vec2<f32>(0.0);
+    for (var c = 0u; c < 9u; c++) {
+        let range = cell_range[cells[c]];
+        for (var j = range.x; j < range.y; j++) {
+            let xij = min_image(xi - pos[j]);
+            let r2 = dot(xij, xij);
+            if (r2 < h2 && j != i) {
+                dv += (vel[j] - vi) * (dot(grad_w(xij, sqrt(r2)), dr) / rho[j]);
+            }
+        }
+    }
+    shift[i] = vec4<f32>(dr, params.mass * dv);
+}
+
+// Remeshing (Koumoutsakos 1997; Chaniotis et al. 2002): particle k goes back to lattice
+// site X_k and takes the velocity interpolated there with the M4' kernel (Monaghan 1985),
+// a tensor product of 1D weights with support ±2Δx, which reproduces polynomials up to
+// degree 2 and so smooths the flow far less than the SPH kernel would:
+// v(X_k) = Σ_j v_j M4'(X_k − x_j) / Σ_j M4'(X_k − x_j). The ±2Δx square lies inside the
+// 3×3 cells (cell ≥ support = 2.6Δx). Writes the other particle set, which the host then
+// sorts again.
+fn m4prime(q: f32) -> f32 {
+    let a = abs(q);
+    if (a < 1.0) {
+        return 1.0 - 2.5 * a * a + 1.5 * a * a * a;
+    }
+    if (a < 2.0) {
+        return 0.5 * (2.0 - a) * (2.0 - a) * (1.0 - a);
+    }
+    return 0.0;
+}
+
+@compute @workgroup_size(WG)
+fn remesh(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let k = gid.x;
+    if (k >= params.n) {
+        return;
+    }
+    let xk = (vec2<f32>(f32(k % remedy.n_side), f32(k / remedy.n_side)) + 0.5) * remedy.dx;
+    let cells = neighbour_cells(cell_of(xk));
+    var wsum = 0.0;
+    var vsum = vec2<f32>(0.0);
+    for (var c = 0u; c < 9u; c++) {
+        let range = cell_range[cells[c]];
+        for (var j = range.x; j < range.y; j++) {
+            let q = min_image(xk - pos[j]) / remedy.dx;
+            let w = m4prime(q.x) * m4prime(q.y);
+            wsum += w;
+            vsum += w * vel[j];
+        }
+    }
+    remesh_pos[k] = xk;
+    remesh_vel[k] = select(vec2<f32>(0.0), vsum / wsum, abs(wsum) > 1e-6);
+    remesh_id[k] = k;
+}
+
+// Symplectic Euler with the final pressure: v = v* + Δt a^p, x = x + Δt v, then the
+// particle shift d = (δr, δv) if any, wrapped into [0, L)².
+fn advance(i: u32, d: vec4<f32>) {
     let v = v_star[i] + params.dt * a_p[i];
-    var x = pos[i] + params.dt * v;
+    var x = pos[i] + params.dt * v + d.xy;
     let l = params.box_size;
     x = x - l * floor(x / l);
     x = select(x, vec2<f32>(0.0), x >= vec2<f32>(l));
-    vel[i] = v;
+    vel[i] = v + d.zw;
     pos[i] = x;
+}
+
+@compute @workgroup_size(WG)
+fn integrate(@builtin(global_invocation_id) gid: vec3<u32>) {
+    if (gid.x < params.n) {
+        advance(gid.x, vec4<f32>(0.0));
+    }
+}
+
+// `integrate` plus the shift computed by `shift_particles` (--remedy shift).
+@compute @workgroup_size(WG)
+fn integrate_shifted(@builtin(global_invocation_id) gid: vec3<u32>) {
+    if (gid.x < params.n) {
+        advance(gid.x, shift[gid.x]);
+    }
 }

@@ -1,9 +1,10 @@
-// neighbors.wgsl — uniform-grid neighbour search (after common.wgsl): a cell key per
-// particle, the cell start/end table over the sorted (cell, index) pairs, and the
-// reordering of particle data into sorted order for locality.
+// neighbors.wgsl — neighbour search (after common.wgsl; see src/sim/neighbors.rs): a key
+// per particle (dense-grid cell index or compact-hash slot, `cell_key` in common.wgsl),
+// the [start, end) table over the sorted (key, index) pairs, and the reordering of the
+// particle data into sorted order.
 
-@group(0) @binding(1) var<storage, read_write> pairs: array<vec2<u32>>;      // (cell, particle index)
-@group(0) @binding(2) var<storage, read_write> cell_range: array<vec2<u32>>; // [start, end) per cell
+@group(0) @binding(1) var<storage, read_write> pairs: array<vec2<u32>>;      // (key, particle index)
+@group(0) @binding(2) var<storage, read_write> cell_range: array<vec2<u32>>; // [start, end) per key
 @group(0) @binding(3) var<storage, read_write> pos_src: array<vec2<f32>>;
 @group(0) @binding(4) var<storage, read_write> vel_src: array<vec2<f32>>;
 @group(0) @binding(5) var<storage, read_write> id_src: array<u32>;
@@ -11,28 +12,25 @@
 @group(0) @binding(7) var<storage, read_write> vel: array<vec2<f32>>;
 @group(0) @binding(8) var<storage, read_write> id: array<u32>;
 
-// One pair per sort slot; the padding sorts last.
+// (key, i) for particle i, into the sort's input. The bitonic sort's padding beyond n
+// (u32::MAX pairs, which sort last and so stay in place) was written once at creation.
 @compute @workgroup_size(WG)
 fn cell_keys(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
-    if (i >= params.n_padded) {
+    if (i >= params.n) {
         return;
     }
-    if (i < params.n) {
-        pairs[i] = vec2<u32>(cell_index(cell_of(pos_src[i])), i);
-    } else {
-        pairs[i] = vec2<u32>(0xffffffffu, 0xffffffffu);
-    }
+    pairs[i] = vec2<u32>(cell_key(cell_of(pos_src[i])), i);
 }
 
 @compute @workgroup_size(WG)
 fn clear_ranges(@builtin(global_invocation_id) gid: vec3<u32>) {
-    if (gid.x < params.grid_n * params.grid_n) {
+    if (gid.x < table_len()) {
         cell_range[gid.x] = vec2<u32>(0u, 0u);
     }
 }
 
-// Each run of equal cells in the sorted pairs writes its own start and end.
+// Each run of equal keys in the sorted pairs writes its own start and end.
 @compute @workgroup_size(WG)
 fn cell_ranges(@builtin(global_invocation_id) gid: vec3<u32>) {
     let s = gid.x;

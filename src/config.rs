@@ -5,6 +5,8 @@
 use std::fmt;
 
 use crate::kernel::{H_OVER_DX, SUPPORT_OVER_H};
+use crate::sim::neighbors::NeighborMethod;
+use crate::sim::sort::SortMethod;
 use crate::scene::taylor_green::{lattice_side, BOX_SIZE};
 
 /// Default Δt of one substep: five substeps make a 1/60 s frame.
@@ -33,6 +35,27 @@ pub enum SourceMean {
     Remove,
 }
 
+/// The particle-disorder remedy.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Remedy {
+    /// The paper's plain algorithm.
+    None,
+    /// Particle shifting (Lind et al. 2012; D = A h U Δt after Skillen et al. 2013,
+    /// anti-clump weight after Monaghan 2000 / Sun et al. 2017) with a first-order
+    /// velocity correction.
+    Shift,
+    /// Periodic remeshing: every `--remesh-interval` substeps the particles go back to
+    /// the lattice with the Shepard-interpolated velocity.
+    Remesh,
+}
+
+/// Default substeps between remeshings (PySPH's IISPH Taylor–Green uses 10 steps).
+pub const DEFAULT_REMESH_INTERVAL: u32 = 10;
+
+/// Default shifting coefficient A in D = A h U Δt (Skillen et al. 2013 use A = 2).
+pub const DEFAULT_SHIFT_COEFFICIENT: f64 = 2.0;
+
 /// What the user asked for (CLI flags or test code).
 #[derive(Clone, Debug)]
 pub struct SimInput {
@@ -44,6 +67,16 @@ pub struct SimInput {
     pub tolerance: f64,
     pub max_iterations: u32,
     pub source_mean: SourceMean,
+    pub remedy: Remedy,
+    pub shift_coefficient: f64,
+    pub remesh_interval: u32,
+    /// Neighbour search (`--neighbors`).
+    pub neighbors: NeighborMethod,
+    /// Sort of the neighbour search (`--sort`).
+    pub sort: SortMethod,
+    /// Accept an explicit `dt` beyond the stability limits (`--unsafe-dt`, for testing
+    /// blow-ups); the run records a note saying so.
+    pub unsafe_dt: bool,
 }
 
 impl Default for SimInput {
@@ -56,6 +89,12 @@ impl Default for SimInput {
             tolerance: 1e-3,
             max_iterations: 100,
             source_mean: SourceMean::Keep,
+            remedy: Remedy::Remesh,
+            shift_coefficient: DEFAULT_SHIFT_COEFFICIENT,
+            remesh_interval: DEFAULT_REMESH_INTERVAL,
+            neighbors: NeighborMethod::DEFAULT,
+            sort: SortMethod::DEFAULT,
+            unsafe_dt: false,
         }
     }
 }
@@ -106,6 +145,15 @@ pub struct SimConfig {
     /// Set when the default Δt was lowered for stability.
     pub dt_note: Option<String>,
     pub source_mean: SourceMean,
+    pub remedy: Remedy,
+    /// A in the shifting diffusion D = A h U Δt (used by `Remedy::Shift`).
+    pub shift_coefficient: f64,
+    /// Substeps between remeshings (used by `Remedy::Remesh`).
+    pub remesh_interval: u32,
+    /// Neighbour search: dense grid or compact hash (paper §7).
+    pub neighbors: NeighborMethod,
+    /// Sort of (cell key, index) pairs: bitonic (paper §7.3) or LSD radix.
+    pub sort: SortMethod,
 }
 
 impl SimConfig {
@@ -124,6 +172,12 @@ impl SimConfig {
         if !(input.tolerance > 0.0 && input.tolerance.is_finite()) {
             return err(format!("--tolerance must be > 0, got {}", input.tolerance));
         }
+        if input.remesh_interval == 0 {
+            return err("--remesh-interval must be ≥ 1".into());
+        }
+        if !(input.shift_coefficient >= 0.0 && input.shift_coefficient.is_finite()) {
+            return err(format!("--shift-coefficient must be ≥ 0, got {}", input.shift_coefficient));
+        }
         if input.substeps == 0 {
             return err("--substeps must be ≥ 1".into());
         }
@@ -131,6 +185,15 @@ impl SimConfig {
             return err(format!("--max-iterations must be ≥ {MIN_ITERATIONS}, got {}", input.max_iterations));
         }
         let n_side = lattice_side(input.particles);
+        if u64::from(n_side) * u64::from(n_side) > u64::from(u32::MAX) {
+            return err(format!(
+                "--particles {} needs a {n_side}×{n_side} lattice, beyond 32-bit particle indices",
+                input.particles
+            ));
+        }
+        if input.unsafe_dt && input.dt.is_none() {
+            return err("--unsafe-dt needs an explicit --dt".into());
+        }
         let box_size = BOX_SIZE;
         let dx = box_size / n_side as f64;
         let h = H_OVER_DX * dx;
@@ -149,14 +212,18 @@ impl SimConfig {
                 if !(dt > 0.0 && dt.is_finite()) {
                     return err(format!("--dt must be > 0, got {dt}"));
                 }
-                if dt > dt_max {
+                if dt > dt_max && !input.unsafe_dt {
                     return err(format!(
                         "--dt {dt} exceeds the {which} stability limit for {} particles (h = {h:.5}, ν = {nu}): \
                          the largest stable dt is {dt_max:.6e}",
                         n_side * n_side
                     ));
                 }
-                (dt, input.substeps, None)
+                // --unsafe-dt: let it through, and say so in the run's record.
+                let note = (dt > dt_max).then(|| {
+                    format!("--unsafe-dt: dt = {dt} exceeds the {which} stability limit {dt_max:.6e}; the run may blow up")
+                });
+                (dt, input.substeps, note)
             }
             None => {
                 let frame_dt = DEFAULT_DT * input.substeps as f64;
@@ -196,6 +263,11 @@ impl SimConfig {
             dt_max,
             dt_note,
             source_mean: input.source_mean,
+            remedy: input.remedy,
+            shift_coefficient: input.shift_coefficient,
+            remesh_interval: input.remesh_interval,
+            neighbors: input.neighbors,
+            sort: input.sort,
         })
     }
 }

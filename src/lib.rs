@@ -11,6 +11,7 @@ pub mod config;
 pub mod gpu;
 pub mod kernel;
 pub mod output;
+pub mod plot;
 pub mod reference;
 pub mod render;
 pub mod scene;

@@ -1,13 +1,16 @@
 //! The `iisph` command line (clap derive): parse, call the library, map errors to exit
-//! codes (2: bad input or no usable adapter, found before any work; 1: a failed run).
+//! codes (2: bad input or no usable adapter, found before any work; 1: a failed run;
+//! 130: interrupted by Ctrl-C/SIGTERM after the frame in flight).
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand};
 use iisph::app::{self, render::RenderOptions};
-use iisph::config::{SimInput, SourceMean, DEFAULT_SUBSTEPS};
+use iisph::config::{Remedy, SimInput, SourceMean, DEFAULT_REMESH_INTERVAL, DEFAULT_SHIFT_COEFFICIENT, DEFAULT_SUBSTEPS};
 use iisph::gpu::{BackendChoice, GpuOptions};
+use iisph::sim::neighbors::NeighborMethod;
+use iisph::sim::sort::SortMethod;
 
 #[derive(Parser, Debug)]
 #[command(
@@ -27,6 +30,91 @@ enum Command {
     /// Units are those of the paper: periodic box [0, 2π]², rest density ρ0 = 1, the
     /// initial peak speed 1. Frame k shows time t = k · dt · substeps.
     Render(RenderArgs),
+    /// Run the Taylor–Green vortex against its analytic solution and write metrics.csv.
+    ///
+    /// Samples after every frame (--substeps substeps): velocity RMSE, RMSE relative to the
+    /// decaying amplitude, PySPH's L1 speed error, the peak-speed error, and the solver's
+    /// density errors and iterations.
+    Validate(ValidateArgs),
+    /// Measure the GPU passes and write the tables as CSV (one mode per flag; with no mode
+    /// flag, every mode runs).
+    ///
+    /// `--neighbors`: for each particle count and each neighbour search × sort, the median
+    /// GPU milliseconds of one build (keys, sort, cell ranges), of the gather into sorted
+    /// order and of one solver-like query pass; writes DIR/neighbors.csv.
+    Bench(BenchArgs),
+    /// Regenerate the paper's Fig. 2–4 from real runs: PNGs and the CSVs behind them.
+    ///
+    /// Runs the Taylor–Green vortex at 1500, 6000 and 12000 particles to t = 5, each with
+    /// --remedy and with `--remedy none`, and writes fig2_evolution.png (6000 particles at
+    /// t = 0, 1, …, 5), fig3_resolution.png (t = 0 at the three resolutions), fig4_rmse.png
+    /// (velocity RMSE against t) and fig2_evolution.csv, fig3_resolution.csv, fig4_rmse.csv.
+    Figures(FiguresArgs),
+}
+
+#[derive(Args, Debug)]
+struct FiguresArgs {
+    /// Output folder (created if missing); must be empty or new unless --force.
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
+    /// A small, quick version (256/400/576 particles to t = 0.25; for tests).
+    #[arg(long)]
+    quick: bool,
+    /// Write into a non-empty --out (the figures and their CSVs are replaced).
+    #[arg(long)]
+    force: bool,
+    /// Remedy of the panels and the solid RMSE curves (`none` is always run beside it, dashed).
+    #[arg(long, value_enum, default_value_t = SimInput::default().remedy)]
+    remedy: Remedy,
+    #[command(flatten)]
+    gpu: GpuArgs,
+    /// Only errors are printed.
+    #[arg(short, long)]
+    quiet: bool,
+}
+
+#[derive(Args, Debug)]
+struct BenchArgs {
+    /// Time the neighbour searches (grid, hash) with each sort (bitonic, radix).
+    #[arg(long)]
+    neighbors: bool,
+    /// Particle counts, comma-separated (each rounded to its n×n lattice).
+    #[arg(long, value_delimiter = ',', default_values_t = app::bench::DEFAULT_SIZES)]
+    sizes: Vec<u32>,
+    /// Timed runs of each measurement after two warm-up runs; the median is reported.
+    #[arg(long, default_value_t = 7)]
+    repeats: u32,
+    /// Folder for the CSV files (created if missing; files of the chosen modes are replaced).
+    #[arg(long, value_name = "DIR", default_value = "out/bench")]
+    out: PathBuf,
+    #[command(flatten)]
+    gpu: GpuArgs,
+    /// Print nothing but errors (the CSV files are still written).
+    #[arg(short, long)]
+    quiet: bool,
+}
+
+#[derive(Args, Debug)]
+struct ValidateArgs {
+    #[command(flatten)]
+    sim: SimArgs,
+    /// Simulated time to reach (time units; rounded up to whole frames).
+    #[arg(long, default_value_t = 5.0)]
+    duration: f64,
+    /// Output folder for metrics.csv and validate.json; must be empty or new unless --force.
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
+    /// Write into a non-empty --out.
+    #[arg(long)]
+    force: bool,
+    /// Also write a PNG of every sample at SIZE×SIZE pixels.
+    #[arg(long, value_name = "SIZE")]
+    frames: Option<u32>,
+    #[command(flatten)]
+    gpu: GpuArgs,
+    /// Only errors are printed.
+    #[arg(short, long)]
+    quiet: bool,
 }
 
 #[derive(Args, Debug)]
@@ -51,6 +139,10 @@ struct SimArgs {
     /// unstable; an explicit value beyond the CFL/viscous limit is refused].
     #[arg(long, allow_negative_numbers = true)]
     dt: Option<f64>,
+    /// Accept an explicit --dt beyond the stability limit (to test blow-ups: the run stops
+    /// at the first non-finite value or runaway density error, status "failed").
+    #[arg(long, requires = "dt")]
+    unsafe_dt: bool,
     /// Physics substeps per rendered frame.
     #[arg(long, default_value_t = DEFAULT_SUBSTEPS)]
     substeps: u32,
@@ -65,6 +157,25 @@ struct SimArgs {
     /// a disorder remedy, `remove` lets particles clump and the run fails near t ≈ 2.
     #[arg(long, value_enum, default_value_t = SourceMean::Keep)]
     source_mean: SourceMean,
+    /// Particle-disorder remedy: `remesh` puts the particles back on the lattice every
+    /// --remesh-interval substeps (M4' velocity interpolation); `shift` is particle
+    /// shifting; `none` is the paper's plain algorithm (which loses this flow to disorder).
+    #[arg(long, value_enum, default_value_t = Remedy::Remesh)]
+    remedy: Remedy,
+    /// Shifting coefficient A in D = A·h·U·dt, U = 1 the initial peak speed (--remedy shift).
+    #[arg(long, default_value_t = DEFAULT_SHIFT_COEFFICIENT, allow_negative_numbers = true)]
+    shift_coefficient: f64,
+    /// Substeps between remeshings (--remedy remesh).
+    #[arg(long, default_value_t = DEFAULT_REMESH_INTERVAL)]
+    remesh_interval: u32,
+    /// Neighbour search (paper §7): `grid` is a dense grid over the periodic box, `hash` is
+    /// compact hashing with a table of as many slots as particles. Same neighbours, same physics.
+    #[arg(long, value_enum, default_value_t = NeighborMethod::DEFAULT)]
+    neighbors: NeighborMethod,
+    /// Sort of the (cell, particle) pairs: `bitonic` (paper §7.3) or `radix` (LSD, 4-bit digits,
+    /// stable). Both give the same order. `iisph bench --neighbors` measures them.
+    #[arg(long, value_enum, default_value_t = SortMethod::DEFAULT)]
+    sort: SortMethod,
 }
 
 impl SimArgs {
@@ -77,6 +188,12 @@ impl SimArgs {
             tolerance: self.tolerance,
             max_iterations: self.max_iterations,
             source_mean: self.source_mean,
+            remedy: self.remedy,
+            shift_coefficient: self.shift_coefficient,
+            remesh_interval: self.remesh_interval,
+            neighbors: self.neighbors,
+            sort: self.sort,
+            unsafe_dt: self.unsafe_dt,
         }
     }
 }
@@ -138,9 +255,41 @@ fn main() -> ExitCode {
             quiet: a.quiet,
         })
         .map(|_| ()),
+        Command::Bench(a) => app::bench::run(&app::bench::BenchOptions {
+            neighbors: a.neighbors,
+            sizes: a.sizes,
+            repeats: a.repeats,
+            out: a.out,
+            gpu: GpuOptions { backend: a.gpu.backend, adapter: a.gpu.adapter },
+            quiet: a.quiet,
+        })
+        .map(|_| ()),
+        Command::Figures(a) => app::figures::run(&app::figures::FiguresOptions {
+            out: a.out,
+            quick: a.quick,
+            force: a.force,
+            remedy: a.remedy,
+            gpu: GpuOptions { backend: a.gpu.backend, adapter: a.gpu.adapter },
+            quiet: a.quiet,
+        })
+        .map(|_| ()),
+        Command::Validate(a) => app::validate::run(&app::validate::ValidateOptions {
+            sim: a.sim.input(),
+            duration: a.duration,
+            out: a.out,
+            force: a.force,
+            gpu: GpuOptions { backend: a.gpu.backend, adapter: a.gpu.adapter },
+            quiet: a.quiet,
+            frames: a.frames,
+        })
+        .map(|_| ()),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
+        Err(e @ app::AppError::Interrupted(_)) => {
+            eprintln!("{e}");
+            ExitCode::from(e.exit_code() as u8)
+        }
         Err(e) => {
             eprintln!("error: {e}");
             ExitCode::from(e.exit_code() as u8)

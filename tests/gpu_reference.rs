@@ -13,7 +13,7 @@
 //! [3.7e-7].
 mod common;
 
-use iisph::config::{SimConfig, SimInput};
+use iisph::config::{Remedy, SimConfig, SimInput};
 use iisph::reference::{min_image, substep, RefParams};
 use iisph::sim::{Field, Simulation};
 use rand::{Rng, SeedableRng};
@@ -26,7 +26,13 @@ fn max_abs(v: impl Iterator<Item = f64>) -> f64 {
 fn one_substep_matches_the_f64_reference_pass_by_pass() {
     let iterations = 20;
     // A tolerance that is never met: both sides run exactly `iterations` Jacobi steps.
-    let input = SimInput { particles: 1024, tolerance: 1e-12, max_iterations: iterations, ..Default::default() };
+    let input = SimInput {
+        particles: 1024,
+        tolerance: 1e-12,
+        max_iterations: iterations,
+        remedy: Remedy::None,
+        ..Default::default()
+    };
     let cfg = SimConfig::new(&input).unwrap();
     let mut rng = rand::rngs::SmallRng::seed_from_u64(2024);
     let l = cfg.box_size;

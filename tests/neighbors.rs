@@ -1,10 +1,14 @@
-//! The GPU grid search (keys, bitonic sort, cell ranges, reorder, 3×3-cell query) against
-//! a brute-force O(N²) search with periodic minimum-image distances.
+//! The neighbour search of a `Simulation` (keys, sort, cell ranges, reorder, 3×3-cell
+//! query) against a brute-force O(N²) search with periodic minimum-image distances, for
+//! every search (dense grid, compact hash) × sort (bitonic, radix). tests/search.rs holds
+//! the standalone cases (any N, tiny hash tables, unbounded coordinates) and the sorts.
 mod common;
 
 use iisph::config::{SimConfig, SimInput};
 use iisph::reference::neighbors::brute_force;
+use iisph::sim::neighbors::NeighborMethod;
 use iisph::sim::query::neighbour_lists;
+use iisph::sim::sort::SortMethod;
 use iisph::sim::Simulation;
 use rand::{Rng, SeedableRng};
 
@@ -13,11 +17,19 @@ use rand::{Rng, SeedableRng};
 const AMBIGUOUS: f64 = 1e-5;
 
 fn check(particles: u32, x: Vec<[f32; 2]>) {
-    let cfg = SimConfig::new(&SimInput { particles, ..Default::default() }).unwrap();
+    for neighbors in NeighborMethod::ALL {
+        for sort in SortMethod::ALL {
+            check_with(particles, &x, neighbors, sort);
+        }
+    }
+}
+
+fn check_with(particles: u32, x: &[[f32; 2]], neighbors: NeighborMethod, sort: SortMethod) {
+    let cfg = SimConfig::new(&SimInput { particles, neighbors, sort, ..Default::default() }).unwrap();
     assert_eq!(x.len(), cfg.count as usize);
     let v = vec![[0.0f32; 2]; x.len()];
     let gpu = common::gpu();
-    let mut sim = Simulation::new(gpu, &cfg, &x, &v);
+    let mut sim = Simulation::new(gpu, &cfg, x, &v);
     let got = neighbour_lists(gpu, &mut sim, 512);
     let x64: Vec<[f64; 2]> = x.iter().map(|p| [p[0] as f64, p[1] as f64]).collect();
     let want = brute_force(&x64, cfg.box_size, cfg.h);
@@ -32,7 +44,7 @@ fn check(particles: u32, x: Vec<[f32; 2]>) {
             let r = d[0].hypot(d[1]);
             assert!(
                 (r - cfg.support).abs() < AMBIGUOUS,
-                "particle {i} at {:?}: neighbour {j} at r = {r} (support {}) found by only one search\nGPU {g:?}\nbrute force {w_ids:?}",
+                "{neighbors:?} + {sort:?}: particle {i} at {:?}: neighbour {j} at r = {r} (support {}) found by only one search\nGPU {g:?}\nbrute force {w_ids:?}",
                 x[i],
                 cfg.support
             );

@@ -1,6 +1,6 @@
 //! Physics of the whole GPU pipeline against the analytic Taylor–Green solution.
 //!
-//! Bound: at t = 0.5 the exact amplitude is e^(−2·0.1·0.5) = 0.905. A 40×40 lattice with
+//! The paper's plain algorithm (`--remedy none`). Bound: at t = 0.5 the exact amplitude is e^(−2·0.1·0.5) = 0.905. A 40×40 lattice with
 //! h = 1.3 dx resolves the single Fourier mode with a few per cent of error; 0.03 is
 //! 3.3 % of the amplitude (measured on lavapipe: 0.0173). Up to t ≈ 0.5 the solver still
 //! converges in a few iterations; later the particle disorder's mean-density bias grows
@@ -8,11 +8,11 @@
 mod common;
 
 use iisph::analysis::error::velocity_rmse;
-use iisph::config::SimInput;
+use iisph::config::{Remedy, SimInput};
 
 #[test]
-fn taylor_green_1600_particles_to_half_a_second() {
-    let (cfg, mut sim) = common::taylor_green(SimInput { particles: 1600, ..Default::default() });
+fn plain_iisph_taylor_green_1600_particles_to_half_a_second() {
+    let (cfg, mut sim) = common::taylor_green(SimInput { particles: 1600, remedy: Remedy::None, ..Default::default() });
     let steps = (0.5 / cfg.dt).round() as u32;
     let stats = sim.step(common::gpu(), steps);
     let t = steps as f64 * cfg.dt;

@@ -1,6 +1,11 @@
 //! The subcommands behind the CLI, as library functions: arguments in, a result or an
 //! `AppError` (whose kind decides the exit code) out.
+pub mod bench;
+pub mod figures;
+pub mod frame_loop;
 pub mod render;
+pub mod signals;
+pub mod validate;
 
 use std::fmt;
 
@@ -11,6 +16,8 @@ pub enum AppError {
     Usage(String),
     /// A failure during the run: exit code 1.
     Runtime(anyhow::Error),
+    /// Stopped by Ctrl-C/SIGTERM after the frame in flight: exit code 130.
+    Interrupted(String),
 }
 
 impl AppError {
@@ -18,6 +25,7 @@ impl AppError {
         match self {
             AppError::Usage(_) => 2,
             AppError::Runtime(_) => 1,
+            AppError::Interrupted(_) => i32::from(signals::EXIT_INTERRUPTED),
         }
     }
 }
@@ -27,6 +35,7 @@ impl fmt::Display for AppError {
         match self {
             AppError::Usage(m) => f.write_str(m),
             AppError::Runtime(e) => write!(f, "{e:#}"),
+            AppError::Interrupted(m) => f.write_str(m),
         }
     }
 }

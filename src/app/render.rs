@@ -1,22 +1,27 @@
 //! `iisph render`: the Taylor–Green vortex advanced on the GPU and drawn every frame
 //! (after `substeps` substeps) into a PNG under the run folder, with run.json beside it.
-//! Everything is validated before the folder is touched.
+//! Everything is validated before the folder is touched; a blow-up (src/sim/health.rs),
+//! a failed write or a lost device stops the run with status "failed", Ctrl-C/SIGTERM
+//! with "interrupted" after the frame in flight — every finished frame is kept.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
 
-use crate::app::AppError;
+use crate::app::frame_loop::{self, FrameError, FrameLoop};
+use crate::app::{signals, AppError};
 use crate::config::{SimConfig, SimInput};
 use crate::gpu::{BackendChoice, Gpu, GpuOptions};
 use crate::output::run::{
-    check_out_dir, default_run_dir, prepare_out_dir, write_json_atomic, FrameRecord, RenderRecord, RunRecord,
+    check_out_dir, default_run_dir, prepare_out_dir_tracked, remove_created, write_json_atomic, FrameRecord,
+    RenderRecord, RunRecord,
 };
 use crate::output::FrameWriter;
 use crate::render::particles::{ParticleRenderer, RenderSettings};
+use crate::render::target::padded_bytes_per_row;
 use crate::scene::initial::taylor_green_state;
+use crate::sim::health::BlowUp;
 use crate::sim::Simulation;
 
 /// Everything `render` takes (the CLI fills it; tests may too).
@@ -39,16 +44,14 @@ pub struct RenderOutcome {
     pub record: RunRecord,
 }
 
-/// Largest particle count whose buffers fit the device's limits.
+/// Largest particle count whose buffers and dispatches fit the device's limits (see
+/// `frame_loop::max_particles`, which also says which limit decides).
 pub fn max_particles(limits: &wgpu::Limits) -> u64 {
-    // The largest per-particle binding is a vec2<f32> array (8 bytes); the sort pairs
-    // (8 bytes) are padded to the next power of two; dispatches use one dimension.
-    let binding = limits.max_storage_buffer_binding_size.min(limits.max_buffer_size) / 8;
-    let pow2 = if binding.is_power_of_two() { binding } else { binding.next_power_of_two() / 2 };
-    let dispatch = limits.max_compute_workgroups_per_dimension as u64 * crate::sim::WORKGROUP as u64;
-    pow2.min(dispatch)
+    crate::app::frame_loop::max_particles(limits).0
 }
 
+/// Validates everything, builds the GPU state, creates the folder and renders. Bad input
+/// (parameters, adapter limits, the folder) is refused before any file is written.
 pub fn run(opts: &RenderOptions) -> Result<RenderOutcome, AppError> {
     let cfg = SimConfig::new(&opts.sim).map_err(|e| AppError::Usage(e.0))?;
     if opts.frames == 0 {
@@ -59,23 +62,83 @@ pub fn run(opts: &RenderOptions) -> Result<RenderOutcome, AppError> {
     }
     let dir = opts.out.clone().unwrap_or_else(|| default_run_dir(&PathBuf::from("out"), cfg.count));
     check_out_dir(&dir, opts.force).map_err(AppError::Usage)?;
+    // From here on Ctrl-C only sets a flag: before the folder exists the run then stops
+    // with nothing written, afterwards it stops after the frame in flight.
+    if let Err(e) = signals::install() {
+        log::warn!("{e}; Ctrl-C will stop the run without writing run.json");
+    }
+    signals::reset();
     let gpu = Gpu::new(&opts.gpu).map_err(|e| AppError::Usage(e.to_string()))?;
-    let max_size = gpu.limits.max_texture_dimension_2d;
+    check_device_limits(opts, &cfg, &gpu)?;
+    let state = build_gpu_state(&gpu, &cfg, opts.size).map_err(AppError::Usage)?;
+    if signals::requested() {
+        return Err(AppError::Interrupted("interrupted before the run started; nothing was written".into()));
+    }
+    let created = prepare_out_dir_tracked(&dir, opts.force).map_err(|e| AppError::Usage(format!("{e:#}")))?;
+    render_frames(opts, &cfg, &gpu, dir, &created, state)
+}
+
+/// The frame size and particle count against the opened device's limits.
+fn check_device_limits(opts: &RenderOptions, cfg: &SimConfig, gpu: &Gpu) -> Result<(), AppError> {
+    let limits = &gpu.limits;
+    let max_size = limits.max_texture_dimension_2d;
     if opts.size > max_size {
         return Err(AppError::Usage(format!(
             "--size {} exceeds this adapter's largest texture, {max_size}",
             opts.size
         )));
     }
-    let max_n = max_particles(&gpu.limits);
-    if cfg.count as u64 > max_n {
+    let readback = u64::from(padded_bytes_per_row(opts.size)) * u64::from(opts.size);
+    if readback > limits.max_buffer_size {
         return Err(AppError::Usage(format!(
-            "--particles {} ({} on the lattice) exceeds what this adapter's buffers allow: at most {max_n}",
-            cfg.requested_particles, cfg.count
+            "--size {}: a frame's readback buffer ({readback} bytes) exceeds this adapter's max_buffer_size {}",
+            opts.size, limits.max_buffer_size
         )));
     }
-    prepare_out_dir(&dir, opts.force).map_err(|e| AppError::Usage(format!("{e:#}")))?;
-    render_frames(opts, &cfg, &gpu, dir)
+    let (max_n, why) = frame_loop::max_particles(limits);
+    if cfg.count as u64 > max_n {
+        let side = (max_n as f64).sqrt().floor() as u64;
+        return Err(AppError::Usage(format!(
+            "--particles {} ({} on the lattice) exceeds what this adapter's limits allow: at most {max_n} particles \
+             ({why}); the largest lattice that fits is {side}×{side} (--particles {})",
+            cfg.requested_particles,
+            cfg.count,
+            side * side
+        )));
+    }
+    Ok(())
+}
+
+/// The simulation and the renderer, with wgpu's validation and out-of-memory errors
+/// caught (a device that cannot hold the buffers is a usage error, not a panic).
+fn build_gpu_state(gpu: &Gpu, cfg: &SimConfig, size: u32) -> Result<GpuState, String> {
+    let oom = gpu.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+    let invalid = gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
+    let (x, v) = taylor_green_state(cfg);
+    let sim = Simulation::new(gpu, cfg, &x, &v);
+    let settings =
+        RenderSettings { size, box_size: cfg.box_size as f32, disc_diameter: cfg.dx as f32, speed_range: SPEED_RANGE };
+    let renderer = ParticleRenderer::new(gpu, settings);
+    let binds = [0, 1].map(|k| {
+        let (pos, vel) = sim.set_buffers(k);
+        renderer.bind(gpu, pos, vel)
+    });
+    let errors = [pollster::block_on(invalid.pop()), pollster::block_on(oom.pop())];
+    match errors.into_iter().flatten().next() {
+        None => Ok(GpuState { sim, renderer, binds }),
+        Some(e) => Err(format!("this adapter cannot hold a run of {} particles with {size}² frames: {e}", cfg.count)),
+    }
+}
+
+/// The colour scale of the frames (speed, fixed).
+const SPEED_RANGE: [f32; 2] = [0.0, 1.0];
+
+/// What a run needs on the GPU: the simulation, the renderer, and the renderer's bind
+/// groups of both particle sets.
+struct GpuState {
+    sim: Simulation,
+    renderer: ParticleRenderer,
+    binds: [wgpu::BindGroup; 2],
 }
 
 fn say(opts: &RenderOptions, line: &str) {
@@ -84,8 +147,52 @@ fn say(opts: &RenderOptions, line: &str) {
     }
 }
 
-fn render_frames(opts: &RenderOptions, cfg: &SimConfig, gpu: &Gpu, dir: PathBuf) -> Result<RenderOutcome, AppError> {
+/// Why the frame loop stopped.
+enum Stop {
+    Done,
+    Interrupted,
+    BlowUp(BlowUp),
+    Failed(anyhow::Error),
+}
+
+fn render_frames(
+    opts: &RenderOptions,
+    cfg: &SimConfig,
+    gpu: &Gpu,
+    dir: PathBuf,
+    created: &[PathBuf],
+    state: GpuState,
+) -> Result<RenderOutcome, AppError> {
+    let GpuState { mut sim, renderer, binds } = state;
     let started = Instant::now();
+    let mut record = RunRecord {
+        program: format!("iisph {}", env!("CARGO_PKG_VERSION")),
+        command: "render".into(),
+        status: "running".into(),
+        error: None,
+        blow_up: None,
+        last_complete_frame: None,
+        scene: "taylor_green",
+        adapter: gpu.adapter_description(),
+        backend: format!("{:?}", gpu.info.backend).to_lowercase(),
+        parameters: cfg.clone(),
+        render: RenderRecord {
+            size: opts.size,
+            frames: opts.frames,
+            disc_diameter: cfg.dx,
+            color_by: "speed",
+            colormap: "viridis",
+            speed_range: SPEED_RANGE,
+        },
+        summary: Default::default(),
+        frames: Vec::new(),
+    };
+    let json = dir.join("run.json");
+    if let Err(e) = write_json_atomic(&json, &record) {
+        // The folder exists but cannot be written: still before the run, so refuse it.
+        remove_created(created);
+        return Err(AppError::Usage(format!("{e:#}")));
+    }
     say(opts, &format!("adapter: {}", gpu.adapter_description()));
     if let Some(note) = &gpu.note {
         say(opts, &format!("note: {note}"));
@@ -102,55 +209,30 @@ fn render_frames(opts: &RenderOptions, cfg: &SimConfig, gpu: &Gpu, dir: PathBuf)
     if let Some(note) = &cfg.dt_note {
         say(opts, &format!("note: {note}"));
     }
-    let (x, v) = taylor_green_state(cfg);
-    let mut sim = Simulation::new(gpu, cfg, &x, &v);
-    let settings = RenderSettings {
-        size: opts.size,
-        box_size: cfg.box_size as f32,
-        disc_diameter: cfg.dx as f32,
-        speed_range: [0.0, 1.0],
-    };
-    let renderer = ParticleRenderer::new(gpu, settings);
-    let binds = [0, 1].map(|k| {
-        let (pos, vel) = sim.set_buffers(k);
-        renderer.bind(gpu, pos, vel)
-    });
-    let mut record = RunRecord {
-        program: format!("iisph {}", env!("CARGO_PKG_VERSION")),
-        command: "render".into(),
-        status: "running".into(),
-        error: None,
-        scene: "taylor_green",
-        adapter: gpu.adapter_description(),
-        backend: format!("{:?}", gpu.info.backend).to_lowercase(),
-        parameters: cfg.clone(),
-        render: RenderRecord {
-            size: opts.size,
-            frames: opts.frames,
-            disc_diameter: cfg.dx,
-            color_by: "speed",
-            colormap: "viridis",
-            speed_range: settings.speed_range,
-        },
-        summary: Default::default(),
-        frames: Vec::new(),
-    };
-    let json = dir.join("run.json");
-    write_json_atomic(&json, &record)?;
     let threads = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1).clamp(1, 4);
     let writer = FrameWriter::new(&dir, threads);
+    let mut frames = FrameLoop::new(gpu, cfg);
     let bar = progress_bar(opts);
-    let result = (|| -> anyhow::Result<()> {
+    let stop = (|| {
         for k in 0..opts.frames {
-            let mut encoder = gpu.device.create_command_encoder(&Default::default());
-            if k > 0 {
-                sim.encode_frame(gpu, &mut encoder);
+            if signals::requested() {
+                return Stop::Interrupted;
             }
-            renderer.encode(&mut encoder, &binds[sim.current_set()], sim.count());
-            gpu.queue.submit([encoder.finish()]);
-            let stats = (k > 0).then(|| sim.read_frame_stats(gpu));
-            let rgba = renderer.read_frame(gpu);
-            writer.submit(k, opts.size, opts.size, rgba)?;
+            let draw = |s: &Simulation, encoder: &mut wgpu::CommandEncoder| {
+                renderer.encode(encoder, &binds[s.current_set()], s.count());
+            };
+            let stats = match frames.advance(gpu, &mut sim, k, draw) {
+                Ok(stats) => stats,
+                Err(FrameError::BlowUp(b)) => return Stop::BlowUp(b),
+                Err(FrameError::Gpu(e)) => return Stop::Failed(e),
+            };
+            let rgba = match renderer.try_read_frame(gpu) {
+                Ok(rgba) => rgba,
+                Err(e) => return Stop::Failed(frames.gpu_error(e).into()),
+            };
+            if let Err(e) = writer.submit(k, opts.size, opts.size, rgba) {
+                return Stop::Failed(e);
+            }
             let path = FrameWriter::frame_path(&dir, k);
             record.frames.push(FrameRecord {
                 index: k,
@@ -161,13 +243,25 @@ fn render_frames(opts: &RenderOptions, cfg: &SimConfig, gpu: &Gpu, dir: PathBuf)
             });
             bar.inc(1);
         }
-        Ok(())
+        Stop::Done
     })();
-    let finished = result.and_then(|()| writer.finish().map(|_| ()).context("writing frames"));
+    // Every queued frame is written (or, after a write error, dropped) before run.json.
+    let report = writer.finish_report();
     bar.finish_and_clear();
+    // On disk: written by the workers and still there (the folder may have been removed).
+    record.frames.retain(|f| report.written.binary_search(&f.index).is_ok() && dir.join(&f.file).is_file());
+    record.last_complete_frame =
+        record.frames.iter().enumerate().take_while(|(i, f)| f.index == *i as u32).map(|(_, f)| f.index).last();
     record.summarize(started.elapsed().as_secs_f64());
-    match finished {
-        Ok(()) => {
+    let stop = match (stop, report.error) {
+        (Stop::Failed(e), _) => Stop::Failed(e),
+        (Stop::BlowUp(b), _) => Stop::BlowUp(b),
+        (_, Some(e)) => Stop::Failed(e.context("writing frames")),
+        (stop, None) => stop,
+    };
+    let kept = kept_frames(&record, &dir);
+    match stop {
+        Stop::Done => {
             record.status = "complete".into();
             write_json_atomic(&json, &record)?;
             let s = &record.summary;
@@ -186,12 +280,47 @@ fn render_frames(opts: &RenderOptions, cfg: &SimConfig, gpu: &Gpu, dir: PathBuf)
             );
             Ok(RenderOutcome { dir, record })
         }
-        Err(e) => {
+        Stop::Interrupted => {
+            record.status = "interrupted".into();
+            let saved = json_note(write_json_atomic(&json, &record), "interrupted");
+            Err(AppError::Interrupted(format!("interrupted: {kept}{saved}")))
+        }
+        Stop::BlowUp(b) => {
+            record.status = "failed".into();
+            record.error = Some(b.to_string());
+            record.blow_up = Some(b.clone());
+            let saved = json_note(write_json_atomic(&json, &record), "failed");
+            Err(AppError::Runtime(anyhow::anyhow!("{b}; {kept}{saved}")))
+        }
+        Stop::Failed(e) => {
             record.status = "failed".into();
             record.error = Some(format!("{e:#}"));
-            let _ = write_json_atomic(&json, &record);
-            Err(AppError::Runtime(e))
+            let saved = json_note(write_json_atomic(&json, &record), "failed");
+            Err(AppError::Runtime(anyhow::anyhow!("{e:#}; {kept}{saved}")))
         }
+    }
+}
+
+/// "frames 0–12 of 300 are in DIR" (or "no frame was written to DIR").
+fn kept_frames(record: &RunRecord, dir: &Path) -> String {
+    match (record.frames.first(), record.frames.last()) {
+        (Some(a), Some(b)) => format!(
+            "{} of {} frames ({}–{}) are in {}",
+            record.frames.len(),
+            record.render.frames,
+            a.index,
+            b.index,
+            dir.display()
+        ),
+        _ => format!("no frame is left in {}", dir.display()),
+    }
+}
+
+/// "; run.json says "failed"" or why it could not be written.
+fn json_note(written: anyhow::Result<()>, status: &str) -> String {
+    match written {
+        Ok(()) => format!("; run.json says \"{status}\""),
+        Err(e) => format!("; run.json could not be updated: {e:#}"),
     }
 }
 

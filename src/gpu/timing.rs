@@ -54,8 +54,13 @@ impl PassTimer {
 
     /// Milliseconds of the timed pass (after the submission completed).
     pub fn read_ms(&self, gpu: &Gpu) -> f64 {
-        let bytes = crate::gpu::util::map_and_read(&gpu.device, &self.staging);
+        self.try_read_ms(gpu).unwrap_or_else(|e| panic!("{e:#}"))
+    }
+
+    /// `read_ms` that reports a lost device (a failed map) as an error.
+    pub fn try_read_ms(&self, gpu: &Gpu) -> anyhow::Result<f64> {
+        let bytes = crate::gpu::util::try_map_and_read(&gpu.device, &self.staging)?;
         let t: &[u64] = bytemuck::cast_slice(&bytes);
-        t[1].saturating_sub(t[0]) as f64 * self.period_ns * 1e-6
+        Ok(t[1].saturating_sub(t[0]) as f64 * self.period_ns * 1e-6)
     }
 }

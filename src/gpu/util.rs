@@ -69,15 +69,36 @@ pub fn read_buffer(device: &wgpu::Device, queue: &wgpu::Queue, buffer: &wgpu::Bu
 }
 
 /// Maps a MAP_READ buffer (whose copy was already submitted), returns its bytes, unmaps.
+/// Panics where `try_map_and_read` fails.
 pub fn map_and_read(device: &wgpu::Device, staging: &wgpu::Buffer) -> Vec<u8> {
+    try_map_and_read(device, staging).unwrap_or_else(|e| panic!("{e:#}"))
+}
+
+/// `map_and_read` that reports a failed wait or map (a lost device) as an error.
+pub fn try_map_and_read(device: &wgpu::Device, staging: &wgpu::Buffer) -> anyhow::Result<Vec<u8>> {
     let slice = staging.slice(..);
     let (tx, rx) = std::sync::mpsc::channel();
     slice.map_async(wgpu::MapMode::Read, move |r| {
         let _ = tx.send(r);
     });
-    let _ = device.poll(wgpu::PollType::wait_indefinitely());
-    rx.recv().expect("map callback dropped").expect("buffer map failed (device lost?)");
-    let bytes = slice.get_mapped_range().expect("mapped range").to_vec();
+    let label = || staging_label(staging);
+    let polled = device.poll(wgpu::PollType::wait_indefinitely());
+    let mapped = match rx.try_recv() {
+        Ok(r) => r,
+        Err(_) => {
+            polled.map_err(|e| anyhow::anyhow!("the GPU device stopped while reading {} back: {e}", label()))?;
+            rx.recv().map_err(|_| anyhow::anyhow!("reading {} back: the map callback was dropped", label()))?
+        }
+    };
+    mapped.map_err(|e| anyhow::anyhow!("cannot read {} back from the GPU (device lost?): {e}", label()))?;
+    let bytes = slice
+        .get_mapped_range()
+        .map_err(|e| anyhow::anyhow!("cannot read {} back from the GPU: {e}", label()))?
+        .to_vec();
     staging.unmap();
-    bytes
+    Ok(bytes)
+}
+
+fn staging_label(buffer: &wgpu::Buffer) -> String {
+    format!("a {}-byte buffer", buffer.size())
 }

@@ -7,7 +7,6 @@
 use std::fs;
 use std::io;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU32, Ordering};
 use std::sync::mpsc::{self, Receiver, SyncSender};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
@@ -29,13 +28,23 @@ struct Job {
 struct Shared {
     /// The first error; once set, workers drop the frames still queued.
     error: Mutex<Option<anyhow::Error>>,
-    written: AtomicU32,
+    /// Indices of the frames renamed into place.
+    indices: Mutex<Vec<u32>>,
 }
 
 impl Shared {
     fn first_error(&self) -> Option<String> {
         lock(&self.error).as_ref().map(|e| format!("{e:#}"))
     }
+}
+
+/// What `FrameWriter::finish_report` hands back.
+#[derive(Debug)]
+pub struct FinishReport {
+    /// Indices of the frames written (whole files under their final names), ascending.
+    pub written: Vec<u32>,
+    /// The first failure (a write, a rename, an encoding, or a panicked worker).
+    pub error: Option<anyhow::Error>,
 }
 
 /// Writes frames as PNG files into one folder, using worker threads and a bounded queue
@@ -96,15 +105,25 @@ impl FrameWriter {
 
     /// Waits until every queued frame is written; returns how many were, or the first
     /// error (with the path and the OS error).
-    pub fn finish(mut self) -> anyhow::Result<u32> {
+    pub fn finish(self) -> anyhow::Result<u32> {
+        let report = self.finish_report();
+        match report.error {
+            Some(e) => Err(e),
+            None => Ok(report.written.len() as u32),
+        }
+    }
+
+    /// Like `finish`, but also says which frames are on disk when a write failed (the
+    /// frames queued after a failure are dropped; those written before it stay).
+    pub fn finish_report(mut self) -> FinishReport {
         let panicked = self.join();
-        if let Some(e) = lock(&self.shared.error).take() {
-            return Err(e);
+        let mut error = lock(&self.shared.error).take();
+        if error.is_none() && panicked > 0 {
+            error = Some(anyhow!("{panicked} PNG worker thread(s) panicked writing into {}", self.dir.display()));
         }
-        if panicked > 0 {
-            bail!("{panicked} PNG worker thread(s) panicked writing into {}", self.dir.display());
-        }
-        Ok(self.shared.written.load(Ordering::SeqCst))
+        let mut written = std::mem::take(&mut *lock(&self.shared.indices));
+        written.sort_unstable();
+        FinishReport { written, error }
     }
 
     /// Closes the queue and waits for the workers; returns how many panicked.
@@ -131,7 +150,7 @@ fn work(dir: &Path, receiver: &Mutex<Receiver<Job>>, shared: &Shared) {
         }
         match write_frame(dir, &job) {
             Ok(()) => {
-                shared.written.fetch_add(1, Ordering::SeqCst);
+                lock(&shared.indices).push(job.index);
             }
             Err(e) => {
                 let mut first = lock(&shared.error);

@@ -1,6 +1,8 @@
-//! The run folder `out/<run>/`: checking and preparing it (a non-empty folder is refused
-//! unless forced), and `run.json` — every parameter, the adapter, the status and the
-//! per-frame solver statistics — written atomically (temporary file, then rename).
+//! The run folder `out/<run>/`: checking it before any work (a non-empty folder is
+//! refused unless forced; one that cannot be created or written is found with a probe
+//! that leaves nothing behind), preparing it, and `run.json` — every parameter, the
+//! adapter, the status (running, complete, failed, interrupted) and the per-frame solver
+//! statistics — written atomically (temporary file, then rename).
 
 use std::path::{Path, PathBuf};
 
@@ -8,12 +10,15 @@ use anyhow::Context;
 use serde::Serialize;
 
 use crate::config::SimConfig;
+use crate::sim::health::BlowUp;
 use crate::sim::SubstepStat;
 
-/// Why a folder cannot take a run's output.
+/// Why a folder cannot take a run's output: it is not a folder, cannot be read, is not
+/// empty (without `force`), or cannot be created or written — found without leaving
+/// anything behind (a probe file or folder is made and removed at once).
 pub fn check_out_dir(dir: &Path, force: bool) -> Result<(), String> {
     match std::fs::metadata(dir) {
-        Err(_) => Ok(()),
+        Err(_) => check_creatable(dir),
         Ok(m) if !m.is_dir() => Err(format!("--out {} exists and is not a folder", dir.display())),
         Ok(_) => {
             let non_empty = std::fs::read_dir(dir)
@@ -21,34 +26,102 @@ pub fn check_out_dir(dir: &Path, force: bool) -> Result<(), String> {
                 .next()
                 .is_some();
             if non_empty && !force {
-                Err(format!(
+                return Err(format!(
                     "--out {} is not empty; choose another folder or pass --force to replace its frames",
                     dir.display()
-                ))
-            } else {
-                Ok(())
+                ));
             }
+            probe_writable(dir).map_err(|e| format!("cannot write into --out {}: {e}", dir.display()))
         }
     }
 }
 
-/// Creates the folder; with `force`, removes the frames and run.json of an earlier run
-/// there (and nothing else).
-pub fn prepare_out_dir(dir: &Path, force: bool) -> anyhow::Result<()> {
-    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    if force {
-        for entry in std::fs::read_dir(dir).with_context(|| format!("cannot read {}", dir.display()))? {
-            let path = entry?.path();
-            let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("");
-            let ours = (name.starts_with("frame_") && name.ends_with(".png"))
-                || name == "run.json"
-                || (name.starts_with('.') && name.ends_with(".tmp"));
-            if ours && path.is_file() {
-                std::fs::remove_file(&path).with_context(|| format!("cannot remove {}", path.display()))?;
+/// A missing `dir`: its nearest existing ancestor must be a folder in which the first
+/// missing component can be created (tried, then removed).
+fn check_creatable(dir: &Path) -> Result<(), String> {
+    let cannot = |why: String| Err(format!("cannot create --out {}: {why}", dir.display()));
+    let mut missing = dir.to_path_buf();
+    let mut parent = dir.parent();
+    loop {
+        let at = match parent {
+            Some(p) if p.as_os_str().is_empty() => Path::new("."),
+            Some(p) => p,
+            None => return cannot("no existing folder above it".into()),
+        };
+        match std::fs::metadata(at) {
+            Ok(m) if m.is_dir() => {
+                return match std::fs::create_dir(&missing) {
+                    Ok(()) => {
+                        // Fails only if another process put something there meanwhile:
+                        // then the folder is theirs as much as ours.
+                        let _ = std::fs::remove_dir(&missing);
+                        Ok(())
+                    }
+                    Err(e) => cannot(format!("{}: {e}", missing.display())),
+                };
             }
+            Ok(_) => return cannot(format!("{} is not a folder", at.display())),
+            Err(e) if matches!(e.kind(), std::io::ErrorKind::NotFound | std::io::ErrorKind::NotADirectory) => {
+                missing = at.to_path_buf();
+                parent = at.parent();
+            }
+            Err(e) => return cannot(format!("{}: {e}", at.display())),
         }
     }
-    Ok(())
+}
+
+/// Creates and removes a probe file in `dir`.
+fn probe_writable(dir: &Path) -> std::io::Result<()> {
+    let probe = dir.join(format!(".iisph-probe-{}.tmp", std::process::id()));
+    std::fs::OpenOptions::new().write(true).create_new(true).open(&probe)?;
+    std::fs::remove_file(&probe)
+}
+
+/// Creates the folder; with `force`, removes the frames and run.json of an earlier run
+/// there (and nothing else). On failure, the folders it created are removed again.
+pub fn prepare_out_dir(dir: &Path, force: bool) -> anyhow::Result<()> {
+    prepare_out_dir_tracked(dir, force).map(|_| ())
+}
+
+/// `prepare_out_dir` that returns the folders it created (outermost first), for
+/// `remove_created` should the run be refused before it starts.
+pub fn prepare_out_dir_tracked(dir: &Path, force: bool) -> anyhow::Result<Vec<PathBuf>> {
+    let mut created: Vec<PathBuf> =
+        dir.ancestors().filter(|a| !a.as_os_str().is_empty() && !a.exists()).map(Path::to_path_buf).collect();
+    created.reverse();
+    let result = (|| -> anyhow::Result<()> {
+        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+        if force {
+            for entry in std::fs::read_dir(dir).with_context(|| format!("cannot read {}", dir.display()))? {
+                let path = entry?.path();
+                let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("");
+                let ours = (name.starts_with("frame_") && name.ends_with(".png"))
+                    || name == "run.json"
+                    || (name.starts_with('.') && name.ends_with(".tmp"));
+                if ours && path.is_file() {
+                    std::fs::remove_file(&path).with_context(|| format!("cannot remove {}", path.display()))?;
+                }
+            }
+        }
+        Ok(())
+    })();
+    match result {
+        Ok(()) => Ok(created),
+        Err(e) => {
+            remove_created(&created);
+            Err(e)
+        }
+    }
+}
+
+/// Removes folders made by `prepare_out_dir_tracked` (innermost first, only while empty
+/// of anything but our own run.json).
+pub fn remove_created(created: &[PathBuf]) {
+    for d in created.iter().rev() {
+        let _ = std::fs::remove_file(d.join("run.json"));
+        let _ = std::fs::remove_file(d.join(".run.json.tmp"));
+        let _ = std::fs::remove_dir(d);
+    }
 }
 
 /// `out/tg<count>-<UTC date>-<time>` under `base`.
@@ -126,10 +199,17 @@ pub struct Summary {
 pub struct RunRecord {
     pub program: String,
     pub command: String,
-    /// "running", "complete" or "failed".
+    /// "running", "complete", "failed" (see `error`) or "interrupted" (Ctrl-C/SIGTERM).
     pub status: String,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub error: Option<String>,
+    /// Where a blow-up happened (frame, substep, quantity), when that ended the run.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub blow_up: Option<BlowUp>,
+    /// Index of the last frame of the unbroken sequence from frame 0 on disk at the end of
+    /// the run (what an interrupted or failed run leaves; `None` when no frame was written).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub last_complete_frame: Option<u32>,
     pub scene: &'static str,
     pub adapter: String,
     pub backend: String,
@@ -168,6 +248,32 @@ impl RunRecord {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn scratch(name: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("iisph-run-unit-{}-{name}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        d
+    }
+
+    #[test]
+    fn checks_leave_nothing_behind_and_refused_folders_are_rolled_back() {
+        let base = scratch("probe");
+        let deep = base.join("a/b/c");
+        assert_eq!(check_out_dir(&deep, false), Ok(()));
+        assert_eq!(std::fs::read_dir(&base).unwrap().count(), 0, "the probe folder was removed");
+        std::fs::write(base.join("f"), "x").unwrap();
+        let e = check_out_dir(&base.join("f/g/h"), false).unwrap_err();
+        assert!(e.contains("f is not a folder"), "{e}");
+        assert_eq!(check_out_dir(&base, true), Ok(()));
+        assert!(check_out_dir(&base, false).unwrap_err().contains("not empty"));
+        let created = prepare_out_dir_tracked(&deep, false).unwrap();
+        assert_eq!(created, [base.join("a"), base.join("a/b"), deep.clone()]);
+        std::fs::write(deep.join("run.json"), "{}").unwrap();
+        remove_created(&created);
+        assert!(!base.join("a").exists());
+        let _ = std::fs::remove_dir_all(&base);
+    }
 
     #[test]
     fn civil_dates() {

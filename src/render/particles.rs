@@ -195,6 +195,11 @@ impl ParticleRenderer {
         self.target.read(&gpu.device)
     }
 
+    /// `read_frame` that reports a lost device (a failed map) as an error.
+    pub fn try_read_frame(&self, gpu: &Gpu) -> anyhow::Result<Vec<u8>> {
+        self.target.try_read(&gpu.device)
+    }
+
     /// Width and height of the frame in pixels.
     pub fn size(&self) -> u32 {
         self.target.size()

@@ -88,26 +88,18 @@ impl RenderTarget {
     /// pixels tightly packed (`size * size * 4` bytes, top row first). Panics if the
     /// device was lost.
     pub fn read(&self, device: &wgpu::Device) -> Vec<u8> {
-        let slice = self.staging.slice(..);
-        let (tx, rx) = std::sync::mpsc::channel();
-        slice.map_async(wgpu::MapMode::Read, move |r| {
-            let _ = tx.send(r);
-        });
-        // A poll error means a lost device; the map callback then reports it.
-        let _ = device.poll(wgpu::PollType::wait_indefinitely());
-        rx.recv()
-            .expect("render readback: map callback dropped")
-            .expect("render readback: buffer map failed (device lost?)");
+        self.try_read(device).unwrap_or_else(|e| panic!("render readback: {e:#}"))
+    }
+
+    /// `read` that reports a lost device (a failed map) as an error.
+    pub fn try_read(&self, device: &wgpu::Device) -> anyhow::Result<Vec<u8>> {
+        let mapped = crate::gpu::util::try_map_and_read(device, &self.staging)?;
         let row = (self.size * BYTES_PER_PIXEL) as usize;
         let mut pixels = Vec::with_capacity(row * self.size as usize);
-        {
-            let mapped = slice.get_mapped_range().expect("render readback: mapped range");
-            for padded in mapped.chunks_exact(self.padded_row as usize) {
-                pixels.extend_from_slice(&padded[..row]);
-            }
+        for padded in mapped.chunks_exact(self.padded_row as usize) {
+            pixels.extend_from_slice(&padded[..row]);
         }
-        self.staging.unmap();
-        pixels
+        Ok(pixels)
     }
 }
 

@@ -5,7 +5,7 @@
 //! once the stop criterion holds, `finalize` zeroes the indirect workgroup count, so the
 //! rest cost almost nothing and no iteration needs a CPU round trip.
 
-use crate::config::SourceMean;
+use crate::config::{Remedy, SimConfig, SourceMean};
 use crate::gpu::shader::module_with_common;
 use crate::gpu::util::{bind_group, compute_pipeline, storage};
 use crate::sim::params::SimParams;
@@ -31,6 +31,9 @@ pub struct IisphSolver {
     jacobi: Pass,
     finalize: Pass,
     integrate: Pass,
+    shift: Pass,
+    integrate_shifted: Pass,
+    remesh: Pass,
     /// [workgroups, 1, 1] of the loop passes; zero once converged.
     pub indirect: wgpu::Buffer,
     /// Iterations and ρ_avg,err of each substep of the frame (struct Stat).
@@ -38,14 +41,16 @@ pub struct IisphSolver {
     /// SolverState: iterations, converged, avg_err, slot, next_slot.
     pub state: wgpu::Buffer,
     _partials: wgpu::Buffer,
+    _shift: (wgpu::Buffer, wgpu::Buffer),
     n: u32,
     max_iterations: u32,
     remove_source_mean: bool,
+    shifting: bool,
 }
 
 impl IisphSolver {
-    /// `stat_slots`: substeps per frame (rows of `stats`); `source_mean`: whether the box
-    /// mean of s_i is removed before the Jacobi loop.
+    /// `stat_slots`: substeps per frame (rows of `stats`); `cfg` says whether the box mean
+    /// of s_i is removed and which disorder remedy runs.
     pub fn new(
         device: &wgpu::Device,
         p: &SimParams,
@@ -53,10 +58,30 @@ impl IisphSolver {
         particles: &ParticleBuffers,
         cell_range: &wgpu::Buffer,
         stat_slots: u32,
-        source_mean: SourceMean,
+        cfg: &SimConfig,
     ) -> IisphSolver {
         let module = module_with_common(device, "iisph.wgsl", include_str!("../../shaders/iisph.wgsl"));
-        let partials = storage(device, "partials", 4 * workgroups(p.n) as u64);
+        let partials = storage(device, "partials", 8 * workgroups(p.n) as u64);
+        let shift = storage(device, "shift", 16 * p.n as u64);
+        let remedy = wgpu::util::DeviceExt::create_buffer_init(
+            device,
+            &wgpu::util::BufferInitDescriptor {
+                label: Some("remedy"),
+                contents: bytemuck::cast_slice(&[
+                    cfg.shift_coefficient as f32,
+                    crate::kernel::w(cfg.dx, cfg.h) as f32,
+                    0.2f32,
+                    4.0f32,
+                    // U of D = A h U Δt: the scene's velocity scale (Taylor–Green: the
+                    // initial peak speed 1), so stagnation points are shifted too.
+                    1.0f32,
+                    f32::from_bits(cfg.n_side),
+                    cfg.dx as f32,
+                    0.0,
+                ]),
+                usage: wgpu::BufferUsages::UNIFORM,
+            },
+        );
         let state = storage(device, "solver state", 32);
         let stats = storage(device, "stats", STAT_BYTES * stat_slots as u64);
         let indirect = device.create_buffer(&wgpu::BufferDescriptor {
@@ -70,6 +95,7 @@ impl IisphSolver {
             let pipeline = compute_pipeline(device, &module, entry);
             let binds = [0usize, 1].map(|b| {
                 let cur = &pb.sets[1 - b];
+                let other = &pb.sets[b];
                 let entries: Vec<(u32, &wgpu::Buffer)> = bindings
                     .iter()
                     .map(|&k| {
@@ -88,6 +114,11 @@ impl IisphSolver {
                             11 => &state,
                             12 => &indirect,
                             13 => &stats,
+                            14 => &shift,
+                            15 => &remedy,
+                            16 => &other.pos,
+                            17 => &other.vel,
+                            18 => &other.id,
                             _ => unreachable!("iisph.wgsl has no binding {k}"),
                         };
                         (k, buffer)
@@ -107,14 +138,25 @@ impl IisphSolver {
             jacobi: make("jacobi", &[0, 1, 3, 6, 7, 8, 9, 10]),
             finalize: make("finalize", &[0, 10, 11, 12, 13]),
             integrate: make("integrate", &[0, 1, 2, 5, 9]),
+            shift: make("shift_particles", &[0, 1, 2, 3, 4, 14, 15]),
+            integrate_shifted: make("integrate_shifted", &[0, 1, 2, 5, 9, 14]),
+            remesh: make("remesh", &[0, 1, 2, 3, 15, 16, 17, 18]),
             indirect,
             stats,
             state,
             _partials: partials,
+            _shift: (shift, remedy),
             n: p.n,
             max_iterations: p.max_iterations,
-            remove_source_mean: source_mean == SourceMean::Remove,
+            remove_source_mean: cfg.source_mean == SourceMean::Remove,
+            shifting: cfg.remedy == Remedy::Shift,
         }
+    }
+
+    /// Records the remeshing of the cell-ordered current set (parity `b`) into set b;
+    /// the caller sorts set b again before the solver runs.
+    pub fn encode_remesh(&self, pass: &mut wgpu::ComputePass<'_>, b: usize) {
+        Self::run(pass, &self.remesh, b, workgroups(self.n));
     }
 
     fn run(pass: &mut wgpu::ComputePass<'_>, p: &Pass, b: usize, groups: u32) {
@@ -133,6 +175,9 @@ impl IisphSolver {
     pub fn encode(&self, pass: &mut wgpu::ComputePass<'_>, b: usize) {
         let g = workgroups(self.n);
         Self::run(pass, &self.density, b, g);
+        if self.shifting {
+            Self::run(pass, &self.shift, b, g);
+        }
         Self::run(pass, &self.predict, b, g);
         Self::run(pass, &self.source, b, g); // also p⁰ = 0
         Self::run(pass, &self.begin, b, 1); // also the box mean of s_i
@@ -145,6 +190,6 @@ impl IisphSolver {
             Self::run(pass, &self.finalize, b, 1);
         }
         Self::run(pass, &self.accel, b, g); // a^p of the final pressure
-        Self::run(pass, &self.integrate, b, g);
+        Self::run(pass, if self.shifting { &self.integrate_shifted } else { &self.integrate }, b, g);
     }
 }

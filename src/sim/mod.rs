@@ -1,12 +1,16 @@
 //! The GPU simulation. Each pass family is a Rust file paired with `shaders/<name>.wgsl`:
-//! `neighbors` (cell keys, cell ranges, reordering), `sort` (bitonic), `iisph` (density,
-//! prediction, a_ii, s_i, Jacobi, integration); `particles` owns the buffers, `params` the
+//! `neighbors` (cell keys: dense grid or compact hash; cell ranges, reordering), `sort`
+//! (bitonic, and the choice of sort), `radix` (LSD radix sort), `iisph` (density,
+//! prediction, a_ii, s_i, Jacobi, integration), `health` (the per-substep blow-up check:
+//! non-finite counts, momentum); `particles` owns the buffers, `params` the
 //! uniform block, and `step` the `Simulation` that encodes substeps.
+pub mod health;
 pub mod iisph;
 pub mod neighbors;
 pub mod params;
 pub mod particles;
 pub mod query;
+pub mod radix;
 pub mod sort;
 pub mod step;
 

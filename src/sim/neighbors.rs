@@ -1,23 +1,97 @@
-//! Uniform-grid neighbour search on the GPU: a cell key per particle, a deterministic
-//! sort of (cell, index) pairs, the cell start/end table, and the gather of particle data
-//! into cell order. The grid's cell is ≥ the support radius and divides the periodic box,
-//! so the 3×3 cells around a particle hold all its neighbours (shaders/neighbors.wgsl,
-//! query in common.wgsl). The sort is a separate object so another sort, and the compact
-//! hash of paper §7 as another key/range scheme, can replace these passes.
+//! Neighbour search on the GPU (paper §7), in two flavours behind one `NeighborSearch`:
+//!
+//! - **grid**: a dense uniform grid over the periodic box; key = row-major cell index;
+//!   `cell_range` has one entry per cell (grid_n²).
+//! - **hash**: compact hashing (§7.1–7.2, after Ihmsen et al. 2011): key = hash slot
+//!   c = ((⌊x/d⌋·p1) xor (⌊y/d⌋·p2)) mod m, p1 = 73856093, p2 = 19349663, with a table of
+//!   m = N slots allocated up front (§7.2); the cell coordinates may be any i32, so the
+//!   domain is unbounded (negative coordinates included), or wrapped into the periodic box.
+//!   The particles are sorted by slot, so every non-empty slot's particles form one run of
+//!   the sorted array: the runs, in slot order, are the compact list of non-empty cells,
+//!   and the table entry of a slot holds its run's [start, end) directly (the handle and
+//!   the compact-list entry of Fig. 1 folded into one, which saves an indirection on every
+//!   cell visit). `cell_range` has m + 1 entries; the last is always empty and is what the
+//!   query visits for a slot repeated among its 9 cells (common.wgsl, `neighbour_cells`).
+//!
+//! One build: cell key per particle → sort of (key, index) pairs (`SortMethod`: bitonic or
+//! radix, both in (key, index) order) → clear the table → [start, end) of each key's run →
+//! gather the particle data into sorted order. The cell size d is ≥ the support radius
+//! (L / ⌊L / support⌋ in the periodic box; the support itself when unbounded), so the 3×3
+//! cells around a particle hold all its neighbours. Queries: `neighbour_cells` and
+//! `min_image` in common.wgsl, used unchanged by every solver pass.
 
 use crate::gpu::shader::module_with_common;
-use crate::gpu::util::{bind_group, compute_pipeline, storage};
+use crate::gpu::util::{bind_group, compute_pipeline, storage, storage_init};
 use crate::sim::params::SimParams;
 use crate::sim::particles::ParticleBuffers;
-use crate::sim::sort::BitonicSort;
+use crate::sim::sort::{PairSort, SortMethod};
 use crate::sim::workgroups;
 
-pub struct GridSearch {
-    /// (cell, particle index) per sort slot, n_padded long.
+/// `params.search` bit: compact hashing (else the dense grid). Twin of common.wgsl.
+pub const SEARCH_HASH: u32 = 1;
+/// `params.search` bit: no periodic box — no minimum image, no cell wrap (hash only).
+pub const SEARCH_UNBOUNDED: u32 = 2;
+/// Primes of the spatial hash (paper §7.1.1).
+pub const HASH_P1: u32 = 73_856_093;
+pub const HASH_P2: u32 = 19_349_663;
+
+/// Which neighbour search a simulation uses (`--neighbors`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum NeighborMethod {
+    /// Dense uniform grid over the periodic box.
+    Grid,
+    /// Compact hashing (paper §7.1–7.2), a table of N slots.
+    Hash,
+}
+
+impl NeighborMethod {
+    /// The default of `--neighbors`: the faster in `iisph bench --neighbors` (README,
+    /// "Neighbour search").
+    pub const DEFAULT: NeighborMethod = NeighborMethod::Grid;
+    pub const ALL: [NeighborMethod; 2] = [NeighborMethod::Grid, NeighborMethod::Hash];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            NeighborMethod::Grid => "grid",
+            NeighborMethod::Hash => "hash",
+        }
+    }
+
+    /// `params.search` of this method in the periodic box.
+    pub fn search_bits(self) -> u32 {
+        match self {
+            NeighborMethod::Grid => 0,
+            NeighborMethod::Hash => SEARCH_HASH,
+        }
+    }
+}
+
+/// CPU twin of `hash_cell` in common.wgsl: ((cx·p1) xor (cy·p2)) mod m in wrapping u32
+/// arithmetic on the two's-complement bits of the signed cell coordinates.
+pub fn hash_cell(cx: i32, cy: i32, m: u32) -> u32 {
+    ((cx as u32).wrapping_mul(HASH_P1) ^ (cy as u32).wrapping_mul(HASH_P2)) % m
+}
+
+/// Entries of `cell_range` for the search described by `p`.
+pub fn table_len(p: &SimParams) -> u32 {
+    if p.search & SEARCH_HASH != 0 {
+        p.hash_size + 1
+    } else {
+        p.grid_n * p.grid_n
+    }
+}
+
+pub struct NeighborSearch {
+    /// (key, particle index) in sorted order, the first n used (bitonic: n_padded long,
+    /// the padding (u32::MAX, u32::MAX) written once at creation).
     pub pairs: wgpu::Buffer,
-    /// [start, end) of each cell in sorted order, grid_n² entries.
+    /// [start, end) of each cell (grid) or hash slot (hash, plus the empty entry m) in
+    /// sorted order.
     pub cell_range: wgpu::Buffer,
-    sort: BitonicSort,
+    sort: PairSort,
+    method: NeighborMethod,
+    sort_method: SortMethod,
     keys: wgpu::ComputePipeline,
     clear: wgpu::ComputePipeline,
     ranges: wgpu::ComputePipeline,
@@ -28,23 +102,37 @@ pub struct GridSearch {
     clear_bind: wgpu::BindGroup,
     ranges_bind: wgpu::BindGroup,
     n: u32,
-    n_padded: u32,
-    cells: u32,
+    table_len: u32,
 }
 
-impl GridSearch {
-    pub fn new(device: &wgpu::Device, p: &SimParams, params: &wgpu::Buffer, particles: &ParticleBuffers) -> GridSearch {
+impl NeighborSearch {
+    /// The search that `p.search` describes, sorting with `sort`.
+    pub fn new(
+        device: &wgpu::Device,
+        p: &SimParams,
+        params: &wgpu::Buffer,
+        particles: &ParticleBuffers,
+        sort: SortMethod,
+    ) -> NeighborSearch {
+        let hash = p.search & SEARCH_HASH != 0;
+        assert!(hash || p.search & SEARCH_UNBOUNDED == 0, "the dense grid needs the periodic box");
+        assert!(!hash || p.hash_size >= 1, "a hash table needs at least one slot");
+        assert!(p.n >= 1);
+        let method = if hash { NeighborMethod::Hash } else { NeighborMethod::Grid };
         let module = module_with_common(device, "neighbors.wgsl", include_str!("../../shaders/neighbors.wgsl"));
-        let cells = p.grid_n * p.grid_n;
-        let pairs = storage(device, "pairs", 8 * p.n_padded as u64);
-        let cell_range = storage(device, "cell_range", 8 * cells as u64);
+        let table_len = table_len(p);
+        let key_bound = if hash { p.hash_size } else { p.grid_n * p.grid_n };
+        let pairs = storage_init(device, "pairs", &vec![0xff; 8 * sort.buffer_len(p.n) as usize]);
+        let cell_range = storage(device, "cell_range", 8 * table_len as u64);
+        let pair_sort = PairSort::new(device, sort, params, &pairs, p, key_bound);
         let keys = compute_pipeline(device, &module, "cell_keys");
         let clear = compute_pipeline(device, &module, "clear_ranges");
         let ranges = compute_pipeline(device, &module, "cell_ranges");
         let reorder = compute_pipeline(device, &module, "reorder");
         let sets = &particles.sets;
+        let unsorted = pair_sort.input(&pairs);
         let keys_bind =
-            [0, 1].map(|b| bind_group(device, &keys, "cell_keys", &[(0, params), (1, &pairs), (3, &sets[b].pos)]));
+            [0, 1].map(|b| bind_group(device, &keys, "cell_keys", &[(0, params), (1, unsorted), (3, &sets[b].pos)]));
         let reorder_bind = [0, 1].map(|b| {
             let (src, dst) = (&sets[b], &sets[1 - b]);
             bind_group(
@@ -65,11 +153,12 @@ impl GridSearch {
         });
         let clear_bind = bind_group(device, &clear, "clear_ranges", &[(0, params), (2, &cell_range)]);
         let ranges_bind = bind_group(device, &ranges, "cell_ranges", &[(0, params), (1, &pairs), (2, &cell_range)]);
-        let sort = BitonicSort::new(device, params, &pairs, p.n_padded);
-        GridSearch {
+        NeighborSearch {
             pairs,
             cell_range,
-            sort,
+            sort: pair_sort,
+            method,
+            sort_method: sort,
             keys,
             clear,
             ranges,
@@ -79,31 +168,72 @@ impl GridSearch {
             clear_bind,
             ranges_bind,
             n: p.n,
-            n_padded: p.n_padded,
-            cells,
+            table_len,
         }
     }
 
-    /// Records keys → sort → cell ranges → reorder for a substep of parity `b`; afterwards
-    /// set 1 − b holds the particles in cell order and `cell_range` indexes it.
+    /// Records a whole search for a substep of parity `b`: `encode_build`, then
+    /// `encode_reorder`; afterwards set 1 − b holds the particles in sorted order and
+    /// `cell_range` indexes it.
     pub fn encode(&self, pass: &mut wgpu::ComputePass<'_>, b: usize) {
+        self.encode_build(pass, b);
+        self.encode_reorder(pass, b);
+    }
+
+    /// Keys of set b → sort → cell ranges (the sorted pairs index set b).
+    pub fn encode_build(&self, pass: &mut wgpu::ComputePass<'_>, b: usize) {
         pass.set_pipeline(&self.keys);
         pass.set_bind_group(0, &self.keys_bind[b], &[]);
-        pass.dispatch_workgroups(workgroups(self.n_padded), 1, 1);
+        pass.dispatch_workgroups(workgroups(self.n), 1, 1);
         self.sort.encode(pass);
         pass.set_pipeline(&self.clear);
         pass.set_bind_group(0, &self.clear_bind, &[]);
-        pass.dispatch_workgroups(workgroups(self.cells), 1, 1);
+        pass.dispatch_workgroups(workgroups(self.table_len), 1, 1);
         pass.set_pipeline(&self.ranges);
         pass.set_bind_group(0, &self.ranges_bind, &[]);
         pass.dispatch_workgroups(workgroups(self.n), 1, 1);
+    }
+
+    /// Gathers set b into sorted order in set 1 − b (after `encode_build`).
+    pub fn encode_reorder(&self, pass: &mut wgpu::ComputePass<'_>, b: usize) {
         pass.set_pipeline(&self.reorder);
         pass.set_bind_group(0, &self.reorder_bind[b], &[]);
         pass.dispatch_workgroups(workgroups(self.n), 1, 1);
     }
 
-    /// Dispatches per build (for reports).
+    pub fn method(&self) -> NeighborMethod {
+        self.method
+    }
+
+    pub fn sort_method(&self) -> SortMethod {
+        self.sort_method
+    }
+
+    /// Entries of `cell_range`.
+    pub fn table_len(&self) -> u32 {
+        self.table_len
+    }
+
+    /// Dispatches per build and reorder (for reports).
     pub fn dispatches(&self) -> usize {
         4 + self.sort.dispatches()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn hash_of_negative_cells_is_in_range_and_matches_the_formula() {
+        let m = 1000;
+        for (cx, cy) in [(0, 0), (-1, 0), (0, -1), (-123_456, 98_765), (i32::MIN, i32::MAX)] {
+            let c = hash_cell(cx, cy, m);
+            assert!(c < m);
+            let want = ((cx as i64 as u64 * HASH_P1 as u64) as u32 ^ (cy as i64 as u64 * HASH_P2 as u64) as u32) % m;
+            assert_eq!(c, want);
+        }
+        assert_eq!(hash_cell(1, 0, u32::MAX), HASH_P1);
+        assert_eq!(hash_cell(0, 1, u32::MAX), HASH_P2);
     }
 }

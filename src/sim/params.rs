@@ -25,7 +25,11 @@ pub struct SimParams {
     pub min_iterations: u32,
     pub sigma: f32,
     pub eps_visc: f32,
-    pub _pad: [u32; 3],
+    /// Neighbour search bits (`SEARCH_HASH`, `SEARCH_UNBOUNDED` in src/sim/neighbors.rs).
+    pub search: u32,
+    /// m, the compact hash table's slots (`cell_range` holds m + 1 entries).
+    pub hash_size: u32,
+    pub _pad: u32,
 }
 
 const _: () = assert!(std::mem::size_of::<SimParams>() == 80);
@@ -55,7 +59,10 @@ impl SimParams {
             min_iterations: cfg.min_iterations,
             sigma: kernel::sigma(cfg.h) as f32,
             eps_visc: (0.01 * cfg.h * cfg.h) as f32,
-            _pad: [0; 3],
+            search: cfg.neighbors.search_bits(),
+            // Paper §7.2: a table of as many slots as particles.
+            hash_size: cfg.count.max(1),
+            _pad: 0,
         }
     }
 }

@@ -1,12 +1,129 @@
-//! Bitonic sort of (key, index) pairs on the GPU (paper §7.3, Algorithm 2): one pass sorts
-//! 512-pair blocks in workgroup memory, then each merge stage k runs its long strides
-//! (j ≥ 512) as global passes and its short strides as one block pass. Every stage's
-//! (k, j) lives at its own 256-byte offset of one uniform buffer, so the whole sort is
-//! recorded once per substep with bind groups made at start-up.
+//! The sorts of the neighbour search's (key, index) pairs, chosen by `SortMethod`:
+//! the bitonic sort of paper §7.3 (here) and the LSD radix sort (src/sim/radix.rs), behind
+//! one `PairSort`; both give the (key, index) order, so runs are deterministic.
+//!
+//! Bitonic sort (Algorithm 2, Batcher 1968), for any N padded to a power of two with
+//! (u32::MAX, u32::MAX) pairs that sort last: one pass sorts 512-pair blocks in workgroup
+//! memory, then each merge stage k runs its long strides (j ≥ 512) as global passes and its
+//! short strides as one block pass. Every stage's (k, j) lives at its own 256-byte offset
+//! of one uniform buffer, so the whole sort is recorded once per substep with bind groups
+//! made at start-up.
 
 use crate::gpu::shader::module_with_common;
-use crate::gpu::util::compute_pipeline;
+use crate::gpu::util::{compute_pipeline, read_buffer, storage_init};
+use crate::gpu::Gpu;
+use crate::sim::params::{padded_len, SimParams};
+use crate::sim::radix::RadixSort;
 use crate::sim::workgroups;
+
+/// Which sort orders the (key, index) pairs (`--sort`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SortMethod {
+    /// Bitonic sort (paper §7.3), n padded to a power of two.
+    Bitonic,
+    /// LSD radix sort, 4-bit digits, stable: ⌈key bits / 4⌉ passes over exactly n pairs.
+    Radix,
+}
+
+impl SortMethod {
+    /// The default of `--sort`: the faster of the two in `iisph bench --neighbors` (README,
+    /// "Neighbour search").
+    pub const DEFAULT: SortMethod = SortMethod::Radix;
+    pub const ALL: [SortMethod; 2] = [SortMethod::Bitonic, SortMethod::Radix];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            SortMethod::Bitonic => "bitonic",
+            SortMethod::Radix => "radix",
+        }
+    }
+
+    /// Pairs the caller's buffer must hold for a sort of n pairs.
+    pub fn buffer_len(self, n: u32) -> u32 {
+        match self {
+            SortMethod::Bitonic => padded_len(n),
+            SortMethod::Radix => n.max(1),
+        }
+    }
+}
+
+/// One of the sorts, recorded into the neighbour search's compute pass.
+pub enum PairSort {
+    Bitonic(BitonicSort),
+    Radix(RadixSort),
+}
+
+impl PairSort {
+    /// A sort of the first `p.n` pairs of `pairs` (at least `method.buffer_len(p.n)` long,
+    /// initialised to `u32::MAX` bytes so the bitonic padding is in place), keys < `key_bound`.
+    pub fn new(
+        device: &wgpu::Device,
+        method: SortMethod,
+        params: &wgpu::Buffer,
+        pairs: &wgpu::Buffer,
+        p: &SimParams,
+        key_bound: u32,
+    ) -> PairSort {
+        match method {
+            SortMethod::Bitonic => PairSort::Bitonic(BitonicSort::new(device, params, pairs, p.n_padded)),
+            SortMethod::Radix => PairSort::Radix(RadixSort::new(device, params, pairs, p.n, key_bound)),
+        }
+    }
+
+    /// Where the unsorted pairs (the first n) must be written; the sorted ones end in `pairs`.
+    pub fn input<'a>(&'a self, pairs: &'a wgpu::Buffer) -> &'a wgpu::Buffer {
+        match self {
+            PairSort::Bitonic(_) => pairs,
+            PairSort::Radix(r) => r.input(pairs),
+        }
+    }
+
+    pub fn encode(&self, pass: &mut wgpu::ComputePass<'_>) {
+        match self {
+            PairSort::Bitonic(s) => s.encode(pass),
+            PairSort::Radix(s) => s.encode(pass),
+        }
+    }
+
+    /// Dispatches per sort (for reports).
+    pub fn dispatches(&self) -> usize {
+        match self {
+            PairSort::Bitonic(s) => s.dispatches(),
+            PairSort::Radix(s) => s.dispatches(),
+        }
+    }
+}
+
+/// Sorts `pairs` (keys < `key_bound`; for the bitonic sort keys < u32::MAX) on the GPU with
+/// `method` and reads them back (tests, tools). The radix sort is stable: it orders by
+/// (key, index) when the indices increase with the position, as the search writes them.
+pub fn sort_pairs(gpu: &Gpu, method: SortMethod, pairs: &[[u32; 2]], key_bound: u32) -> Vec<[u32; 2]> {
+    let device = &gpu.device;
+    let n = pairs.len() as u32;
+    assert!(n >= 1);
+    let p = SimParams { n, n_padded: padded_len(n), ..bytemuck::Zeroable::zeroed() };
+    let params = wgpu::util::DeviceExt::create_buffer_init(
+        device,
+        &wgpu::util::BufferInitDescriptor {
+            label: Some("sort params"),
+            contents: bytemuck::bytes_of(&p),
+            usage: wgpu::BufferUsages::UNIFORM,
+        },
+    );
+    let len = method.buffer_len(n) as usize;
+    let buffer = storage_init(device, "pairs", &vec![0xff; 8 * len]);
+    let sort = PairSort::new(device, method, &params, &buffer, &p, key_bound);
+    gpu.queue.write_buffer(sort.input(&buffer), 0, bytemuck::cast_slice(pairs));
+    let mut encoder = device.create_command_encoder(&Default::default());
+    {
+        let mut pass = encoder.begin_compute_pass(&Default::default());
+        sort.encode(&mut pass);
+    }
+    gpu.queue.submit([encoder.finish()]);
+    let out: Vec<[u32; 2]> = bytemuck::cast_slice(&read_buffer(device, &gpu.queue, &buffer)).to_vec();
+    out[..n as usize].to_vec()
+}
 
 /// Pairs per workgroup block (`BLOCK` in sort.wgsl).
 pub const BLOCK: u32 = 512;

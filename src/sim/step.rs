@@ -4,10 +4,11 @@
 
 use crate::config::SimConfig;
 use crate::gpu::timing::PassTimer;
-use crate::gpu::util::{map_and_read, read_buffer};
+use crate::gpu::util::{read_buffer, try_map_and_read};
 use crate::gpu::Gpu;
+use crate::sim::health::{HealthCheck, SubstepHealth};
 use crate::sim::iisph::{IisphSolver, STAT_BYTES};
-use crate::sim::neighbors::GridSearch;
+use crate::sim::neighbors::NeighborSearch;
 use crate::sim::params::SimParams;
 use crate::sim::particles::ParticleBuffers;
 
@@ -20,6 +21,8 @@ pub struct SubstepStat {
     pub avg_density_error: f32,
     /// Box mean of s_i = ρ0 − ρ*_i before any removal: minus the mean density bias.
     pub source_mean: f32,
+    /// max_i |ρ_err,i| (Eq. 30) of the last iteration.
+    pub max_density_error: f32,
 }
 
 /// Particle state read back to the host, indexed by original particle id.
@@ -33,14 +36,20 @@ pub struct Simulation {
     pub params: SimParams,
     params_buffer: wgpu::Buffer,
     pub particles: ParticleBuffers,
-    pub search: GridSearch,
+    pub search: NeighborSearch,
     pub solver: IisphSolver,
+    /// The per-substep blow-up check (src/sim/health.rs).
+    pub health: HealthCheck,
     /// Parity of the next substep: set `parity` is its source.
     parity: usize,
     stat_slots: u32,
     stats_staging: wgpu::Buffer,
     /// GPU time of each frame's compute pass, where timestamps exist.
     timer: Option<PassTimer>,
+    /// Substeps recorded so far.
+    substep: u64,
+    /// Remesh every this many substeps (0: never).
+    remesh_interval: u64,
 }
 
 /// What the host learns about a frame after its submission.
@@ -49,6 +58,8 @@ pub struct FrameStats {
     pub substeps: Vec<SubstepStat>,
     /// GPU milliseconds of the frame's substeps (timestamp queries), if available.
     pub gpu_ms: Option<f64>,
+    /// The health check after each substep (non-finite counts, momentum, energy).
+    pub health: Vec<SubstepHealth>,
 }
 
 impl Simulation {
@@ -67,7 +78,7 @@ impl Simulation {
             },
         );
         let particles = ParticleBuffers::new(device, x, v);
-        let search = GridSearch::new(device, &params, &params_buffer, &particles);
+        let search = NeighborSearch::new(device, &params, &params_buffer, &particles, cfg.sort);
         let stat_slots = cfg.substeps;
         let solver = IisphSolver::new(
             device,
@@ -76,8 +87,9 @@ impl Simulation {
             &particles,
             &search.cell_range,
             stat_slots,
-            cfg.source_mean,
+            cfg,
         );
+        let health = HealthCheck::new(device, params.n, &params_buffer, &particles, stat_slots);
         let stats_staging = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("stats staging"),
             size: STAT_BYTES * stat_slots as u64,
@@ -90,10 +102,13 @@ impl Simulation {
             particles,
             search,
             solver,
+            health,
             parity: 0,
             stat_slots,
             stats_staging,
             timer: PassTimer::new(gpu),
+            substep: 0,
+            remesh_interval: if cfg.remedy == crate::config::Remedy::Remesh { cfg.remesh_interval as u64 } else { 0 },
         };
         sim.reset_stats(gpu);
         sim
@@ -110,6 +125,7 @@ impl Simulation {
     pub fn reset_stats(&self, gpu: &Gpu) {
         // SolverState.next_slot is the 5th u32 (byte 16).
         gpu.queue.write_buffer(&self.solver.state, 16, bytemuck::bytes_of(&0u32));
+        self.health.reset(&gpu.queue);
     }
 
     /// Records `count` substeps into one compute pass. At most `stat_slots` substeps
@@ -122,7 +138,14 @@ impl Simulation {
         for _ in 0..count {
             let b = self.parity;
             self.search.encode(&mut pass, b);
+            self.substep += 1;
+            if self.remesh_interval > 0 && self.substep.is_multiple_of(self.remesh_interval) {
+                // Back onto the lattice (into set b), then sorted again into set 1 − b.
+                self.solver.encode_remesh(&mut pass, b);
+                self.search.encode(&mut pass, b);
+            }
             self.solver.encode(&mut pass, b);
+            self.health.encode(&mut pass, b);
             self.parity = 1 - b;
         }
     }
@@ -145,6 +168,7 @@ impl Simulation {
         self.reset_stats(gpu);
         self.encode_substeps(encoder, self.stat_slots);
         encoder.copy_buffer_to_buffer(&self.solver.stats, 0, &self.stats_staging, 0, self.stats_staging.size());
+        self.health.encode_copy(encoder);
         if let Some(timer) = &self.timer {
             timer.resolve(encoder);
         }
@@ -152,10 +176,17 @@ impl Simulation {
 
     /// The statistics of the frame recorded last (after its submission).
     pub fn read_frame_stats(&self, gpu: &Gpu) -> FrameStats {
-        FrameStats {
-            substeps: parse_stats(&map_and_read(&gpu.device, &self.stats_staging), self.stat_slots),
-            gpu_ms: self.timer.as_ref().map(|t| t.read_ms(gpu)),
-        }
+        self.try_read_frame_stats(gpu).unwrap_or_else(|e| panic!("{e:#}"))
+    }
+
+    /// `read_frame_stats` that reports a lost device (a failed map) as an error.
+    pub fn try_read_frame_stats(&self, gpu: &Gpu) -> anyhow::Result<FrameStats> {
+        let stats = try_map_and_read(&gpu.device, &self.stats_staging)?;
+        Ok(FrameStats {
+            substeps: parse_stats(&stats, self.stat_slots),
+            health: self.health.read(&gpu.device)?,
+            gpu_ms: self.timer.as_ref().map(|t| t.try_read_ms(gpu)).transpose()?,
+        })
     }
 
     /// Substeps per frame.
@@ -258,6 +289,7 @@ fn parse_stats(bytes: &[u8], count: u32) -> Vec<SubstepStat> {
             iterations: u32::from_le_bytes(c[0..4].try_into().unwrap()),
             avg_density_error: f32::from_le_bytes(c[4..8].try_into().unwrap()),
             source_mean: f32::from_le_bytes(c[8..12].try_into().unwrap()),
+            max_density_error: f32::from_le_bytes(c[12..16].try_into().unwrap()),
         })
         .collect()
 }

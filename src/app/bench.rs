@@ -1,0 +1,321 @@
+//! `iisph bench`: measurements, one mode per flag, each printing a table and writing a CSV
+//! into the output folder. Modes so far: `--neighbors` (every neighbour search × sort:
+//! the GPU milliseconds of one build — keys, sort, cell ranges —, of the gather into sorted
+//! order, and of one solver-like query pass, for a list of particle counts). Times are
+//! GPU timestamps around each compute pass where the adapter has them, otherwise the wall
+//! time of the pass submitted alone; each is the median of `repeats` runs after two
+//! warm-up builds, in the steady state of a simulation (the particles already in the
+//! previous build's order).
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::Context;
+
+use crate::app::AppError;
+use crate::config::{SimConfig, SimInput};
+use crate::gpu::{Gpu, GpuOptions};
+use crate::scene::initial::taylor_green_state;
+use crate::sim::neighbors::{NeighborMethod, NeighborSearch};
+use crate::sim::params::SimParams;
+use crate::sim::particles::ParticleBuffers;
+use crate::sim::query::KernelSumPass;
+use crate::sim::sort::SortMethod;
+
+/// Everything `bench` takes.
+#[derive(Clone, Debug)]
+pub struct BenchOptions {
+    /// Run the neighbour-search mode (when no mode is chosen, every mode runs).
+    pub neighbors: bool,
+    /// Requested particle counts (each rounded to its n×n lattice).
+    pub sizes: Vec<u32>,
+    /// Timed runs per measurement (the median is reported).
+    pub repeats: u32,
+    /// Folder of the CSV files.
+    pub out: PathBuf,
+    pub gpu: GpuOptions,
+    pub quiet: bool,
+}
+
+/// The default particle counts of `--sizes`: 10³ … 10⁶.
+pub const DEFAULT_SIZES: [u32; 4] = [1_000, 10_000, 100_000, 1_000_000];
+
+/// One neighbour-search measurement.
+#[derive(Clone, Debug)]
+pub struct NeighborRow {
+    pub particles: u32,
+    pub method: NeighborMethod,
+    pub sort: SortMethod,
+    /// Keys + sort + clear + cell ranges, ms.
+    pub build_ms: f64,
+    /// Gather of the particle data into sorted order, ms.
+    pub reorder_ms: f64,
+    /// One query pass (Σ_j W_ij over the 9 cells), ms.
+    pub query_ms: f64,
+    /// Entries of the cell table (grid_n² or m + 1).
+    pub table_entries: u32,
+    /// Dispatches of one build and reorder.
+    pub dispatches: usize,
+    /// Whether the times are GPU timestamps (else wall time).
+    pub timestamps: bool,
+}
+
+/// What a bench run produced.
+#[derive(Debug)]
+pub struct BenchOutcome {
+    pub neighbors: Vec<NeighborRow>,
+    pub csv: Vec<PathBuf>,
+}
+
+pub fn run(opts: &BenchOptions) -> Result<BenchOutcome, AppError> {
+    if opts.sizes.is_empty() {
+        return Err(AppError::Usage("--sizes needs at least one particle count".into()));
+    }
+    if opts.repeats == 0 {
+        return Err(AppError::Usage("--repeats must be ≥ 1".into()));
+    }
+    let configs: Vec<SimConfig> = opts
+        .sizes
+        .iter()
+        .map(|&particles| {
+            SimConfig::new(&SimInput { particles, ..Default::default() }).map_err(|e| AppError::Usage(e.0))
+        })
+        .collect::<Result<_, _>>()?;
+    let gpu = Gpu::new(&opts.gpu).map_err(|e| AppError::Usage(e.to_string()))?;
+    std::fs::create_dir_all(&opts.out)
+        .with_context(|| format!("cannot create the output folder {}", opts.out.display()))
+        .map_err(|e| AppError::Usage(format!("{e:#}")))?;
+    let say = |line: &str| {
+        if !opts.quiet {
+            println!("{line}");
+        }
+    };
+    say(&format!("adapter: {}", gpu.adapter_description()));
+    let mut outcome = BenchOutcome { neighbors: Vec::new(), csv: Vec::new() };
+    // The only mode so far; with no mode flag every mode runs.
+    let all = !opts.neighbors;
+    if opts.neighbors || all {
+        say(&format!("neighbour search, median of {} runs, ms", opts.repeats));
+        say(&format!("{:>9}  {:<6} {:<8} {:>9} {:>9} {:>9}", "N", "search", "sort", "build", "reorder", "query"));
+        for cfg in &configs {
+            for method in NeighborMethod::ALL {
+                for sort in SortMethod::ALL {
+                    let row = bench_neighbors(&gpu, cfg, method, sort, opts.repeats)?;
+                    say(&format!(
+                        "{:>9}  {:<6} {:<8} {:>9.3} {:>9.3} {:>9.3}",
+                        row.particles,
+                        method.name(),
+                        sort.name(),
+                        row.build_ms,
+                        row.reorder_ms,
+                        row.query_ms
+                    ));
+                    outcome.neighbors.push(row);
+                }
+            }
+        }
+        let path = opts.out.join("neighbors.csv");
+        write_neighbors_csv(&path, &outcome.neighbors, &gpu.adapter_description(), opts.repeats)?;
+        say(&format!("wrote {}", path.display()));
+        outcome.csv.push(path);
+    }
+    Ok(outcome)
+}
+
+/// Median GPU ms of build, reorder and query for one search × sort on the Taylor–Green
+/// lattice of `cfg`, jittered by ±0.25 dx so that cells hold uneven counts as in a run.
+pub fn bench_neighbors(
+    gpu: &Gpu,
+    cfg: &SimConfig,
+    method: NeighborMethod,
+    sort: SortMethod,
+    repeats: u32,
+) -> Result<NeighborRow, AppError> {
+    let device = &gpu.device;
+    let cfg = SimConfig { neighbors: method, sort, ..cfg.clone() };
+    let (mut x, v) = taylor_green_state(&cfg);
+    jitter(&mut x, 0.25 * cfg.dx as f32, cfg.box_size as f32);
+    let oom = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+    let p = SimParams::new(&cfg);
+    let params = wgpu::util::DeviceExt::create_buffer_init(
+        device,
+        &wgpu::util::BufferInitDescriptor {
+            label: Some("params"),
+            contents: bytemuck::bytes_of(&p),
+            usage: wgpu::BufferUsages::UNIFORM,
+        },
+    );
+    let particles = ParticleBuffers::new(device, &x, &v);
+    let search = NeighborSearch::new(device, &p, &params, &particles, sort);
+    let query = KernelSumPass::new(device, &params, p.n, &particles, &search.cell_range);
+    if let Some(e) = pollster::block_on(oom.pop()) {
+        return Err(AppError::Usage(format!("this adapter cannot hold {} particles: {e}", cfg.count)));
+    }
+    let mut timer = Timer::new(gpu);
+    let mut parity = 0;
+    let mut samples: [Vec<f64>; 3] = Default::default();
+    for run in 0..repeats + 2 {
+        let b = parity;
+        let ms = timer.time(
+            gpu,
+            &[
+                &|pass: &mut wgpu::ComputePass<'_>| search.encode_build(pass, b),
+                &|pass: &mut wgpu::ComputePass<'_>| search.encode_reorder(pass, b),
+                &|pass: &mut wgpu::ComputePass<'_>| query.encode(pass, 1 - b),
+            ],
+        );
+        parity = 1 - b;
+        if run >= 2 {
+            for (s, t) in samples.iter_mut().zip(ms) {
+                s.push(t);
+            }
+        }
+    }
+    let [build_ms, reorder_ms, query_ms] = samples.map(median);
+    Ok(NeighborRow {
+        particles: cfg.count,
+        method,
+        sort,
+        build_ms,
+        reorder_ms,
+        query_ms,
+        table_entries: search.table_len(),
+        dispatches: search.dispatches(),
+        timestamps: timer.queries.is_some(),
+    })
+}
+
+/// A deterministic jitter of every coordinate by up to ±`amount`, wrapped into [0, L).
+fn jitter(x: &mut [[f32; 2]], amount: f32, l: f32) {
+    let mut state = 0x9e37_79b9_7f4a_7c15u64;
+    let mut next = || {
+        // xorshift64*: uniform in [−1, 1).
+        state ^= state >> 12;
+        state ^= state << 25;
+        state ^= state >> 27;
+        let r = state.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 40;
+        r as f32 / (1u64 << 23) as f32 - 1.0
+    };
+    for p in x.iter_mut() {
+        for c in p.iter_mut() {
+            let y = (*c + amount * next()).rem_euclid(l);
+            *c = if y >= l { 0.0 } else { y };
+        }
+    }
+}
+
+fn median(mut s: Vec<f64>) -> f64 {
+    s.sort_by(f64::total_cmp);
+    let k = s.len();
+    if k % 2 == 1 {
+        s[k / 2]
+    } else {
+        0.5 * (s[k / 2 - 1] + s[k / 2])
+    }
+}
+
+type Encode<'a> = &'a dyn Fn(&mut wgpu::ComputePass<'_>);
+
+/// Times a sequence of compute passes: timestamps around each pass in one submission where
+/// the device has TIMESTAMP_QUERY, otherwise each pass submitted alone and waited for.
+struct Timer {
+    queries: Option<(wgpu::QuerySet, wgpu::Buffer, wgpu::Buffer, f64)>,
+}
+
+const MAX_PASSES: u32 = 8;
+
+impl Timer {
+    fn new(gpu: &Gpu) -> Timer {
+        if !gpu.device.features().contains(wgpu::Features::TIMESTAMP_QUERY) {
+            return Timer { queries: None };
+        }
+        let set = gpu.device.create_query_set(&wgpu::QuerySetDescriptor {
+            label: Some("bench timestamps"),
+            ty: wgpu::QueryType::Timestamp,
+            count: 2 * MAX_PASSES,
+        });
+        let bytes = 16 * MAX_PASSES as u64;
+        let resolve = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("bench timestamps"),
+            size: bytes,
+            usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
+            mapped_at_creation: false,
+        });
+        let staging = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("bench timestamps staging"),
+            size: bytes,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        Timer { queries: Some((set, resolve, staging, gpu.queue.get_timestamp_period() as f64)) }
+    }
+
+    /// Milliseconds of each pass.
+    fn time(&mut self, gpu: &Gpu, passes: &[Encode<'_>]) -> Vec<f64> {
+        assert!(passes.len() as u32 <= MAX_PASSES);
+        match &self.queries {
+            Some((set, resolve, staging, period)) => {
+                let mut encoder = gpu.device.create_command_encoder(&Default::default());
+                for (k, encode) in passes.iter().enumerate() {
+                    let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                        label: Some("bench"),
+                        timestamp_writes: Some(wgpu::ComputePassTimestampWrites {
+                            query_set: set,
+                            beginning_of_pass_write_index: Some(2 * k as u32),
+                            end_of_pass_write_index: Some(2 * k as u32 + 1),
+                        }),
+                    });
+                    encode(&mut pass);
+                }
+                let count = 2 * passes.len() as u32;
+                encoder.resolve_query_set(set, 0..count, resolve, 0);
+                encoder.copy_buffer_to_buffer(resolve, 0, staging, 0, 8 * count as u64);
+                gpu.queue.submit([encoder.finish()]);
+                let bytes = crate::gpu::util::map_and_read(&gpu.device, staging);
+                let t: &[u64] = bytemuck::cast_slice(&bytes);
+                (0..passes.len()).map(|k| t[2 * k + 1].saturating_sub(t[2 * k]) as f64 * period * 1e-6).collect()
+            }
+            None => passes
+                .iter()
+                .map(|encode| {
+                    let mut encoder = gpu.device.create_command_encoder(&Default::default());
+                    {
+                        let mut pass = encoder.begin_compute_pass(&Default::default());
+                        encode(&mut pass);
+                    }
+                    let start = Instant::now();
+                    gpu.queue.submit([encoder.finish()]);
+                    gpu.wait();
+                    start.elapsed().as_secs_f64() * 1e3
+                })
+                .collect(),
+        }
+    }
+}
+
+fn write_neighbors_csv(path: &Path, rows: &[NeighborRow], adapter: &str, repeats: u32) -> Result<(), AppError> {
+    let mut text = String::from(
+        "particles,search,sort,build_ms,reorder_ms,query_ms,table_entries,dispatches,repeats,timing,adapter\n",
+    );
+    for r in rows {
+        text.push_str(&format!(
+            "{},{},{},{:.4},{:.4},{:.4},{},{},{},{},\"{}\"\n",
+            r.particles,
+            r.method.name(),
+            r.sort.name(),
+            r.build_ms,
+            r.reorder_ms,
+            r.query_ms,
+            r.table_entries,
+            r.dispatches,
+            repeats,
+            if r.timestamps { "gpu-timestamps" } else { "wall" },
+            adapter.replace('"', "'")
+        ));
+    }
+    let tmp = path.with_extension("csv.tmp");
+    std::fs::write(&tmp, text)
+        .and_then(|_| std::fs::rename(&tmp, path))
+        .with_context(|| format!("cannot write {}", path.display()))
+        .map_err(AppError::Runtime)
+}

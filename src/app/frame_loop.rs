@@ -1,0 +1,214 @@
+//! One frame of any subcommand that advances the simulation frame by frame (`render`,
+//! `validate`): the frame's substeps plus the caller's own commands (e.g. the render pass)
+//! in one submission, one readback of the solver statistics and the health rows, and the
+//! blow-up check (src/sim/health.rs) — no CPU round trip per substep. A lost device or a
+//! failed readback is an error, not a panic. Also the largest particle count an adapter's
+//! limits allow.
+
+use std::sync::{Arc, Mutex};
+
+use crate::config::SimConfig;
+use crate::gpu::Gpu;
+use crate::sim::health::{check_frame, density_error_limit, BlowUp};
+use crate::sim::{FrameStats, Simulation};
+
+/// Why a frame did not complete.
+#[derive(Debug)]
+pub enum FrameError {
+    /// The health check failed: the frame is not to be kept.
+    BlowUp(BlowUp),
+    /// The GPU failed (lost device, failed readback, uncaptured error).
+    Gpu(anyhow::Error),
+}
+
+impl std::fmt::Display for FrameError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            FrameError::BlowUp(b) => b.fmt(f),
+            FrameError::Gpu(e) => write!(f, "{e:#}"),
+        }
+    }
+}
+
+impl From<FrameError> for anyhow::Error {
+    fn from(e: FrameError) -> Self {
+        match e {
+            FrameError::BlowUp(b) => anyhow::Error::new(b),
+            FrameError::Gpu(e) => e,
+        }
+    }
+}
+
+/// Advances a `Simulation` frame by frame and checks each frame's health.
+pub struct FrameLoop {
+    /// Substeps done so far in the run.
+    substeps_done: u64,
+    dt: f64,
+    count: u32,
+    limit: f64,
+    /// The device-lost reason or the first uncaptured GPU error, set by wgpu's callbacks.
+    gpu_fault: Arc<Mutex<Option<String>>>,
+}
+
+impl FrameLoop {
+    /// Registers the device-lost callback and an uncaptured-error handler that records the
+    /// error (instead of wgpu's default panic), so `advance` can report it.
+    pub fn new(gpu: &Gpu, cfg: &SimConfig) -> FrameLoop {
+        let gpu_fault = Arc::new(Mutex::new(None::<String>));
+        let lost = Arc::clone(&gpu_fault);
+        gpu.device.set_device_lost_callback(move |reason, message| {
+            let mut slot = lost.lock().unwrap_or_else(|p| p.into_inner());
+            if slot.is_none() {
+                let message = if message.is_empty() { String::new() } else { format!(": {message}") };
+                *slot = Some(format!("the GPU device was lost ({reason:?}){message}"));
+            }
+        });
+        let errors = Arc::clone(&gpu_fault);
+        gpu.device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
+            log::error!("GPU error: {e}");
+            let mut slot = errors.lock().unwrap_or_else(|p| p.into_inner());
+            if slot.is_none() {
+                *slot = Some(format!("GPU error: {e}"));
+            }
+        }));
+        FrameLoop {
+            substeps_done: 0,
+            dt: cfg.dt,
+            count: cfg.count,
+            limit: density_error_limit(cfg.tolerance),
+            gpu_fault,
+        }
+    }
+
+    /// The average density error beyond which a substep counts as blown up.
+    pub fn density_error_limit(&self) -> f64 {
+        self.limit
+    }
+
+    /// Substeps completed (and checked) so far.
+    pub fn substeps_done(&self) -> u64 {
+        self.substeps_done
+    }
+
+    /// The recorded device loss or GPU error, if any.
+    pub fn gpu_fault(&self) -> Option<String> {
+        self.gpu_fault.lock().unwrap_or_else(|p| p.into_inner()).clone()
+    }
+
+    fn check_fault(&self) -> Result<(), FrameError> {
+        match self.gpu_fault() {
+            Some(f) => Err(FrameError::Gpu(anyhow::anyhow!("{f}"))),
+            None => Ok(()),
+        }
+    }
+
+    /// Frame `index`: for `index > 0` the frame's substeps, then `extra` (given the
+    /// simulation after them, e.g. to draw it), in one submission; then one readback of
+    /// the statistics and health rows, checked. `Ok(None)` for frame 0 (no substeps).
+    /// After `Err(FrameError::BlowUp)` the state is broken; stop.
+    pub fn advance(
+        &mut self,
+        gpu: &Gpu,
+        sim: &mut Simulation,
+        index: u32,
+        extra: impl FnOnce(&Simulation, &mut wgpu::CommandEncoder),
+    ) -> Result<Option<FrameStats>, FrameError> {
+        self.check_fault()?;
+        let mut encoder = gpu.device.create_command_encoder(&Default::default());
+        if index > 0 {
+            sim.encode_frame(gpu, &mut encoder);
+        }
+        extra(sim, &mut encoder);
+        gpu.queue.submit([encoder.finish()]);
+        if index == 0 {
+            self.check_fault()?;
+            return Ok(None);
+        }
+        let stats = sim.try_read_frame_stats(gpu).map_err(|e| self.gpu_error(e))?;
+        self.check_fault()?;
+        let first = self.substeps_done + 1;
+        self.substeps_done += stats.substeps.len() as u64;
+        check_frame(index, first, self.dt, self.count, self.limit, &stats.substeps, &stats.health)
+            .map_err(FrameError::BlowUp)?;
+        Ok(Some(stats))
+    }
+
+    /// A readback error, with the device-lost reason when wgpu gave one.
+    pub fn gpu_error(&self, e: anyhow::Error) -> FrameError {
+        FrameError::Gpu(match self.gpu_fault() {
+            Some(f) => e.context(f),
+            None => e,
+        })
+    }
+}
+
+/// The largest particle count whose buffers and dispatches fit the device's limits, and
+/// the limit that decides it. The widest per-particle array has 16 bytes (the shifting
+/// remedy's vec4; x, v, v*, a^p are 8); the sort's (cell, index) pairs (8 bytes) are
+/// padded to the next power of two ≥ n; every particle pass is a one-dimensional
+/// dispatch of 256-invocation workgroups over up to that padded length.
+pub fn max_particles(limits: &wgpu::Limits) -> (u64, String) {
+    const WIDEST: u64 = 16;
+    let floor_pow2 = |x: u64| if x == 0 { 0 } else { 1u64 << (63 - x.leading_zeros()) };
+    let binding = limits.max_storage_buffer_binding_size.min(limits.max_buffer_size);
+    // n ≤ P (a power of two) ⇒ n_padded ≤ P: WIDEST·n ≤ binding and 8·n_padded ≤ binding.
+    let by_binding = floor_pow2(binding / WIDEST);
+    let groups = limits.max_compute_workgroups_per_dimension as u64;
+    let by_dispatch = floor_pow2(groups * crate::sim::WORKGROUP as u64);
+    if by_binding <= by_dispatch {
+        (
+            by_binding,
+            format!(
+                "max_storage_buffer_binding_size {} / max_buffer_size {} bytes hold {WIDEST} bytes per particle and a \
+                 power-of-two sort",
+                limits.max_storage_buffer_binding_size, limits.max_buffer_size
+            ),
+        )
+    } else {
+        (
+            by_dispatch,
+            format!(
+                "max_compute_workgroups_per_dimension {groups} × {} invocations, rounded down to the sort's power of two",
+                crate::sim::WORKGROUP
+            ),
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn particle_limit_respects_bindings_dispatches_and_the_sort_padding() {
+        // Lavapipe: 128 MiB bindings (2^23 particles of 16 bytes) and 65535 workgroups:
+        // 65535·256 = 16 776 960 slots, but the padded sort of more than 2^23 particles
+        // would need 65 536 workgroups — both give 2^23.
+        let lavapipe = wgpu::Limits {
+            max_storage_buffer_binding_size: 128 << 20,
+            max_buffer_size: 2 << 30,
+            max_compute_workgroups_per_dimension: 65_535,
+            ..wgpu::Limits::default()
+        };
+        assert_eq!(max_particles(&lavapipe).0, 1 << 23);
+        let big = wgpu::Limits { max_storage_buffer_binding_size: 1 << 30, ..lavapipe.clone() };
+        let (n, why) = max_particles(&big);
+        assert_eq!(n, 1 << 23, "{why}");
+        assert!(why.contains("max_compute_workgroups_per_dimension 65535"), "{why}");
+        // WebGPU defaults: 128 MiB binding, 256 MiB buffer → 2^23 too; a 64 MiB binding → 2^22.
+        let small = wgpu::Limits { max_storage_buffer_binding_size: 64 << 20, ..lavapipe.clone() };
+        let (n, why) = max_particles(&small);
+        assert_eq!(n, 1 << 22);
+        assert!(why.contains("max_storage_buffer_binding_size 67108864"), "{why}");
+        // A binding that is not a power of two rounds down.
+        let odd = wgpu::Limits { max_storage_buffer_binding_size: (100 << 20) + 7, ..lavapipe };
+        assert_eq!(max_particles(&odd).0, 1 << 22);
+        for limits in [small, odd, big] {
+            let (n, _) = max_particles(&limits);
+            let padded = n.next_power_of_two().max(512);
+            assert!(16 * n <= limits.max_storage_buffer_binding_size);
+            assert!(8 * padded <= limits.max_storage_buffer_binding_size);
+            assert!(padded / 256 <= limits.max_compute_workgroups_per_dimension as u64);
+        }
+    }
+}

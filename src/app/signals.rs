@@ -1,0 +1,46 @@
+//! Interruption: Ctrl-C, SIGTERM and SIGHUP (the `ctrlc` crate with its `termination`
+//! feature) set a process-wide flag instead of killing the process, so a run can finish
+//! the frame in flight, flush its queued PNGs and write run.json with
+//! `"status": "interrupted"` (exit code 130). A second signal exits at once with 130
+//! (the frames already on disk are whole; a PNG being written may leave its
+//! `.frame_NNNNN.png.tmp`, which a later `--force` run removes).
+
+use std::sync::atomic::{AtomicU32, Ordering};
+use std::sync::OnceLock;
+
+/// Exit code of an interrupted run (128 + SIGINT).
+pub const EXIT_INTERRUPTED: u8 = 130;
+
+static SIGNALS: AtomicU32 = AtomicU32::new(0);
+static INSTALLED: OnceLock<Result<(), String>> = OnceLock::new();
+
+/// Installs the handler once per process (later calls return the first outcome).
+pub fn install() -> Result<(), String> {
+    INSTALLED
+        .get_or_init(|| {
+            ctrlc::set_handler(|| {
+                if SIGNALS.fetch_add(1, Ordering::SeqCst) >= 1 {
+                    eprintln!("\ninterrupted again: exiting now");
+                    std::process::exit(i32::from(EXIT_INTERRUPTED));
+                }
+                eprintln!("\ninterrupted: finishing the frame in flight (interrupt again to exit at once)");
+            })
+            .map_err(|e| format!("cannot install the Ctrl-C handler: {e}"))
+        })
+        .clone()
+}
+
+/// Whether a signal arrived since the last `reset`.
+pub fn requested() -> bool {
+    SIGNALS.load(Ordering::SeqCst) > 0
+}
+
+/// Forgets earlier signals (at the start of a run).
+pub fn reset() {
+    SIGNALS.store(0, Ordering::SeqCst);
+}
+
+/// Acts as if a signal had arrived (tests, or a caller that wants the run to stop).
+pub fn request() {
+    SIGNALS.fetch_add(1, Ordering::SeqCst);
+}

@@ -1,0 +1,313 @@
+//! `iisph validate`: the Taylor–Green vortex run without frames (unless asked), sampled
+//! after every frame's substeps against the analytic solution (Eq. 34–35), written to
+//! `metrics.csv` (+ `validate.json` with the parameters and the summary).
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::Context;
+use serde::Serialize;
+
+use crate::analysis::error::{decay_rate, velocity_errors, VelocityErrors};
+use crate::app::AppError;
+use crate::config::{SimConfig, SimInput};
+use crate::gpu::{Gpu, GpuOptions};
+use crate::output::run::{check_out_dir, prepare_out_dir, write_json_atomic};
+use crate::output::FrameWriter;
+use crate::render::particles::{ParticleRenderer, RenderSettings};
+use crate::scene::initial::taylor_green_state;
+use crate::sim::{Simulation, SubstepStat};
+
+/// The columns of metrics.csv, in order.
+pub const CSV_HEADER: &str = "t,rmse,rmse_rel,l1,linf,vmax,vmax_exact,avg_density_error,max_density_error,iterations";
+
+#[derive(Clone, Debug)]
+pub struct ValidateOptions {
+    pub sim: SimInput,
+    /// Simulated time to reach (rounded up to whole frames).
+    pub duration: f64,
+    pub out: PathBuf,
+    pub force: bool,
+    pub gpu: GpuOptions,
+    pub quiet: bool,
+    /// Also write a PNG per sample, at this size.
+    pub frames: Option<u32>,
+}
+
+/// One row of metrics.csv: the state after a frame's substeps.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct MetricsRow {
+    pub t: f64,
+    #[serde(flatten)]
+    pub errors: VelocityErrors,
+    /// max over the frame's substeps of ρ_avg,err (Eq. 31) at the solver's exit.
+    pub avg_density_error: f64,
+    /// max over the frame's substeps and particles of |ρ_err,i| (Eq. 30).
+    pub max_density_error: f64,
+    /// Mean Jacobi iterations per substep of the frame.
+    pub iterations: f64,
+}
+
+impl MetricsRow {
+    fn new(t: f64, errors: VelocityErrors, stats: &[SubstepStat]) -> MetricsRow {
+        let n = stats.len().max(1) as f64;
+        MetricsRow {
+            t,
+            errors,
+            avg_density_error: stats.iter().map(|s| s.avg_density_error as f64).fold(0.0, f64::max),
+            max_density_error: stats.iter().map(|s| s.max_density_error as f64).fold(0.0, f64::max),
+            iterations: stats.iter().map(|s| s.iterations as f64).sum::<f64>() / n,
+        }
+    }
+
+    pub fn csv_line(&self) -> String {
+        let e = &self.errors;
+        format!(
+            "{:.6},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.3}",
+            self.t,
+            e.rmse,
+            e.rmse_rel,
+            e.l1,
+            e.linf,
+            e.vmax,
+            e.vmax_exact,
+            self.avg_density_error,
+            self.max_density_error,
+            self.iterations
+        )
+    }
+}
+
+/// What `validate` prints and keeps.
+#[derive(Clone, Debug, Serialize)]
+pub struct ValidationSummary {
+    pub particles: u32,
+    pub t_end: f64,
+    pub final_rmse: f64,
+    pub final_l1: f64,
+    pub final_linf: f64,
+    /// Least-squares slope of ln(vmax) against t; the exact value is −2ν.
+    pub decay_rate: Option<f64>,
+    pub decay_rate_exact: f64,
+    pub worst_avg_density_error: f64,
+    pub mean_iterations: f64,
+    pub wall_s: f64,
+}
+
+#[derive(Debug)]
+pub struct ValidateOutcome {
+    pub rows: Vec<MetricsRow>,
+    pub summary: ValidationSummary,
+}
+
+/// Frames needed to reach `duration`.
+pub fn frames_for(duration: f64, cfg: &SimConfig) -> u32 {
+    (duration / cfg.frame_dt - 1e-9).ceil().max(0.0) as u32
+}
+
+/// Runs `frames` frames of the Taylor–Green vortex on `gpu` and samples the metrics at
+/// t = 0 and after every frame; `on_sample` sees the simulation after each sample
+/// (figures and PNGs hook in there).
+pub fn sample_run(
+    gpu: &Gpu,
+    cfg: &SimConfig,
+    frames: u32,
+    on_sample: impl FnMut(u32, &Simulation) -> anyhow::Result<()>,
+) -> anyhow::Result<Vec<MetricsRow>> {
+    let mut rows = Vec::with_capacity(frames as usize + 1);
+    sample_into(gpu, cfg, frames, &mut rows, on_sample)?;
+    Ok(rows)
+}
+
+/// `sample_run` that keeps the rows sampled before a failure in `rows`.
+pub fn sample_into(
+    gpu: &Gpu,
+    cfg: &SimConfig,
+    frames: u32,
+    rows: &mut Vec<MetricsRow>,
+    mut on_sample: impl FnMut(u32, &Simulation) -> anyhow::Result<()>,
+) -> anyhow::Result<()> {
+    let (x, v) = taylor_green_state(cfg);
+    let mut sim = Simulation::new(gpu, cfg, &x, &v);
+    for k in 0..=frames {
+        let stats = if k > 0 {
+            let mut encoder = gpu.device.create_command_encoder(&Default::default());
+            sim.encode_frame(gpu, &mut encoder);
+            gpu.queue.submit([encoder.finish()]);
+            sim.read_frame_stats(gpu).substeps
+        } else {
+            Vec::new()
+        };
+        let t = k as f64 * cfg.frame_dt;
+        let state = sim.read_state(gpu);
+        let row = MetricsRow::new(t, velocity_errors(&state.pos, &state.vel, t, cfg.nu), &stats);
+        if !row.errors.rmse.is_finite() {
+            anyhow::bail!("the velocity became non-finite by t = {t:.4} (frame {k})");
+        }
+        rows.push(row);
+        on_sample(k, &sim)?;
+    }
+    Ok(())
+}
+
+/// metrics.csv text.
+pub fn metrics_csv(rows: &[MetricsRow]) -> String {
+    let mut s = String::from(CSV_HEADER);
+    s.push('\n');
+    for r in rows {
+        let _ = writeln!(s, "{}", r.csv_line());
+    }
+    s
+}
+
+pub fn summarize(cfg: &SimConfig, rows: &[MetricsRow], wall_s: f64) -> ValidationSummary {
+    let last = rows.last().expect("at least the t = 0 row");
+    let t: Vec<f64> = rows.iter().map(|r| r.t).collect();
+    let vmax: Vec<f64> = rows.iter().map(|r| r.errors.vmax).collect();
+    let stepped = &rows[1.min(rows.len() - 1)..];
+    ValidationSummary {
+        particles: cfg.count,
+        t_end: last.t,
+        final_rmse: last.errors.rmse,
+        final_l1: last.errors.l1,
+        final_linf: last.errors.linf,
+        decay_rate: decay_rate(&t, &vmax),
+        decay_rate_exact: -2.0 * cfg.nu,
+        worst_avg_density_error: rows.iter().map(|r| r.avg_density_error).fold(0.0, f64::max),
+        mean_iterations: stepped.iter().map(|r| r.iterations).sum::<f64>() / stepped.len().max(1) as f64,
+        wall_s,
+    }
+}
+
+#[derive(Serialize)]
+struct ValidateRecord<'a> {
+    program: String,
+    command: &'static str,
+    status: &'a str,
+    adapter: String,
+    parameters: &'a SimConfig,
+    duration: f64,
+    summary: Option<&'a ValidationSummary>,
+    error: Option<String>,
+}
+
+pub fn run(opts: &ValidateOptions) -> Result<ValidateOutcome, AppError> {
+    let cfg = SimConfig::new(&opts.sim).map_err(|e| AppError::Usage(e.0))?;
+    if !(opts.duration > 0.0 && opts.duration.is_finite()) {
+        return Err(AppError::Usage(format!("--duration must be > 0, got {}", opts.duration)));
+    }
+    if opts.frames == Some(0) {
+        return Err(AppError::Usage("--frames SIZE must be ≥ 1 pixel".into()));
+    }
+    check_out_dir(&opts.out, opts.force).map_err(AppError::Usage)?;
+    let gpu = Gpu::new(&opts.gpu).map_err(|e| AppError::Usage(e.to_string()))?;
+    if let Some(size) = opts.frames {
+        if size > gpu.limits.max_texture_dimension_2d {
+            return Err(AppError::Usage(format!(
+                "--frames {size} exceeds this adapter's largest texture, {}",
+                gpu.limits.max_texture_dimension_2d
+            )));
+        }
+    }
+    prepare_out_dir(&opts.out, opts.force).map_err(|e| AppError::Usage(format!("{e:#}")))?;
+    let say = |line: &str| {
+        if !opts.quiet {
+            eprintln!("{line}");
+        }
+    };
+    say(&format!("adapter: {}", gpu.adapter_description()));
+    if let Some(note) = &gpu.note {
+        say(&format!("note: {note}"));
+    }
+    if let Some(note) = &cfg.dt_note {
+        say(&format!("note: {note}"));
+    }
+    let frames = frames_for(opts.duration, &cfg);
+    say(&format!(
+        "validating {} particles, ν = {}, dt = {:.5}, {} substeps per sample, {frames} samples to t = {:.4}, remedy {:?}",
+        cfg.count,
+        cfg.nu,
+        cfg.dt,
+        cfg.substeps,
+        frames as f64 * cfg.frame_dt,
+        cfg.remedy
+    ));
+    let json = opts.out.join("validate.json");
+    let mut record = ValidateRecord {
+        program: format!("iisph {}", env!("CARGO_PKG_VERSION")),
+        command: "validate",
+        status: "running",
+        adapter: gpu.adapter_description(),
+        parameters: &cfg,
+        duration: opts.duration,
+        summary: None,
+        error: None,
+    };
+    write_json_atomic(&json, &record)?;
+    let started = Instant::now();
+    let mut rows = Vec::new();
+    let result = run_samples(&gpu, &cfg, frames, &opts.out, opts.frames, &mut rows);
+    // The rows sampled so far are kept whatever happens.
+    let csv = opts.out.join("metrics.csv");
+    write_text_atomic(&csv, &metrics_csv(&rows))?;
+    if let Err(e) = result {
+        record.status = "failed";
+        record.error = Some(format!("{e:#}"));
+        let _ = write_json_atomic(&json, &record);
+        return Err(AppError::Runtime(e.context(format!("metrics up to the failure are in {}", csv.display()))));
+    }
+    let summary = summarize(&cfg, &rows, started.elapsed().as_secs_f64());
+    record.status = "complete";
+    record.summary = Some(&summary);
+    write_json_atomic(&json, &record)?;
+    say(&format!(
+        "t = {:.4}: rmse {:.4e}, l1 {:.3} %, linf {:.3} %, vmax decay rate {} (exact {:.5}), worst average density error {:.4} %, {:.2} iterations per substep, {:.1} s; wrote {}",
+        summary.t_end,
+        summary.final_rmse,
+        100.0 * summary.final_l1,
+        100.0 * summary.final_linf,
+        summary.decay_rate.map(|r| format!("{r:.5}")).unwrap_or_else(|| "n/a".into()),
+        summary.decay_rate_exact,
+        100.0 * summary.worst_avg_density_error,
+        summary.mean_iterations,
+        summary.wall_s,
+        csv.display()
+    ));
+    Ok(ValidateOutcome { rows, summary })
+}
+
+fn run_samples(
+    gpu: &Gpu,
+    cfg: &SimConfig,
+    frames: u32,
+    dir: &Path,
+    png: Option<u32>,
+    rows: &mut Vec<MetricsRow>,
+) -> anyhow::Result<()> {
+    let Some(size) = png else {
+        return sample_into(gpu, cfg, frames, rows, |_, _| Ok(()));
+    };
+    let renderer = ParticleRenderer::new(
+        gpu,
+        RenderSettings { size, box_size: cfg.box_size as f32, disc_diameter: cfg.dx as f32, speed_range: [0.0, 1.0] },
+    );
+    let writer = FrameWriter::new(dir, 2);
+    sample_into(gpu, cfg, frames, rows, |k, sim| {
+        let (pos, vel) = sim.current_buffers();
+        let bind = renderer.bind(gpu, pos, vel);
+        let mut encoder = gpu.device.create_command_encoder(&Default::default());
+        renderer.encode(&mut encoder, &bind, sim.count());
+        gpu.queue.submit([encoder.finish()]);
+        writer.submit(k, size, size, renderer.read_frame(gpu))
+    })?;
+    writer.finish().context("writing frames")?;
+    Ok(())
+}
+
+fn write_text_atomic(path: &Path, text: &str) -> anyhow::Result<()> {
+    let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("out");
+    let tmp = path.with_file_name(format!(".{name}.tmp"));
+    std::fs::write(&tmp, text).with_context(|| format!("cannot write {}", tmp.display()))?;
+    std::fs::rename(&tmp, path).with_context(|| format!("cannot rename {} to {}", tmp.display(), path.display()))
+}

@@ -1,0 +1,134 @@
+//! The viridis colour map of the particle renderer, on the CPU: the same 52 sRGB samples
+//! as `shaders/render.wgsl` (matplotlib's `_viridis_data`, every 5th of 256 entries) and
+//! the same linear interpolation, so colour bars and legends drawn on the CPU match the
+//! discs drawn on the GPU. A test holds this table against the shader's, number by number.
+
+/// Index of the last sample: sample k sits at t = k / `VIRIDIS_LAST`.
+pub const VIRIDIS_LAST: usize = 51;
+
+/// viridis in sRGB (components in [0, 1]) at t = k / 51, k = 0 ..= 51 (matplotlib entries
+/// 0, 5, …, 255). Keep in step with `VIRIDIS` in `shaders/render.wgsl`.
+pub const VIRIDIS: [[f32; 3]; VIRIDIS_LAST + 1] = [
+    [0.267004, 0.004874, 0.329415], // 0
+    [0.273809, 0.031497, 0.358853], // 5
+    [0.278791, 0.062145, 0.386592], // 10
+    [0.281924, 0.089666, 0.412415], // 15
+    [0.283197, 0.115680, 0.436115], // 20
+    [0.282623, 0.140926, 0.457517], // 25
+    [0.280255, 0.165693, 0.476498], // 30
+    [0.276194, 0.190074, 0.493001], // 35
+    [0.270595, 0.214069, 0.507052], // 40
+    [0.263663, 0.237631, 0.518762], // 45
+    [0.255645, 0.260703, 0.528312], // 50
+    [0.246811, 0.283237, 0.535941], // 55
+    [0.237441, 0.305202, 0.541921], // 60
+    [0.227802, 0.326594, 0.546532], // 65
+    [0.218130, 0.347432, 0.550038], // 70
+    [0.208623, 0.367752, 0.552675], // 75
+    [0.199430, 0.387607, 0.554642], // 80
+    [0.190631, 0.407061, 0.556089], // 85
+    [0.182256, 0.426184, 0.557120], // 90
+    [0.174274, 0.445044, 0.557792], // 95
+    [0.166617, 0.463708, 0.558119], // 100
+    [0.159194, 0.482237, 0.558073], // 105
+    [0.151918, 0.500685, 0.557587], // 110
+    [0.144759, 0.519093, 0.556572], // 115
+    [0.137770, 0.537492, 0.554906], // 120
+    [0.131172, 0.555899, 0.552459], // 125
+    [0.125394, 0.574318, 0.549086], // 130
+    [0.121148, 0.592739, 0.544641], // 135
+    [0.119423, 0.611141, 0.538982], // 140
+    [0.121380, 0.629492, 0.531973], // 145
+    [0.128087, 0.647749, 0.523491], // 150
+    [0.140210, 0.665859, 0.513427], // 155
+    [0.157851, 0.683765, 0.501686], // 160
+    [0.180653, 0.701402, 0.488189], // 165
+    [0.208030, 0.718701, 0.472873], // 170
+    [0.239374, 0.735588, 0.455688], // 175
+    [0.274149, 0.751988, 0.436601], // 180
+    [0.311925, 0.767822, 0.415586], // 185
+    [0.352360, 0.783011, 0.392636], // 190
+    [0.395174, 0.797475, 0.367757], // 195
+    [0.440137, 0.811138, 0.340967], // 200
+    [0.487026, 0.823929, 0.312321], // 205
+    [0.535621, 0.835785, 0.281908], // 210
+    [0.585678, 0.846661, 0.249897], // 215
+    [0.636902, 0.856542, 0.216620], // 220
+    [0.688944, 0.865448, 0.182725], // 225
+    [0.741388, 0.873449, 0.149561], // 230
+    [0.793760, 0.880678, 0.120005], // 235
+    [0.845561, 0.887322, 0.099702], // 240
+    [0.896320, 0.893616, 0.096335], // 245
+    [0.945636, 0.899815, 0.112838], // 250
+    [0.993248, 0.906157, 0.143936], // 255
+];
+
+/// viridis at t (clamped to [0, 1]) in sRGB components, interpolated as `viridis_srgb` in
+/// `shaders/render.wgsl` does.
+pub fn viridis_srgb(t: f32) -> [f32; 3] {
+    let x = if t.is_nan() { 0.0 } else { t.clamp(0.0, 1.0) } * VIRIDIS_LAST as f32;
+    let i = (x.floor() as usize).min(VIRIDIS_LAST - 1);
+    let f = x - i as f32;
+    let (a, b) = (VIRIDIS[i], VIRIDIS[i + 1]);
+    [0, 1, 2].map(|c| a[c] + (b[c] - a[c]) * f)
+}
+
+/// `viridis_srgb` as 8-bit sRGB, rounded: what the renderer stores for a disc of speed
+/// `lo + t (hi − lo)` (within one level: the GPU goes through linear light and back).
+pub fn viridis_rgb8(t: f32) -> [u8; 3] {
+    viridis_srgb(t).map(|c| (c * 255.0).round().clamp(0.0, 255.0) as u8)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The `VIRIDIS` table of render.wgsl, parsed: (sample index from the comment, rgb).
+    fn shader_table() -> (usize, Vec<[f32; 3]>) {
+        let src = include_str!("../../shaders/render.wgsl");
+        let last = src
+            .lines()
+            .find_map(|l| l.trim().strip_prefix("const VIRIDIS_LAST: u32 = "))
+            .and_then(|rest| rest.trim_end_matches(';').trim_end_matches("u").parse().ok())
+            .expect("VIRIDIS_LAST in render.wgsl");
+        let start = src.find("const VIRIDIS = array<vec3<f32>,").expect("VIRIDIS table in render.wgsl");
+        let body = &src[start..];
+        let body = &body[body.find('(').unwrap() + 1..body.find(");").unwrap()];
+        let rows = body
+            .lines()
+            .filter_map(|l| l.trim().strip_prefix("vec3<f32>("))
+            .map(|l| {
+                let inner = &l[..l.find(')').unwrap()];
+                let v: Vec<f32> = inner.split(',').map(|s| s.trim().parse().unwrap()).collect();
+                [v[0], v[1], v[2]]
+            })
+            .collect();
+        (last, rows)
+    }
+
+    #[test]
+    fn table_equals_the_shader_table() {
+        let (last, rows) = shader_table();
+        assert_eq!(last, VIRIDIS_LAST, "VIRIDIS_LAST differs from render.wgsl");
+        assert_eq!(rows.len(), VIRIDIS.len(), "render.wgsl has {} samples, colormap.rs {}", rows.len(), VIRIDIS.len());
+        for (k, (gpu, cpu)) in rows.iter().zip(&VIRIDIS).enumerate() {
+            assert_eq!(gpu, cpu, "sample {k}: render.wgsl {gpu:?}, colormap.rs {cpu:?}");
+        }
+    }
+
+    #[test]
+    fn interpolation_hits_the_samples_and_clamps() {
+        for (k, s) in VIRIDIS.iter().enumerate() {
+            let c = viridis_srgb(k as f32 / VIRIDIS_LAST as f32);
+            for i in 0..3 {
+                assert!((c[i] - s[i]).abs() < 1e-6, "sample {k}: {c:?} vs {s:?}");
+            }
+        }
+        assert_eq!(viridis_srgb(-1.0), VIRIDIS[0]);
+        assert_eq!(viridis_srgb(f32::NAN), VIRIDIS[0]);
+        assert_eq!(viridis_srgb(2.0), VIRIDIS[VIRIDIS_LAST]);
+        // matplotlib's endpoints: #440154 and #fde725.
+        assert_eq!(viridis_rgb8(0.0), [0x44, 0x01, 0x54]);
+        assert_eq!(viridis_rgb8(1.0), [0xfd, 0xe7, 0x25]);
+    }
+}

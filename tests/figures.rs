@@ -1,0 +1,216 @@
+//! `iisph figures --quick` end to end (the binary, as a user runs it): the three PNGs and
+//! three CSVs exist, the PNGs have the sizes the layout says, are not blank (panels full of
+//! viridis colours that match the colour bar, curves of every run in the RMSE chart), and
+//! the CSVs have the expected header, rows and values. Also: a non-empty --out is refused.
+
+use std::collections::HashSet;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use iisph::app::figures::{FigureSpec, FIG2_CSV, FIG2_PNG, FIG3_CSV, FIG3_PNG, FIG4_CSV, FIG4_PNG, PANEL_CSV_HEADER};
+use iisph::config::{SimConfig, SimInput};
+use iisph::render::colormap::viridis_rgb8;
+
+/// A fresh folder under the temp folder, removed when dropped.
+struct Scratch(PathBuf);
+
+impl Scratch {
+    fn new(name: &str) -> Scratch {
+        let p = std::env::temp_dir().join(format!("iisph-figures-{}-{name}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&p);
+        Scratch(p)
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+/// The child's XDG_RUNTIME_DIR (mode 0700) and Mesa shader cache, unless the environment
+/// names them: the fixed folder under the temp folder that tests/cli.rs uses too, kept
+/// between runs (a warm shader cache saves seconds on lavapipe).
+fn child_env() -> Vec<(&'static str, PathBuf)> {
+    let base = std::env::temp_dir().join("iisph-test-env");
+    let runtime = std::env::var_os("XDG_RUNTIME_DIR").map(PathBuf::from).unwrap_or_else(|| base.join("xdg"));
+    std::fs::create_dir_all(&runtime).unwrap();
+    #[cfg(unix)]
+    if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
+        use std::os::unix::fs::PermissionsExt;
+        std::fs::set_permissions(&runtime, std::fs::Permissions::from_mode(0o700)).unwrap();
+    }
+    let cache = std::env::var_os("MESA_SHADER_CACHE_DIR").map(PathBuf::from).unwrap_or_else(|| base.join("mesa"));
+    std::fs::create_dir_all(&cache).unwrap();
+    vec![("XDG_RUNTIME_DIR", runtime), ("MESA_SHADER_CACHE_DIR", cache)]
+}
+
+fn iisph(args: &[&str]) -> Output {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_iisph"));
+    cmd.envs(child_env());
+    let out = cmd.args(args).output().expect("cannot start the iisph binary");
+    eprintln!("iisph {}: {}\nstderr: {}", args.join(" "), out.status, String::from_utf8_lossy(&out.stderr).trim_end());
+    out
+}
+
+fn rgb(path: &Path) -> image::RgbImage {
+    image::open(path).unwrap_or_else(|e| panic!("cannot decode {}: {e}", path.display())).to_rgb8()
+}
+
+fn distinct(img: &image::RgbImage, x0: u32, y0: u32, w: u32, h: u32) -> usize {
+    let mut set = HashSet::new();
+    for y in y0..y0 + h {
+        for x in x0..x0 + w {
+            set.insert(img.get_pixel(x, y).0);
+        }
+    }
+    set.len()
+}
+
+/// Parses a CSV into its header and rows of fields.
+fn csv(path: &Path) -> (String, Vec<Vec<String>>) {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));
+    let mut lines = text.lines();
+    let header = lines.next().expect("a header").to_string();
+    let rows = lines.map(|l| l.split(',').map(str::to_string).collect()).collect();
+    (header, rows)
+}
+
+/// Every panel pixel that is not the background is a viridis colour: within 3 levels of
+/// some row of the colour bar (which the CPU draws from `render::colormap`).
+fn panels_match_colorbar(img: &image::RgbImage, origins: &[(u32, u32)], px: u32, bar: (u32, u32, u32, u32)) {
+    let (bx, by, bw, bh) = bar;
+    let bar_colors: Vec<[u8; 3]> = (by..by + bh).map(|y| img.get_pixel(bx + bw / 2, y).0).collect();
+    assert_eq!(bar_colors[0], viridis_rgb8(1.0), "top of the colour bar");
+    assert_eq!(*bar_colors.last().unwrap(), viridis_rgb8(0.0), "bottom of the colour bar");
+    let background = [13, 13, 18];
+    let near = |a: [u8; 3], b: [u8; 3]| a.iter().zip(&b).all(|(x, y)| x.abs_diff(*y) <= 3);
+    for &(x0, y0) in origins {
+        let (mut disc, mut off) = (0, 0);
+        for y in (y0..y0 + px).step_by(3) {
+            for x in (x0..x0 + px).step_by(3) {
+                let p = img.get_pixel(x, y).0;
+                if near(p, background) {
+                    continue;
+                }
+                disc += 1;
+                if !bar_colors.iter().any(|&c| near(p, c)) {
+                    off += 1;
+                }
+            }
+        }
+        assert!(disc > 100, "panel at ({x0}, {y0}): only {disc} disc pixels sampled");
+        assert!(off * 100 <= disc, "panel at ({x0}, {y0}): {off} of {disc} pixels are no colour of the bar");
+    }
+}
+
+#[test]
+fn quick_figures_end_to_end() {
+    let dir = Scratch::new("quick");
+    let out_arg = dir.0.to_str().unwrap().to_string();
+    let started = std::time::Instant::now();
+    let out = iisph(&["figures", "--quick", "--out", &out_arg]);
+    eprintln!("figures --quick took {:.1} s", started.elapsed().as_secs_f64());
+    assert!(out.status.success(), "figures --quick failed: {}", String::from_utf8_lossy(&out.stderr));
+    let spec = FigureSpec::quick();
+    let path = |name: &str| dir.0.join(name);
+    for name in [FIG2_PNG, FIG2_CSV, FIG3_PNG, FIG3_CSV, FIG4_PNG, FIG4_CSV] {
+        assert!(path(name).is_file(), "{name} missing");
+    }
+    let leftovers: Vec<_> = std::fs::read_dir(&dir.0)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".tmp"))
+        .collect();
+    assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
+
+    // Fig. 2 and 3: sizes, panels full of colours, the colour bar's viridis.
+    let px = spec.panel_px;
+    for (name, lay) in [(FIG2_PNG, spec.fig2_layout()), (FIG3_PNG, spec.fig3_layout())] {
+        let img = rgb(&path(name));
+        assert_eq!(img.dimensions(), (lay.width, lay.height), "{name} size");
+        let count = lay.cols * lay.rows;
+        let origins: Vec<(u32, u32)> = (0..count).map(|i| lay.panel_origin(i)).collect();
+        for &(x, y) in &origins {
+            let n = distinct(&img, x, y, px, px);
+            // t = 0 is the lattice: its symmetry leaves only a few distinct speeds.
+            assert!(n >= 6, "{name}: panel at ({x}, {y}) has only {n} colours");
+        }
+        panels_match_colorbar(&img, &origins, px, lay.colorbar_rect());
+        // Text and ticks: dark pixels in the white margins (title, captions, labels).
+        let dark = img.pixels().filter(|p| p.0.iter().all(|&c| c < 80)).count();
+        assert!(dark > 2000, "{name}: {dark} dark pixels");
+    }
+
+    // Fig. 2's and 3's CSVs.
+    let cfg = SimConfig::new(&SimInput { particles: spec.evolution, ..SimInput::default() }).unwrap();
+    let (header, rows) = csv(&path(FIG2_CSV));
+    assert_eq!(header, PANEL_CSV_HEADER);
+    assert_eq!(rows.len(), spec.evolution_times.len());
+    for (i, (row, t)) in rows.iter().zip(spec.evolution_times).enumerate() {
+        assert_eq!(row.len(), 8, "{row:?}");
+        assert_eq!(row[0], (i + 1).to_string());
+        assert_eq!(row[2].parse::<u32>().unwrap(), cfg.count);
+        let t_row: f64 = row[6].parse().unwrap();
+        assert!((t_row - t).abs() <= 0.5 * cfg.frame_dt + 1e-9, "panel {i}: t = {t_row}, wanted {t}");
+        let rmse: f64 = row[7].parse().unwrap();
+        assert!(rmse.is_finite() && rmse < 0.1, "panel {i}: rmse {rmse}");
+    }
+    let (header, rows) = csv(&path(FIG3_CSV));
+    assert_eq!(header, PANEL_CSV_HEADER);
+    assert_eq!(rows.len(), 3);
+    for (row, n) in rows.iter().zip(spec.resolutions) {
+        let count = SimConfig::new(&SimInput { particles: n, ..SimInput::default() }).unwrap().count;
+        assert_eq!((row[2].parse::<u32>().unwrap(), row[3].parse::<u32>().unwrap()), (count, n));
+        assert_eq!(row[5], "0");
+        assert_eq!(row[6].parse::<f64>().unwrap(), 0.0);
+    }
+
+    // Fig. 4: t plus one column per run (each resolution with the default remedy and none).
+    let (header, rows) = csv(&path(FIG4_CSV));
+    let cols: Vec<&str> = header.split(',').collect();
+    assert_eq!(cols[0], "t");
+    assert_eq!(cols.len(), 1 + 2 * spec.resolutions.len(), "{header}");
+    assert!(cols[1..].iter().all(|c| c.starts_with("rmse_")), "{header}");
+    assert_eq!(cols.iter().filter(|c| c.ends_with("_none")).count(), 3, "{header}");
+    let frames = iisph::app::validate::frames_for(spec.duration, &cfg) as usize;
+    assert_eq!(rows.len(), frames + 1);
+    for (k, row) in rows.iter().enumerate() {
+        assert_eq!(row.len(), cols.len());
+        let t: f64 = row[0].parse().unwrap();
+        assert!((t - k as f64 * cfg.frame_dt).abs() < 1e-5, "row {k}: t = {t}");
+        for v in &row[1..] {
+            let v: f64 = v.parse().unwrap_or_else(|_| panic!("row {k}: {v:?}"));
+            assert!(v.is_finite() && (0.0..0.5).contains(&v), "row {k}: rmse {v}");
+        }
+    }
+    let last = rows.last().unwrap();
+    eprintln!(
+        "fig4 at t = {}: {}",
+        last[0],
+        cols[1..].iter().zip(&last[1..]).map(|(c, v)| format!("{c} {v}")).collect::<Vec<_>>().join(", ")
+    );
+
+    let img = rgb(&path(FIG4_PNG));
+    assert_eq!(img.dimensions(), spec.chart_size);
+    // Each resolution's colour is drawn (solid and dashed curves and the legend).
+    for (name, color) in [("blue", [31, 119, 180]), ("orange", [255, 127, 14]), ("green", [44, 160, 44])] {
+        let n = img.pixels().filter(|p| p.0.iter().zip(&color).all(|(a, b)| a.abs_diff(*b) <= 12)).count();
+        assert!(n > 300, "fig4: only {n} {name} pixels");
+    }
+    let (w, h) = spec.chart_size;
+    let n = distinct(&img, w / 8, h / 6, w * 3 / 4, h * 2 / 3);
+    assert!(n > 20, "fig4: the plot area has only {n} colours");
+}
+
+#[test]
+fn non_empty_out_is_refused_before_any_run() {
+    let dir = Scratch::new("busy");
+    std::fs::create_dir_all(&dir.0).unwrap();
+    std::fs::write(dir.0.join("keep.txt"), "mine").unwrap();
+    let out = iisph(&["figures", "--quick", "--out", dir.0.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("not empty"));
+    let names: Vec<_> = std::fs::read_dir(&dir.0).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert_eq!(names, ["keep.txt"]);
+}

@@ -1,0 +1,580 @@
+//! Reliability of `iisph render` (issue 6), mostly through the binary: every bad input
+//! not covered by tests/cli.rs is refused with exit code 2 and nothing written; a forced
+//! blow-up (`--unsafe-dt`) stops at the first failed substep, keeps the earlier frames and
+//! writes status "failed"; SIGINT/SIGTERM mid-run finish the frame in flight, exit 130
+//! and leave whole frames and status "interrupted"; a write fault (a folder in the way of
+//! a frame, the run folder removed) stops the run with the path and the OS error; a lost
+//! device is an error, not a panic. The soak (10⁵ substeps, `#[ignore]`) is run with
+//!
+//! ```text
+//! cargo test --release --test reliability -- --ignored --nocapture soak
+//! ```
+//!
+//! (IISPH_SOAK_SUBSTEPS, IISPH_SOAK_PARTICLES and IISPH_SOAK_SOURCE_MEAN=remove change it).
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Output, Stdio};
+use std::sync::OnceLock;
+use std::time::{Duration, Instant};
+
+use iisph::app::frame_loop::{FrameError, FrameLoop};
+use iisph::config::{SimConfig, SimInput, SourceMean};
+use iisph::gpu::{Gpu, GpuOptions};
+use iisph::scene::initial::taylor_green_state;
+use iisph::sim::Simulation;
+use serde_json::Value;
+
+// ---- helpers (as in tests/cli.rs) ----
+
+/// XDG_RUNTIME_DIR (mode 0700) and Mesa's shader cache for the child processes, unless
+/// the environment already names them; one fixed place shared with the other test binaries.
+fn child_env() -> &'static [(&'static str, PathBuf)] {
+    static ENV: OnceLock<Vec<(&'static str, PathBuf)>> = OnceLock::new();
+    ENV.get_or_init(|| {
+        let base = std::env::temp_dir().join("iisph-test-env");
+        let mut vars = Vec::new();
+        let runtime = std::env::var_os("XDG_RUNTIME_DIR").map(PathBuf::from).unwrap_or_else(|| base.join("xdg"));
+        std::fs::create_dir_all(&runtime).unwrap_or_else(|e| panic!("cannot create {}: {e}", runtime.display()));
+        #[cfg(unix)]
+        if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
+            use std::os::unix::fs::PermissionsExt;
+            std::fs::set_permissions(&runtime, std::fs::Permissions::from_mode(0o700)).unwrap();
+        }
+        vars.push(("XDG_RUNTIME_DIR", runtime));
+        let cache = std::env::var_os("MESA_SHADER_CACHE_DIR").map(PathBuf::from).unwrap_or_else(|| base.join("mesa"));
+        std::fs::create_dir_all(&cache).unwrap_or_else(|e| panic!("cannot create {}: {e}", cache.display()));
+        vars.push(("MESA_SHADER_CACHE_DIR", cache));
+        vars
+    })
+}
+
+fn iisph() -> Command {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_iisph"));
+    for (k, v) in child_env() {
+        cmd.env(k, v);
+    }
+    cmd
+}
+
+fn run_in(cwd: Option<&Path>, args: &[&str]) -> Output {
+    let mut cmd = iisph();
+    if let Some(dir) = cwd {
+        cmd.current_dir(dir);
+    }
+    let out = cmd.args(args).output().expect("cannot start the iisph binary");
+    eprintln!("iisph {}: {}\nstderr: {}", args.join(" "), out.status, stderr(&out).trim_end());
+    out
+}
+
+fn run(args: &[&str]) -> Output {
+    run_in(None, args)
+}
+
+fn stderr(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+/// A fresh path under the temp folder, unique to this process and test, not created;
+/// removed with its contents when dropped.
+struct Scratch(PathBuf);
+
+impl Scratch {
+    fn new(test: &str) -> Scratch {
+        let path = std::env::temp_dir().join(format!("iisph-rel-{}-{test}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&path);
+        Scratch(path)
+    }
+
+    fn path(&self) -> &Path {
+        &self.0
+    }
+
+    fn arg(&self) -> &str {
+        self.0.to_str().expect("temp path is UTF-8")
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+fn names(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> =
+        std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    v.sort();
+    v
+}
+
+fn run_json(dir: &Path) -> Value {
+    let text = std::fs::read_to_string(dir.join("run.json")).expect("run.json");
+    serde_json::from_str(&text).expect("run.json is JSON")
+}
+
+/// The frames run.json lists are exactly frames 0..n, each on disk and decodable at
+/// `size`², and the folder holds nothing else but run.json and `extra` (no temporaries).
+/// Returns n.
+fn check_kept_frames(dir: &Path, size: u32, extra: &[&str]) -> u32 {
+    let j = run_json(dir);
+    let listed: Vec<u32> =
+        j["frames"].as_array().unwrap().iter().map(|f| f["index"].as_u64().unwrap() as u32).collect();
+    let n = listed.len() as u32;
+    assert_eq!(listed, (0..n).collect::<Vec<_>>(), "listed frames are 0, 1, …: {listed:?}");
+    assert_eq!(j["summary"]["frames_written"], n);
+    if n > 0 {
+        assert_eq!(j["last_complete_frame"], n - 1);
+    }
+    let mut want: Vec<String> = (0..n).map(|k| format!("frame_{k:05}.png")).collect();
+    want.push("run.json".into());
+    want.extend(extra.iter().map(|s| s.to_string()));
+    want.sort();
+    assert_eq!(names(dir), want, "exactly the listed frames and run.json, no temporaries");
+    for k in 0..n {
+        let img = image::open(dir.join(format!("frame_{k:05}.png")))
+            .unwrap_or_else(|e| panic!("frame {k} does not decode: {e}"))
+            .to_rgba8();
+        assert_eq!(img.dimensions(), (size, size), "frame {k}");
+    }
+    n
+}
+
+/// Asserts `iisph render ARGS --out <new path> -q` exits with 2, prints "error: " and each
+/// of `needles`, and creates nothing.
+fn assert_refused(test: &str, args: &[&str], needles: &[&str]) -> String {
+    let dir = Scratch::new(test);
+    let mut all = vec!["render"];
+    all.extend_from_slice(args);
+    all.extend_from_slice(&["--out", dir.arg(), "-q"]);
+    let out = run(&all);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "exit code for {args:?}; stderr: {err}");
+    assert!(err.starts_with("error: "), "stderr for {args:?} must start with \"error: \": {err}");
+    for n in needles {
+        assert!(err.contains(n), "stderr for {args:?} must mention {n:?}: {err}");
+    }
+    assert!(!dir.path().exists(), "{args:?} was refused but {} was created", dir.path().display());
+    assert!(out.stdout.is_empty());
+    err
+}
+
+// ---- bad input ----
+
+#[test]
+fn every_bad_parameter_is_refused_before_any_file() {
+    let cases: &[(&str, &[&str], &[&str])] = &[
+        ("particles63", &["--particles", "63"], &["at least 64", "got 63"]),
+        ("particles-neg", &["--particles=-5"], &["-5"]),
+        ("particles-text", &["--particles", "many"], &["many"]),
+        ("particles-u32", &["--particles", "4294967295"], &["4294967295", "65536×65536", "32-bit"]),
+        ("substeps0", &["--substeps", "0"], &["--substeps must be ≥ 1"]),
+        ("maxit1", &["--max-iterations", "1"], &["--max-iterations must be ≥ 2", "got 1"]),
+        ("dt0", &["--dt", "0"], &["--dt must be > 0", "got 0"]),
+        ("dt-neg", &["--dt=-0.01"], &["--dt must be > 0", "got -0.01"]),
+        ("dt-nan", &["--dt", "NaN"], &["--dt must be > 0", "NaN"]),
+        ("dt-inf", &["--dt", "inf"], &["--dt must be > 0", "inf"]),
+        ("tol-nan", &["--tolerance", "NaN"], &["--tolerance must be > 0"]),
+        ("tol-neg", &["--tolerance=-1e-3"], &["--tolerance must be > 0"]),
+        ("visc-nan", &["--viscosity", "NaN"], &["--viscosity must be ≥ 0"]),
+        ("visc-inf", &["--viscosity", "inf"], &["--viscosity must be ≥ 0"]),
+        ("frames-neg", &["--frames=-1"], &["-1"]),
+        ("size-text", &["--size", "big"], &["big"]),
+        ("backend", &["--backend", "opencl"], &["opencl", "vulkan"]),
+        ("source-mean", &["--source-mean", "drop"], &["drop", "keep"]),
+        ("unsafe-alone", &["--unsafe-dt"], &["--dt"]),
+    ];
+    for (test, args, needles) in cases {
+        let mut all = vec!["--particles", "400"];
+        if !args.iter().any(|a| a.starts_with("--particles")) {
+            all.extend_from_slice(args);
+        } else {
+            all = args.to_vec();
+        }
+        assert_refused(test, &all, needles);
+    }
+}
+
+#[test]
+fn out_below_a_regular_file_is_refused() {
+    let base = Scratch::new("below-file");
+    std::fs::create_dir_all(base.path()).unwrap();
+    let file = base.path().join("plain");
+    std::fs::write(&file, "data\n").unwrap();
+    for out in [file.join("run"), file.join("a/b/run")] {
+        let out = out.to_str().unwrap().to_string();
+        let o = run(&["render", "--particles", "400", "--frames", "2", "--size", "16", "--out", &out, "-q"]);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(err.starts_with("error: cannot create --out"), "{err}");
+        assert!(err.contains(&format!("{} is not a folder", file.display())), "{err}");
+    }
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "data\n");
+    assert_eq!(names(base.path()), ["plain"]);
+}
+
+#[cfg(target_os = "linux")]
+#[test]
+fn out_that_cannot_be_created_is_refused_before_the_gpu_opens() {
+    // Even root cannot create folders in /proc/self. Refused before the adapter is
+    // opened: a bogus --adapter would otherwise be the error.
+    let out = format!("/proc/self/iisph-{}", std::process::id());
+    let o = run(&["render", "--particles", "400", "--adapter", "no-such-gpu", "--out", &out, "-q"]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.starts_with(&format!("error: cannot create --out {out}")) && err.contains("os error"), "{err}");
+}
+
+#[test]
+fn refusals_without_out_create_no_default_folder() {
+    let cwd = Scratch::new("no-default-out");
+    std::fs::create_dir_all(cwd.path()).unwrap();
+    for args in [
+        &["render", "--frames", "0", "-q"][..],
+        &["render", "--particles", "400", "--adapter", "no-such-gpu", "-q"],
+        &["render", "--particles", "400", "--size", "1000000", "-q"],
+        &["render", "--particles", "2000000000", "-q"],
+    ] {
+        let o = run_in(Some(cwd.path()), args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(names(cwd.path()).is_empty(), "{args:?} left {:?}", names(cwd.path()));
+    }
+}
+
+#[test]
+fn an_existing_empty_out_stays_empty_when_the_adapter_refuses() {
+    let dir = Scratch::new("empty-kept");
+    std::fs::create_dir_all(dir.path()).unwrap();
+    let o = run(&["render", "--particles", "400", "--size", "1000000", "--out", dir.arg(), "-q"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(dir.path().is_dir() && names(dir.path()).is_empty(), "{:?}", names(dir.path()));
+}
+
+#[test]
+fn the_particle_limit_message_states_the_adapters_limit() {
+    common::setup_env();
+    let gpu = common::gpu();
+    let (max, why) = iisph::app::frame_loop::max_particles(&gpu.limits);
+    let err = assert_refused("limit", &["--particles", "2000000000"], &["at most "]);
+    let stated: u64 = err.split("at most ").nth(1).unwrap().split(' ').next().unwrap().parse().unwrap();
+    assert_eq!(stated, max, "{err}");
+    assert!(err.contains(&why), "the message names the deciding limit ({why}): {err}");
+    // The suggested count fits, and is the largest lattice that does.
+    let side = (max as f64).sqrt().floor() as u64;
+    assert!(err.contains(&format!("--particles {})", side * side)), "{err}");
+    assert!(side * side <= max && (side + 1) * (side + 1) > max);
+    let cfg = SimConfig::new(&SimInput { particles: (side * side) as u32, ..Default::default() }).unwrap();
+    assert_eq!(cfg.count as u64, side * side);
+}
+
+// ---- blow-up ----
+
+#[test]
+fn forced_blow_up_keeps_the_earlier_frames_and_writes_status_failed() {
+    // 400 particles: the stable limit is dt ≈ 0.1; 0.6 with one substep per frame lasts a
+    // few frames (frame 3 on lavapipe), then the density error runs away.
+    let dir = Scratch::new("blowup");
+    let args = [
+        "render",
+        "--particles",
+        "400",
+        "--frames",
+        "40",
+        "--size",
+        "32",
+        "--substeps",
+        "1",
+        "--dt",
+        "0.6",
+        "--unsafe-dt",
+        "--out",
+        dir.arg(),
+    ];
+    let o = run(&args);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("--unsafe-dt: dt = 0.6 exceeds"), "the note says dt is unsafe: {err}");
+    assert!(err.contains("error: the simulation blew up at frame "), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    let j = run_json(dir.path());
+    assert_eq!(j["status"], "failed", "{j:#}");
+    assert!(j["parameters"]["dt_note"].as_str().unwrap().contains("--unsafe-dt"));
+    let b = &j["blow_up"];
+    let frame = b["frame"].as_u64().unwrap() as u32;
+    assert!(frame >= 1, "{b}");
+    assert_eq!(b["substep"], 1);
+    assert_eq!(b["run_substep"], frame);
+    assert!(["density_error", "position", "velocity", "pressure", "density"].contains(&b["quantity"].as_str().unwrap()));
+    let error = j["error"].as_str().unwrap();
+    assert!(error.contains(&format!("frame {frame}, substep 1 of 1")), "{error}");
+    assert!(err.contains(error), "stderr and run.json give the same reason");
+    let kept = check_kept_frames(dir.path(), 32, &[]);
+    assert_eq!(kept, frame, "frames 0 … {} are kept, the failed frame is not", frame - 1);
+    eprintln!("blew up at frame {frame}: {error}");
+}
+
+#[test]
+fn non_finite_state_is_caught_on_the_gpu() {
+    let dir = Scratch::new("nonfinite");
+    let o = run(&[
+        "render",
+        "--particles",
+        "400",
+        "--frames",
+        "3",
+        "--size",
+        "16",
+        "--substeps",
+        "2",
+        "--dt",
+        "1e20",
+        "--unsafe-dt",
+        "--out",
+        dir.arg(),
+        "-q",
+    ]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("blew up at frame 1, substep 1 of 2")
+            && err.contains("non-finite position in 400 of 400 particles"),
+        "{err}"
+    );
+    let j = run_json(dir.path());
+    assert_eq!(j["status"], "failed");
+    assert_eq!(j["blow_up"]["quantity"], "position");
+    assert_eq!(check_kept_frames(dir.path(), 16, &[]), 1);
+}
+
+// ---- interruption ----
+
+/// Starts a long run into `dir` and waits until frame `after` exists.
+fn start_long_run(dir: &Scratch, after: u32) -> Child {
+    let child = iisph()
+        .args(["render", "--particles", "400", "--frames", "100000", "--size", "64", "--out", dir.arg(), "-q"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("cannot start iisph");
+    let frame = dir.path().join(format!("frame_{after:05}.png"));
+    let start = Instant::now();
+    while !frame.exists() {
+        assert!(start.elapsed() < Duration::from_secs(120), "{} never appeared", frame.display());
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    child
+}
+
+/// Waits for `child` (at most two minutes), returning its output.
+fn wait(mut child: Child) -> Output {
+    let start = Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if start.elapsed() > Duration::from_secs(120) {
+            let _ = child.kill();
+            panic!("iisph did not stop within two minutes");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let out = child.wait_with_output().unwrap();
+    eprintln!("exit: {}\nstderr: {}", out.status, stderr(&out).trim_end());
+    out
+}
+
+#[cfg(unix)]
+fn interrupt_mid_run(test: &str, signal: &str) {
+    let dir = Scratch::new(test);
+    let child = start_long_run(&dir, 3);
+    let status = Command::new("kill").args([signal, &child.id().to_string()]).status().expect("kill");
+    assert!(status.success());
+    let out = wait(child);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(130), "{err}");
+    assert!(err.contains("interrupted: ") && err.contains("run.json says \"interrupted\""), "{err}");
+    assert!(!err.contains("error: ") && !err.contains("panicked"), "{err}");
+    let j = run_json(dir.path());
+    assert_eq!(j["status"], "interrupted", "{j:#}");
+    let kept = check_kept_frames(dir.path(), 64, &[]);
+    assert!(kept >= 4, "frames 0–3 existed before the signal; {kept} kept");
+    assert!(kept < 100_000);
+    for f in j["frames"].as_array().unwrap().iter().skip(1) {
+        assert_eq!(f["substeps"].as_array().unwrap().len(), 5, "every kept frame has its statistics");
+    }
+}
+
+#[cfg(unix)]
+#[test]
+fn sigint_finishes_the_frame_writes_interrupted_and_exits_130() {
+    interrupt_mid_run("sigint", "-INT");
+}
+
+#[cfg(unix)]
+#[test]
+fn sigterm_is_an_interruption_too() {
+    interrupt_mid_run("sigterm", "-TERM");
+}
+
+// ---- I/O faults ----
+
+#[test]
+fn a_frame_that_cannot_be_written_stops_the_run_with_the_path_and_os_error() {
+    // A folder (with a file in it) where frame 3 should go: --force leaves folders alone,
+    // and the rename of frame 3 onto it fails.
+    let dir = Scratch::new("blocked-frame");
+    std::fs::create_dir_all(dir.path().join("frame_00003.png")).unwrap();
+    std::fs::write(dir.path().join("frame_00003.png/keep"), "x").unwrap();
+    let o =
+        run(&["render", "--particles", "400", "--frames", "8", "--size", "32", "--out", dir.arg(), "--force", "-q"]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    let blocked = dir.path().join("frame_00003.png").display().to_string();
+    assert!(err.starts_with("error: ") && err.contains(&blocked) && err.contains("os error"), "{err}");
+    let j = run_json(dir.path());
+    assert_eq!(j["status"], "failed");
+    let error = j["error"].as_str().unwrap();
+    assert!(error.contains(&blocked) && error.contains("os error"), "{error}");
+    // Frames 0–2 are whole; frames after 3 may have been written by another worker
+    // before the failure was seen: whatever is listed is on disk, and nothing else.
+    let j = run_json(dir.path());
+    let listed: Vec<u64> = j["frames"].as_array().unwrap().iter().map(|f| f["index"].as_u64().unwrap()).collect();
+    assert!(listed.starts_with(&[0, 1, 2]) && !listed.contains(&3), "{listed:?}");
+    let mut want: Vec<String> = listed.iter().map(|k| format!("frame_{k:05}.png")).collect();
+    want.extend(["frame_00003.png".to_string(), "run.json".to_string()]);
+    want.sort();
+    assert_eq!(names(dir.path()), want, "no temporaries");
+    for k in listed {
+        image::open(dir.path().join(format!("frame_{k:05}.png"))).expect("a kept frame decodes");
+    }
+}
+
+#[test]
+fn removing_the_folder_mid_run_stops_it_with_the_path_and_os_error() {
+    let dir = Scratch::new("removed");
+    let child = start_long_run(&dir, 2);
+    let start = Instant::now();
+    // The run keeps writing while we remove: retry until the folder is gone.
+    while dir.path().exists() {
+        let _ = std::fs::remove_dir_all(dir.path());
+        assert!(start.elapsed() < Duration::from_secs(30), "cannot remove {}", dir.path().display());
+    }
+    let out = wait(child);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.starts_with("error: ") && err.contains(dir.arg()) && err.contains("os error"), "{err}");
+    assert!(err.contains("run.json could not be updated"), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+}
+
+// ---- lost device ----
+
+#[test]
+fn a_lost_device_is_an_error_not_a_panic() {
+    common::setup_env();
+    let gpu = Gpu::new(&GpuOptions::default()).expect("an adapter");
+    let cfg = SimConfig::new(&SimInput { particles: 256, ..Default::default() }).unwrap();
+    let (x, v) = taylor_green_state(&cfg);
+    let mut sim = Simulation::new(&gpu, &cfg, &x, &v);
+    let mut frames = FrameLoop::new(&gpu, &cfg);
+    assert!(frames.advance(&gpu, &mut sim, 0, |_, _| {}).unwrap().is_none());
+    let stats = frames.advance(&gpu, &mut sim, 1, |_, _| {}).unwrap().expect("frame 1 has statistics");
+    assert_eq!(stats.substeps.len(), 5);
+    assert_eq!(stats.health.len(), 5);
+    gpu.device.destroy();
+    let err = match frames.advance(&gpu, &mut sim, 2, |_, _| {}) {
+        Err(FrameError::Gpu(e)) => format!("{e:#}"),
+        Err(e) => panic!("expected a GPU error, got {e}"),
+        Ok(_) => panic!("a frame on a destroyed device succeeded"),
+    };
+    eprintln!("lost device: {err}");
+    assert!(err.to_lowercase().contains("lost") || err.to_lowercase().contains("destroyed"), "{err}");
+}
+
+// ---- soak ----
+
+fn env_or<T: std::str::FromStr>(name: &str, default: T) -> T {
+    std::env::var(name).ok().and_then(|v| v.parse().ok()).unwrap_or(default)
+}
+
+/// 10⁵ substeps of a small Taylor–Green box: every substep's average density error under
+/// the tolerance, everything finite, and the total momentum at zero to round-off.
+#[test]
+#[ignore = "long: about half an hour on lavapipe; run with --ignored"]
+fn soak_100k_substeps() {
+    common::setup_env();
+    let substeps: u64 = env_or("IISPH_SOAK_SUBSTEPS", 100_000);
+    let particles: u32 = env_or("IISPH_SOAK_PARTICLES", 256);
+    let source_mean = if std::env::var("IISPH_SOAK_SOURCE_MEAN").as_deref() == Ok("remove") {
+        SourceMean::Remove
+    } else {
+        SourceMean::Keep
+    };
+    let per_frame = 50;
+    let input = SimInput { particles, substeps: per_frame, source_mean, ..Default::default() };
+    let cfg = SimConfig::new(&input).unwrap();
+    let gpu = common::gpu();
+    let (x, v) = taylor_green_state(&cfg);
+    let mut sim = Simulation::new(gpu, &cfg, &x, &v);
+    let mut frames = FrameLoop::new(gpu, &cfg);
+    // Momentum scale: Σ m |v| at t = 0 (the exact total momentum is 0).
+    let scale: f64 = v.iter().map(|v| cfg.mass * (v[0] as f64).hypot(v[1] as f64)).sum();
+    let initial: [f64; 2] = [0, 1].map(|d| v.iter().map(|v| cfg.mass * v[d] as f64).sum());
+    let tol = cfg.tolerance as f32;
+    let (mut over, mut first_over, mut worst, mut worst_at) = (0u64, None, 0f32, 0u64);
+    let (mut max_p, mut max_p_at, mut iterations, mut capped) = (0f64, 0u64, 0u64, 0u64);
+    let mut last_kinetic = 0.0;
+    let start = Instant::now();
+    let frames_needed = substeps.div_ceil(per_frame as u64) as u32;
+    let mut done = 0u64;
+    for k in 1..=frames_needed {
+        let stats = match frames.advance(gpu, &mut sim, k, |_, _| {}) {
+            Ok(s) => s.unwrap(),
+            Err(e) => panic!("after {done} substeps: {e}"),
+        };
+        for (s, h) in stats.substeps.iter().zip(&stats.health) {
+            done += 1;
+            iterations += s.iterations as u64;
+            capped += u64::from(s.iterations >= cfg.max_iterations);
+            if s.avg_density_error >= tol {
+                over += 1;
+                first_over.get_or_insert((done, s.avg_density_error, s.iterations));
+            }
+            if s.avg_density_error > worst {
+                (worst, worst_at) = (s.avg_density_error, done);
+            }
+            let p = (h.momentum[0] as f64).hypot(h.momentum[1] as f64);
+            if p > max_p {
+                (max_p, max_p_at) = (p, done);
+            }
+            last_kinetic = h.kinetic as f64;
+        }
+        if k % 200 == 0 {
+            eprintln!(
+                "{done} substeps (t = {:.1}), {:.0} s: worst avg density error {:.3e} at {worst_at}, {over} over the \
+                 tolerance, max |P| / Σm|v|₀ = {:.2e}, kinetic energy {last_kinetic:.3e}",
+                done as f64 * cfg.dt,
+                start.elapsed().as_secs_f64(),
+                worst,
+                max_p / scale
+            );
+        }
+    }
+    let summary = format!(
+        "soak: {particles} requested, {} particles, {done} substeps (t = {:.2}), source mean {source_mean:?}, {:.0} s on \
+         {}: mean {:.2} Jacobi iterations, {capped} substeps at the cap; worst average density error {:.4e} at substep \
+         {worst_at}; {over} substeps at or over the tolerance {tol:e} (first: {first_over:?}); initial |P| = {:.2e}; \
+         max |Σ m v| = {max_p:.3e} at substep {max_p_at} = {:.2e} of Σ m|v|₀ = {scale:.3}; final kinetic energy {last_kinetic:.3e}",
+        cfg.count,
+        done as f64 * cfg.dt,
+        start.elapsed().as_secs_f64(),
+        gpu.adapter_description(),
+        iterations as f64 / done as f64,
+        worst,
+        initial[0].hypot(initial[1]),
+        max_p / scale,
+    );
+    eprintln!("{summary}");
+    assert!(done >= substeps);
+    // Round-off: f32 sums of ~10² terms of |m v| ≲ 0.1 over 10⁵ steps.
+    assert!(max_p <= 1e-4 * scale, "total momentum drifted: {summary}");
+    assert_eq!(over, 0, "average density error reached the tolerance: {summary}");
+}

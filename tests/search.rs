@@ -1,0 +1,409 @@
+//! The neighbour searches (dense grid, compact hash) and sorts (bitonic, radix) against
+//! CPU oracles: each sort equals a CPU sort of the same pairs; for every search × sort the
+//! sorted keys are the CPU's keys and the neighbour sets equal a brute-force search —
+//! random particles, forced hash collisions (tiny tables), N not a power of two, N = 1,
+//! all particles in one cell, far from the origin and at negative coordinates (unbounded),
+//! periodic wrap; and the same Taylor–Green run with each method gives the same physics.
+mod common;
+
+use iisph::config::{SimConfig, SimInput};
+use iisph::sim::neighbors::{hash_cell, NeighborMethod, SEARCH_HASH, SEARCH_UNBOUNDED};
+use iisph::sim::params::{padded_len, SimParams};
+use iisph::sim::query::{search_once, unbounded_params};
+use iisph::sim::sort::{sort_pairs, SortMethod};
+use rand::{Rng, SeedableRng};
+
+// ---------------------------------------------------------------------------------------
+// Sorts
+
+fn random_pairs(n: usize, key_bound: u32, seed: u64) -> Vec<[u32; 2]> {
+    let mut rng = rand::rngs::SmallRng::seed_from_u64(seed);
+    (0..n as u32).map(|i| [rng.random_range(0..key_bound), i]).collect()
+}
+
+fn check_sort(method: SortMethod, pairs: &[[u32; 2]], key_bound: u32) {
+    let got = sort_pairs(common::gpu(), method, pairs, key_bound);
+    let mut want = pairs.to_vec();
+    want.sort_unstable();
+    if got != want {
+        let k = got.iter().zip(&want).position(|(g, w)| g != w).unwrap();
+        panic!(
+            "{method:?} sort of {} pairs (keys < {key_bound}) differs from the CPU sort at {k}: {:?} vs {:?}",
+            pairs.len(),
+            got[k],
+            want[k]
+        );
+    }
+}
+
+#[test]
+fn both_sorts_equal_a_cpu_sort_for_any_length_and_key_range() {
+    let lengths = [1usize, 2, 511, 1000, 1025, 4099, 70_001];
+    let bounds = [1u32, 144, 1001, 1 << 20, u32::MAX];
+    for method in SortMethod::ALL {
+        for (k, &n) in lengths.iter().enumerate() {
+            for (b, &bound) in bounds.iter().enumerate() {
+                if n > 5000 && b < 2 {
+                    continue; // keep the big case to three key ranges
+                }
+                check_sort(method, &random_pairs(n, bound, (k * 10 + b) as u64), bound);
+            }
+        }
+    }
+}
+
+#[test]
+fn both_sorts_handle_sorted_reversed_and_equal_keys() {
+    let n = 3000u32;
+    let sorted: Vec<[u32; 2]> = (0..n).map(|i| [i / 3, i]).collect();
+    let reversed: Vec<[u32; 2]> = (0..n).map(|i| [n - 1 - i, i]).collect();
+    let equal: Vec<[u32; 2]> = (0..n).map(|i| [77, i]).collect();
+    for method in SortMethod::ALL {
+        check_sort(method, &sorted, n);
+        check_sort(method, &reversed, n);
+        check_sort(method, &equal, 78);
+    }
+}
+
+#[test]
+fn bitonic_sorts_by_index_and_radix_is_stable() {
+    // Indices not in position order: the bitonic sort orders by (key, index), the radix
+    // sort keeps the input order within a key (stable) — the same order whenever the
+    // indices increase with the position, as the search writes them.
+    let mut rng = rand::rngs::SmallRng::seed_from_u64(5);
+    let n = 2500usize;
+    let mut idx: Vec<u32> = (0..n as u32).collect();
+    for i in (1..n).rev() {
+        idx.swap(i, rng.random_range(0..=i));
+    }
+    let pairs: Vec<[u32; 2]> = idx.iter().map(|&i| [rng.random_range(0..40), i]).collect();
+    check_sort(SortMethod::Bitonic, &pairs, 40);
+    let got = sort_pairs(common::gpu(), SortMethod::Radix, &pairs, 40);
+    let mut want = pairs.clone();
+    want.sort_by_key(|p| p[0]);
+    assert_eq!(got, want, "radix sort is not stable");
+}
+
+// ---------------------------------------------------------------------------------------
+// Neighbour sets
+
+/// A search setup: parameters plus what the CPU needs to check it.
+struct Setup {
+    p: SimParams,
+    /// `Some(L)`: periodic box [0, L)²; `None`: unbounded.
+    periodic: Option<f64>,
+}
+
+/// The periodic Taylor–Green box and kernel of `lattice` particles, with `n` particles of
+/// any placement, searched by `method` (hash: `hash_size` slots).
+fn periodic(lattice: u32, n: usize, method: NeighborMethod, hash_size: u32) -> Setup {
+    let cfg = SimConfig::new(&SimInput { particles: lattice, neighbors: method, ..Default::default() }).unwrap();
+    let n = n as u32;
+    let p = SimParams { n, n_padded: padded_len(n), hash_size, ..SimParams::new(&cfg) };
+    Setup { p, periodic: Some(cfg.box_size) }
+}
+
+fn unbounded(n: usize, h: f32, hash_size: u32) -> Setup {
+    Setup { p: unbounded_params(n as u32, h, hash_size), periodic: None }
+}
+
+fn min_image(d: f64, l: Option<f64>) -> f64 {
+    match l {
+        Some(l) => iisph::reference::min_image(d, l),
+        None => d,
+    }
+}
+
+/// The CPU key of a particle, or `None` when it lies so close to a cell border that f32
+/// division may put it either side.
+fn cpu_key(p: &SimParams, x: [f32; 2]) -> Option<u32> {
+    let d = p.cell_size as f64;
+    let mut c = [0i64; 2];
+    for k in 0..2 {
+        let q = x[k] as f64 / d;
+        if (q - q.round()).abs() < 1e-5 * q.abs().max(1.0) {
+            return None;
+        }
+        c[k] = q.floor() as i64;
+        if p.search & SEARCH_UNBOUNDED == 0 {
+            c[k] = c[k].clamp(0, p.grid_n as i64 - 1);
+        }
+    }
+    Some(if p.search & SEARCH_HASH != 0 {
+        hash_cell(c[0] as i32, c[1] as i32, p.hash_size)
+    } else {
+        (c[1] * p.grid_n as i64 + c[0]) as u32
+    })
+}
+
+/// Every sort: the sorted pairs are the CPU's (key, index) order, and each particle's
+/// neighbours equal the brute-force set, up to pairs within f32 rounding of the support.
+fn check(setup: &Setup, x: &[[f32; 2]], what: &str) {
+    let p = &setup.p;
+    let support = p.support as f64;
+    let x64: Vec<[f64; 2]> = x.iter().map(|q| [q[0] as f64, q[1] as f64]).collect();
+    let far = x64.iter().flat_map(|q| [q[0].abs(), q[1].abs()]).fold(0.0, f64::max);
+    // f32 positions are exact; the GPU rounds x/d (cell choice) and r² (distance).
+    let ambiguous = 1e-5 * support.max(1.0) + 4.0 * far * f32::EPSILON as f64;
+    let dist = |i: usize, j: usize| {
+        let d = [min_image(x64[i][0] - x64[j][0], setup.periodic), min_image(x64[i][1] - x64[j][1], setup.periodic)];
+        d[0].hypot(d[1])
+    };
+    let want: Vec<Vec<u32>> =
+        (0..x.len()).map(|i| (0..x.len()).filter(|&j| dist(i, j) < support).map(|j| j as u32).collect()).collect();
+    for sort in SortMethod::ALL {
+        let out = search_once(common::gpu(), p, sort, x, 1024);
+        // Keys and order.
+        let mut seen = vec![false; x.len()];
+        for (s, pair) in out.pairs.iter().enumerate() {
+            let i = pair[1] as usize;
+            assert!(i < x.len() && !seen[i], "{what}, {sort:?}: slot {s} holds {pair:?}, not a fresh particle index");
+            seen[i] = true;
+            if let Some(k) = cpu_key(p, x[i]) {
+                assert_eq!(pair[0], k, "{what}, {sort:?}: key of particle {i} at {:?}", x[i]);
+            }
+            if s > 0 {
+                assert!(out.pairs[s - 1] < *pair, "{what}, {sort:?}: pairs out of order at {s}");
+            }
+        }
+        // Neighbour sets.
+        for (i, (g, w)) in out.lists.iter().zip(&want).enumerate() {
+            for &j in g.iter().filter(|j| !w.contains(j)).chain(w.iter().filter(|j| !g.contains(j))) {
+                let r = dist(i, j as usize);
+                assert!(
+                    (r - support).abs() < ambiguous,
+                    "{what}, {sort:?}: particle {i} at {:?}: neighbour {j} at {:?}, r = {r} (support {support}), \
+                     found by only one search\nGPU {g:?}\nbrute force {w:?}",
+                    x[i],
+                    x[j as usize]
+                );
+            }
+            assert!(g.contains(&(i as u32)), "{what}, {sort:?}: particle {i} is not its own neighbour");
+            assert!(
+                {
+                    let mut d = g.clone();
+                    d.dedup();
+                    d.len() == g.len()
+                },
+                "{what}, {sort:?}: particle {i} has a neighbour twice: {g:?}"
+            );
+        }
+    }
+}
+
+fn uniform(n: usize, lo: [f32; 2], hi: [f32; 2], seed: u64) -> Vec<[f32; 2]> {
+    let mut rng = rand::rngs::SmallRng::seed_from_u64(seed);
+    (0..n).map(|_| [rng.random_range(lo[0]..hi[0]), rng.random_range(lo[1]..hi[1])]).collect()
+}
+
+const TAU: f32 = std::f32::consts::TAU;
+
+#[test]
+fn random_periodic_particles_every_method() {
+    // 1000 particles (not a power of two) in the box of the 32² lattice.
+    let x = uniform(1000, [0.0; 2], [TAU; 2], 1);
+    check(&periodic(1024, 1000, NeighborMethod::Grid, 1000), &x, "grid, random");
+    check(&periodic(1024, 1000, NeighborMethod::Hash, 1000), &x, "hash m = N, random");
+}
+
+#[test]
+fn forced_hash_collisions_with_tiny_tables() {
+    // m = 1: every cell in one slot; m = 2, 3, 7: neighbouring cells share slots (the
+    // repeated-slot path) and far cells collide into visited slots (rejected by distance).
+    let x = uniform(700, [0.0; 2], [TAU; 2], 2);
+    for m in [1, 2, 3, 7] {
+        let setup = periodic(1024, 700, NeighborMethod::Hash, m);
+        check(&setup, &x, &format!("periodic hash, m = {m}"));
+        // The collision paths are really taken: some particle's 9 cells repeat a slot.
+        let g = setup.p.grid_n as i32;
+        let repeats = (0..g * g).any(|c| {
+            let mut slots: Vec<u32> = (0..9)
+                .map(|k| hash_cell((c % g + k % 3 - 1).rem_euclid(g), (c / g + k / 3 - 1).rem_euclid(g), m))
+                .collect();
+            slots.sort_unstable();
+            slots.dedup();
+            slots.len() < 9
+        });
+        assert!(repeats);
+    }
+    let xu = uniform(600, [-2.0; 2], [1.5; 2], 3);
+    for m in [1, 2, 5, 13] {
+        check(&unbounded(600, 0.1, m), &xu, &format!("unbounded hash, m = {m}"));
+    }
+}
+
+#[test]
+fn a_single_particle() {
+    let one = [[1.0f32, 2.0]];
+    check(&periodic(1024, 1, NeighborMethod::Grid, 1), &one, "grid, N = 1");
+    check(&periodic(1024, 1, NeighborMethod::Hash, 1), &one, "hash, N = 1");
+    check(&unbounded(1, 0.1, 1), &[[-3.5f32, 1e4]], "unbounded hash, N = 1");
+}
+
+#[test]
+fn all_particles_in_one_cell() {
+    let s = periodic(1024, 300, NeighborMethod::Grid, 300);
+    let c = s.p.cell_size;
+    // Strictly inside cell (3, 5) of the grid.
+    let x = uniform(300, [3.0 * c + 1e-3, 5.0 * c + 1e-3], [4.0 * c - 1e-3, 6.0 * c - 1e-3], 4);
+    check(&s, &x, "grid, one cell");
+    check(&periodic(1024, 300, NeighborMethod::Hash, 300), &x, "hash, one cell");
+    // Unbounded: one cell at negative coordinates, d = 0.2.
+    let xu = uniform(300, [-0.399, -0.999], [-0.201, -0.801], 5);
+    check(&unbounded(300, 0.1, 300), &xu, "unbounded hash, one cell");
+}
+
+#[test]
+fn far_from_the_origin_and_negative_coordinates() {
+    let h = 0.1;
+    // A patch far out in the third quadrant, one across both axes, and a sparse spread.
+    let far = uniform(777, [-1234.5, -988.0], [-1231.0, -985.5], 6);
+    check(&unbounded(777, h, 777), &far, "unbounded hash, far");
+    let across = uniform(900, [-1.5; 2], [1.5; 2], 7);
+    check(&unbounded(900, h, 900), &across, "unbounded hash, across the axes");
+    let mut sparse = uniform(400, [-50.0, -50.0], [50.0, 50.0], 8);
+    // Pairs within the support of each other so some neighbours exist.
+    for k in 0..100 {
+        let q = sparse[k];
+        sparse[k + 300] = [q[0] + 0.15, q[1] - 0.05];
+    }
+    check(&unbounded(400, h, 400), &sparse, "unbounded hash, sparse");
+}
+
+#[test]
+fn periodic_wrap_at_box_edges_and_corners() {
+    let setup = periodic(1024, 500, NeighborMethod::Grid, 500);
+    let l = TAU;
+    let below_l = f32::from_bits(l.to_bits() - 1);
+    let band = 1.5 * setup.p.support;
+    let mut rng = rand::rngs::SmallRng::seed_from_u64(9);
+    let mut x: Vec<[f32; 2]> = vec![[0.0, 0.0], [below_l, below_l], [below_l, 0.0], [0.0, below_l]];
+    while x.len() < 500 {
+        // Within 1.5 support of an edge (both edges of each axis, some in corners).
+        let near = |rng: &mut rand::rngs::SmallRng| {
+            let e: f32 = rng.random_range(0.0..band);
+            if rng.random_bool(0.5) {
+                e
+            } else {
+                (l - e).min(below_l)
+            }
+        };
+        let p = match rng.random_range(0..3) {
+            0 => [near(&mut rng), rng.random_range(0.0..l)],
+            1 => [rng.random_range(0.0..l), near(&mut rng)],
+            _ => [near(&mut rng), near(&mut rng)],
+        };
+        x.push(p);
+    }
+    check(&setup, &x, "grid, box edges");
+    check(&periodic(1024, 500, NeighborMethod::Hash, 500), &x, "hash, box edges");
+    check(&periodic(1024, 500, NeighborMethod::Hash, 3), &x, "hash m = 3, box edges");
+}
+
+// ---------------------------------------------------------------------------------------
+// Same physics
+
+/// Largest |Δx| (minimum image) between two runs' positions, by particle id.
+fn max_position_difference(a: &[[f32; 2]], b: &[[f32; 2]], l: f64) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(p, q)| {
+            let dx = iisph::reference::min_image(p[0] as f64 - q[0] as f64, l);
+            let dy = iisph::reference::min_image(p[1] as f64 - q[1] as f64, l);
+            dx.hypot(dy)
+        })
+        .fold(0.0, f64::max)
+}
+
+/// Positions may differ between the grid and the hash only by f32 summation order (the
+/// neighbours are visited in another order): after 20 substeps of the 32² Taylor–Green
+/// run (dx = 0.196) they agree to this many box units (lavapipe: 1.5e-6).
+const SAME_PHYSICS: f64 = 2e-5;
+
+#[test]
+fn every_search_and_sort_gives_the_same_physics() {
+    let gpu = common::gpu();
+    let mut runs = Vec::new();
+    for neighbors in NeighborMethod::ALL {
+        for sort in SortMethod::ALL {
+            let (cfg, mut sim) =
+                common::taylor_green(SimInput { particles: 1024, neighbors, sort, ..Default::default() });
+            let stats = sim.step(gpu, 20);
+            let iterations: Vec<u32> = stats.iter().map(|s| s.iterations).collect();
+            runs.push((neighbors, sort, cfg.box_size, sim.read_state(gpu).pos, iterations));
+        }
+    }
+    let (_, _, l, ref x0, _) = runs[0];
+    for (neighbors, sort, _, x, it) in &runs[1..] {
+        let d = max_position_difference(x0, x, l);
+        eprintln!("{neighbors:?} + {sort:?} vs grid + bitonic: max |Δx| = {d:.3e}, iterations {it:?}");
+        assert!(d < SAME_PHYSICS, "{neighbors:?} + {sort:?}: positions differ by {d} after 20 substeps");
+    }
+    // The two sorts give the same order, so the same search gives identical bits.
+    for pair in runs.chunks(2) {
+        assert_eq!(pair[0].3, pair[1].3, "{:?}: bitonic and radix runs differ", pair[0].0);
+        assert_eq!(pair[0].4, pair[1].4);
+    }
+}
+
+#[test]
+fn a_hash_radix_run_is_deterministic() {
+    let gpu = common::gpu();
+    let input =
+        SimInput { particles: 1024, neighbors: NeighborMethod::Hash, sort: SortMethod::Radix, ..Default::default() };
+    let (_, mut a) = common::taylor_green(input.clone());
+    let (_, mut b) = common::taylor_green(input);
+    a.step(gpu, 10);
+    b.step(gpu, 10);
+    let (sa, sb) = (a.read_state(gpu), b.read_state(gpu));
+    assert_eq!(sa.pos, sb.pos);
+    assert_eq!(sa.vel, sb.vel);
+}
+
+// ---------------------------------------------------------------------------------------
+// Command line
+
+fn iisph(args: &[&str]) -> std::process::Output {
+    common::setup_env();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_iisph")).args(args).output().expect("start iisph");
+    eprintln!("iisph {}: {}\n{}", args.join(" "), out.status, String::from_utf8_lossy(&out.stderr));
+    out
+}
+
+fn scratch(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("iisph-search-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+#[test]
+fn render_takes_the_search_flags_and_records_them() {
+    let dir = scratch("render");
+    let d = dir.to_str().unwrap();
+    let args = ["render", "--particles", "64", "--frames", "2", "--size", "16", "-q", "--out", d];
+    let out = iisph(&[&args[..], &["--neighbors", "hash", "--sort", "bitonic"]].concat());
+    assert!(out.status.success());
+    let run: serde_json::Value = serde_json::from_slice(&std::fs::read(dir.join("run.json")).unwrap()).unwrap();
+    assert_eq!(run["parameters"]["neighbors"], "hash");
+    assert_eq!(run["parameters"]["sort"], "bitonic");
+    let bad = iisph(&[&args[..], &["--force", "--sort", "quick"]].concat());
+    assert_eq!(bad.status.code(), Some(2));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn bench_neighbors_writes_one_csv_row_per_method() {
+    let dir = scratch("bench");
+    let out =
+        iisph(&["bench", "--neighbors", "--sizes", "100,300", "--repeats", "1", "-q", "--out", dir.to_str().unwrap()]);
+    assert!(out.status.success());
+    let csv = std::fs::read_to_string(dir.join("neighbors.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert!(lines[0].starts_with("particles,search,sort,build_ms,reorder_ms,query_ms"), "{}", lines[0]);
+    assert_eq!(lines.len(), 1 + 2 * 4, "{csv}");
+    for method in ["grid,bitonic", "grid,radix", "hash,bitonic", "hash,radix"] {
+        assert!(lines.iter().any(|l| l.starts_with(&format!("100,{method},"))), "{method} missing:\n{csv}");
+        assert!(lines.iter().any(|l| l.starts_with(&format!("289,{method},"))), "{method} missing:\n{csv}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
