@@ -5,9 +5,9 @@
 use std::fmt;
 
 use crate::kernel::{H_OVER_DX, SUPPORT_OVER_H};
+use crate::scene::taylor_green::{lattice_side, BOX_SIZE};
 use crate::sim::neighbors::NeighborMethod;
 use crate::sim::sort::SortMethod;
-use crate::scene::taylor_green::{lattice_side, BOX_SIZE};
 
 /// Default Δt of one substep: five substeps make a 1/60 s frame.
 pub const DEFAULT_DT: f64 = 1.0 / 300.0;
@@ -221,7 +221,9 @@ impl SimConfig {
                 }
                 // --unsafe-dt: let it through, and say so in the run's record.
                 let note = (dt > dt_max).then(|| {
-                    format!("--unsafe-dt: dt = {dt} exceeds the {which} stability limit {dt_max:.6e}; the run may blow up")
+                    format!(
+                        "--unsafe-dt: dt = {dt} exceeds the {which} stability limit {dt_max:.6e}; the run may blow up"
+                    )
                 });
                 (dt, input.substeps, note)
             }

@@ -7,7 +7,9 @@ use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand};
 use iisph::app::{self, render::RenderOptions};
-use iisph::config::{Remedy, SimInput, SourceMean, DEFAULT_REMESH_INTERVAL, DEFAULT_SHIFT_COEFFICIENT, DEFAULT_SUBSTEPS};
+use iisph::config::{
+    Remedy, SimInput, SourceMean, DEFAULT_REMESH_INTERVAL, DEFAULT_SHIFT_COEFFICIENT, DEFAULT_SUBSTEPS,
+};
 use iisph::gpu::{BackendChoice, GpuOptions};
 use iisph::sim::neighbors::NeighborMethod;
 use iisph::sim::sort::SortMethod;
@@ -169,7 +171,8 @@ struct SimArgs {
     #[arg(long, default_value_t = DEFAULT_REMESH_INTERVAL)]
     remesh_interval: u32,
     /// Neighbour search (paper §7): `grid` is a dense grid over the periodic box, `hash` is
-    /// compact hashing with a table of as many slots as particles. Same neighbours, same physics.
+    /// compact hashing with a table of as many slots as particles. Same neighbours; the physics
+    /// agrees to f32 rounding (the neighbours are summed in another order).
     #[arg(long, value_enum, default_value_t = NeighborMethod::DEFAULT)]
     neighbors: NeighborMethod,
     /// Sort of the (cell, particle) pairs: `bitonic` (paper §7.3) or `radix` (LSD, 4-bit digits,

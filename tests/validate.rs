@@ -10,7 +10,10 @@ fn final_l1(particles: u32, remedy: Remedy, duration: f64) -> (f64, f64) {
     let rows = sample_run(common::gpu(), &cfg, frames_for(duration, &cfg), |_, _| Ok(())).unwrap();
     let last = rows.last().unwrap();
     let worst = rows.iter().map(|r| r.avg_density_error).fold(0.0, f64::max);
-    eprintln!("{particles} particles, {remedy:?}, t = {:.3}: l1 = {:.4e}, worst ρ_avg,err = {worst:.3e}", last.t, last.errors.l1);
+    eprintln!(
+        "{particles} particles, {remedy:?}, t = {:.3}: l1 = {:.4e}, worst ρ_avg,err = {worst:.3e}",
+        last.t, last.errors.l1
+    );
     (last.errors.l1, worst)
 }
 
@@ -59,7 +62,8 @@ fn validate_writes_metrics_csv() {
         assert!(r.iter().all(|v| v.is_finite()));
     }
     assert!(rows[12][3] < 0.01 && rows[12][9] >= 2.0, "l1 and iterations of the last row: {:?}", rows[12]);
-    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("validate.json")).unwrap()).unwrap();
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("validate.json")).unwrap()).unwrap();
     assert_eq!(json["status"], "complete");
     std::fs::remove_dir_all(&dir).unwrap();
 }

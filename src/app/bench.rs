@@ -5,7 +5,7 @@
 //! GPU timestamps around each compute pass where the adapter has them, otherwise the wall
 //! time of the pass submitted alone; each is the median of `repeats` runs after two
 //! warm-up builds, in the steady state of a simulation (the particles already in the
-//! previous build's order).
+//! previous build's order), with the combinations taking turns run by run.
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -78,7 +78,8 @@ pub fn run(opts: &BenchOptions) -> Result<BenchOutcome, AppError> {
         .sizes
         .iter()
         .map(|&particles| {
-            SimConfig::new(&SimInput { particles, ..Default::default() }).map_err(|e| AppError::Usage(e.0))
+            SimConfig::new(&SimInput { particles, ..Default::default() })
+                .map_err(|e| AppError::Usage(format!("--sizes {particles}: {}", e.0)))
         })
         .collect::<Result<_, _>>()?;
     let gpu = Gpu::new(&opts.gpu).map_err(|e| AppError::Usage(e.to_string()))?;
@@ -98,20 +99,17 @@ pub fn run(opts: &BenchOptions) -> Result<BenchOutcome, AppError> {
         say(&format!("neighbour search, median of {} runs, ms", opts.repeats));
         say(&format!("{:>9}  {:<6} {:<8} {:>9} {:>9} {:>9}", "N", "search", "sort", "build", "reorder", "query"));
         for cfg in &configs {
-            for method in NeighborMethod::ALL {
-                for sort in SortMethod::ALL {
-                    let row = bench_neighbors(&gpu, cfg, method, sort, opts.repeats)?;
-                    say(&format!(
-                        "{:>9}  {:<6} {:<8} {:>9.3} {:>9.3} {:>9.3}",
-                        row.particles,
-                        method.name(),
-                        sort.name(),
-                        row.build_ms,
-                        row.reorder_ms,
-                        row.query_ms
-                    ));
-                    outcome.neighbors.push(row);
-                }
+            for row in bench_neighbors(&gpu, cfg, opts.repeats)? {
+                say(&format!(
+                    "{:>9}  {:<6} {:<8} {:>9.3} {:>9.3} {:>9.3}",
+                    row.particles,
+                    row.method.name(),
+                    row.sort.name(),
+                    row.build_ms,
+                    row.reorder_ms,
+                    row.query_ms
+                ));
+                outcome.neighbors.push(row);
             }
         }
         let path = opts.out.join("neighbors.csv");
@@ -122,40 +120,88 @@ pub fn run(opts: &BenchOptions) -> Result<BenchOutcome, AppError> {
     Ok(outcome)
 }
 
-/// Median GPU ms of build, reorder and query for one search × sort on the Taylor–Green
+/// Median GPU ms of build, reorder and query of every search × sort on the Taylor–Green
 /// lattice of `cfg`, jittered by ±0.25 dx so that cells hold uneven counts as in a run.
-pub fn bench_neighbors(
-    gpu: &Gpu,
-    cfg: &SimConfig,
-    method: NeighborMethod,
-    sort: SortMethod,
-    repeats: u32,
-) -> Result<NeighborRow, AppError> {
-    let device = &gpu.device;
-    let cfg = SimConfig { neighbors: method, sort, ..cfg.clone() };
-    let (mut x, v) = taylor_green_state(&cfg);
-    jitter(&mut x, 0.25 * cfg.dx as f32, cfg.box_size as f32);
-    let oom = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
-    let p = SimParams::new(&cfg);
-    let params = wgpu::util::DeviceExt::create_buffer_init(
-        device,
-        &wgpu::util::BufferInitDescriptor {
-            label: Some("params"),
-            contents: bytemuck::bytes_of(&p),
-            usage: wgpu::BufferUsages::UNIFORM,
-        },
-    );
-    let particles = ParticleBuffers::new(device, &x, &v);
-    let search = NeighborSearch::new(device, &p, &params, &particles, sort);
-    let query = KernelSumPass::new(device, &params, p.n, &particles, &search.cell_range);
-    if let Some(e) = pollster::block_on(oom.pop()) {
-        return Err(AppError::Usage(format!("this adapter cannot hold {} particles: {e}", cfg.count)));
+/// The combinations take turns within each repetition, so a busy machine slows them alike.
+pub fn bench_neighbors(gpu: &Gpu, cfg: &SimConfig, repeats: u32) -> Result<Vec<NeighborRow>, AppError> {
+    let mut benches = Vec::new();
+    for method in NeighborMethod::ALL {
+        for sort in SortMethod::ALL {
+            benches.push(NeighborBench::new(gpu, cfg, method, sort)?);
+        }
     }
     let mut timer = Timer::new(gpu);
-    let mut parity = 0;
-    let mut samples: [Vec<f64>; 3] = Default::default();
+    let mut samples: Vec<[Vec<f64>; 3]> = benches.iter().map(|_| Default::default()).collect();
     for run in 0..repeats + 2 {
-        let b = parity;
+        for (bench, samples) in benches.iter_mut().zip(&mut samples) {
+            let ms = bench.sample(gpu, &mut timer);
+            if run >= 2 {
+                for (s, t) in samples.iter_mut().zip(ms) {
+                    s.push(t);
+                }
+            }
+        }
+    }
+    Ok(benches
+        .iter()
+        .zip(samples)
+        .map(|(bench, samples)| {
+            let [build_ms, reorder_ms, query_ms] = samples.map(median);
+            NeighborRow {
+                particles: bench.count,
+                method: bench.search.method(),
+                sort: bench.search.sort_method(),
+                build_ms,
+                reorder_ms,
+                query_ms,
+                table_entries: bench.search.table_len(),
+                dispatches: bench.search.dispatches(),
+                timestamps: timer.queries.is_some(),
+            }
+        })
+        .collect())
+}
+
+/// One search × sort on its own particles, with the query pass that reads them.
+struct NeighborBench {
+    search: NeighborSearch,
+    query: KernelSumPass,
+    count: u32,
+    /// The particle set the next build reads.
+    parity: usize,
+    _params: wgpu::Buffer,
+    _particles: ParticleBuffers,
+}
+
+impl NeighborBench {
+    fn new(gpu: &Gpu, cfg: &SimConfig, method: NeighborMethod, sort: SortMethod) -> Result<NeighborBench, AppError> {
+        let device = &gpu.device;
+        let cfg = SimConfig { neighbors: method, sort, ..cfg.clone() };
+        let (mut x, v) = taylor_green_state(&cfg);
+        jitter(&mut x, 0.25 * cfg.dx as f32, cfg.box_size as f32);
+        let oom = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+        let p = SimParams::new(&cfg);
+        let params = wgpu::util::DeviceExt::create_buffer_init(
+            device,
+            &wgpu::util::BufferInitDescriptor {
+                label: Some("params"),
+                contents: bytemuck::bytes_of(&p),
+                usage: wgpu::BufferUsages::UNIFORM,
+            },
+        );
+        let particles = ParticleBuffers::new(device, &x, &v);
+        let search = NeighborSearch::new(device, &p, &params, &particles, sort);
+        let query = KernelSumPass::new(device, &params, p.n, &particles, &search.cell_range);
+        if let Some(e) = pollster::block_on(oom.pop()) {
+            return Err(AppError::Usage(format!("this adapter cannot hold {} particles: {e}", cfg.count)));
+        }
+        Ok(NeighborBench { search, query, count: cfg.count, parity: 0, _params: params, _particles: particles })
+    }
+
+    /// ms of one build, one reorder and one query pass (on what the build sorted).
+    fn sample(&mut self, gpu: &Gpu, timer: &mut Timer) -> Vec<f64> {
+        let b = self.parity;
+        let (search, query) = (&self.search, &self.query);
         let ms = timer.time(
             gpu,
             &[
@@ -164,25 +210,9 @@ pub fn bench_neighbors(
                 &|pass: &mut wgpu::ComputePass<'_>| query.encode(pass, 1 - b),
             ],
         );
-        parity = 1 - b;
-        if run >= 2 {
-            for (s, t) in samples.iter_mut().zip(ms) {
-                s.push(t);
-            }
-        }
+        self.parity = 1 - b;
+        ms
     }
-    let [build_ms, reorder_ms, query_ms] = samples.map(median);
-    Ok(NeighborRow {
-        particles: cfg.count,
-        method,
-        sort,
-        build_ms,
-        reorder_ms,
-        query_ms,
-        table_entries: search.table_len(),
-        dispatches: search.dispatches(),
-        timestamps: timer.queries.is_some(),
-    })
 }
 
 /// A deterministic jitter of every coordinate by up to ±`amount`, wrapped into [0, L).

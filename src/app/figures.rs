@@ -437,9 +437,13 @@ fn write_figures(
     let hi = positive.filter(|v| v.is_finite()).fold(1.0f64, f64::max);
     let lo = if lo.is_finite() { lo / 1.6 } else { 1e-4 };
     let title = "Velocity RMSE against the analytic Taylor–Green solution";
-    let subtitle = format!(
-        "RMSE = √(mean_i |v_i − v_exact(x_i, t)|²), Eq. 34–35; ν = {nu}, box [0, 2π]², U₀ = 1; solid: remedy {rname}, dashed: --remedy none"
-    );
+    let styles = if remedy == Remedy::None {
+        "all runs --remedy none".to_string()
+    } else {
+        format!("solid: remedy {rname}, dashed: --remedy none")
+    };
+    let subtitle =
+        format!("RMSE = √(mean_i |v_i − v_exact(x_i, t)|²), Eq. 34–35; ν = {nu}, box [0, 2π]², U₀ = 1; {styles}");
     let chart = LogChart {
         size: spec.chart_size,
         title,
