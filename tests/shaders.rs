@@ -29,11 +29,8 @@ fn every_shader_module_compiles_and_every_compute_entry_point_builds() {
     }
     for (name, source, prelude) in SHADERS {
         let scope = gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let m = if *prelude {
-            module_with_common(&gpu.device, name, source)
-        } else {
-            module(&gpu.device, name, source)
-        };
+        let m =
+            if *prelude { module_with_common(&gpu.device, name, source) } else { module(&gpu.device, name, source) };
         // Every `@compute` entry point of the file.
         let entries: Vec<&str> = source
             .split("@compute")
