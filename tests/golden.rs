@@ -10,8 +10,11 @@
 //!
 //! look at the images, and commit them.
 
+mod common;
+use common::iisph;
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 use std::sync::OnceLock;
 
 use image::codecs::png::{CompressionType, FilterType, PngEncoder};
@@ -24,29 +27,6 @@ const GOLDEN_ARGS: [&str; 6] = ["--particles", "1500", "--frames", "11", "--size
 const GOLDEN_FRAMES: [u32; 2] = [0, 10];
 /// Largest reference file we are willing to commit.
 const MAX_REFERENCE_BYTES: u64 = 100 * 1024;
-
-/// Folders for the child processes: XDG_RUNTIME_DIR (mode 0700) and Mesa's shader cache,
-/// unless the environment already names them. One fixed place under the temp folder,
-/// shared by the test binaries and kept between runs (the shader cache is worth keeping).
-fn child_env() -> &'static [(&'static str, PathBuf)] {
-    static ENV: OnceLock<Vec<(&'static str, PathBuf)>> = OnceLock::new();
-    ENV.get_or_init(|| {
-        let base = std::env::temp_dir().join("iisph-test-env");
-        let mut vars = Vec::new();
-        let runtime = std::env::var_os("XDG_RUNTIME_DIR").map(PathBuf::from).unwrap_or_else(|| base.join("xdg"));
-        std::fs::create_dir_all(&runtime).unwrap_or_else(|e| panic!("cannot create {}: {e}", runtime.display()));
-        #[cfg(unix)]
-        if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
-            use std::os::unix::fs::PermissionsExt;
-            std::fs::set_permissions(&runtime, std::fs::Permissions::from_mode(0o700)).unwrap();
-        }
-        vars.push(("XDG_RUNTIME_DIR", runtime));
-        let cache = std::env::var_os("MESA_SHADER_CACHE_DIR").map(PathBuf::from).unwrap_or_else(|| base.join("mesa"));
-        std::fs::create_dir_all(&cache).unwrap_or_else(|e| panic!("cannot create {}: {e}", cache.display()));
-        vars.push(("MESA_SHADER_CACHE_DIR", cache));
-        vars
-    })
-}
 
 /// A fresh folder path under the system temp folder, unique to this process and test,
 /// not created; removed (with its contents) when dropped.
@@ -72,11 +52,7 @@ impl Drop for Scratch {
 
 /// `iisph render ARGS --out DIR -q`, which must succeed.
 fn render(args: &[&str], dir: &Path) -> Output {
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_iisph"));
-    for (k, v) in child_env() {
-        cmd.env(k, v);
-    }
-    let out = cmd.arg("render").args(args).arg("--out").arg(dir).arg("-q").output().expect("cannot start iisph");
+    let out = iisph().arg("render").args(args).arg("--out").arg(dir).arg("-q").output().expect("cannot start iisph");
     assert!(
         out.status.success(),
         "iisph render {} failed ({}): {}",

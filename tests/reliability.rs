@@ -13,10 +13,10 @@
 //! (IISPH_SOAK_SUBSTEPS, IISPH_SOAK_PARTICLES and IISPH_SOAK_SOURCE_MEAN=remove change it).
 
 mod common;
+use common::iisph;
 
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
-use std::sync::OnceLock;
 use std::time::{Duration, Instant};
 
 use iisph::app::frame_loop::{FrameError, FrameLoop};
@@ -27,36 +27,6 @@ use iisph::sim::Simulation;
 use serde_json::Value;
 
 // ---- helpers (as in tests/cli.rs) ----
-
-/// XDG_RUNTIME_DIR (mode 0700) and Mesa's shader cache for the child processes, unless
-/// the environment already names them; one fixed place shared with the other test binaries.
-fn child_env() -> &'static [(&'static str, PathBuf)] {
-    static ENV: OnceLock<Vec<(&'static str, PathBuf)>> = OnceLock::new();
-    ENV.get_or_init(|| {
-        let base = std::env::temp_dir().join("iisph-test-env");
-        let mut vars = Vec::new();
-        let runtime = std::env::var_os("XDG_RUNTIME_DIR").map(PathBuf::from).unwrap_or_else(|| base.join("xdg"));
-        std::fs::create_dir_all(&runtime).unwrap_or_else(|e| panic!("cannot create {}: {e}", runtime.display()));
-        #[cfg(unix)]
-        if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
-            use std::os::unix::fs::PermissionsExt;
-            std::fs::set_permissions(&runtime, std::fs::Permissions::from_mode(0o700)).unwrap();
-        }
-        vars.push(("XDG_RUNTIME_DIR", runtime));
-        let cache = std::env::var_os("MESA_SHADER_CACHE_DIR").map(PathBuf::from).unwrap_or_else(|| base.join("mesa"));
-        std::fs::create_dir_all(&cache).unwrap_or_else(|e| panic!("cannot create {}: {e}", cache.display()));
-        vars.push(("MESA_SHADER_CACHE_DIR", cache));
-        vars
-    })
-}
-
-fn iisph() -> Command {
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_iisph"));
-    for (k, v) in child_env() {
-        cmd.env(k, v);
-    }
-    cmd
-}
 
 fn run_in(cwd: Option<&Path>, args: &[&str]) -> Output {
     let mut cmd = iisph();

@@ -48,3 +48,36 @@ pub fn taylor_green(input: SimInput) -> (SimConfig, Simulation) {
     let sim = Simulation::new(gpu(), &cfg, &x, &v);
     (cfg, sim)
 }
+
+/// Folders for child processes: XDG_RUNTIME_DIR (mode 0700) and Mesa's shader cache,
+/// unless the environment already names them. One fixed place under the temp folder,
+/// shared by the test binaries and kept between runs (the shader cache is worth keeping).
+pub fn child_env() -> &'static [(&'static str, std::path::PathBuf)] {
+    use std::path::PathBuf;
+    static ENV: OnceLock<Vec<(&'static str, PathBuf)>> = OnceLock::new();
+    ENV.get_or_init(|| {
+        let base = std::env::temp_dir().join("iisph-test-env");
+        let mut vars = Vec::new();
+        let runtime = std::env::var_os("XDG_RUNTIME_DIR").map(PathBuf::from).unwrap_or_else(|| base.join("xdg"));
+        std::fs::create_dir_all(&runtime).unwrap_or_else(|e| panic!("cannot create {}: {e}", runtime.display()));
+        #[cfg(unix)]
+        if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
+            use std::os::unix::fs::PermissionsExt;
+            std::fs::set_permissions(&runtime, std::fs::Permissions::from_mode(0o700)).unwrap();
+        }
+        vars.push(("XDG_RUNTIME_DIR", runtime));
+        let cache = std::env::var_os("MESA_SHADER_CACHE_DIR").map(PathBuf::from).unwrap_or_else(|| base.join("mesa"));
+        std::fs::create_dir_all(&cache).unwrap_or_else(|e| panic!("cannot create {}: {e}", cache.display()));
+        vars.push(("MESA_SHADER_CACHE_DIR", cache));
+        vars
+    })
+}
+
+/// The `iisph` binary with the child environment set.
+pub fn iisph() -> std::process::Command {
+    let mut cmd = std::process::Command::new(env!("CARGO_BIN_EXE_iisph"));
+    for (k, v) in child_env() {
+        cmd.env(k, v);
+    }
+    cmd
+}
