@@ -4,7 +4,7 @@
 //! complete run.json, with `--force` replacing only an earlier run's files.
 
 mod common;
-use common::iisph;
+use common::{iisph, stderr, Scratch};
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -18,36 +18,6 @@ fn run(args: &[&str]) -> Output {
     let out = iisph().args(args).output().expect("cannot start the iisph binary");
     eprintln!("iisph {}: {}\nstderr: {}", args.join(" "), out.status, String::from_utf8_lossy(&out.stderr).trim_end());
     out
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
-
-/// A fresh folder path under the system temp folder, unique to this process and test,
-/// not created; removed (with its contents) when dropped.
-struct Scratch(PathBuf);
-
-impl Scratch {
-    fn new(test: &str) -> Scratch {
-        let path = std::env::temp_dir().join(format!("iisph-cli-{}-{test}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&path);
-        Scratch(path)
-    }
-
-    fn path(&self) -> &Path {
-        &self.0
-    }
-
-    fn arg(&self) -> &str {
-        self.0.to_str().expect("temp path is UTF-8")
-    }
-}
-
-impl Drop for Scratch {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
 }
 
 /// Every file and folder under `dir` with its contents (None for folders).

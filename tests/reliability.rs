@@ -13,9 +13,9 @@
 //! (IISPH_SOAK_SUBSTEPS, IISPH_SOAK_PARTICLES and IISPH_SOAK_SOURCE_MEAN=remove change it).
 
 mod common;
-use common::iisph;
+use common::{iisph, stderr, Scratch};
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Child, Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
@@ -40,36 +40,6 @@ fn run_in(cwd: Option<&Path>, args: &[&str]) -> Output {
 
 fn run(args: &[&str]) -> Output {
     run_in(None, args)
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
-
-/// A fresh path under the temp folder, unique to this process and test, not created;
-/// removed with its contents when dropped.
-struct Scratch(PathBuf);
-
-impl Scratch {
-    fn new(test: &str) -> Scratch {
-        let path = std::env::temp_dir().join(format!("iisph-rel-{}-{test}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&path);
-        Scratch(path)
-    }
-
-    fn path(&self) -> &Path {
-        &self.0
-    }
-
-    fn arg(&self) -> &str {
-        self.0.to_str().expect("temp path is UTF-8")
-    }
-}
-
-impl Drop for Scratch {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
 }
 
 fn names(dir: &Path) -> Vec<String> {

@@ -12,7 +12,8 @@ use iisph::sim::Simulation;
 pub fn setup_env() {
     static ONCE: OnceLock<()> = OnceLock::new();
     ONCE.get_or_init(|| {
-        let base = std::env::temp_dir().join(format!("iisph-test-{}", std::process::id()));
+        // One fixed place shared by all test binaries (Mesa's shader cache is worth keeping).
+        let base = std::env::temp_dir().join("iisph-test-env");
         let runtime = base.join("xdg");
         std::fs::create_dir_all(&runtime).unwrap();
         #[cfg(unix)]
@@ -80,4 +81,35 @@ pub fn iisph() -> std::process::Command {
         cmd.env(k, v);
     }
     cmd
+}
+
+/// stderr of a finished child, as text.
+pub fn stderr(out: &std::process::Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+/// A fresh folder path under the system temp folder, unique to this process and test,
+/// not created; removed (with its contents) when dropped.
+pub struct Scratch(std::path::PathBuf);
+
+impl Scratch {
+    pub fn new(test: &str) -> Scratch {
+        let path = std::env::temp_dir().join(format!("iisph-test-{}-{test}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&path);
+        Scratch(path)
+    }
+
+    pub fn path(&self) -> &std::path::Path {
+        &self.0
+    }
+
+    pub fn arg(&self) -> &str {
+        self.0.to_str().expect("temp path is UTF-8")
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
 }
