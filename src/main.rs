@@ -181,6 +181,12 @@ struct SimArgs {
     sort: SortMethod,
 }
 
+impl GpuArgs {
+    fn options(self) -> GpuOptions {
+        GpuOptions { backend: self.backend, adapter: self.adapter }
+    }
+}
+
 impl SimArgs {
     fn input(&self) -> SimInput {
         SimInput {
@@ -254,7 +260,7 @@ fn main() -> ExitCode {
             size: a.size,
             out: a.out,
             force: a.force,
-            gpu: GpuOptions { backend: a.gpu.backend, adapter: a.gpu.adapter },
+            gpu: a.gpu.options(),
             quiet: a.quiet,
         })
         .map(|_| ()),
@@ -263,7 +269,7 @@ fn main() -> ExitCode {
             sizes: a.sizes,
             repeats: a.repeats,
             out: a.out,
-            gpu: GpuOptions { backend: a.gpu.backend, adapter: a.gpu.adapter },
+            gpu: a.gpu.options(),
             quiet: a.quiet,
         })
         .map(|_| ()),
@@ -272,7 +278,7 @@ fn main() -> ExitCode {
             quick: a.quick,
             force: a.force,
             remedy: a.remedy,
-            gpu: GpuOptions { backend: a.gpu.backend, adapter: a.gpu.adapter },
+            gpu: a.gpu.options(),
             quiet: a.quiet,
         })
         .map(|_| ()),
@@ -281,7 +287,7 @@ fn main() -> ExitCode {
             duration: a.duration,
             out: a.out,
             force: a.force,
-            gpu: GpuOptions { backend: a.gpu.backend, adapter: a.gpu.adapter },
+            gpu: a.gpu.options(),
             quiet: a.quiet,
             frames: a.frames,
         })

@@ -4,21 +4,13 @@
 //! complete run.json, with `--force` replacing only an earlier run's files.
 
 mod common;
-use common::{iisph, stderr, Scratch};
+use common::{assert_refused, run, stderr, Scratch};
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::process::Output;
 
 use iisph::config::{SimConfig, SimInput};
 use serde_json::Value;
-
-/// Runs `iisph ARGS` and returns its output.
-fn run(args: &[&str]) -> Output {
-    let out = iisph().args(args).output().expect("cannot start the iisph binary");
-    eprintln!("iisph {}: {}\nstderr: {}", args.join(" "), out.status, String::from_utf8_lossy(&out.stderr).trim_end());
-    out
-}
 
 /// Every file and folder under `dir` with its contents (None for folders).
 fn snapshot(dir: &Path) -> BTreeMap<PathBuf, Option<Vec<u8>>> {
@@ -45,25 +37,6 @@ fn names(dir: &Path) -> Vec<String> {
         std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
     v.sort();
     v
-}
-
-/// Asserts `iisph render ARGS --out <new path>` exits with 2, prints "error: " and each
-/// of `needles` on stderr, and creates nothing.
-fn assert_refused(test: &str, args: &[&str], needles: &[&str]) -> String {
-    let dir = Scratch::new(test);
-    let mut all = vec!["render"];
-    all.extend_from_slice(args);
-    all.extend_from_slice(&["--out", dir.arg(), "-q"]);
-    let out = run(&all);
-    let err = stderr(&out);
-    assert_eq!(out.status.code(), Some(2), "exit code for {args:?}; stderr: {err}");
-    assert!(err.starts_with("error: "), "stderr for {args:?} must start with \"error: \": {err}");
-    for n in needles {
-        assert!(err.contains(n), "stderr for {args:?} must mention {n:?}: {err}");
-    }
-    assert!(!dir.path().exists(), "{args:?} was refused but {} was created", dir.path().display());
-    assert!(out.stdout.is_empty(), "nothing on stdout for a refused run");
-    err
 }
 
 #[test]

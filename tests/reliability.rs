@@ -13,7 +13,7 @@
 //! (IISPH_SOAK_SUBSTEPS, IISPH_SOAK_PARTICLES and IISPH_SOAK_SOURCE_MEAN=remove change it).
 
 mod common;
-use common::{iisph, stderr, Scratch};
+use common::{assert_refused, iisph, run, run_in, stderr, Scratch};
 
 use std::path::Path;
 use std::process::{Child, Command, Output, Stdio};
@@ -27,20 +27,6 @@ use iisph::sim::Simulation;
 use serde_json::Value;
 
 // ---- helpers (as in tests/cli.rs) ----
-
-fn run_in(cwd: Option<&Path>, args: &[&str]) -> Output {
-    let mut cmd = iisph();
-    if let Some(dir) = cwd {
-        cmd.current_dir(dir);
-    }
-    let out = cmd.args(args).output().expect("cannot start the iisph binary");
-    eprintln!("iisph {}: {}\nstderr: {}", args.join(" "), out.status, stderr(&out).trim_end());
-    out
-}
-
-fn run(args: &[&str]) -> Output {
-    run_in(None, args)
-}
 
 fn names(dir: &Path) -> Vec<String> {
     let mut v: Vec<String> =
@@ -79,25 +65,6 @@ fn check_kept_frames(dir: &Path, size: u32, extra: &[&str]) -> u32 {
         assert_eq!(img.dimensions(), (size, size), "frame {k}");
     }
     n
-}
-
-/// Asserts `iisph render ARGS --out <new path> -q` exits with 2, prints "error: " and each
-/// of `needles`, and creates nothing.
-fn assert_refused(test: &str, args: &[&str], needles: &[&str]) -> String {
-    let dir = Scratch::new(test);
-    let mut all = vec!["render"];
-    all.extend_from_slice(args);
-    all.extend_from_slice(&["--out", dir.arg(), "-q"]);
-    let out = run(&all);
-    let err = stderr(&out);
-    assert_eq!(out.status.code(), Some(2), "exit code for {args:?}; stderr: {err}");
-    assert!(err.starts_with("error: "), "stderr for {args:?} must start with \"error: \": {err}");
-    for n in needles {
-        assert!(err.contains(n), "stderr for {args:?} must mention {n:?}: {err}");
-    }
-    assert!(!dir.path().exists(), "{args:?} was refused but {} was created", dir.path().display());
-    assert!(out.stdout.is_empty());
-    err
 }
 
 // ---- bad input ----

@@ -12,7 +12,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use crate::app::frame_loop::{self, FrameError, FrameLoop};
 use crate::app::{signals, AppError};
 use crate::config::{SimConfig, SimInput};
-use crate::gpu::{BackendChoice, Gpu, GpuOptions};
+use crate::gpu::{Gpu, GpuOptions};
 use crate::output::run::{
     check_out_dir, default_run_dir, prepare_out_dir_tracked, remove_created, write_json_atomic, FrameRecord,
     RenderRecord, RunRecord,
@@ -334,9 +334,4 @@ fn progress_bar(opts: &RenderOptions) -> ProgressBar {
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     bar
-}
-
-/// Parses `--backend` text (for callers that do not use clap).
-pub fn backend_from_str(s: &str) -> Option<BackendChoice> {
-    <BackendChoice as clap::ValueEnum>::from_str(s, true).ok()
 }

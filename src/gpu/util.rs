@@ -68,6 +68,35 @@ pub fn read_buffer(device: &wgpu::Device, queue: &wgpu::Queue, buffer: &wgpu::Bu
     map_and_read(device, &staging)
 }
 
+/// Copies several buffers to one staging buffer in one submission and returns each one's
+/// bytes (one wait instead of one per buffer).
+pub fn read_buffers(device: &wgpu::Device, queue: &wgpu::Queue, buffers: &[&wgpu::Buffer]) -> Vec<Vec<u8>> {
+    let total: u64 = buffers.iter().map(|b| b.size()).sum();
+    let staging = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("readback"),
+        size: total,
+        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let mut encoder = device.create_command_encoder(&Default::default());
+    let mut at = 0;
+    for b in buffers {
+        encoder.copy_buffer_to_buffer(b, 0, &staging, at, b.size());
+        at += b.size();
+    }
+    queue.submit([encoder.finish()]);
+    let bytes = map_and_read(device, &staging);
+    let mut at = 0usize;
+    buffers
+        .iter()
+        .map(|b| {
+            let part = bytes[at..at + b.size() as usize].to_vec();
+            at += b.size() as usize;
+            part
+        })
+        .collect()
+}
+
 /// Maps a MAP_READ buffer (whose copy was already submitted), returns its bytes, unmaps.
 /// Panics where `try_map_and_read` fails.
 pub fn map_and_read(device: &wgpu::Device, staging: &wgpu::Buffer) -> Vec<u8> {

@@ -4,7 +4,7 @@
 
 use crate::config::SimConfig;
 use crate::gpu::timing::PassTimer;
-use crate::gpu::util::{read_buffer, try_map_and_read};
+use crate::gpu::util::{read_buffer, read_buffers, try_map_and_read};
 use crate::gpu::Gpu;
 use crate::sim::health::{HealthCheck, SubstepHealth};
 use crate::sim::iisph::{IisphSolver, STAT_BYTES};
@@ -232,11 +232,10 @@ impl Simulation {
     pub fn read_state(&self, gpu: &Gpu) -> ParticleState {
         let set = &self.particles.sets[self.current_set()];
         let n = self.count() as usize;
-        let pos: Vec<[f32; 2]> =
-            bytemuck::cast_slice(&read_buffer(&gpu.device, &gpu.queue, &set.pos)[..8 * n]).to_vec();
-        let vel: Vec<[f32; 2]> =
-            bytemuck::cast_slice(&read_buffer(&gpu.device, &gpu.queue, &set.vel)[..8 * n]).to_vec();
-        let ids = self.read_ids(gpu);
+        let parts = read_buffers(&gpu.device, &gpu.queue, &[&set.pos, &set.vel, &set.id]);
+        let pos: &[[f32; 2]] = bytemuck::cast_slice(&parts[0][..8 * n]);
+        let vel: &[[f32; 2]] = bytemuck::cast_slice(&parts[1][..8 * n]);
+        let ids: &[u32] = bytemuck::cast_slice(&parts[2][..4 * n]);
         let mut state = ParticleState { pos: vec![[0.0; 2]; n], vel: vec![[0.0; 2]; n] };
         for (slot, &id) in ids.iter().enumerate() {
             state.pos[id as usize] = pos[slot];

@@ -113,3 +113,38 @@ impl Drop for Scratch {
         let _ = std::fs::remove_dir_all(&self.0);
     }
 }
+
+/// Runs `iisph ARGS` (in `cwd` if given) and returns its output, logging stderr.
+pub fn run_in(cwd: Option<&std::path::Path>, args: &[&str]) -> std::process::Output {
+    let mut cmd = iisph();
+    if let Some(dir) = cwd {
+        cmd.current_dir(dir);
+    }
+    let out = cmd.args(args).output().expect("cannot start the iisph binary");
+    eprintln!("iisph {}: {}\nstderr: {}", args.join(" "), out.status, stderr(&out).trim_end());
+    out
+}
+
+/// Runs `iisph ARGS` and returns its output.
+pub fn run(args: &[&str]) -> std::process::Output {
+    run_in(None, args)
+}
+
+/// Asserts `iisph render ARGS --out <new path> -q` exits with 2, prints "error: " and each
+/// of `needles` on stderr, nothing on stdout, and creates nothing; returns stderr.
+pub fn assert_refused(test: &str, args: &[&str], needles: &[&str]) -> String {
+    let dir = Scratch::new(test);
+    let mut all = vec!["render"];
+    all.extend_from_slice(args);
+    all.extend_from_slice(&["--out", dir.arg(), "-q"]);
+    let out = run(&all);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "exit code for {args:?}; stderr: {err}");
+    assert!(err.starts_with("error: "), "stderr for {args:?} must start with \"error: \": {err}");
+    for n in needles {
+        assert!(err.contains(n), "stderr for {args:?} must mention {n:?}: {err}");
+    }
+    assert!(!dir.path().exists(), "{args:?} was refused but {} was created", dir.path().display());
+    assert!(out.stdout.is_empty(), "nothing on stdout for a refused run");
+    err
+}
