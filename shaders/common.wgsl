@@ -23,7 +23,7 @@ struct Params {
     eps_visc: f32,       // 0.01 h² (Morris et al. 1997 regulariser)
     search: u32,         // neighbour search: SEARCH_HASH bit (else dense grid), SEARCH_UNBOUNDED bit
     hash_size: u32,      // m, the hash table's slots (compact hash); cell_range has m + 1 entries
-    _pad0: u32,
+    warm_start: f32,     // f of the Jacobi warm start p⁰ = f·p(t − Δt) (0: Algorithm 1's p⁰ = 0)
 }
 
 @group(0) @binding(0) var<uniform> params: Params;

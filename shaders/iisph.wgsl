@@ -52,6 +52,7 @@ struct Remedy {
 @group(0) @binding(16) var<storage, read_write> remesh_pos: array<vec2<f32>>;
 @group(0) @binding(17) var<storage, read_write> remesh_vel: array<vec2<f32>>;
 @group(0) @binding(18) var<storage, read_write> remesh_id: array<u32>;
+@group(0) @binding(19) var<storage, read_write> remesh_p: array<f32>;
 
 var<workgroup> wg_sum: array<f32, WG>;
 var<workgroup> wg_max: array<f32, WG>;
@@ -161,7 +162,10 @@ fn source_and_diagonal(i: u32) -> f32 {
     s[i] = si;
     d *= m;
     a_ii[i] = -params.dt * params.dt * (dot(d, d) + m * m * g) / (rhoi * rhoi);
-    p[i] = 0.0; // p⁰ = 0 (Algorithm 1, line 4)
+    // p⁰ = f·p(t − Δt): f = 0 is Algorithm 1, line 4; Ihmsen et al. 2014 (the IISPH
+    // paper, [6]) start from f = 0.5 of the last substep's pressure, which the neighbour
+    // search carried along with its particle.
+    p[i] = params.warm_start * p[i];
     return si;
 }
 
@@ -388,6 +392,7 @@ fn remesh(@builtin(global_invocation_id) gid: vec3<u32>) {
     let cells = neighbour_cells(cell_of(xk));
     var wsum = 0.0;
     var vsum = vec2<f32>(0.0);
+    var psum = 0.0;
     for (var c = 0u; c < 9u; c++) {
         let range = cell_range[cells[c]];
         for (var j = range.x; j < range.y; j++) {
@@ -395,10 +400,13 @@ fn remesh(@builtin(global_invocation_id) gid: vec3<u32>) {
             let w = m4prime(q.x) * m4prime(q.y);
             wsum += w;
             vsum += w * vel[j];
+            psum += w * p[j];
         }
     }
+    let ok = abs(wsum) > 1e-6;
     remesh_pos[k] = xk;
-    remesh_vel[k] = select(vec2<f32>(0.0), vsum / wsum, abs(wsum) > 1e-6);
+    remesh_vel[k] = select(vec2<f32>(0.0), vsum / wsum, ok);
+    remesh_p[k] = select(0.0, psum / wsum, ok); // the warm start's p(t − Δt) at X_k
     remesh_id[k] = k;
 }
 

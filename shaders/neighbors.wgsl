@@ -1,7 +1,7 @@
 // neighbors.wgsl — neighbour search (after common.wgsl; see src/sim/neighbors.rs): a key
 // per particle (dense-grid cell index or compact-hash slot, `cell_key` in common.wgsl),
 // the [start, end) table over the sorted (key, index) pairs, and the reordering of the
-// particle data into sorted order.
+// particle data (x, v, id, p) into sorted order.
 
 @group(0) @binding(1) var<storage, read_write> pairs: array<vec2<u32>>;      // (key, particle index)
 @group(0) @binding(2) var<storage, read_write> cell_range: array<vec2<u32>>; // [start, end) per key
@@ -11,6 +11,8 @@
 @group(0) @binding(6) var<storage, read_write> pos: array<vec2<f32>>;
 @group(0) @binding(7) var<storage, read_write> vel: array<vec2<f32>>;
 @group(0) @binding(8) var<storage, read_write> id: array<u32>;
+@group(0) @binding(9) var<storage, read_write> p_src: array<f32>;
+@group(0) @binding(10) var<storage, read_write> p: array<f32>;
 
 // (key, i) for particle i, into the sort's input. The bitonic sort's padding beyond n
 // (u32::MAX pairs, which sort last and so stay in place) was written once at creation.
@@ -57,4 +59,16 @@ fn reorder(@builtin(global_invocation_id) gid: vec3<u32>) {
     pos[s] = pos_src[j];
     vel[s] = vel_src[j];
     id[s] = id_src[j];
+}
+
+// The pressure's gather, like `reorder` (its own entry point: WebGPU allows 8 storage
+// buffers per stage). The final pressure of the last substep moves with its particle so
+// that the next substep can start its Jacobi loop from it (warm start).
+@compute @workgroup_size(WG)
+fn reorder_pressure(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let s = gid.x;
+    if (s >= params.n) {
+        return;
+    }
+    p[s] = p_src[pairs[s].y];
 }

@@ -50,6 +50,11 @@ pub enum Remedy {
     Remesh,
 }
 
+/// Default f of the Jacobi warm start p⁰ = f·p(t − Δt): 0, Algorithm 1's p⁰ = 0, which
+/// measured as accurate or more than Ihmsen et al. 2014's f = 0.5 on Taylor–Green at the
+/// same iteration counts (README, Accuracy); f ≥ 0.9 went unstable at 12100 particles.
+pub const DEFAULT_WARM_START: f64 = 0.0;
+
 /// Default substeps between remeshings (PySPH's IISPH Taylor–Green uses 10 steps).
 pub const DEFAULT_REMESH_INTERVAL: u32 = 10;
 
@@ -66,6 +71,8 @@ pub struct SimInput {
     pub substeps: u32,
     pub tolerance: f64,
     pub max_iterations: u32,
+    /// f of the warm start p⁰ = f·p(t − Δt), in [0, 1]; 0 is Algorithm 1's p⁰ = 0.
+    pub warm_start: f64,
     pub source_mean: SourceMean,
     pub remedy: Remedy,
     pub shift_coefficient: f64,
@@ -88,6 +95,7 @@ impl Default for SimInput {
             substeps: DEFAULT_SUBSTEPS,
             tolerance: 1e-3,
             max_iterations: 100,
+            warm_start: DEFAULT_WARM_START,
             source_mean: SourceMean::Keep,
             remedy: Remedy::Remesh,
             shift_coefficient: DEFAULT_SHIFT_COEFFICIENT,
@@ -137,6 +145,8 @@ pub struct SimConfig {
     pub tolerance: f64,
     pub min_iterations: u32,
     pub max_iterations: u32,
+    /// f of the Jacobi warm start p⁰ = f·p(t − Δt) (0: Algorithm 1's p⁰ = 0).
+    pub warm_start: f64,
     /// Grid cells per side: the largest count whose cell is ≥ the support.
     pub grid_n: u32,
     pub cell_size: f64,
@@ -171,6 +181,9 @@ impl SimConfig {
         }
         if !(input.tolerance > 0.0 && input.tolerance.is_finite()) {
             return err(format!("--tolerance must be > 0, got {}", input.tolerance));
+        }
+        if !(0.0..=1.0).contains(&input.warm_start) {
+            return err(format!("--warm-start must be in [0, 1], got {}", input.warm_start));
         }
         if input.remesh_interval == 0 {
             return err("--remesh-interval must be ≥ 1".into());
@@ -260,6 +273,7 @@ impl SimConfig {
             tolerance: input.tolerance,
             min_iterations: MIN_ITERATIONS,
             max_iterations: input.max_iterations,
+            warm_start: input.warm_start,
             grid_n,
             cell_size: box_size / grid_n as f64,
             dt_max,

@@ -8,7 +8,7 @@ use std::process::ExitCode;
 use clap::{Args, Parser, Subcommand};
 use iisph::app::{self, render::RenderOptions};
 use iisph::config::{
-    Remedy, SimInput, SourceMean, DEFAULT_REMESH_INTERVAL, DEFAULT_SHIFT_COEFFICIENT, DEFAULT_SUBSTEPS,
+    Remedy, SimInput, SourceMean, DEFAULT_REMESH_INTERVAL, DEFAULT_SHIFT_COEFFICIENT, DEFAULT_SUBSTEPS, DEFAULT_WARM_START,
 };
 use iisph::gpu::{BackendChoice, GpuOptions};
 use iisph::sim::neighbors::NeighborMethod;
@@ -154,6 +154,10 @@ struct SimArgs {
     /// At most this many Jacobi iterations per substep (at least 2 are always done).
     #[arg(long, default_value_t = 100)]
     max_iterations: u32,
+    /// Warm start of the Jacobi loop, p⁰ = f·p(t − dt) with f in [0, 1] (Ihmsen et al. 2014
+    /// use 0.5); 0 is Algorithm 1's p⁰ = 0, the paper's algorithm.
+    #[arg(long, default_value_t = DEFAULT_WARM_START, allow_negative_numbers = true)]
+    warm_start: f64,
     /// The box mean of the source term s_i: `keep` is Algorithm 1 as printed; `remove`
     /// subtracts it (the solvability condition of the periodic pressure equation). Without
     /// a disorder remedy, `remove` lets particles clump and the run fails near t ≈ 2.
@@ -196,6 +200,7 @@ impl SimArgs {
             substeps: self.substeps,
             tolerance: self.tolerance,
             max_iterations: self.max_iterations,
+            warm_start: self.warm_start,
             source_mean: self.source_mean,
             remedy: self.remedy,
             shift_coefficient: self.shift_coefficient,

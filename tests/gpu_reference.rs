@@ -14,7 +14,7 @@
 mod common;
 
 use iisph::config::{Remedy, SimConfig, SimInput};
-use iisph::reference::{min_image, substep, RefParams};
+use iisph::reference::{min_image, substep, substep_from, RefParams};
 use iisph::sim::{Field, Simulation};
 use rand::{Rng, SeedableRng};
 
@@ -22,19 +22,9 @@ fn max_abs(v: impl Iterator<Item = f64>) -> f64 {
     v.fold(0.0, |a, b| a.max(b.abs()))
 }
 
-#[test]
-fn one_substep_matches_the_f64_reference_pass_by_pass() {
-    let iterations = 20;
-    // A tolerance that is never met: both sides run exactly `iterations` Jacobi steps.
-    let input = SimInput {
-        particles: 1024,
-        tolerance: 1e-12,
-        max_iterations: iterations,
-        remedy: Remedy::None,
-        ..Default::default()
-    };
-    let cfg = SimConfig::new(&input).unwrap();
-    let mut rng = rand::rngs::SmallRng::seed_from_u64(2024);
+/// 1024 randomly perturbed lattice particles and a random smooth velocity field.
+fn perturbed_state(cfg: &SimConfig, seed: u64) -> (Vec<[f32; 2]>, Vec<[f32; 2]>) {
+    let mut rng = rand::rngs::SmallRng::seed_from_u64(seed);
     let l = cfg.box_size;
     let n = cfg.n_side as usize;
     let mut x = Vec::new();
@@ -47,7 +37,7 @@ fn one_substep_matches_the_f64_reference_pass_by_pass() {
     }
     let a: [f64; 6] = std::array::from_fn(|_| rng.random_range(-0.5..0.5));
     let phase: [f64; 4] = std::array::from_fn(|_| rng.random_range(0.0..std::f64::consts::TAU));
-    let v: Vec<[f32; 2]> = x
+    let v = x
         .iter()
         .map(|p| {
             let (px, py) = (p[0] as f64, p[1] as f64);
@@ -56,6 +46,48 @@ fn one_substep_matches_the_f64_reference_pass_by_pass() {
             [u as f32, w as f32]
         })
         .collect();
+    (x, v)
+}
+
+fn ref_params(cfg: &SimConfig) -> RefParams {
+    RefParams {
+        box_size: cfg.box_size,
+        h: cfg.h,
+        mass: cfg.mass,
+        rho0: cfg.rho0,
+        nu: cfg.nu,
+        dt: cfg.dt,
+        omega: cfg.omega,
+        tolerance: cfg.tolerance,
+        min_iterations: cfg.min_iterations,
+        max_iterations: cfg.max_iterations,
+        warm_start: cfg.warm_start,
+    }
+}
+
+fn to_f64(v: &[[f32; 2]]) -> Vec<[f64; 2]> {
+    v.iter().map(|p| [p[0] as f64, p[1] as f64]).collect()
+}
+
+/// 20 Jacobi iterations on both sides: a tolerance that is never met.
+fn fixed_iterations_config(iterations: u32, warm_start: f64) -> SimConfig {
+    let input = SimInput {
+        particles: 1024,
+        tolerance: 1e-12,
+        max_iterations: iterations,
+        remedy: Remedy::None,
+        warm_start,
+        ..Default::default()
+    };
+    SimConfig::new(&input).unwrap()
+}
+
+#[test]
+fn one_substep_matches_the_f64_reference_pass_by_pass() {
+    let iterations = 20;
+    let cfg = fixed_iterations_config(iterations, 0.5);
+    let l = cfg.box_size;
+    let (x, v) = perturbed_state(&cfg, 2024);
 
     let gpu = common::gpu();
     let mut sim = Simulation::new(gpu, &cfg, &x, &v);
@@ -67,23 +99,10 @@ fn one_substep_matches_the_f64_reference_pass_by_pass() {
     let p = sim.read_scalar(gpu, Field::Pressure);
     let state = sim.read_state(gpu);
 
-    let params = RefParams {
-        box_size: cfg.box_size,
-        h: cfg.h,
-        mass: cfg.mass,
-        rho0: cfg.rho0,
-        nu: cfg.nu,
-        dt: cfg.dt,
-        omega: cfg.omega,
-        tolerance: cfg.tolerance,
-        min_iterations: cfg.min_iterations,
-        max_iterations: cfg.max_iterations,
-    };
-    let x64: Vec<[f64; 2]> = x.iter().map(|p| [p[0] as f64, p[1] as f64]).collect();
-    let v64: Vec<[f64; 2]> = v.iter().map(|p| [p[0] as f64, p[1] as f64]).collect();
-    let r = substep(&params, &x64, &v64);
+    let params = ref_params(&cfg);
+    // Before the first substep there is no previous pressure: p⁰ = 0 whatever f is.
+    let r = substep(&params, &to_f64(&x), &to_f64(&v));
     assert_eq!(r.iterations, iterations);
-
     let count = x.len();
     let d_rho = max_abs((0..count).map(|i| rho[i] as f64 - r.rho[i]));
     let aii_scale = max_abs(r.a_ii.iter().copied());
@@ -112,4 +131,46 @@ fn one_substep_matches_the_f64_reference_pass_by_pass() {
     assert!(d_x < 2e-6, "position {d_x}");
     let d_err = (stats[0].avg_density_error as f64 - r.avg_density_error).abs() / r.avg_density_error;
     assert!(d_err < 2e-2, "average density error {} vs {}", stats[0].avg_density_error, r.avg_density_error);
+}
+
+/// The warm start: the second substep starts its Jacobi loop from f·p of the first, which
+/// the neighbour search carried along with each particle. GPU and reference both take the
+/// GPU's state after the first substep, so only the second substep's arithmetic is
+/// compared; its pressure differs from a cold start by far more than the tolerance.
+#[test]
+fn warm_started_substep_matches_the_reference() {
+    let iterations = 5;
+    let cfg = fixed_iterations_config(iterations, 0.5);
+    let l = cfg.box_size;
+    let (x, v) = perturbed_state(&cfg, 77);
+    let gpu = common::gpu();
+    let mut sim = Simulation::new(gpu, &cfg, &x, &v);
+    sim.step(gpu, 1);
+    let first = sim.read_state(gpu);
+    let p_prev: Vec<f64> = sim.read_scalar(gpu, Field::Pressure).iter().map(|&p| p as f64).collect();
+    sim.step(gpu, 1);
+    let p = sim.read_scalar(gpu, Field::Pressure);
+    let state = sim.read_state(gpu);
+
+    let params = ref_params(&cfg);
+    let (x1, v1) = (to_f64(&first.pos), to_f64(&first.vel));
+    let warm = substep_from(&params, &x1, &v1, &p_prev);
+    let cold = substep(&params, &x1, &v1);
+    let count = x.len();
+    let p_scale = max_abs(warm.p.iter().copied());
+    let d_p = max_abs((0..count).map(|i| p[i] as f64 - warm.p[i])) / p_scale;
+    let d_cold = max_abs((0..count).map(|i| cold.p[i] - warm.p[i])) / p_scale;
+    let d_v = max_abs(
+        (0..count).flat_map(|i| (0..2).map(move |k| (i, k))).map(|(i, k)| state.vel[i][k] as f64 - warm.v[i][k]),
+    );
+    let d_x = max_abs(
+        (0..count)
+            .flat_map(|i| (0..2).map(move |k| (i, k)))
+            .map(|(i, k)| min_image(state.pos[i][k] as f64 - warm.x[i][k], l)),
+    );
+    eprintln!("warm start: p {d_p:.2e} rel (cold start differs by {d_cold:.2e}), v {d_v:.2e}, x {d_x:.2e}");
+    assert!(d_cold > 0.1, "the warm start made no difference ({d_cold:.2e}): the test would not see it");
+    assert!(d_p < 1e-3, "pressure {d_p}");
+    assert!(d_v < 5e-4, "velocity {d_v}");
+    assert!(d_x < 2e-6, "position {d_x}");
 }

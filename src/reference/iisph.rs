@@ -149,11 +149,20 @@ pub struct PressureSolve {
     pub avg_density_error: f64,
 }
 
-/// Algorithm 1: p = 0, then repeat {a^p, (Ap), error, Jacobi update; l += 1} until
+/// Algorithm 1 from the initial iterate `p0` (Algorithm 1 itself: zeros; the warm start:
+/// f·p(t − Δt)), then repeat {a^p, (Ap), error, Jacobi update; l += 1} until
 /// (l ≥ min_iterations and error < tolerance) or l ≥ max_iterations. The error of an
 /// iteration is computed from that iteration's pressure, before its update.
-pub fn solve_pressure(params: &RefParams, nb: &[Vec<Neighbor>], rho: &[f64], s: &[f64], a_ii: &[f64]) -> PressureSolve {
-    let mut p = vec![0.0; nb.len()];
+pub fn solve_pressure(
+    params: &RefParams,
+    nb: &[Vec<Neighbor>],
+    rho: &[f64],
+    s: &[f64],
+    a_ii: &[f64],
+    p0: Vec<f64>,
+) -> PressureSolve {
+    assert_eq!(p0.len(), nb.len());
+    let mut p = p0;
     let mut l = 0u32;
     let mut err;
     loop {

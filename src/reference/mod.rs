@@ -42,6 +42,8 @@ pub struct RefParams {
     pub min_iterations: u32,
     /// Run at most this many Jacobi iterations.
     pub max_iterations: u32,
+    /// f of the warm start p⁰ = f·p(t − Δt) (used by [`substep_from`]).
+    pub warm_start: f64,
 }
 
 /// Everything one substep computes, in the order of the passes.
@@ -67,16 +69,24 @@ pub struct RefStep {
     pub v: Vec<[f64; 2]>,
 }
 
-/// One IISPH substep from positions `x` and velocities `v` (steps a–f above).
+/// One IISPH substep from positions `x` and velocities `v` (steps a–f above), the
+/// Jacobi loop starting from p⁰ = 0 (Algorithm 1).
 pub fn substep(params: &RefParams, x: &[[f64; 2]], v: &[[f64; 2]]) -> RefStep {
+    substep_from(params, x, v, &vec![0.0; x.len()])
+}
+
+/// [`substep`] with the warm start p⁰ = f·p_prev, f = `params.warm_start`.
+pub fn substep_from(params: &RefParams, x: &[[f64; 2]], v: &[[f64; 2]], p_prev: &[f64]) -> RefStep {
     assert_eq!(x.len(), v.len(), "positions and velocities differ in length");
+    assert_eq!(x.len(), p_prev.len(), "positions and previous pressures differ in length");
     let nb = neighbors::brute_force(x, params.box_size, params.h);
     let rho = iisph::density(params, &nb);
     let a_visc = iisph::viscous_acceleration(params, &nb, &rho, v);
     let v_star = iisph::predict_velocity(params, v, &a_visc);
     let s = iisph::source_term(params, &nb, &rho, &v_star);
     let a_ii = iisph::diagonal(params, &nb, &rho);
-    let solve = iisph::solve_pressure(params, &nb, &rho, &s, &a_ii);
+    let p0 = p_prev.iter().map(|p| params.warm_start * p).collect();
+    let solve = iisph::solve_pressure(params, &nb, &rho, &s, &a_ii, p0);
     let a_p = iisph::pressure_acceleration(params, &nb, &rho, &solve.p);
     let (x_new, v_new) = iisph::integrate(params, x, &v_star, &a_p);
     RefStep {
@@ -114,6 +124,7 @@ mod tests {
             tolerance: 1e-3,
             min_iterations: 2,
             max_iterations: 100,
+            warm_start: 0.5,
         }
     }
 

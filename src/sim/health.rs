@@ -253,7 +253,7 @@ impl HealthCheck {
                 device,
                 &partials_pipeline,
                 "health_partials",
-                &[(0, params), (1, &cur.pos), (2, &cur.vel), (3, &particles.rho), (4, &particles.p), (5, &partials)],
+                &[(0, params), (1, &cur.pos), (2, &cur.vel), (3, &particles.rho), (4, &cur.p), (5, &partials)],
             )
         });
         let finalize_bind = bind_group(

@@ -108,7 +108,7 @@ impl IisphSolver {
                             5 => &pb.v_star,
                             6 => &pb.s,
                             7 => &pb.a_ii,
-                            8 => &pb.p,
+                            8 => &cur.p,
                             9 => &pb.a_p,
                             10 => &partials,
                             11 => &state,
@@ -119,6 +119,7 @@ impl IisphSolver {
                             16 => &other.pos,
                             17 => &other.vel,
                             18 => &other.id,
+                            19 => &other.p,
                             _ => unreachable!("iisph.wgsl has no binding {k}"),
                         };
                         (k, buffer)
@@ -140,7 +141,7 @@ impl IisphSolver {
             integrate: make("integrate", &[0, 1, 2, 5, 9]),
             shift: make("shift_particles", &[0, 1, 2, 3, 4, 14, 15]),
             integrate_shifted: make("integrate_shifted", &[0, 1, 2, 5, 9, 14]),
-            remesh: make("remesh", &[0, 1, 2, 3, 15, 16, 17, 18]),
+            remesh: make("remesh", &[0, 1, 2, 3, 8, 15, 16, 17, 18, 19]),
             indirect,
             stats,
             state,
@@ -179,7 +180,7 @@ impl IisphSolver {
             Self::run(pass, &self.shift, b, g);
         }
         Self::run(pass, &self.predict, b, g);
-        Self::run(pass, &self.source, b, g); // also p⁰ = 0
+        Self::run(pass, &self.source, b, g); // also p⁰ = f·p(t − Δt)
         Self::run(pass, &self.begin, b, 1); // also the box mean of s_i
         if self.remove_source_mean {
             Self::run(pass, &self.center, b, g);

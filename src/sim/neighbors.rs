@@ -96,9 +96,12 @@ pub struct NeighborSearch {
     clear: wgpu::ComputePipeline,
     ranges: wgpu::ComputePipeline,
     reorder: wgpu::ComputePipeline,
+    /// The pressure's gather (its own pass: WebGPU's 8 storage buffers per stage).
+    reorder_p: wgpu::ComputePipeline,
     /// Per parity b: keys (reads set b), reorder (set b → set 1 − b).
     keys_bind: [wgpu::BindGroup; 2],
     reorder_bind: [wgpu::BindGroup; 2],
+    reorder_p_bind: [wgpu::BindGroup; 2],
     clear_bind: wgpu::BindGroup,
     ranges_bind: wgpu::BindGroup,
     n: u32,
@@ -129,6 +132,7 @@ impl NeighborSearch {
         let clear = compute_pipeline(device, &module, "clear_ranges");
         let ranges = compute_pipeline(device, &module, "cell_ranges");
         let reorder = compute_pipeline(device, &module, "reorder");
+        let reorder_p = compute_pipeline(device, &module, "reorder_pressure");
         let sets = &particles.sets;
         let unsorted = pair_sort.input(&pairs);
         let keys_bind =
@@ -151,6 +155,10 @@ impl NeighborSearch {
                 ],
             )
         });
+        let reorder_p_bind = [0, 1].map(|b| {
+            let (src, dst) = (&sets[b], &sets[1 - b]);
+            bind_group(device, &reorder_p, "reorder_pressure", &[(0, params), (1, &pairs), (9, &src.p), (10, &dst.p)])
+        });
         let clear_bind = bind_group(device, &clear, "clear_ranges", &[(0, params), (2, &cell_range)]);
         let ranges_bind = bind_group(device, &ranges, "cell_ranges", &[(0, params), (1, &pairs), (2, &cell_range)]);
         NeighborSearch {
@@ -163,8 +171,10 @@ impl NeighborSearch {
             clear,
             ranges,
             reorder,
+            reorder_p,
             keys_bind,
             reorder_bind,
+            reorder_p_bind,
             clear_bind,
             ranges_bind,
             n: p.n,
@@ -199,6 +209,9 @@ impl NeighborSearch {
         pass.set_pipeline(&self.reorder);
         pass.set_bind_group(0, &self.reorder_bind[b], &[]);
         pass.dispatch_workgroups(workgroups(self.n), 1, 1);
+        pass.set_pipeline(&self.reorder_p);
+        pass.set_bind_group(0, &self.reorder_p_bind[b], &[]);
+        pass.dispatch_workgroups(workgroups(self.n), 1, 1);
     }
 
     pub fn method(&self) -> NeighborMethod {
@@ -216,7 +229,7 @@ impl NeighborSearch {
 
     /// Dispatches per build and reorder (for reports).
     pub fn dispatches(&self) -> usize {
-        4 + self.sort.dispatches()
+        5 + self.sort.dispatches()
     }
 }
 

@@ -29,7 +29,8 @@ pub struct SimParams {
     pub search: u32,
     /// m, the compact hash table's slots (`cell_range` holds m + 1 entries).
     pub hash_size: u32,
-    pub _pad: u32,
+    /// f in the warm start p⁰ = f·p(t − Δt) of the Jacobi loop (0: Algorithm 1's p⁰ = 0).
+    pub warm_start: f32,
 }
 
 const _: () = assert!(std::mem::size_of::<SimParams>() == 80);
@@ -62,7 +63,7 @@ impl SimParams {
             search: cfg.neighbors.search_bits(),
             // Paper §7.2: a table of as many slots as particles.
             hash_size: cfg.count.max(1),
-            _pad: 0,
+            warm_start: cfg.warm_start as f32,
         }
     }
 }

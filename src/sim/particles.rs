@@ -1,7 +1,8 @@
-//! The particle buffers (structure of arrays). Position, velocity and original id exist
-//! twice: each substep gathers one set into the other in cell order, so `set[b]` is the
-//! source and `set[1 − b]` the current state in a substep of parity b. The per-particle
-//! solver fields exist once.
+//! The particle buffers (structure of arrays). Position, velocity, original id and
+//! pressure exist twice: each substep gathers one set into the other in cell order, so
+//! `set[b]` is the source and `set[1 − b]` the current state in a substep of parity b (the
+//! pressure travels with its particle, for the warm start p⁰ = f·p(t − Δt)). The other
+//! per-particle solver fields exist once.
 
 use crate::gpu::util::{storage, storage_init};
 
@@ -10,6 +11,8 @@ pub struct ParticleSet {
     pub pos: wgpu::Buffer,
     pub vel: wgpu::Buffer,
     pub id: wgpu::Buffer,
+    /// p_i: the Jacobi iterate during a substep, then the final pressure.
+    pub p: wgpu::Buffer,
 }
 
 /// All per-particle storage of the simulation.
@@ -23,8 +26,6 @@ pub struct ParticleBuffers {
     pub s: wgpu::Buffer,
     /// a_ii (Eq. 29).
     pub a_ii: wgpu::Buffer,
-    /// p_i, the Jacobi iterate.
-    pub p: wgpu::Buffer,
     /// a^p_i (Eq. 24).
     pub a_p: wgpu::Buffer,
 }
@@ -38,11 +39,13 @@ impl ParticleBuffers {
             pos: storage_init(device, "pos0", bytemuck::cast_slice(x)),
             vel: storage_init(device, "vel0", bytemuck::cast_slice(v)),
             id: storage_init(device, "id0", bytemuck::cast_slice(&ids)),
+            p: storage(device, "p0", 4 * n),
         };
         let set1 = ParticleSet {
             pos: storage(device, "pos1", 8 * n),
             vel: storage(device, "vel1", 8 * n),
             id: storage(device, "id1", 4 * n),
+            p: storage(device, "p1", 4 * n),
         };
         ParticleBuffers {
             sets: [set0, set1],
@@ -50,7 +53,6 @@ impl ParticleBuffers {
             v_star: storage(device, "v_star", 8 * n),
             s: storage(device, "s", 4 * n),
             a_ii: storage(device, "a_ii", 4 * n),
-            p: storage(device, "p", 4 * n),
             a_p: storage(device, "a_p", 8 * n),
         }
     }

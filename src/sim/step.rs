@@ -251,7 +251,7 @@ impl Simulation {
             Field::Density => &b.rho,
             Field::Source => &b.s,
             Field::Diagonal => &b.a_ii,
-            Field::Pressure => &b.p,
+            Field::Pressure => &b.sets[self.current_set()].p,
         };
         let n = self.count() as usize;
         let values: Vec<f32> = bytemuck::cast_slice(&read_buffer(&gpu.device, &gpu.queue, buffer)[..4 * n]).to_vec();
