@@ -5,12 +5,15 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use clap::{Args, Parser, Subcommand};
+use clap::{Args, CommandFactory, FromArgMatches, Parser, Subcommand};
+use iisph::app::outputs::OutputChoice;
 use iisph::app::{self, render::RenderOptions};
 use iisph::config::{
     Remedy, SimInput, SourceMean, DEFAULT_REMESH_INTERVAL, DEFAULT_SHIFT_COEFFICIENT, DEFAULT_SUBSTEPS,
 };
 use iisph::gpu::{BackendChoice, GpuOptions};
+use iisph::render::color::{ColorBy, ColorChoice, ColorRange, Colormap};
+use iisph::scene::file as scene_file;
 use iisph::sim::neighbors::NeighborMethod;
 use iisph::sim::sort::SortMethod;
 
@@ -112,6 +115,9 @@ struct ValidateArgs {
     /// Also write a PNG of every sample at SIZE×SIZE pixels.
     #[arg(long, value_name = "SIZE")]
     frames: Option<u32>,
+    /// Read parameters from a scene file (TOML, or a run.json); flags given here win.
+    #[arg(long, value_name = "FILE")]
+    scene: Option<PathBuf>,
     #[command(flatten)]
     gpu: GpuArgs,
     /// Only errors are printed.
@@ -228,6 +234,62 @@ struct RenderArgs {
     /// No progress bar or summary (errors are still printed).
     #[arg(short, long)]
     quiet: bool,
+    /// Read parameters from a scene file (TOML: keys are these long flags; or a run.json,
+    /// whose "arguments" reproduce that run); flags given on the command line win.
+    #[arg(long, value_name = "FILE")]
+    scene: Option<PathBuf>,
+    #[command(flatten)]
+    look: LookArgs,
+}
+
+#[derive(Args, Debug)]
+struct LookArgs {
+    /// The quantity the discs' colour shows.
+    #[arg(long, value_enum, default_value_t = ColorBy::Speed)]
+    color_by: ColorBy,
+    /// The colour map.
+    #[arg(long, value_enum, default_value_t = Colormap::Viridis)]
+    colormap: Colormap,
+    /// Values at the colour map's ends: `auto` (each frame's min and max) or LO:HI
+    /// [default: 0:1 for speed, auto otherwise].
+    #[arg(long, value_name = "auto|LO:HI", allow_hyphen_values = true)]
+    range: Option<ColorRange>,
+    /// Do not draw the time label and colour bar.
+    #[arg(long)]
+    no_overlay: bool,
+    /// Also write frame_NNNNN.vtu per frame and frames.pvd (ParaView): position, velocity,
+    /// pressure, density.
+    #[arg(long)]
+    vtk: bool,
+    /// Also stream the frames to FILE (MP4, H.264, yuv420p) through the system's ffmpeg.
+    #[arg(long, value_name = "FILE")]
+    video: Option<PathBuf>,
+    /// Frame rate of --video.
+    #[arg(long, default_value_t = 60)]
+    fps: u32,
+    /// Write no PNG frames (with --video or --vtk).
+    #[arg(long)]
+    no_png: bool,
+}
+
+impl LookArgs {
+    fn color(&self) -> ColorChoice {
+        ColorChoice {
+            by: self.color_by,
+            map: self.colormap,
+            range: self.range.unwrap_or(self.color_by.default_range()),
+        }
+    }
+
+    fn outputs(&self) -> OutputChoice {
+        OutputChoice {
+            png: !self.no_png,
+            vtk: self.vtk,
+            video: self.video.clone(),
+            fps: self.fps,
+            overlay: !self.no_overlay,
+        }
+    }
 }
 
 /// Mesa's EGL warns on stderr when XDG_RUNTIME_DIR is unset (headless machines): give it
@@ -252,7 +314,19 @@ fn ensure_runtime_dir() {
 fn main() -> ExitCode {
     ensure_runtime_dir();
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
-    let cli = Cli::parse();
+    let command = Cli::command();
+    let matches = match scene_file::matches_with_scene(&command, std::env::args_os().collect()) {
+        Ok(m) => m,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let arguments = matches
+        .subcommand()
+        .and_then(|(name, m)| Some(scene_file::effective_arguments(command.find_subcommand(name)?, m)))
+        .unwrap_or_default();
+    let cli = Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit());
     let result = match cli.command {
         Command::Render(a) => app::render::run(&RenderOptions {
             sim: a.sim.input(),
@@ -262,6 +336,9 @@ fn main() -> ExitCode {
             force: a.force,
             gpu: a.gpu.options(),
             quiet: a.quiet,
+            color: a.look.color(),
+            outputs: a.look.outputs(),
+            arguments,
         })
         .map(|_| ()),
         Command::Bench(a) => app::bench::run(&app::bench::BenchOptions {

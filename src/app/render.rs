@@ -10,6 +10,7 @@ use std::time::Instant;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::app::frame_loop::{self, FrameError, FrameLoop};
+use crate::app::outputs::{FrameOutputs, OutputChoice};
 use crate::app::{signals, AppError};
 use crate::config::{SimConfig, SimInput};
 use crate::gpu::{Gpu, GpuOptions};
@@ -17,7 +18,8 @@ use crate::output::run::{
     check_out_dir, default_run_dir, prepare_out_dir_tracked, remove_created, write_json_atomic, FrameRecord,
     RenderRecord, RunRecord,
 };
-use crate::output::FrameWriter;
+use crate::render::color::ColorChoice;
+use crate::render::field::ColorField;
 use crate::render::particles::{ParticleRenderer, RenderSettings};
 use crate::render::target::padded_bytes_per_row;
 use crate::scene::initial::taylor_green_state;
@@ -35,6 +37,12 @@ pub struct RenderOptions {
     pub force: bool,
     pub gpu: GpuOptions,
     pub quiet: bool,
+    /// What the discs' colour shows.
+    pub color: ColorChoice,
+    /// PNG, VTK, video, overlay.
+    pub outputs: OutputChoice,
+    /// The command line's arguments for run.json (`scene::file::effective_arguments`).
+    pub arguments: serde_json::Map<String, serde_json::Value>,
 }
 
 /// What a finished run reports.
@@ -60,6 +68,13 @@ pub fn run(opts: &RenderOptions) -> Result<RenderOutcome, AppError> {
     if opts.size == 0 {
         return Err(AppError::Usage("--size must be ≥ 1 pixel".into()));
     }
+    let out = &opts.outputs;
+    if !out.png && !out.vtk && out.video.is_none() {
+        return Err(AppError::Usage("--no-png leaves nothing to write: add --video FILE.mp4 or --vtk".into()));
+    }
+    if let Some(video) = &out.video {
+        crate::output::video::check(video, out.fps).map_err(AppError::Usage)?;
+    }
     let dir = opts.out.clone().unwrap_or_else(|| default_run_dir(&PathBuf::from("out"), cfg.count));
     check_out_dir(&dir, opts.force).map_err(AppError::Usage)?;
     // From here on Ctrl-C only sets a flag: before the folder exists the run then stops
@@ -70,7 +85,7 @@ pub fn run(opts: &RenderOptions) -> Result<RenderOutcome, AppError> {
     signals::reset();
     let gpu = Gpu::new(&opts.gpu).map_err(|e| AppError::Usage(e.to_string()))?;
     check_device_limits(opts, &cfg, &gpu)?;
-    let state = build_gpu_state(&gpu, &cfg, opts.size).map_err(AppError::Usage)?;
+    let state = build_gpu_state(&gpu, &cfg, opts).map_err(AppError::Usage)?;
     if signals::requested() {
         return Err(AppError::Interrupted("interrupted before the run started; nothing was written".into()));
     }
@@ -111,7 +126,8 @@ fn check_device_limits(opts: &RenderOptions, cfg: &SimConfig, gpu: &Gpu) -> Resu
 
 /// The simulation and the renderer, with wgpu's validation and out-of-memory errors
 /// caught (a device that cannot hold the buffers is a usage error, not a panic).
-fn build_gpu_state(gpu: &Gpu, cfg: &SimConfig, size: u32) -> Result<GpuState, String> {
+fn build_gpu_state(gpu: &Gpu, cfg: &SimConfig, opts: &RenderOptions) -> Result<GpuState, String> {
+    let size = opts.size;
     let oom = gpu.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
     let invalid = gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
     let (x, v) = taylor_green_state(cfg);
@@ -119,18 +135,19 @@ fn build_gpu_state(gpu: &Gpu, cfg: &SimConfig, size: u32) -> Result<GpuState, St
     let settings =
         RenderSettings { size, box_size: cfg.box_size as f32, disc_diameter: cfg.dx as f32, speed_range: SPEED_RANGE };
     let renderer = ParticleRenderer::new(gpu, settings);
+    let colors = ColorField::new(gpu, &sim, opts.color, opts.outputs.vtk);
     let binds = [0, 1].map(|k| {
         let (pos, vel) = sim.set_buffers(k);
-        renderer.bind(gpu, pos, vel)
+        renderer.bind_field(gpu, pos, vel, &colors.field, &colors.range, opts.color.map)
     });
     let errors = [pollster::block_on(invalid.pop()), pollster::block_on(oom.pop())];
     match errors.into_iter().flatten().next() {
-        None => Ok(GpuState { sim, renderer, binds }),
+        None => Ok(GpuState { sim, renderer, colors, binds }),
         Some(e) => Err(format!("this adapter cannot hold a run of {} particles with {size}² frames: {e}", cfg.count)),
     }
 }
 
-/// The colour scale of the frames (speed, fixed).
+/// The speed scale of `RenderSettings` (unused: the frames are drawn by `ColorField`).
 const SPEED_RANGE: [f32; 2] = [0.0, 1.0];
 
 /// What a run needs on the GPU: the simulation, the renderer, and the renderer's bind
@@ -138,6 +155,7 @@ const SPEED_RANGE: [f32; 2] = [0.0, 1.0];
 struct GpuState {
     sim: Simulation,
     renderer: ParticleRenderer,
+    colors: ColorField,
     binds: [wgpu::BindGroup; 2],
 }
 
@@ -163,7 +181,7 @@ fn render_frames(
     created: &[PathBuf],
     state: GpuState,
 ) -> Result<RenderOutcome, AppError> {
-    let GpuState { mut sim, renderer, binds } = state;
+    let GpuState { mut sim, renderer, colors, binds } = state;
     let started = Instant::now();
     let mut record = RunRecord {
         program: format!("iisph {}", env!("CARGO_PKG_VERSION")),
@@ -180,10 +198,15 @@ fn render_frames(
             size: opts.size,
             frames: opts.frames,
             disc_diameter: cfg.dx,
-            color_by: "speed",
-            colormap: "viridis",
-            speed_range: SPEED_RANGE,
+            color_by: opts.color.by,
+            colormap: opts.color.map,
+            range: opts.color.range,
+            overlay: opts.outputs.overlay,
+            png: opts.outputs.png,
+            vtk: opts.outputs.vtk,
+            video: opts.outputs.video.as_ref().map(|p| p.display().to_string()),
         },
+        arguments: opts.arguments.clone(),
         summary: Default::default(),
         frames: Vec::new(),
     };
@@ -210,7 +233,14 @@ fn render_frames(
         say(opts, &format!("note: {note}"));
     }
     let threads = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1).clamp(1, 4);
-    let writer = FrameWriter::new(&dir, threads);
+    let mut writer = match FrameOutputs::new(&dir, opts.size, opts.outputs.clone(), threads) {
+        Ok(w) => w,
+        Err(e) => {
+            remove_created(created);
+            return Err(AppError::Usage(format!("{e:#}")));
+        }
+    };
+    colors.prepare(gpu, &mut sim);
     let mut frames = FrameLoop::new(gpu, cfg);
     let bar = progress_bar(opts);
     let stop = (|| {
@@ -219,6 +249,7 @@ fn render_frames(
                 return Stop::Interrupted;
             }
             let draw = |s: &Simulation, encoder: &mut wgpu::CommandEncoder| {
+                colors.encode(encoder, s.current_set());
                 renderer.encode(encoder, &binds[s.current_set()], s.count());
             };
             let stats = match frames.advance(gpu, &mut sim, k, draw) {
@@ -230,26 +261,30 @@ fn render_frames(
                 Ok(rgba) => rgba,
                 Err(e) => return Stop::Failed(frames.gpu_error(e).into()),
             };
-            if let Err(e) = writer.submit(k, opts.size, opts.size, rgba) {
-                return Stop::Failed(e);
-            }
-            let path = FrameWriter::frame_path(&dir, k);
+            let t = k as f64 * cfg.frame_dt;
+            let range = match writer.submit(gpu, &sim, &colors, k, t, rgba) {
+                Ok(range) => range,
+                Err(e) => return Stop::Failed(e),
+            };
             record.frames.push(FrameRecord {
                 index: k,
-                t: k as f64 * cfg.frame_dt,
-                file: path.file_name().unwrap().to_string_lossy().into_owned(),
+                t,
+                file: writer.frame_file(k),
                 substeps: stats.as_ref().map(|s| s.substeps.clone()).unwrap_or_default(),
                 gpu_ms: stats.and_then(|s| s.gpu_ms),
+                color_range: Some(range),
             });
             bar.inc(1);
         }
         Stop::Done
     })();
     // Every queued frame is written (or, after a write error, dropped) before run.json.
-    let report = writer.finish_report();
+    let report = writer.finish();
     bar.finish_and_clear();
     // On disk: written by the workers and still there (the folder may have been removed).
-    record.frames.retain(|f| report.written.binary_search(&f.index).is_ok() && dir.join(&f.file).is_file());
+    record.frames.retain(|f| {
+        report.written.binary_search(&f.index).is_ok() && (f.file.is_empty() || dir.join(&f.file).is_file())
+    });
     record.last_complete_frame =
         record.frames.iter().enumerate().take_while(|(i, f)| f.index == *i as u32).map(|(_, f)| f.index).last();
     record.summarize(started.elapsed().as_secs_f64());

@@ -95,8 +95,9 @@ pub fn prepare_out_dir_tracked(dir: &Path, force: bool) -> anyhow::Result<Vec<Pa
             for entry in std::fs::read_dir(dir).with_context(|| format!("cannot read {}", dir.display()))? {
                 let path = entry?.path();
                 let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("");
-                let ours = (name.starts_with("frame_") && name.ends_with(".png"))
+                let ours = (name.starts_with("frame_") && (name.ends_with(".png") || name.ends_with(".vtu")))
                     || name == "run.json"
+                    || name == crate::output::vtk::PVD_NAME
                     || (name.starts_with('.') && name.ends_with(".tmp"));
                 if ours && path.is_file() {
                     std::fs::remove_file(&path).with_context(|| format!("cannot remove {}", path.display()))?;
@@ -166,6 +167,10 @@ pub struct FrameRecord {
     /// GPU time of those substeps (timestamp queries), where available.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub gpu_ms: Option<f64>,
+    /// The values at the ends of the colour map in this frame (with `--range auto`, the
+    /// frame's minimum and maximum of the colour quantity).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub color_range: Option<[f32; 2]>,
 }
 
 /// How the frames are drawn.
@@ -175,9 +180,17 @@ pub struct RenderRecord {
     pub frames: u32,
     /// Disc diameter in world units (the lattice spacing).
     pub disc_diameter: f64,
-    pub color_by: &'static str,
-    pub colormap: &'static str,
-    pub speed_range: [f32; 2],
+    pub color_by: crate::render::color::ColorBy,
+    pub colormap: crate::render::color::Colormap,
+    /// `"auto"` (each frame's min/max, in `frames[].color_range`) or the fixed [lo, hi].
+    pub range: crate::render::color::ColorRange,
+    /// Time label and colour bar drawn into the frames.
+    pub overlay: bool,
+    /// Which outputs were written: PNG frames, VTK files, the video (its path).
+    pub png: bool,
+    pub vtk: bool,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub video: Option<String>,
 }
 
 /// Totals over the run.
@@ -215,6 +228,9 @@ pub struct RunRecord {
     pub backend: String,
     pub parameters: SimConfig,
     pub render: RenderRecord,
+    /// The command's arguments as given or defaulted, by long flag name (not the output
+    /// location: see `scene::file::NOT_RECORDED`): `--scene run.json` reads them back.
+    pub arguments: serde_json::Map<String, serde_json::Value>,
     pub summary: Summary,
     pub frames: Vec<FrameRecord>,
 }

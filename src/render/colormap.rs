@@ -1,7 +1,10 @@
-//! The viridis colour map of the particle renderer, on the CPU: the same 52 sRGB samples
-//! as `shaders/render.wgsl` (matplotlib's `_viridis_data`, every 5th of 256 entries) and
-//! the same linear interpolation, so colour bars and legends drawn on the CPU match the
-//! discs drawn on the GPU. A test holds this table against the shader's, number by number.
+//! The colour maps of the particle renderer (viridis, turbo), on the CPU: the same 52
+//! sRGB samples each as `shaders/render.wgsl` (matplotlib's `_viridis_data` and
+//! `_turbo_data`, every 5th of 256 entries) and the same linear interpolation, so colour
+//! bars and legends drawn on the CPU match the discs drawn on the GPU. A test holds these
+//! tables against the shader's, number by number.
+
+use crate::render::color::Colormap;
 
 /// Index of the last sample: sample k sits at t = k / `VIRIDIS_LAST`.
 pub const VIRIDIS_LAST: usize = 51;
@@ -63,14 +66,95 @@ pub const VIRIDIS: [[f32; 3]; VIRIDIS_LAST + 1] = [
     [0.993248, 0.906157, 0.143936], // 255
 ];
 
+/// Index of turbo's last sample (as `VIRIDIS_LAST`).
+pub const TURBO_LAST: usize = 51;
+
+/// turbo in sRGB at t = k / 51 (matplotlib `_turbo_data` entries 0, 5, …, 255). Keep in
+/// step with `TURBO` in `shaders/render.wgsl`.
+pub const TURBO: [[f32; 3]; TURBO_LAST + 1] = [
+    [0.189950, 0.071760, 0.232170], // 0
+    [0.212910, 0.129470, 0.373140], // 5
+    [0.232360, 0.186030, 0.500040], // 10
+    [0.248300, 0.241430, 0.612860], // 15
+    [0.260740, 0.295680, 0.711620], // 20
+    [0.269670, 0.348780, 0.796310], // 25
+    [0.275090, 0.400720, 0.866920], // 30
+    [0.277010, 0.451520, 0.923470], // 35
+    [0.275430, 0.501150, 0.965940], // 40
+    [0.268780, 0.549950, 0.993030], // 45
+    [0.249460, 0.599430, 0.998350], // 50
+    [0.220390, 0.649010, 0.984360], // 55
+    [0.186250, 0.697750, 0.954980], // 60
+    [0.151730, 0.744720, 0.914160], // 65
+    [0.121510, 0.788960, 0.865810], // 70
+    [0.100260, 0.829550, 0.813890], // 75
+    [0.092670, 0.865540, 0.762300], // 80
+    [0.103420, 0.896000, 0.715000], // 85
+    [0.135260, 0.921970, 0.665560], // 90
+    [0.184910, 0.944840, 0.607130], // 95
+    [0.247970, 0.964230, 0.543030], // 100
+    [0.320060, 0.979740, 0.476540], // 105
+    [0.396780, 0.990980, 0.410980], // 110
+    [0.473750, 0.997550, 0.349630], // 115
+    [0.546580, 0.999070, 0.295810], // 120
+    [0.610880, 0.995140, 0.252800], // 125
+    [0.664280, 0.985240, 0.223700], // 130
+    [0.715770, 0.968750, 0.208150], // 135
+    [0.766080, 0.946270, 0.203110], // 140
+    [0.814100, 0.918610, 0.205520], // 145
+    [0.858680, 0.886550, 0.212300], // 150
+    [0.898700, 0.850870, 0.220380], // 155
+    [0.933010, 0.812360, 0.226670], // 160
+    [0.960490, 0.771810, 0.228110], // 165
+    [0.980000, 0.730000, 0.221610], // 170
+    [0.991630, 0.684080, 0.207060], // 175
+    [0.996540, 0.631930, 0.187380], // 180
+    [0.995170, 0.575490, 0.164120], // 185
+    [0.987990, 0.516670, 0.138830], // 190
+    [0.975450, 0.457400, 0.113050], // 195
+    [0.958010, 0.399580, 0.088310], // 200
+    [0.936120, 0.345130, 0.066160], // 205
+    [0.910240, 0.295990, 0.048140], // 210
+    [0.880660, 0.253340, 0.035210], // 215
+    [0.846620, 0.214070, 0.024870], // 220
+    [0.807990, 0.177530, 0.016600], // 225
+    [0.764760, 0.143740, 0.010410], // 230
+    [0.716920, 0.112680, 0.006290], // 235
+    [0.664490, 0.084360, 0.004240], // 240
+    [0.607460, 0.058780, 0.004270], // 245
+    [0.545830, 0.035930, 0.006380], // 250
+    [0.479600, 0.015830, 0.010550], // 255
+];
+
+/// The samples of `map`.
+pub fn table(map: Colormap) -> &'static [[f32; 3]] {
+    match map {
+        Colormap::Viridis => &VIRIDIS,
+        Colormap::Turbo => &TURBO,
+    }
+}
+
+/// `map` at t (clamped to [0, 1], NaN as 0) in sRGB components, interpolated as
+/// `colormap_srgb` in `shaders/render.wgsl` does.
+pub fn srgb(map: Colormap, t: f32) -> [f32; 3] {
+    let table = table(map);
+    let last = table.len() - 1;
+    let x = if t.is_nan() { 0.0 } else { t.clamp(0.0, 1.0) } * last as f32;
+    let i = (x.floor() as usize).min(last - 1);
+    let f = x - i as f32;
+    let (a, b) = (table[i], table[i + 1]);
+    [0, 1, 2].map(|c| a[c] + (b[c] - a[c]) * f)
+}
+
+/// `srgb` as 8-bit sRGB, rounded (within one level of the GPU's discs).
+pub fn rgb8(map: Colormap, t: f32) -> [u8; 3] {
+    srgb(map, t).map(|c| (c * 255.0).round().clamp(0.0, 255.0) as u8)
+}
+
 /// viridis at t (clamped to [0, 1]) in sRGB components, interpolated as `viridis_srgb` in
 /// `shaders/render.wgsl` does.
 pub fn viridis_srgb(t: f32) -> [f32; 3] {
-    let x = if t.is_nan() { 0.0 } else { t.clamp(0.0, 1.0) } * VIRIDIS_LAST as f32;
-    let i = (x.floor() as usize).min(VIRIDIS_LAST - 1);
-    let f = x - i as f32;
-    let (a, b) = (VIRIDIS[i], VIRIDIS[i + 1]);
-    [0, 1, 2].map(|c| a[c] + (b[c] - a[c]) * f)
+    srgb(Colormap::Viridis, t)
 }
 
 /// `viridis_srgb` as 8-bit sRGB, rounded: what the renderer stores for a disc of speed
@@ -83,15 +167,16 @@ pub fn viridis_rgb8(t: f32) -> [u8; 3] {
 mod tests {
     use super::*;
 
-    /// The `VIRIDIS` table of render.wgsl, parsed: (sample index from the comment, rgb).
-    fn shader_table() -> (usize, Vec<[f32; 3]>) {
+    /// The table `NAME` of render.wgsl, parsed: (NAME_LAST, rgb rows).
+    fn shader_table(name: &str) -> (usize, Vec<[f32; 3]>) {
         let src = include_str!("../../shaders/render.wgsl");
         let last = src
             .lines()
-            .find_map(|l| l.trim().strip_prefix("const VIRIDIS_LAST: u32 = "))
+            .find_map(|l| l.trim().strip_prefix(&format!("const {name}_LAST: u32 = ")))
             .and_then(|rest| rest.trim_end_matches(';').trim_end_matches("u").parse().ok())
-            .expect("VIRIDIS_LAST in render.wgsl");
-        let start = src.find("const VIRIDIS = array<vec3<f32>,").expect("VIRIDIS table in render.wgsl");
+            .unwrap_or_else(|| panic!("{name}_LAST in render.wgsl"));
+        let start =
+            src.find(&format!("const {name} = array<vec3<f32>,")).unwrap_or_else(|| panic!("{name} in render.wgsl"));
         let body = &src[start..];
         let body = &body[body.find('(').unwrap() + 1..body.find(");").unwrap()];
         let rows = body
@@ -107,13 +192,29 @@ mod tests {
     }
 
     #[test]
-    fn table_equals_the_shader_table() {
-        let (last, rows) = shader_table();
-        assert_eq!(last, VIRIDIS_LAST, "VIRIDIS_LAST differs from render.wgsl");
-        assert_eq!(rows.len(), VIRIDIS.len(), "render.wgsl has {} samples, colormap.rs {}", rows.len(), VIRIDIS.len());
-        for (k, (gpu, cpu)) in rows.iter().zip(&VIRIDIS).enumerate() {
-            assert_eq!(gpu, cpu, "sample {k}: render.wgsl {gpu:?}, colormap.rs {cpu:?}");
+    fn tables_equal_the_shader_tables() {
+        for (name, last_cpu, table) in [("VIRIDIS", VIRIDIS_LAST, &VIRIDIS), ("TURBO", TURBO_LAST, &TURBO)] {
+            let (last, rows) = shader_table(name);
+            assert_eq!(last, last_cpu, "{name}_LAST differs from render.wgsl");
+            assert_eq!(
+                rows.len(),
+                table.len(),
+                "{name}: render.wgsl has {} samples, colormap.rs {}",
+                rows.len(),
+                table.len()
+            );
+            for (k, (gpu, cpu)) in rows.iter().zip(table).enumerate() {
+                assert_eq!(gpu, cpu, "{name} sample {k}: render.wgsl {gpu:?}, colormap.rs {cpu:?}");
+            }
         }
+    }
+
+    #[test]
+    fn turbo_endpoints_are_matplotlibs() {
+        // matplotlib: turbo(0) = #30123b, turbo(1) = #7a0403.
+        assert_eq!(rgb8(Colormap::Turbo, 0.0), [0x30, 0x12, 0x3b]);
+        assert_eq!(rgb8(Colormap::Turbo, 1.0), [0x7a, 0x04, 0x03]);
+        assert_eq!(rgb8(Colormap::Viridis, 0.5), viridis_rgb8(0.5));
     }
 
     #[test]

@@ -1,12 +1,15 @@
 //! The particle pipeline: reads the simulation's `pos`/`vel` storage buffers directly in
 //! the vertex shader (`shaders/render.wgsl`), draws one instanced quad per particle as a
-//! hard-edged disc coloured by speed (viridis on a fixed scale), over a dark background.
+//! hard-edged disc over a dark background, coloured by speed (viridis on a fixed scale,
+//! `bind`) or by a per-particle scalar on a range held in GPU buffers (`bind_field`, fed
+//! by `field::ColorField`), through viridis or turbo.
 //! No blending and no multisampling, so identical input gives identical pixels.
 
 use bytemuck::{Pod, Zeroable};
 use wgpu::util::DeviceExt;
 
 use crate::gpu::{shader, Gpu};
+use crate::render::color::Colormap;
 use crate::render::target::{self, RenderTarget};
 
 /// The background in sRGB (what the stored bytes encode: ≈ 13, 13, 18).
@@ -47,13 +50,19 @@ struct Params {
     radius: f32,
     speed_lo: f32,
     speed_hi: f32,
+    mode: u32,
+    colormap: u32,
+    _pad: [u32; 2],
 }
 
 /// Draws particle buffers into its own off-screen target and reads the frame back.
 pub struct ParticleRenderer {
     pipeline: wgpu::RenderPipeline,
     layout: wgpu::BindGroupLayout,
-    params: wgpu::Buffer,
+    params: Params,
+    uniform: wgpu::Buffer,
+    /// Bound as `field` and `range` where the speed is drawn (the shader does not read them).
+    unused: wgpu::Buffer,
     target: RenderTarget,
     clear: wgpu::Color,
 }
@@ -73,12 +82,12 @@ impl ParticleRenderer {
             radius: 0.5 * settings.disc_diameter.max(min_diameter),
             speed_lo: settings.speed_range[0],
             speed_hi: settings.speed_range[1],
+            mode: 0,
+            colormap: Colormap::Viridis.code(),
+            _pad: [0; 2],
         };
-        let params = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("render params"),
-            contents: bytemuck::bytes_of(&params),
-            usage: wgpu::BufferUsages::UNIFORM,
-        });
+        let uniform = uniform_buffer(device, &params);
+        let unused = crate::gpu::util::storage(device, "render unused", 16);
 
         let storage = |binding| wgpu::BindGroupLayoutEntry {
             binding,
@@ -105,6 +114,8 @@ impl ParticleRenderer {
                 },
                 storage(1),
                 storage(2),
+                storage(3),
+                storage(4),
             ],
         });
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -146,20 +157,41 @@ impl ParticleRenderer {
         // Clear colours of an sRGB target are given in linear light.
         let [r, g, b] = BACKGROUND_SRGB.map(srgb_to_linear);
         let clear = wgpu::Color { r, g, b, a: 1.0 };
-        ParticleRenderer { pipeline, layout, params, target, clear }
+        ParticleRenderer { pipeline, layout, params, uniform, unused, target, clear }
     }
 
     /// A bind group for one (pos, vel) buffer pair (`array<vec2<f32>>` each, at least as
     /// long as the `count` later drawn); create it once per pair.
     pub fn bind(&self, gpu: &Gpu, pos: &wgpu::Buffer, vel: &wgpu::Buffer) -> wgpu::BindGroup {
+        self.bind_all(gpu, &self.uniform, [pos, vel, &self.unused, &self.unused])
+    }
+
+    /// A bind group that colours particle i by `field[i]` (`array<f32>`) through `map`,
+    /// mapping `range[0]`..`range[1]` (an `array<f32>` of 2, written on the GPU) onto it;
+    /// `settings.speed_range` is not used.
+    pub fn bind_field(
+        &self,
+        gpu: &Gpu,
+        pos: &wgpu::Buffer,
+        vel: &wgpu::Buffer,
+        field: &wgpu::Buffer,
+        range: &wgpu::Buffer,
+        map: Colormap,
+    ) -> wgpu::BindGroup {
+        let params = Params { mode: 1, colormap: map.code(), ..self.params };
+        let uniform = uniform_buffer(&gpu.device, &params);
+        self.bind_all(gpu, &uniform, [pos, vel, field, range])
+    }
+
+    fn bind_all(&self, gpu: &Gpu, uniform: &wgpu::Buffer, storage: [&wgpu::Buffer; 4]) -> wgpu::BindGroup {
+        let mut entries = vec![wgpu::BindGroupEntry { binding: 0, resource: uniform.as_entire_binding() }];
+        for (k, b) in storage.into_iter().enumerate() {
+            entries.push(wgpu::BindGroupEntry { binding: k as u32 + 1, resource: b.as_entire_binding() });
+        }
         gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("render particles"),
             layout: &self.layout,
-            entries: &[
-                wgpu::BindGroupEntry { binding: 0, resource: self.params.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 1, resource: pos.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 2, resource: vel.as_entire_binding() },
-            ],
+            entries: &entries,
         })
     }
 
@@ -204,6 +236,14 @@ impl ParticleRenderer {
     pub fn size(&self) -> u32 {
         self.target.size()
     }
+}
+
+fn uniform_buffer(device: &wgpu::Device, params: &Params) -> wgpu::Buffer {
+    device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some("render params"),
+        contents: bytemuck::bytes_of(params),
+        usage: wgpu::BufferUsages::UNIFORM,
+    })
 }
 
 /// The sRGB transfer function, inverted (sRGB-encoded value → linear light).

@@ -1,4 +1,5 @@
 //! Scenes: initial particle sets and, where one exists, the analytic solution.
 
+pub mod file;
 pub mod initial;
 pub mod taylor_green;

@@ -261,6 +261,12 @@ impl Simulation {
         }
         out
     }
+
+    /// p_i of the last pressure solve, in the slot order of the current particle set
+    /// (zero before the first substep). Colouring and VTK output read it through here.
+    pub fn pressure_buffer(&self) -> &wgpu::Buffer {
+        &self.particles.p
+    }
 }
 
 /// Per-particle solver fields that can be read back.

@@ -1,0 +1,139 @@
+// color_field.wgsl — the scalar each disc is coloured by, per particle slot of the drawn
+// set, and its range (src/render/field.rs). Prepended with common.wgsl. Runs after a
+// frame's substeps, on the frame's final positions, with the neighbour table of the last
+// substep's search: a particle has moved by |v|·Δt since, so a neighbour within the
+// support could be missed only at r > cell − |v|Δt ≥ support − |v|Δt, where W and ∇W are
+// within (|v|Δt/h)² of zero.
+
+struct FieldParams {
+    mode: u32,  // MODE_*
+    auto_range: u32,  // 1: range = min/max of the field; 0: range = [lo, hi]
+    lo: f32,
+    hi: f32,
+}
+
+const MODE_SPEED: u32 = 0u;
+const MODE_PRESSURE: u32 = 1u;
+const MODE_DENSITY: u32 = 2u;
+const MODE_VORTICITY: u32 = 3u;
+
+@group(0) @binding(1) var<storage, read> pos: array<vec2<f32>>;
+@group(0) @binding(2) var<storage, read> vel: array<vec2<f32>>;
+@group(0) @binding(3) var<storage, read> cell_range: array<vec2<u32>>;
+@group(0) @binding(4) var<storage, read> pressure: array<f32>;
+@group(0) @binding(5) var<storage, read_write> rho: array<f32>;    // summation density of the drawn positions
+@group(0) @binding(6) var<storage, read_write> field: array<f32>;  // the colour scalar
+@group(0) @binding(7) var<storage, read_write> range: array<f32>;  // [lo, hi]
+@group(0) @binding(8) var<uniform> fp: FieldParams;
+
+// ρ_i = Σ_j m W_ij over the drawn positions (itself included).
+@compute @workgroup_size(WG)
+fn color_density(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.x;
+    if (i >= params.n) {
+        return;
+    }
+    let xi = pos[i];
+    let cells = neighbour_cells(cell_of(xi));
+    let h2 = params.support * params.support;
+    var sum = 0.0;
+    for (var c = 0u; c < 9u; c++) {
+        let r = cell_range[cells[c]];
+        for (var j = r.x; j < r.y; j++) {
+            let xij = min_image(xi - pos[j]);
+            let r2 = dot(xij, xij);
+            if (r2 < h2) {
+                sum += kernel_w(sqrt(r2));
+            }
+        }
+    }
+    rho[i] = params.mass * sum;
+}
+
+// ω_i = Σ_j (m/ρ_j) ∇_i W_ij × (v_j − v_i) (2D: the z component), which for a linear
+// field is exactly ∂v_y/∂x − ∂v_x/∂y where the kernel sums are complete.
+fn vorticity(i: u32) -> f32 {
+    let xi = pos[i];
+    let vi = vel[i];
+    let cells = neighbour_cells(cell_of(xi));
+    let h2 = params.support * params.support;
+    var w = 0.0;
+    for (var c = 0u; c < 9u; c++) {
+        let r = cell_range[cells[c]];
+        for (var j = r.x; j < r.y; j++) {
+            let xij = min_image(xi - pos[j]);
+            let r2 = dot(xij, xij);
+            if (r2 < h2 && j != i) {
+                let g = grad_w(xij, sqrt(r2));
+                let dv = vel[j] - vi;
+                w += params.mass / rho[j] * (g.x * dv.y - g.y * dv.x);
+            }
+        }
+    }
+    return w;
+}
+
+@compute @workgroup_size(WG)
+fn color_scalar(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.x;
+    if (i >= params.n) {
+        return;
+    }
+    var f = length(vel[i]);
+    if (fp.mode == MODE_PRESSURE) {
+        f = pressure[i];
+    } else if (fp.mode == MODE_DENSITY) {
+        f = rho[i];
+    } else if (fp.mode == MODE_VORTICITY) {
+        f = vorticity(i);
+    }
+    field[i] = f;
+}
+
+fn is_finite(x: f32) -> bool {
+    // Exponent bits, as health.wgsl: implementations may assume no inf/NaN in arithmetic.
+    return (bitcast<u32>(x) & 0x7f800000u) != 0x7f800000u;
+}
+
+var<workgroup> lo_part: array<f32, WG>;
+var<workgroup> hi_part: array<f32, WG>;
+
+// One workgroup: min and max of the finite field values, in a fixed order (deterministic),
+// or the fixed range. An all-non-finite field gives [0, 0].
+@compute @workgroup_size(WG)
+fn reduce_range(@builtin(local_invocation_id) lid: vec3<u32>) {
+    let t = lid.x;
+    var lo = 3.4e38;
+    var hi = -3.4e38;
+    for (var i = t; i < params.n; i += WG) {
+        let f = field[i];
+        if (is_finite(f)) {
+            lo = min(lo, f);
+            hi = max(hi, f);
+        }
+    }
+    lo_part[t] = lo;
+    hi_part[t] = hi;
+    workgroupBarrier();
+    for (var s = WG / 2u; s > 0u; s = s / 2u) {
+        if (t < s) {
+            lo_part[t] = min(lo_part[t], lo_part[t + s]);
+            hi_part[t] = max(hi_part[t], hi_part[t + s]);
+        }
+        workgroupBarrier();
+    }
+    if (t == 0u) {
+        if (fp.auto_range == 1u) {
+            if (lo_part[0] > hi_part[0]) {
+                range[0] = 0.0;
+                range[1] = 0.0;
+            } else {
+                range[0] = lo_part[0];
+                range[1] = hi_part[0];
+            }
+        } else {
+            range[0] = fp.lo;
+            range[1] = fp.hi;
+        }
+    }
+}

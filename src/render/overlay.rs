@@ -1,0 +1,245 @@
+//! The frame overlay, drawn on the CPU into the read-back RGBA bytes: the simulated time
+//! (top left) and a colour bar with its quantity and range (bottom left), on dark
+//! translucent panels, in the embedded DejaVu Sans subset (`plot::backend::font`). Sizes
+//! scale with the frame; `Layout` says where everything is (tests find the bar there).
+
+use ab_glyph::{point, Font, PxScale, ScaleFont};
+
+use crate::plot::backend::font;
+use crate::render::color::Colormap;
+use crate::render::colormap;
+
+/// An axis-aligned pixel rectangle, [x, x + w) × [y, y + h), y down from the top row.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Rect {
+    pub x: u32,
+    pub y: u32,
+    pub w: u32,
+    pub h: u32,
+}
+
+impl Rect {
+    pub fn contains(&self, x: u32, y: u32) -> bool {
+        x >= self.x && x < self.x + self.w && y >= self.y && y < self.y + self.h
+    }
+}
+
+/// Where the overlay draws in a `size`² frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Layout {
+    /// Text height in pixels.
+    pub font_px: f32,
+    /// The panel behind the time label.
+    pub time_panel: Rect,
+    /// The panel behind the colour bar and its labels.
+    pub bar_panel: Rect,
+    /// The colour bar itself: column x shows the map at t = (x − bar.x + 0.5) / bar.w.
+    pub bar: Rect,
+}
+
+impl Layout {
+    pub fn new(size: u32) -> Layout {
+        let s = size as f32;
+        let font_px = (s / 40.0).clamp(9.0, 28.0);
+        let fs = font_px.ceil() as u32;
+        let margin = (size / 100).max(2);
+        let pad = (fs / 3).max(2);
+        let time_panel =
+            Rect { x: margin, y: margin, w: (7 * fs).min(size.saturating_sub(2 * margin)), h: fs + 2 * pad };
+        let bar_w = (size / 3).max(8 * fs).min(size.saturating_sub(2 * (margin + pad)));
+        let bar_h = (fs * 2 / 3).max(4);
+        let panel_h = pad + fs + pad + bar_h + pad + fs + pad;
+        let bar_panel = Rect { x: margin, y: size.saturating_sub(margin + panel_h), w: bar_w + 2 * pad, h: panel_h };
+        let bar = Rect { x: bar_panel.x + pad, y: bar_panel.y + pad + fs + pad, w: bar_w, h: bar_h };
+        Layout { font_px, time_panel, bar_panel, bar }
+    }
+}
+
+/// What the overlay says.
+#[derive(Clone, Debug)]
+pub struct OverlayText {
+    /// Simulated time of the frame.
+    pub t: f64,
+    /// The quantity's name ("speed", "pressure", …).
+    pub quantity: &'static str,
+    pub map: Colormap,
+    /// The values at the bar's ends.
+    pub range: [f32; 2],
+}
+
+/// A number for a label: 3 significant digits, scientific outside [10⁻², 10⁴), with a
+/// true minus sign (U+2212; the font's hyphen is too faint at small sizes).
+pub fn format_value(v: f32) -> String {
+    format_ascii(v).replace('-', "\u{2212}")
+}
+
+fn format_ascii(v: f32) -> String {
+    let a = v.abs();
+    if v == 0.0 {
+        "0".into()
+    } else if !(1e-2..1e4).contains(&a) {
+        format!("{v:.2e}")
+    } else if a < 1.0 {
+        format!("{v:.3}")
+    } else if a < 100.0 {
+        format!("{v:.2}")
+    } else {
+        format!("{v:.0}")
+    }
+}
+
+const PANEL_ALPHA: f32 = 0.6;
+const TEXT: [u8; 3] = [235, 235, 235];
+
+/// Draws the overlay into `rgba` (`size`² pixels, RGBA8, top row first).
+pub fn draw(rgba: &mut [u8], size: u32, text: &OverlayText) {
+    assert_eq!(rgba.len(), 4 * (size as usize) * (size as usize), "overlay: {size}² RGBA expected");
+    let l = Layout::new(size);
+    let mut canvas = Canvas { rgba, size };
+    canvas.darken(l.time_panel);
+    let pad = l.bar.x - l.bar_panel.x;
+    canvas.text(l.time_panel.x + pad, l.time_panel.y + pad, &format!("t = {:.3}", text.t), l.font_px);
+    canvas.darken(l.bar_panel);
+    canvas.text(l.bar.x, l.bar_panel.y + pad, text.quantity, l.font_px);
+    for dx in 0..l.bar.w {
+        let c = colormap::rgb8(text.map, (dx as f32 + 0.5) / l.bar.w as f32);
+        for y in l.bar.y..l.bar.y + l.bar.h {
+            canvas.put(l.bar.x + dx, y, c, 1.0);
+        }
+    }
+    let below = l.bar.y + l.bar.h + pad;
+    let lo = format_value(text.range[0]);
+    let hi = format_value(text.range[1]);
+    canvas.text(l.bar.x, below, &lo, l.font_px);
+    let hi_w = text_width(&hi, l.font_px).ceil() as u32;
+    canvas.text((l.bar.x + l.bar.w).saturating_sub(hi_w), below, &hi, l.font_px);
+}
+
+/// Advance width of `text` at `px`.
+pub fn text_width(text: &str, px: f32) -> f32 {
+    let f = font().as_scaled(PxScale::from(px));
+    let mut w = 0.0;
+    let mut prev = None;
+    for c in text.chars() {
+        let id = f.glyph_id(c);
+        if let Some(p) = prev {
+            w += f.kern(p, id);
+        }
+        w += f.h_advance(id);
+        prev = Some(id);
+    }
+    w
+}
+
+struct Canvas<'a> {
+    rgba: &'a mut [u8],
+    size: u32,
+}
+
+impl Canvas<'_> {
+    /// Blends `c` over the pixel with opacity `a` (clipped to the frame).
+    fn put(&mut self, x: u32, y: u32, c: [u8; 3], a: f32) {
+        if x >= self.size || y >= self.size {
+            return;
+        }
+        let i = 4 * (y as usize * self.size as usize + x as usize);
+        for (dst, &src) in self.rgba[i..i + 3].iter_mut().zip(&c) {
+            let old = *dst as f32;
+            *dst = (old + (src as f32 - old) * a.clamp(0.0, 1.0)).round() as u8;
+        }
+        self.rgba[i + 3] = 255;
+    }
+
+    fn darken(&mut self, r: Rect) {
+        for y in r.y..r.y + r.h {
+            for x in r.x..r.x + r.w {
+                self.put(x, y, [0, 0, 0], PANEL_ALPHA);
+            }
+        }
+    }
+
+    /// `text` with its top (the font's ascent line) at row `top`, starting at column `left`.
+    fn text(&mut self, left: u32, top: u32, text: &str, px: f32) {
+        let scale = PxScale::from(px);
+        let f = font().as_scaled(scale);
+        let mut caret = left as f32;
+        let mut prev = None;
+        for c in text.chars() {
+            let id = f.glyph_id(c);
+            if let Some(p) = prev {
+                caret += f.kern(p, id);
+            }
+            let glyph = id.with_scale_and_position(scale, point(caret, top as f32 + f.ascent()));
+            caret += f.h_advance(id);
+            prev = Some(id);
+            let Some(outline) = font().outline_glyph(glyph) else { continue };
+            let b = outline.px_bounds();
+            let mut pixels = Vec::new();
+            outline.draw(|x, y, cov| pixels.push((b.min.x as i64 + x as i64, b.min.y as i64 + y as i64, cov)));
+            for (x, y, cov) in pixels {
+                if x >= 0 && y >= 0 && cov > 0.0 {
+                    self.put(x as u32, y as u32, TEXT, cov);
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_label_character_has_a_glyph() {
+        let labels = "t = 0123456789.\u{2212}e speed pressure density vorticity";
+        for c in labels.chars().filter(|c| *c != ' ') {
+            assert_ne!(font().glyph_id(c).0, 0, "the embedded font has no glyph for {c:?}");
+        }
+    }
+
+    #[test]
+    fn values_are_short() {
+        assert_eq!(format_value(0.0), "0");
+        assert_eq!(format_value(1.0), "1.00");
+        assert_eq!(format_value(0.5), "0.500");
+        assert_eq!(format_value(-0.25), "\u{2212}0.250");
+        assert_eq!(format_value(12.5), "12.50");
+        assert_eq!(format_value(250.0), "250");
+        assert_eq!(format_value(1.5e-3), "1.50e\u{2212}3");
+        assert_eq!(format_value(2.0e5), "2.00e5");
+    }
+
+    #[test]
+    fn layout_fits_and_the_bar_shows_the_map() {
+        for size in [64, 128, 257, 1024] {
+            let l = Layout::new(size);
+            for r in [l.time_panel, l.bar_panel, l.bar] {
+                assert!(r.x + r.w <= size && r.y + r.h <= size, "{size}: {r:?} outside the frame");
+            }
+            assert!(l.bar_panel.contains(l.bar.x, l.bar.y) && l.bar.w >= 8, "{size}: {l:?}");
+            assert!(l.time_panel.y + l.time_panel.h < l.bar_panel.y, "{size}: panels overlap");
+        }
+        let size = 200;
+        let mut rgba = vec![20u8; 4 * size * size];
+        let text = OverlayText { t: 1.5, quantity: "pressure", map: Colormap::Turbo, range: [-0.5, 0.5] };
+        draw(&mut rgba, size as u32, &text);
+        let l = Layout::new(size as u32);
+        let px = |x: u32, y: u32| {
+            let i = 4 * (y as usize * size + x as usize);
+            [rgba[i], rgba[i + 1], rgba[i + 2]]
+        };
+        for dx in [0, l.bar.w / 2, l.bar.w - 1] {
+            let want = colormap::rgb8(Colormap::Turbo, (dx as f32 + 0.5) / l.bar.w as f32);
+            assert_eq!(px(l.bar.x + dx, l.bar.y + l.bar.h / 2), want);
+        }
+        // Text is light on the darkened panel; outside the panels nothing changed.
+        let panel = l.time_panel;
+        let bright = (panel.y..panel.y + panel.h)
+            .flat_map(|y| (panel.x..panel.x + panel.w).map(move |x| (x, y)))
+            .filter(|&(x, y)| px(x, y)[0] > 128)
+            .count();
+        assert!(bright > 10, "the time label is drawn ({bright} light pixels)");
+        assert_eq!(px(size as u32 - 1, 0), [20, 20, 20]);
+        assert_eq!(px(size as u32 / 2, size as u32 / 2), [20, 20, 20]);
+    }
+}
