@@ -22,7 +22,8 @@ use image::{ExtendedColorType, ImageEncoder, RgbaImage};
 use serde_json::Value;
 
 /// The golden run.
-const GOLDEN_ARGS: [&str; 6] = ["--particles", "1500", "--frames", "11", "--size", "256"];
+/// The references show the particles alone: the overlay is tested in tests/outputs.rs.
+const GOLDEN_ARGS: [&str; 7] = ["--particles", "1500", "--frames", "11", "--size", "256", "--no-overlay"];
 /// The frames kept as references.
 const GOLDEN_FRAMES: [u32; 2] = [0, 10];
 /// Largest reference file we are willing to commit.

@@ -1,0 +1,376 @@
+//! The outputs beside the PNGs, end to end: the colour field on the GPU (vorticity and
+//! density against the analytic vortex, pressure against the solver's), colour maps and
+//! ranges in the frames and in run.json, the overlay (present, absent, where `Layout`
+//! says), the VTK series read back with a hand-written reader of the VTK XML format and
+//! held against `Simulation::read_state`, and the MP4 probed with ffprobe.
+
+mod common;
+
+use std::path::Path;
+use std::process::Command;
+
+use common::{gpu, iisph, run, stderr, taylor_green, Scratch};
+use iisph::config::SimInput;
+use iisph::gpu::util::read_buffer;
+use iisph::render::color::{ColorBy, ColorChoice, ColorRange, Colormap};
+use iisph::render::colormap;
+use iisph::render::field::ColorField;
+use iisph::render::overlay::Layout;
+use iisph::sim::{Field, Simulation};
+use serde_json::Value;
+
+fn read_json(path: &Path) -> Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+fn decode(path: &Path) -> image::RgbaImage {
+    image::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display())).to_rgba8()
+}
+
+/// The colour field of `sim`'s current state, by original particle id, and its range.
+fn field_by_id(sim: &mut Simulation, choice: ColorChoice, prepare: bool) -> (Vec<f32>, [f32; 2], Vec<f32>) {
+    let gpu = gpu();
+    let colors = ColorField::new(gpu, sim, choice, true);
+    if prepare {
+        colors.prepare(gpu, sim);
+    }
+    let mut encoder = gpu.device.create_command_encoder(&Default::default());
+    colors.encode(&mut encoder, sim.current_set());
+    gpu.queue.submit([encoder.finish()]);
+    let range = colors.read_range(gpu).unwrap();
+    let n = sim.count() as usize;
+    let by_slot = |b: &wgpu::Buffer| -> Vec<f32> {
+        bytemuck::cast_slice(&read_buffer(&gpu.device, &gpu.queue, b)[..4 * n]).to_vec()
+    };
+    let (field, rho) = (by_slot(&colors.field), by_slot(&colors.rho));
+    let mut out = (vec![0.0; n], vec![0.0; n]);
+    for (slot, id) in sim.read_ids(gpu).into_iter().enumerate() {
+        out.0[id as usize] = field[slot];
+        out.1[id as usize] = rho[slot];
+    }
+    (out.0, range, out.1)
+}
+
+#[test]
+fn vorticity_density_and_pressure_fields_are_right() {
+    let (_, mut sim) = taylor_green(SimInput { particles: 1024, ..Default::default() });
+    let auto = |by| ColorChoice { by, map: Colormap::Viridis, range: ColorRange::Auto };
+    let (w, range, rho) = field_by_id(&mut sim, auto(ColorBy::Vorticity), true);
+    let state = sim.read_state(gpu());
+    let mut worst = 0.0f64;
+    for (id, x) in state.pos.iter().enumerate() {
+        let exact = 2.0 * (x[0] as f64).sin() * (x[1] as f64).sin();
+        worst = worst.max((w[id] as f64 - exact).abs());
+    }
+    // The SPH curl on the 32² lattice (h = 1.3 dx) smooths sin by about (kh)²/10.
+    assert!(worst < 0.04, "vorticity: largest error {worst} against ω = 2 sin x sin y (peak 2)");
+    let lo = w.iter().copied().fold(f32::INFINITY, f32::min);
+    let hi = w.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+    assert_eq!(range, [lo, hi], "auto range = min/max of the field");
+    assert!(hi > 1.9 && lo < -1.9, "{range:?}");
+    for (id, r) in rho.iter().enumerate() {
+        assert!((r - 1.0).abs() < 1e-3, "summation density of particle {id} on the lattice: {r}");
+    }
+
+    sim.step(gpu(), 5);
+    let fixed = ColorChoice { by: ColorBy::Pressure, map: Colormap::Turbo, range: ColorRange::Fixed(-0.5, 0.25) };
+    let (p, range, _) = field_by_id(&mut sim, fixed, false);
+    assert_eq!(range, [-0.5, 0.25], "a fixed range is passed through");
+    assert_eq!(p, sim.read_scalar(gpu(), Field::Pressure), "pressure field = the solver's p");
+    assert!(p.iter().any(|v| *v != 0.0));
+    let (rho_now, _, rho) = field_by_id(&mut sim, auto(ColorBy::Density), false);
+    assert_eq!(rho_now, rho, "density field = the summation density buffer");
+    assert!(rho.iter().all(|r| (r - 1.0).abs() < 5e-3), "density after 5 substeps stays near ρ0");
+}
+
+/// |v| = sqrt(sin²x cos²y + cos²x sin²y) at lattice site (i, j) of an n×n lattice.
+fn lattice_speed(i: usize, j: usize, n: usize) -> f64 {
+    let l = std::f64::consts::TAU;
+    let (x, y) = ((i as f64 + 0.5) * l / n as f64, (j as f64 + 0.5) * l / n as f64);
+    ((x.sin() * y.cos()).powi(2) + (x.cos() * y.sin()).powi(2)).sqrt()
+}
+
+/// Renders `iisph render --particles 256 --size SIZE ARGS --out DIR -q`, which must succeed.
+fn render(dir: &Scratch, size: u32, args: &[&str]) -> Value {
+    let size = size.to_string();
+    let mut all = vec!["render", "--particles", "256", "--size", &size, "--out", dir.arg(), "-q"];
+    all.extend_from_slice(args);
+    let o = run(&all);
+    assert!(o.status.success(), "iisph {}: {}", all.join(" "), stderr(&o));
+    read_json(&dir.path().join("run.json"))
+}
+
+#[test]
+fn colour_maps_and_ranges_reach_the_frames_and_run_json() {
+    let dir = Scratch::new("outputs-turbo");
+    let size = 128u32;
+    let j = render(&dir, size, &["--frames", "1", "--colormap", "turbo", "--no-overlay"]);
+    assert_eq!(j["render"]["colormap"], "turbo");
+    assert_eq!(j["render"]["color_by"], "speed");
+    assert_eq!(j["render"]["range"], serde_json::json!([0.0, 1.0]));
+    assert_eq!(j["render"]["overlay"], false);
+    let img = decode(&dir.path().join("frame_00000.png"));
+    // Frame 0 is the 16² lattice with the initial speed |v| = sqrt(sin²x cos²y + cos²x sin²y).
+    let l = std::f64::consts::TAU;
+    let mut worst = 0i32;
+    for j in 0..16 {
+        for i in 0..16 {
+            let (x, y) = ((i as f64 + 0.5) * l / 16.0, (j as f64 + 0.5) * l / 16.0);
+            let speed = lattice_speed(i, j, 16);
+            let want = colormap::rgb8(Colormap::Turbo, speed as f32);
+            let px = img.get_pixel((x / l * size as f64) as u32, ((1.0 - y / l) * size as f64) as u32);
+            for c in 0..3 {
+                worst = worst.max((px[c] as i32 - want[c] as i32).abs());
+            }
+        }
+    }
+    assert!(worst <= 2, "disc centres differ from turbo(|v|) by up to {worst} levels");
+
+    let auto = Scratch::new("outputs-auto");
+    let j = render(&auto, 32, &["--frames", "2", "--range", "auto", "--no-overlay"]);
+    assert_eq!(j["render"]["range"], "auto");
+    let r0: Vec<f64> = j["frames"][0]["color_range"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+    // Frame 0: the 16² lattice's smallest and largest initial speed.
+    let speeds: Vec<f64> = (0..256).map(|k| lattice_speed(k % 16, k / 16, 16)).collect();
+    let (lo, hi) = (speeds.iter().copied().fold(f64::INFINITY, f64::min), speeds.iter().copied().fold(0.0, f64::max));
+    assert!((r0[0] - lo).abs() < 1e-5 && (r0[1] - hi).abs() < 1e-5, "frame 0 auto range {r0:?}, lattice [{lo}, {hi}]");
+    let fixed = Scratch::new("outputs-fixed");
+    let j = render(&fixed, 32, &["--frames", "1", "--color-by", "density", "--range", "0.99:1.01"]);
+    assert_eq!(j["render"]["range"], serde_json::json!([0.99, 1.01]));
+    assert_eq!(j["frames"][0]["color_range"], serde_json::json!([0.99, 1.01]));
+}
+
+#[test]
+fn the_overlay_is_drawn_where_the_layout_says_unless_turned_off() {
+    let (on, off) = (Scratch::new("outputs-overlay-on"), Scratch::new("outputs-overlay-off"));
+    let size = 160u32;
+    let j_on = render(&on, size, &["--frames", "2", "--colormap", "viridis"]);
+    let j_off = render(&off, size, &["--frames", "2", "--no-overlay"]);
+    assert_eq!(
+        (j_on["render"]["overlay"].clone(), j_off["render"]["overlay"].clone()),
+        (Value::Bool(true), Value::Bool(false))
+    );
+    let l = Layout::new(size);
+    let mut time_labels = Vec::new();
+    for k in 0..2 {
+        let name = format!("frame_{k:05}.png");
+        let (a, b) = (decode(&on.path().join(&name)), decode(&off.path().join(&name)));
+        let mut changed_inside = 0;
+        for (x, y, pa) in a.enumerate_pixels() {
+            let pb = b.get_pixel(x, y);
+            let inside = l.time_panel.contains(x, y) || l.bar_panel.contains(x, y);
+            if !inside {
+                assert_eq!(pa, pb, "frame {k}: pixel ({x}, {y}) outside the overlay changed");
+            } else if pa != pb {
+                changed_inside += 1;
+            }
+        }
+        let panels = (l.time_panel.w * l.time_panel.h + l.bar_panel.w * l.bar_panel.h) as usize;
+        assert!(changed_inside > panels * 9 / 10, "frame {k}: only {changed_inside} of {panels} panel pixels changed");
+        for dx in 0..l.bar.w {
+            let want = colormap::rgb8(Colormap::Viridis, (dx as f32 + 0.5) / l.bar.w as f32);
+            let p = a.get_pixel(l.bar.x + dx, l.bar.y + l.bar.h / 2);
+            assert_eq!([p[0], p[1], p[2]], want, "frame {k}: colour bar column {dx}");
+        }
+        let r = l.time_panel;
+        time_labels.push(
+            (r.y..r.y + r.h)
+                .flat_map(|y| (r.x..r.x + r.w).map(move |x| (x, y)))
+                .map(|(x, y)| *a.get_pixel(x, y))
+                .collect::<Vec<_>>(),
+        );
+    }
+    assert_ne!(time_labels[0], time_labels[1], "the time label changes from t = 0 to the next frame");
+}
+
+/// One `<DataArray>` of a VTK XML file: its attributes and values.
+#[derive(Debug)]
+struct DataArray {
+    section: String,
+    ty: String,
+    components: usize,
+    values: Vec<String>,
+}
+
+fn attr(tag: &str, name: &str) -> Option<String> {
+    let key = format!(" {name}=\"");
+    let at = tag.find(&key)? + key.len();
+    Some(tag[at..at + tag[at..].find('"')?].to_string())
+}
+
+/// A reader of the ASCII VTK XML UnstructuredGrid format (VTK file formats, "XML File
+/// Formats"): the Piece's point and cell counts and every DataArray by Name, with the
+/// section (PointData, Points, Cells, FieldData) it sits in.
+fn read_vtu(path: &Path) -> (usize, usize, std::collections::HashMap<String, DataArray>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    assert!(text.starts_with("<?xml"), "{}: not XML", path.display());
+    let root = &text[text.find("<VTKFile").expect("a VTKFile element")..];
+    assert_eq!(attr(&root[..root.find('>').unwrap()], "type").as_deref(), Some("UnstructuredGrid"));
+    let piece = &text[text.find("<Piece").expect("a Piece")..];
+    let piece_tag = &piece[..piece.find('>').unwrap()];
+    let points: usize = attr(piece_tag, "NumberOfPoints").unwrap().parse().unwrap();
+    let cells: usize = attr(piece_tag, "NumberOfCells").unwrap().parse().unwrap();
+    let mut arrays = std::collections::HashMap::new();
+    let mut rest = text.as_str();
+    let mut offset = 0;
+    while let Some(at) = rest.find("<DataArray") {
+        let tag_end = at + rest[at..].find('>').unwrap();
+        let tag = &rest[at..tag_end];
+        let body_end = tag_end + rest[tag_end..].find("</DataArray>").expect("a closed DataArray");
+        let body = &rest[tag_end + 1..body_end];
+        let before = &text[..offset + at];
+        let section = ["PointData", "Points", "Cells", "FieldData"]
+            .into_iter()
+            .filter(|s| before.rfind(&format!("<{s}")) > before.rfind(&format!("</{s}>")))
+            .max_by_key(|s| before.rfind(&format!("<{s}")))
+            .unwrap_or("?")
+            .to_string();
+        assert_eq!(attr(tag, "format").as_deref(), Some("ascii"));
+        let a = DataArray {
+            section,
+            ty: attr(tag, "type").unwrap(),
+            components: attr(tag, "NumberOfComponents").map(|c| c.parse().unwrap()).unwrap_or(1),
+            values: body.split_whitespace().map(str::to_string).collect(),
+        };
+        arrays.insert(attr(tag, "Name").unwrap(), a);
+        offset += body_end;
+        rest = &text[offset..];
+    }
+    (points, cells, arrays)
+}
+
+fn floats(a: &DataArray) -> Vec<f32> {
+    a.values.iter().map(|v| v.parse().unwrap()).collect()
+}
+
+#[test]
+fn vtk_files_read_back_with_the_simulations_values() {
+    let dir = Scratch::new("outputs-vtk");
+    let j = render(&dir, 32, &["--frames", "3", "--vtk", "--color-by", "vorticity"]);
+    assert_eq!(j["render"]["vtk"], true);
+    let pvd = std::fs::read_to_string(dir.path().join("frames.pvd")).unwrap();
+    assert!(pvd.contains("<VTKFile type=\"Collection\""), "{pvd}");
+    let sets: Vec<&str> = pvd.lines().filter(|l| l.trim_start().starts_with("<DataSet")).collect();
+    assert_eq!(sets.len(), 3, "{pvd}");
+    let (cfg, mut sim) = taylor_green(SimInput { particles: 256, ..Default::default() });
+    let n = cfg.count as usize;
+    for (k, set) in sets.iter().enumerate() {
+        let t: f64 = attr(set, "timestep").unwrap().parse().unwrap();
+        assert_eq!(Value::from(t), j["frames"][k]["t"], "frame {k}: the .pvd's time is run.json's");
+        let file = attr(set, "file").unwrap();
+        assert_eq!(file, format!("frame_{k:05}.vtu"));
+        let (points, cells, arrays) = read_vtu(&dir.path().join(&file));
+        assert_eq!((points, cells), (n, n));
+        let want = [
+            ("Points", "Points", "Float32", 3),
+            ("velocity", "PointData", "Float32", 3),
+            ("pressure", "PointData", "Float32", 1),
+            ("density", "PointData", "Float32", 1),
+            ("id", "PointData", "UInt32", 1),
+            ("connectivity", "Cells", "Int64", 1),
+            ("offsets", "Cells", "Int64", 1),
+            ("types", "Cells", "UInt8", 1),
+            ("TimeValue", "FieldData", "Float64", 1),
+        ];
+        for (name, section, ty, comps) in want {
+            let a = arrays.get(name).unwrap_or_else(|| panic!("frame {k}: no {name} array"));
+            assert_eq!((a.section.as_str(), a.ty.as_str(), a.components), (section, ty, comps), "frame {k}: {name}");
+            let tuples = if name == "TimeValue" { 1 } else { n };
+            assert_eq!(a.values.len(), tuples * comps, "frame {k}: {name} has {} values", a.values.len());
+        }
+        assert!(arrays["types"].values.iter().all(|v| v == "1"), "VTK_VERTEX cells");
+        assert_eq!(arrays["offsets"].values.last().unwrap(), &n.to_string());
+        if k > 0 {
+            sim.step(gpu(), cfg.substeps);
+        }
+        let state = sim.read_state(gpu());
+        let (x, v) = (floats(&arrays["Points"]), floats(&arrays["velocity"]));
+        for id in 0..n {
+            assert_eq!(
+                [x[3 * id], x[3 * id + 1], x[3 * id + 2]],
+                [state.pos[id][0], state.pos[id][1], 0.0],
+                "frame {k} x of {id}"
+            );
+            assert_eq!(
+                [v[3 * id], v[3 * id + 1], v[3 * id + 2]],
+                [state.vel[id][0], state.vel[id][1], 0.0],
+                "frame {k} v of {id}"
+            );
+        }
+        let p = floats(&arrays["pressure"]);
+        if k == 0 {
+            assert!(p.iter().all(|p| *p == 0.0), "no pressure before the first solve");
+        } else {
+            assert_eq!(p, sim.read_scalar(gpu(), Field::Pressure), "frame {k}: pressure");
+        }
+        let rho = floats(&arrays["density"]);
+        assert!(rho.iter().all(|r| (r - 1.0).abs() < 5e-3), "frame {k}: density near ρ0: {:?}", &rho[..4]);
+    }
+}
+
+fn ffprobe(path: &Path) -> Value {
+    let out = Command::new("ffprobe")
+        .args(["-v", "error", "-select_streams", "v:0", "-count_frames", "-show_entries"])
+        .args(["stream=codec_name,pix_fmt,width,height,nb_read_frames,r_frame_rate", "-of", "json"])
+        .arg(path)
+        .output()
+        .expect("ffprobe (from ffmpeg) is needed for the video test: apt-get install ffmpeg (.ci/run does)");
+    assert!(out.status.success(), "ffprobe failed: {}", String::from_utf8_lossy(&out.stderr));
+    serde_json::from_slice::<Value>(&out.stdout).unwrap()["streams"][0].clone()
+}
+
+#[test]
+fn the_video_is_h264_with_every_frame() {
+    let dir = Scratch::new("outputs-video");
+    std::fs::create_dir_all(dir.path()).unwrap();
+    let video = dir.path().join("tg.mp4");
+    let out = dir.path().join("run");
+    let o = run(&[
+        "render",
+        "--particles",
+        "256",
+        "--frames",
+        "7",
+        "--size",
+        "33",
+        "--fps",
+        "24",
+        "--video",
+        video.to_str().unwrap(),
+        "--no-png",
+        "--out",
+        out.to_str().unwrap(),
+        "-q",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = ffprobe(&video);
+    assert_eq!(s["codec_name"], "h264");
+    assert_eq!(s["pix_fmt"], "yuv420p");
+    assert_eq!((s["width"].clone(), s["height"].clone()), (Value::from(34), Value::from(34)), "33² padded to even");
+    assert_eq!(s["nb_read_frames"], "7");
+    assert_eq!(s["r_frame_rate"], "24/1");
+    let j = read_json(&out.join("run.json"));
+    assert_eq!(j["summary"]["frames_written"], 7);
+    assert_eq!(j["render"]["png"], false);
+    let names: Vec<String> =
+        std::fs::read_dir(&out).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    assert_eq!(names, ["run.json"], "--no-png writes no frame files");
+    assert!(!dir.path().join(".tg.mp4.tmp").exists());
+}
+
+#[test]
+fn video_and_output_refusals() {
+    let dir = Scratch::new("outputs-no-ffmpeg");
+    let o = iisph()
+        .env("IISPH_FFMPEG", "/nonexistent/ffmpeg")
+        .args(["render", "--particles", "256", "--video", "x.mp4", "--out", dir.arg(), "-q"])
+        .output()
+        .unwrap();
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("--video needs ffmpeg") && err.contains("/nonexistent/ffmpeg"), "{err}");
+    assert!(!dir.path().exists());
+    common::assert_refused("outputs-no-png", &["--no-png"], &["--no-png leaves nothing to write"]);
+    common::assert_refused("outputs-bad-range", &["--range", "1:0"], &["--range", "below its high end"]);
+    common::assert_refused("outputs-video-dir", &["--video", "/nonexistent-dir/x.mp4"], &["does not exist"]);
+}

@@ -1,0 +1,154 @@
+//! Scene files end to end: a run.json fed back with `--scene` reproduces the run's frames
+//! byte for byte; the command line overrides the file; unknown keys, wrong types and
+//! refused values are errors naming the key and the line (exit code 2, nothing written);
+//! assets/scenes/taylor_green.toml names every flag of `render` and `validate` and runs.
+
+mod common;
+
+use std::path::Path;
+
+use common::{assert_refused, run, stderr, Scratch};
+use serde_json::Value;
+
+fn read_json(path: &Path) -> Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+fn frames(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut out: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "png"))
+        .map(|p| (p.file_name().unwrap().to_string_lossy().into_owned(), std::fs::read(&p).unwrap()))
+        .collect();
+    out.sort();
+    out
+}
+
+#[test]
+fn run_json_as_a_scene_reproduces_the_frames() {
+    let a = Scratch::new("scene-a");
+    let b = Scratch::new("scene-b");
+    let args = [
+        "render",
+        "--particles",
+        "256",
+        "--frames",
+        "3",
+        "--size",
+        "48",
+        "--viscosity",
+        "0.05",
+        "--remesh-interval",
+        "4",
+        "--color-by",
+        "pressure",
+        "--colormap",
+        "turbo",
+        "--out",
+        a.arg(),
+        "-q",
+    ];
+    assert!(run(&args).status.success());
+    let json_a = a.path().join("run.json");
+    let out = run(&["render", "--scene", json_a.to_str().unwrap(), "--out", b.arg(), "-q"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let (ja, jb) = (read_json(&json_a), read_json(&b.path().join("run.json")));
+    assert_eq!(ja["arguments"], jb["arguments"]);
+    assert_eq!(ja["arguments"]["viscosity"], "0.05");
+    assert_eq!(ja["arguments"]["color-by"], "pressure");
+    assert!(ja["arguments"].get("out").is_none(), "the output folder is not part of the scene");
+    assert_eq!(ja["parameters"], jb["parameters"]);
+    assert_eq!(ja["render"], jb["render"]);
+    let (fa, fb) = (frames(a.path()), frames(b.path()));
+    assert_eq!(fa.len(), 3);
+    assert!(fa == fb, "the frames of the run and of its run.json as a scene differ");
+}
+
+#[test]
+fn the_command_line_overrides_the_scene() {
+    let dir = Scratch::new("scene-override");
+    std::fs::create_dir_all(dir.path()).unwrap();
+    let scene = dir.path().join("s.toml");
+    std::fs::write(
+        &scene,
+        "particles = 300\nviscosity = 0.02\n[render]\nframes = 3\nsize = 40\ncolor-by = \"density\"\n",
+    )
+    .unwrap();
+    let out_dir = dir.path().join("run");
+    let o =
+        run(&["render", "--scene", scene.to_str().unwrap(), "--frames", "2", "--out", out_dir.to_str().unwrap(), "-q"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let j = read_json(&out_dir.join("run.json"));
+    assert_eq!(j["render"]["frames"], 2, "--frames on the command line wins");
+    assert_eq!(j["render"]["size"], 40);
+    assert_eq!(j["render"]["color_by"], "density");
+    assert_eq!(j["render"]["range"], "auto");
+    assert_eq!(j["parameters"]["requested_particles"], 300);
+    assert_eq!(j["parameters"]["nu"], 0.02);
+}
+
+#[test]
+fn scene_errors_name_the_key_and_the_line() {
+    let dir = Scratch::new("scene-errors");
+    std::fs::create_dir_all(dir.path()).unwrap();
+    let cases: [(&str, &[&str]); 6] = [
+        ("particles = 300\n\nparticels = 5\n", &["line 3", "unknown key `particels`", "remesh-interval"]),
+        ("particles = \"many\"\n", &["line 1", "key `particles`", "invalid value 'many'"]),
+        ("size = 64\nparticles = 2.5\n", &["line 2", "key `particles`", "invalid value '2.5'"]),
+        ("vtk = \"yes\"\n", &["line 1", "key `vtk`", "expected true or false"]),
+        ("[render]\nremedy = \"nope\"\n", &["line 2", "key `remedy`", "possible values"]),
+        ("[validate]\nsize = 64\n", &["line 2", "unknown key `size` for `validate`"]),
+    ];
+    for (k, (text, needles)) in cases.iter().enumerate() {
+        let scene = dir.path().join(format!("bad{k}.toml"));
+        std::fs::write(&scene, text).unwrap();
+        let mut want = vec!["scene file", scene.to_str().unwrap()];
+        want.extend_from_slice(needles);
+        assert_refused(&format!("scene-bad{k}"), &["--scene", scene.to_str().unwrap()], &want);
+    }
+    let missing = dir.path().join("missing.toml");
+    assert_refused("scene-missing", &["--scene", missing.to_str().unwrap()], &["cannot read scene file"]);
+}
+
+/// The long flags of `iisph <command> --help`.
+fn long_flags(command: &str) -> Vec<String> {
+    let out = run(&[command, "--help"]);
+    let help = String::from_utf8(out.stdout).unwrap();
+    help.lines()
+        .map(str::trim_start)
+        .filter(|l| l.starts_with('-'))
+        .filter_map(|l| l.split_whitespace().find(|w| w.starts_with("--")))
+        .map(|w| w.trim_start_matches("--").trim_end_matches(',').to_string())
+        .filter(|f| f != "help" && f != "scene")
+        .collect()
+}
+
+#[test]
+fn the_example_scene_names_every_flag_and_runs() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenes/taylor_green.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let keys: Vec<&str> = text
+        .lines()
+        .map(|l| l.trim_start_matches(['#', ' ']))
+        .filter_map(|l| l.split_once(" = ").map(|(k, _)| k.trim()))
+        .collect();
+    for command in ["render", "validate"] {
+        let flags = long_flags(command);
+        assert!(flags.len() > 15, "{command} --help lists {flags:?}");
+        for f in flags {
+            assert!(keys.contains(&f.as_str()), "assets/scenes/taylor_green.toml does not document `{f}` of {command}");
+        }
+    }
+    let dir = Scratch::new("scene-example");
+    let scene = path.to_str().unwrap();
+    let o =
+        run(&["render", "--scene", scene, "--particles", "256", "--frames", "1", "--size", "32", "--out", dir.arg()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let j = read_json(&dir.path().join("run.json"));
+    assert_eq!(j["arguments"]["remedy"], "remesh");
+    assert_eq!(j["arguments"]["tolerance"], "0.001");
+    let v = Scratch::new("scene-example-validate");
+    let o = run(&["validate", "--scene", scene, "--particles", "256", "--duration", "0.02", "--out", v.arg()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}
