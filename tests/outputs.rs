@@ -323,8 +323,9 @@ fn ffprobe(path: &Path) -> Value {
 fn the_video_is_h264_with_every_frame() {
     let dir = Scratch::new("outputs-video");
     std::fs::create_dir_all(dir.path()).unwrap();
-    let video = dir.path().join("tg.mp4");
+    // Into the run's own folder, which does not exist before the run.
     let out = dir.path().join("run");
+    let video = out.join("tg.mp4");
     let o = run(&[
         "render",
         "--particles",
@@ -352,10 +353,10 @@ fn the_video_is_h264_with_every_frame() {
     let j = read_json(&out.join("run.json"));
     assert_eq!(j["summary"]["frames_written"], 7);
     assert_eq!(j["render"]["png"], false);
-    let names: Vec<String> =
+    let mut names: Vec<String> =
         std::fs::read_dir(&out).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
-    assert_eq!(names, ["run.json"], "--no-png writes no frame files");
-    assert!(!dir.path().join(".tg.mp4.tmp").exists());
+    names.sort();
+    assert_eq!(names, ["run.json", "tg.mp4"], "--no-png writes no frame files, and no temporary is left");
 }
 
 #[test]

@@ -16,8 +16,9 @@ pub fn ffmpeg_program() -> PathBuf {
     std::env::var_os("IISPH_FFMPEG").map(PathBuf::from).unwrap_or_else(|| PathBuf::from("ffmpeg"))
 }
 
-/// Refuses a video run before it starts: ffmpeg must run, and FILE's folder must exist.
-pub fn check(path: &Path, fps: u32) -> Result<(), String> {
+/// Refuses a video run before it starts: ffmpeg must run, and FILE's folder must exist
+/// or be `run_dir` (the run's folder, created later).
+pub fn check(path: &Path, fps: u32, run_dir: &Path) -> Result<(), String> {
     if fps == 0 {
         return Err("--fps must be ≥ 1".into());
     }
@@ -33,7 +34,7 @@ pub fn check(path: &Path, fps: u32) -> Result<(), String> {
         }
     }
     let parent = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    if !parent.is_dir() {
+    if !parent.is_dir() && parent != run_dir {
         return Err(format!("--video {}: the folder {} does not exist", path.display(), parent.display()));
     }
     if path.is_dir() {
