@@ -13,6 +13,7 @@ const SHADERS: &[(&str, &str, bool)] = &[
     ("radix.wgsl", include_str!("../shaders/radix.wgsl"), true),
     ("health.wgsl", include_str!("../shaders/health.wgsl"), true),
     ("neighbor_query.wgsl", include_str!("../shaders/neighbor_query.wgsl"), true),
+    ("color_field.wgsl", include_str!("../shaders/color_field.wgsl"), true),
     ("render.wgsl", include_str!("../shaders/render.wgsl"), false),
 ];
 
