@@ -86,6 +86,20 @@ fn the_command_line_overrides_the_scene() {
     assert_eq!(j["render"]["range"], "auto");
     assert_eq!(j["parameters"]["requested_particles"], 300);
     assert_eq!(j["parameters"]["nu"], 0.02);
+
+    // A required flag (validate's --out) may come from the file.
+    let v_out = dir.path().join("validate");
+    let v_scene = dir.path().join("v.toml");
+    std::fs::write(
+        &v_scene,
+        format!("particles = 256\n[validate]\nduration = 0.02\nout = {:?}\n", v_out.to_str().unwrap()),
+    )
+    .unwrap();
+    let o = run(&["validate", "--scene", v_scene.to_str().unwrap(), "-q"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(v_out.join("metrics.csv").is_file());
+    let o = run(&["validate", "--particles", "256"]);
+    assert_eq!(o.status.code(), Some(2), "without a scene, --out is still required");
 }
 
 #[test]

@@ -230,11 +230,21 @@ fn clap_message(err: &clap::Error) -> String {
 
 /// Parses `argv` with `cli` and, when the subcommand was given `--scene FILE`, adds the
 /// file's values (those not on the command line) and parses again. Clap's own errors
-/// (bad command lines) exit as usual; scene problems are returned.
+/// (bad command lines) exit as usual; scene problems are returned. The first look for
+/// `--scene` tolerates errors, so a required flag (validate's `--out`) may come from
+/// the file; the merged command line is then parsed strictly.
 pub fn matches_with_scene(cli: &Command, argv: Vec<OsString>) -> Result<ArgMatches, SceneError> {
-    let matches = cli.clone().get_matches_from(argv.clone());
-    let Some((name, sub_matches)) = matches.subcommand() else { return Ok(matches) };
-    let Some(path) = sub_matches.try_get_one::<PathBuf>(SCENE_ARG).ok().flatten() else { return Ok(matches) };
+    let Ok(matches) = cli.clone().ignore_errors(true).try_get_matches_from(argv.clone()) else {
+        return Ok(cli.clone().get_matches_from(argv));
+    };
+    let scene = matches.subcommand().and_then(|(name, sub_matches)| {
+        let path = sub_matches.try_get_one::<PathBuf>(SCENE_ARG).ok().flatten()?;
+        Some((name.to_string(), path.clone()))
+    });
+    let Some((name, path)) = scene else { return Ok(cli.clone().get_matches_from(argv)) };
+    let path = &path;
+    let sub_matches = matches.subcommand_matches(&name).expect("the matched subcommand");
+    let name = name.as_str();
     let sub = cli.find_subcommand(name).expect("the matched subcommand exists");
     let entries = load(path)?;
     let extra = scene_args(cli, sub, sub_matches, &entries)
