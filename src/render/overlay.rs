@@ -73,6 +73,19 @@ pub fn format_value(v: f32) -> String {
     format_ascii(v).replace('-', "\u{2212}")
 }
 
+/// The labels of a range's ends: `format_value` each, or, where that would not tell them
+/// apart (a span below 1 % of their size, e.g. density 0.99976 … 1.00014), as many
+/// decimals as the span needs.
+pub fn format_range(lo: f32, hi: f32) -> [String; 2] {
+    let span = (hi - lo).abs();
+    let size = lo.abs().max(hi.abs());
+    if span > 0.0 && span.is_finite() && span < 0.01 * size {
+        let decimals = ((-span.log10()).ceil() as i32 + 1).clamp(0, 9) as usize;
+        return [lo, hi].map(|v| format!("{v:.decimals$}").replace('-', "\u{2212}"));
+    }
+    [format_value(lo), format_value(hi)]
+}
+
 fn format_ascii(v: f32) -> String {
     let a = v.abs();
     if v == 0.0 {
@@ -108,8 +121,7 @@ pub fn draw(rgba: &mut [u8], size: u32, text: &OverlayText) {
         }
     }
     let below = l.bar.y + l.bar.h + pad;
-    let lo = format_value(text.range[0]);
-    let hi = format_value(text.range[1]);
+    let [lo, hi] = format_range(text.range[0], text.range[1]);
     canvas.text(l.bar.x, below, &lo, l.font_px);
     let hi_w = text_width(&hi, l.font_px).ceil() as u32;
     canvas.text((l.bar.x + l.bar.w).saturating_sub(hi_w), below, &hi, l.font_px);
@@ -207,6 +219,11 @@ mod tests {
         assert_eq!(format_value(250.0), "250");
         assert_eq!(format_value(1.5e-3), "1.50e\u{2212}3");
         assert_eq!(format_value(2.0e5), "2.00e5");
+        assert_eq!(format_range(0.99976, 1.00014), ["0.99976", "1.00014"]);
+        assert_eq!(format_range(-1.0e-3, -0.999e-3), ["\u{2212}0.0010000", "\u{2212}0.0009990"]);
+        assert_eq!(format_range(-1.0e-3, -0.5e-3), ["\u{2212}1.00e\u{2212}3", "\u{2212}5.00e\u{2212}4"]);
+        assert_eq!(format_range(-1.02, 0.441), ["\u{2212}1.02", "0.441"]);
+        assert_eq!(format_range(0.0, 0.0), ["0", "0"]);
     }
 
     #[test]
