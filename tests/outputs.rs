@@ -12,6 +12,7 @@ use std::process::Command;
 use common::{gpu, iisph, run, stderr, taylor_green, Scratch};
 use iisph::config::SimInput;
 use iisph::gpu::util::read_buffer;
+use iisph::output::snapshot::ParticleSnapshot;
 use iisph::render::color::{ColorBy, ColorChoice, ColorRange, Colormap};
 use iisph::render::colormap;
 use iisph::render::field::ColorField;
@@ -35,9 +36,9 @@ fn field_by_id(sim: &mut Simulation, choice: ColorChoice, prepare: bool) -> (Vec
         colors.prepare(gpu, sim);
     }
     let mut encoder = gpu.device.create_command_encoder(&Default::default());
-    colors.encode(&mut encoder, sim.current_set());
+    colors.encode(&mut encoder, sim.current_set(), 0);
     gpu.queue.submit([encoder.finish()]);
-    let range = colors.read_range(gpu).unwrap();
+    let range = colors.read_range(gpu, 0).unwrap();
     let n = sim.count() as usize;
     let by_slot = |b: &wgpu::Buffer| -> Vec<f32> {
         bytemuck::cast_slice(&read_buffer(&gpu.device, &gpu.queue, b)[..4 * n]).to_vec()
@@ -81,6 +82,35 @@ fn vorticity_density_and_pressure_fields_are_right() {
     let (rho_now, _, rho) = field_by_id(&mut sim, auto(ColorBy::Density), false);
     assert_eq!(rho_now, rho, "density field = the summation density buffer");
     assert!(rho.iter().all(|r| (r - 1.0).abs() < 5e-3), "density after 5 substeps stays near ρ0");
+}
+
+#[test]
+fn a_frames_range_and_snapshot_survive_the_next_frames_submission() {
+    // What an overlapped frame loop does: frame 1 is submitted before frame 0 is read.
+    let gpu = gpu();
+    let (cfg, mut sim) = taylor_green(SimInput { particles: 256, ..Default::default() });
+    let choice = ColorChoice { by: ColorBy::Vorticity, map: Colormap::Viridis, range: ColorRange::Auto };
+    let colors = ColorField::new(gpu, &sim, choice, true);
+    let snapshot = ParticleSnapshot::new(gpu, sim.count());
+    colors.prepare(gpu, &mut sim);
+    let mut states = Vec::new();
+    for frame in 0..2u32 {
+        if frame > 0 {
+            sim.step(gpu, cfg.substeps);
+        }
+        let mut encoder = gpu.device.create_command_encoder(&Default::default());
+        colors.encode(&mut encoder, sim.current_set(), frame);
+        snapshot.encode(&mut encoder, &sim, &colors, frame);
+        gpu.queue.submit([encoder.finish()]);
+        states.push(sim.read_state(gpu));
+    }
+    let (p0, p1) = (snapshot.read(gpu, 0).unwrap(), snapshot.read(gpu, 1).unwrap());
+    assert_eq!((p0.pos.clone(), p0.vel.clone()), (states[0].pos.clone(), states[0].vel.clone()), "frame 0's snapshot");
+    assert_eq!((p1.pos.clone(), p1.vel.clone()), (states[1].pos.clone(), states[1].vel.clone()), "frame 1's snapshot");
+    assert_ne!(p0.pos, p1.pos);
+    assert!(p0.pressure.iter().all(|p| *p == 0.0) && p1.pressure.iter().any(|p| *p != 0.0));
+    let (r0, r1) = (colors.read_range(gpu, 0).unwrap(), colors.read_range(gpu, 1).unwrap());
+    assert!(r0 != r1 && r0[1] > 1.5 && r1[1] > 1.5, "frame ranges {r0:?} {r1:?}");
 }
 
 /// |v| = sqrt(sin²x cos²y + cos²x sin²y) at lattice site (i, j) of an n×n lattice.

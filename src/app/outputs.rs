@@ -1,16 +1,19 @@
-//! `FrameOutputs`: everything `render` does with a finished frame, behind one `submit`
-//! and one `finish` — the colour range of the frame (read back when automatic), the
-//! overlay drawn into the bytes, then the sinks: PNG (`output::frames`, worker threads),
-//! VTK (`output::vtk`, with the particle data read back from the GPU) and MP4
-//! (`output::video`, piped to ffmpeg).
+//! `FrameOutputs`: everything `render` does with a frame besides drawing it, behind
+//! `encode` (in the frame's submission: the colour pass and, for VTK, the copy of the
+//! particle arrays), `submit` (with the read-back pixels: the colour range, read back
+//! when automatic, the overlay drawn into the bytes, then the sinks — PNG
+//! (`output::frames`, worker threads), VTK (`output::vtk`) and MP4 (`output::video`,
+//! piped to ffmpeg)) and `finish`. What `submit(k)` reads on the GPU was copied by
+//! `encode(k)` into buffers kept by frame parity, so frame k may be submitted after
+//! frame k + 1 was encoded and submitted.
 
 use std::path::{Path, PathBuf};
 
-use crate::gpu::util::read_buffers;
 use crate::gpu::Gpu;
 use crate::output::frames::FinishReport;
+use crate::output::snapshot::ParticleSnapshot;
 use crate::output::video::VideoWriter;
-use crate::output::vtk::{self, Particles, VtkSeries};
+use crate::output::vtk::{self, VtkSeries};
 use crate::output::FrameWriter;
 use crate::render::color::ColorRange;
 use crate::render::field::ColorField;
@@ -43,15 +46,23 @@ pub struct FrameOutputs {
     choice: OutputChoice,
     size: u32,
     png: Option<FrameWriter>,
-    vtk: Option<VtkSeries>,
+    vtk: Option<(VtkSeries, ParticleSnapshot)>,
     video: Option<VideoWriter>,
     /// Frames every sink took.
     submitted: Vec<u32>,
 }
 
 impl FrameOutputs {
-    /// Starts the sinks (the folder exists; ffmpeg was checked before).
-    pub fn new(dir: &Path, size: u32, choice: OutputChoice, threads: usize) -> anyhow::Result<FrameOutputs> {
+    /// Starts the sinks for frames of `size`² pixels and `particles` particles (the folder
+    /// exists; ffmpeg was checked before).
+    pub fn new(
+        gpu: &Gpu,
+        dir: &Path,
+        size: u32,
+        particles: u32,
+        choice: OutputChoice,
+        threads: usize,
+    ) -> anyhow::Result<FrameOutputs> {
         let video = match &choice.video {
             Some(path) => Some(VideoWriter::start(path, size, choice.fps)?),
             None => None,
@@ -60,7 +71,7 @@ impl FrameOutputs {
             dir: dir.to_path_buf(),
             size,
             png: choice.png.then(|| FrameWriter::new(dir, threads)),
-            vtk: choice.vtk.then(|| VtkSeries::new(dir)),
+            vtk: choice.vtk.then(|| (VtkSeries::new(dir), ParticleSnapshot::new(gpu, particles))),
             video,
             choice,
             submitted: Vec::new(),
@@ -78,12 +89,21 @@ impl FrameOutputs {
         }
     }
 
-    /// Hands frame `index` (time `t`, read-back `rgba`) to every sink; `colors` drew it
-    /// from `sim`'s current state. Returns the colour range the frame shows.
+    /// Records frame `index`'s GPU work besides the render pass (encode it before the
+    /// render pass, which reads the colour field): the colour pass over `sim`'s current
+    /// state and, with VTK, the copy of the particle arrays.
+    pub fn encode(&self, encoder: &mut wgpu::CommandEncoder, sim: &Simulation, colors: &ColorField, index: u32) {
+        colors.encode(encoder, sim.current_set(), index);
+        if let Some((_, snapshot)) = &self.vtk {
+            snapshot.encode(encoder, sim, colors, index);
+        }
+    }
+
+    /// Hands frame `index` (time `t`, read-back `rgba`; `encode(index)` was submitted)
+    /// to every sink. Returns the colour range the frame shows.
     pub fn submit(
         &mut self,
         gpu: &Gpu,
-        sim: &Simulation,
         colors: &ColorField,
         index: u32,
         t: f64,
@@ -92,14 +112,14 @@ impl FrameOutputs {
         let choice = colors.choice();
         let range = match choice.range {
             ColorRange::Fixed(lo, hi) => [lo, hi],
-            ColorRange::Auto => colors.read_range(gpu)?,
+            ColorRange::Auto => colors.read_range(gpu, index)?,
         };
         if self.choice.overlay {
             let text = OverlayText { t, quantity: choice.by.name(), map: choice.map, range };
             overlay::draw(&mut rgba, self.size, &text);
         }
-        if let Some(vtk) = &mut self.vtk {
-            vtk.write(index, t, &read_particles(gpu, sim, colors))?;
+        if let Some((series, snapshot)) = &mut self.vtk {
+            series.write(index, t, &snapshot.read(gpu, index)?)?;
         }
         if let Some(video) = &mut self.video {
             video.push(&rgba)?;
@@ -124,28 +144,4 @@ impl FrameOutputs {
         }
         report
     }
-}
-
-/// Position, velocity, pressure (last solve) and density (of the drawn positions, from
-/// `colors`) of every particle, by original id.
-pub fn read_particles(gpu: &Gpu, sim: &Simulation, colors: &ColorField) -> Particles {
-    let set = &sim.particles.sets[sim.current_set()];
-    let n = sim.count() as usize;
-    let parts =
-        read_buffers(&gpu.device, &gpu.queue, &[&set.pos, &set.vel, &set.id, sim.pressure_buffer(), &colors.rho]);
-    let pos: &[[f32; 2]] = bytemuck::cast_slice(&parts[0][..8 * n]);
-    let vel: &[[f32; 2]] = bytemuck::cast_slice(&parts[1][..8 * n]);
-    let ids: &[u32] = bytemuck::cast_slice(&parts[2][..4 * n]);
-    let p: &[f32] = bytemuck::cast_slice(&parts[3][..4 * n]);
-    let rho: &[f32] = bytemuck::cast_slice(&parts[4][..4 * n]);
-    let mut out =
-        Particles { pos: vec![[0.0; 2]; n], vel: vec![[0.0; 2]; n], pressure: vec![0.0; n], density: vec![0.0; n] };
-    for (slot, &id) in ids.iter().enumerate() {
-        let id = id as usize;
-        out.pos[id] = pos[slot];
-        out.vel[id] = vel[slot];
-        out.pressure[id] = p[slot];
-        out.density[id] = rho[slot];
-    }
-    out
 }

@@ -233,7 +233,7 @@ fn render_frames(
         say(opts, &format!("note: {note}"));
     }
     let threads = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1).clamp(1, 4);
-    let mut writer = match FrameOutputs::new(&dir, opts.size, opts.outputs.clone(), threads) {
+    let mut writer = match FrameOutputs::new(gpu, &dir, opts.size, cfg.count, opts.outputs.clone(), threads) {
         Ok(w) => w,
         Err(e) => {
             remove_created(created);
@@ -249,7 +249,7 @@ fn render_frames(
                 return Stop::Interrupted;
             }
             let draw = |s: &Simulation, encoder: &mut wgpu::CommandEncoder| {
-                colors.encode(encoder, s.current_set());
+                writer.encode(encoder, s, &colors, k);
                 renderer.encode(encoder, &binds[s.current_set()], s.count());
             };
             let stats = match frames.advance(gpu, &mut sim, k, draw) {
@@ -262,7 +262,7 @@ fn render_frames(
                 Err(e) => return Stop::Failed(frames.gpu_error(e).into()),
             };
             let t = k as f64 * cfg.frame_dt;
-            let range = match writer.submit(gpu, &sim, &colors, k, t, rgba) {
+            let range = match writer.submit(gpu, &colors, k, t, rgba) {
                 Ok(range) => range,
                 Err(e) => return Stop::Failed(e),
             };

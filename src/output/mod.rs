@@ -1,9 +1,11 @@
 //! What a run leaves on disk: `frames` encodes the rendered frames as PNGs on worker
-//! threads, off the GPU thread; `vtk` writes ParaView files, `video` pipes frames to
-//! ffmpeg; `run` owns the run folder and run.json.
+//! threads, off the GPU thread; `vtk` writes ParaView files (from the particle arrays
+//! `snapshot` copies out of each frame), `video` pipes frames to ffmpeg; `run` owns the
+//! run folder and run.json.
 pub mod frames;
 
 pub use frames::FrameWriter;
 pub mod run;
+pub mod snapshot;
 pub mod video;
 pub mod vtk;

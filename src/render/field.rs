@@ -2,8 +2,9 @@
 //! particle state into the scalar the discs are coloured by — speed, pressure, summation
 //! density or SPH vorticity — and its range (fixed, or each frame's min/max), on the GPU
 //! in the frame's own submission; the renderer reads both buffers (`bind_field`). The
-//! range is copied out for the host (overlay, run.json), and the density of the drawn
-//! positions stays available (VTK output).
+//! range is copied out for the host (overlay, run.json) into one of two staging buffers
+//! by frame parity, so frame k's range can still be read after frame k + 1 was
+//! submitted; the density of the drawn positions stays available (VTK output).
 
 use bytemuck::{Pod, Zeroable};
 use wgpu::util::DeviceExt;
@@ -44,7 +45,8 @@ pub struct ColorField {
     pub field: wgpu::Buffer,
     /// [lo, hi] the renderer maps onto the colour map.
     pub range: wgpu::Buffer,
-    staging: wgpu::Buffer,
+    /// By frame parity.
+    staging: [wgpu::Buffer; 2],
 }
 
 impl ColorField {
@@ -60,11 +62,13 @@ impl ColorField {
         let rho = storage(device, "color rho", 4 * n as u64);
         let field = storage(device, "color field", 4 * n as u64);
         let range = storage(device, "color range", 8);
-        let staging = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("color range staging"),
-            size: 8,
-            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
+        let staging = [0, 1].map(|_| {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("color range staging"),
+                size: 8,
+                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            })
         });
         let (auto_range, lo, hi) = match choice.range {
             ColorRange::Auto => (1, 0.0, 0.0),
@@ -127,8 +131,8 @@ impl ColorField {
     }
 
     /// Records the passes over particle set `set` (the simulation's current one) and the
-    /// copy of the range for `read_range`.
-    pub fn encode(&self, encoder: &mut wgpu::CommandEncoder, set: usize) {
+    /// copy of the range for `read_range(frame)`.
+    pub fn encode(&self, encoder: &mut wgpu::CommandEncoder, set: usize, frame: u32) {
         {
             let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
                 label: Some("color field"),
@@ -146,12 +150,13 @@ impl ColorField {
             pass.set_bind_group(0, &self.bind_reduce, &[]);
             pass.dispatch_workgroups(1, 1, 1);
         }
-        encoder.copy_buffer_to_buffer(&self.range, 0, &self.staging, 0, 8);
+        encoder.copy_buffer_to_buffer(&self.range, 0, &self.staging[frame as usize % 2], 0, 8);
     }
 
-    /// The range of the frame encoded last, after its submission: [lo, hi] as drawn.
-    pub fn read_range(&self, gpu: &Gpu) -> anyhow::Result<[f32; 2]> {
-        let bytes = try_map_and_read(&gpu.device, &self.staging)?;
+    /// The range of frame `frame`, after its submission: [lo, hi] as drawn. Valid until
+    /// frame `frame + 2` is submitted.
+    pub fn read_range(&self, gpu: &Gpu, frame: u32) -> anyhow::Result<[f32; 2]> {
+        let bytes = try_map_and_read(&gpu.device, &self.staging[frame as usize % 2])?;
         let v: &[f32] = bytemuck::cast_slice(&bytes[..8]);
         Ok([v[0], v[1]])
     }

@@ -1,0 +1,77 @@
+//! `ParticleSnapshot`: the per-particle arrays a VTK file needs (position, velocity, id,
+//! pressure, density), copied in the frame's own submission into one of two staging
+//! buffers by frame parity and read back later as `vtk::Particles` in original id order —
+//! so frame k's data can be read after frame k + 1 was already submitted.
+
+use crate::gpu::util::try_map_and_read;
+use crate::gpu::Gpu;
+use crate::output::vtk::Particles;
+use crate::render::field::ColorField;
+use crate::sim::Simulation;
+
+/// Byte offsets in a staging buffer: pos (8 n), vel (8 n), id (4 n), p (4 n), ρ (4 n).
+const PARTS: [u64; 5] = [8, 8, 4, 4, 4];
+
+pub struct ParticleSnapshot {
+    n: u32,
+    /// By frame parity.
+    staging: [wgpu::Buffer; 2],
+}
+
+impl ParticleSnapshot {
+    pub fn new(gpu: &Gpu, n: u32) -> ParticleSnapshot {
+        let size = PARTS.iter().sum::<u64>() * n as u64;
+        let staging = [0, 1].map(|_| {
+            gpu.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("particle snapshot"),
+                size,
+                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            })
+        });
+        ParticleSnapshot { n, staging }
+    }
+
+    /// Records the copies of `sim`'s current state, the last solve's pressure and the
+    /// density of `colors` (encode it first) for frame `frame`.
+    pub fn encode(&self, encoder: &mut wgpu::CommandEncoder, sim: &Simulation, colors: &ColorField, frame: u32) {
+        let set = &sim.particles.sets[sim.current_set()];
+        let sources = [&set.pos, &set.vel, &set.id, sim.pressure_buffer(), &colors.rho];
+        let staging = &self.staging[frame as usize % 2];
+        let mut at = 0;
+        for (source, bytes) in sources.into_iter().zip(PARTS) {
+            let len = bytes * self.n as u64;
+            encoder.copy_buffer_to_buffer(source, 0, staging, at, len);
+            at += len;
+        }
+    }
+
+    /// Frame `frame`'s data after its submission, by original particle id.
+    pub fn read(&self, gpu: &Gpu, frame: u32) -> anyhow::Result<Particles> {
+        let bytes = try_map_and_read(&gpu.device, &self.staging[frame as usize % 2])?;
+        let n = self.n as usize;
+        let mut parts = Vec::new();
+        let mut at = 0;
+        for b in PARTS {
+            let len = b as usize * n;
+            parts.push(&bytes[at..at + len]);
+            at += len;
+        }
+        // Copies, so no alignment of the mapped bytes is assumed.
+        let pos: Vec<[f32; 2]> = bytemuck::pod_collect_to_vec(parts[0]);
+        let vel: Vec<[f32; 2]> = bytemuck::pod_collect_to_vec(parts[1]);
+        let ids: Vec<u32> = bytemuck::pod_collect_to_vec(parts[2]);
+        let p: Vec<f32> = bytemuck::pod_collect_to_vec(parts[3]);
+        let rho: Vec<f32> = bytemuck::pod_collect_to_vec(parts[4]);
+        let mut out =
+            Particles { pos: vec![[0.0; 2]; n], vel: vec![[0.0; 2]; n], pressure: vec![0.0; n], density: vec![0.0; n] };
+        for (slot, &id) in ids.iter().enumerate() {
+            let id = id as usize;
+            out.pos[id] = pos[slot];
+            out.vel[id] = vel[slot];
+            out.pressure[id] = p[slot];
+            out.density[id] = rho[slot];
+        }
+        Ok(out)
+    }
+}
