@@ -387,6 +387,14 @@ fn the_video_is_h264_with_every_frame() {
         std::fs::read_dir(&out).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
     names.sort();
     assert_eq!(names, ["run.json", "tg.mp4"], "--no-png writes no frame files, and no temporary is left");
+    let again = dir.path().join("again");
+    let args = ["--particles", "256", "--frames", "1", "--size", "16", "--video", video.to_str().unwrap()];
+    let o = run(&[&["render"][..], &args, &["--out", again.to_str().unwrap(), "-q"]].concat());
+    assert_eq!(o.status.code(), Some(2), "an existing video is not replaced without --force");
+    assert!(stderr(&o).contains("pass --force to replace it") && !again.exists(), "{}", stderr(&o));
+    let o = run(&[&["render"][..], &args, &["--out", again.to_str().unwrap(), "-q", "--force"]].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(ffprobe(&video)["nb_read_frames"], "1", "--force replaced the video");
 }
 
 #[test]

@@ -75,7 +75,7 @@ pub fn run(opts: &RenderOptions) -> Result<RenderOutcome, AppError> {
     let dir = opts.out.clone().unwrap_or_else(|| default_run_dir(&PathBuf::from("out"), cfg.count));
     check_out_dir(&dir, opts.force).map_err(AppError::Usage)?;
     if let Some(video) = &out.video {
-        crate::output::video::check(video, out.fps, &dir).map_err(AppError::Usage)?;
+        crate::output::video::check(video, out.fps, &dir, opts.force).map_err(AppError::Usage)?;
     }
     // From here on Ctrl-C only sets a flag: before the folder exists the run then stops
     // with nothing written, afterwards it stops after the frame in flight.

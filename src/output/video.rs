@@ -16,9 +16,10 @@ pub fn ffmpeg_program() -> PathBuf {
     std::env::var_os("IISPH_FFMPEG").map(PathBuf::from).unwrap_or_else(|| PathBuf::from("ffmpeg"))
 }
 
-/// Refuses a video run before it starts: ffmpeg must run, and FILE's folder must exist
-/// or be `run_dir` (the run's folder, created later).
-pub fn check(path: &Path, fps: u32, run_dir: &Path) -> Result<(), String> {
+/// Refuses a video run before it starts: ffmpeg must run, FILE's folder must exist or be
+/// `run_dir` (the run's folder, created later), and an existing FILE is only replaced
+/// with `force`.
+pub fn check(path: &Path, fps: u32, run_dir: &Path, force: bool) -> Result<(), String> {
     if fps == 0 {
         return Err("--fps must be ≥ 1".into());
     }
@@ -39,6 +40,9 @@ pub fn check(path: &Path, fps: u32, run_dir: &Path) -> Result<(), String> {
     }
     if path.is_dir() {
         return Err(format!("--video {} is a folder", path.display()));
+    }
+    if path.exists() && !force {
+        return Err(format!("--video {} exists; choose another file or pass --force to replace it", path.display()));
     }
     Ok(())
 }

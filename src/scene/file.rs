@@ -194,8 +194,11 @@ fn check_value(arg: &clap::Arg, text: &str) -> Result<(), String> {
     let mut probe = clap::Arg::new(arg.get_id().clone())
         .long(arg.get_long().unwrap_or("value").to_string())
         .value_parser(arg.get_value_parser().clone())
-        .num_args(1)
+        .num_args(arg.get_num_args().unwrap_or(1.into()))
         .allow_hyphen_values(true);
+    if let Some(d) = arg.get_value_delimiter() {
+        probe = probe.value_delimiter(d);
+    }
     if let Some(names) = arg.get_value_names() {
         probe = probe.value_names(names.iter().cloned());
     }
@@ -271,12 +274,12 @@ pub fn effective_arguments(sub: &Command, matches: &ArgMatches) -> serde_json::M
             ArgAction::SetTrue | ArgAction::SetFalse => {
                 matches.try_get_one::<bool>(id).ok().flatten().copied().map(Into::into)
             }
-            _ => matches
-                .try_get_raw(id)
-                .ok()
-                .flatten()
-                .and_then(|mut raw| raw.next())
-                .map(|v| serde_json::Value::String(v.to_string_lossy().into_owned())),
+            // Several values (a delimited list) as one text, as on the command line.
+            _ => matches.try_get_raw(id).ok().flatten().and_then(|raw| {
+                let parts: Vec<String> = raw.map(|v| v.to_string_lossy().into_owned()).collect();
+                let sep = arg.get_value_delimiter().map(String::from).unwrap_or_else(|| " ".into());
+                (!parts.is_empty()).then(|| serde_json::Value::String(parts.join(&sep)))
+            }),
         };
         if let Some(v) = value {
             out.insert(long.to_string(), v);
@@ -303,6 +306,7 @@ mod tests {
                 .arg(Arg::new("dt").long("dt").value_parser(clap::value_parser!(f64)))
                 .arg(Arg::new("force").long("force").action(ArgAction::SetTrue))
                 .arg(Arg::new("mode").long("mode").value_parser(["a", "b"]).default_value("a"))
+                .arg(Arg::new("sizes").long("sizes").value_parser(clap::value_parser!(u32)).value_delimiter(','))
         };
         Command::new("t")
             .subcommand(sub("render").arg(Arg::new("size").long("size").value_parser(clap::value_parser!(u32))))
@@ -365,19 +369,19 @@ mod tests {
     #[test]
     fn recorded_arguments_read_back_as_a_json_scene() {
         let c = cli();
-        let m = c.clone().try_get_matches_from(["t", "render", "--dt", "0.1", "--force"]).unwrap();
+        let m = c.clone().try_get_matches_from(["t", "render", "--dt", "0.1", "--force", "--sizes", "4,5"]).unwrap();
         let (_, sub_m) = m.subcommand().unwrap();
         let rec = effective_arguments(c.find_subcommand("render").unwrap(), sub_m);
         assert_eq!(
             serde_json::Value::Object(rec.clone()),
-            serde_json::json!({"particles": "6000", "dt": "0.1", "mode": "a"})
+            serde_json::json!({"particles": "6000", "dt": "0.1", "mode": "a", "sizes": "4,5"})
         );
         let text = serde_json::to_string_pretty(&serde_json::json!({"status": "complete", "arguments": rec})).unwrap();
         let entries = parse_json(&text).unwrap();
         let fresh = c.clone().try_get_matches_from(["t", "render"]).unwrap();
         let extra =
             scene_args(&c, c.find_subcommand("render").unwrap(), fresh.subcommand().unwrap().1, &entries).unwrap();
-        assert_eq!(extra, ["--dt=0.1", "--mode=a", "--particles=6000"].map(OsString::from));
+        assert_eq!(extra, ["--dt=0.1", "--mode=a", "--particles=6000", "--sizes=4,5"].map(OsString::from));
         let e = parse_json("{\"arguments\": {\n\"dt\": [1]}}").unwrap_err();
         assert!(e.starts_with("line 2: key `dt`"), "{e}");
     }
