@@ -1,0 +1,147 @@
+//! `FrameOutputs`: everything `render` does with a frame besides drawing it, behind
+//! `encode` (in the frame's submission: the colour pass and, for VTK, the copy of the
+//! particle arrays), `submit` (with the read-back pixels: the colour range, read back
+//! when automatic, the overlay drawn into the bytes, then the sinks — PNG
+//! (`output::frames`, worker threads), VTK (`output::vtk`) and MP4 (`output::video`,
+//! piped to ffmpeg)) and `finish`. What `submit(k)` reads on the GPU was copied by
+//! `encode(k)` into buffers kept by frame parity, so frame k may be submitted after
+//! frame k + 1 was encoded and submitted.
+
+use std::path::{Path, PathBuf};
+
+use crate::gpu::Gpu;
+use crate::output::frames::FinishReport;
+use crate::output::snapshot::ParticleSnapshot;
+use crate::output::video::VideoWriter;
+use crate::output::vtk::{self, VtkSeries};
+use crate::output::FrameWriter;
+use crate::render::color::ColorRange;
+use crate::render::field::ColorField;
+use crate::render::overlay::{self, OverlayText};
+use crate::sim::Simulation;
+
+/// Which outputs a run writes.
+#[derive(Clone, Debug)]
+pub struct OutputChoice {
+    /// `frame_NNNNN.png` per frame (off with `--no-png`).
+    pub png: bool,
+    /// `frame_NNNNN.vtu` per frame and `frames.pvd`.
+    pub vtk: bool,
+    /// An MP4 file.
+    pub video: Option<PathBuf>,
+    /// Frames per second of the video.
+    pub fps: u32,
+    /// The time label and colour bar.
+    pub overlay: bool,
+}
+
+impl Default for OutputChoice {
+    fn default() -> Self {
+        OutputChoice { png: true, vtk: false, video: None, fps: 60, overlay: true }
+    }
+}
+
+pub struct FrameOutputs {
+    dir: PathBuf,
+    choice: OutputChoice,
+    size: u32,
+    png: Option<FrameWriter>,
+    vtk: Option<(VtkSeries, ParticleSnapshot)>,
+    video: Option<VideoWriter>,
+    /// Frames every sink took.
+    submitted: Vec<u32>,
+}
+
+impl FrameOutputs {
+    /// Starts the sinks for frames of `size`² pixels and `particles` particles (the folder
+    /// exists; ffmpeg was checked before).
+    pub fn new(
+        gpu: &Gpu,
+        dir: &Path,
+        size: u32,
+        particles: u32,
+        choice: OutputChoice,
+        threads: usize,
+    ) -> anyhow::Result<FrameOutputs> {
+        let video = match &choice.video {
+            Some(path) => Some(VideoWriter::start(path, size, choice.fps)?),
+            None => None,
+        };
+        Ok(FrameOutputs {
+            dir: dir.to_path_buf(),
+            size,
+            png: choice.png.then(|| FrameWriter::new(dir, threads)),
+            vtk: choice.vtk.then(|| (VtkSeries::new(dir), ParticleSnapshot::new(gpu, particles))),
+            video,
+            choice,
+            submitted: Vec::new(),
+        })
+    }
+
+    /// The file run.json lists for frame `index`: the PNG, else the .vtu, else none ("").
+    pub fn frame_file(&self, index: u32) -> String {
+        if self.choice.png {
+            FrameWriter::frame_path(&self.dir, index).file_name().unwrap().to_string_lossy().into_owned()
+        } else if self.choice.vtk {
+            vtk::frame_name(index)
+        } else {
+            String::new()
+        }
+    }
+
+    /// Records frame `index`'s GPU work besides the render pass (encode it before the
+    /// render pass, which reads the colour field): the colour pass over `sim`'s current
+    /// state and, with VTK, the copy of the particle arrays.
+    pub fn encode(&self, encoder: &mut wgpu::CommandEncoder, sim: &Simulation, colors: &ColorField, index: u32) {
+        colors.encode(encoder, sim.current_set(), index);
+        if let Some((_, snapshot)) = &self.vtk {
+            snapshot.encode(encoder, sim, colors, index);
+        }
+    }
+
+    /// Hands frame `index` (time `t`, read-back `rgba`; `encode(index)` was submitted)
+    /// to every sink. Returns the colour range the frame shows.
+    pub fn submit(
+        &mut self,
+        gpu: &Gpu,
+        colors: &ColorField,
+        index: u32,
+        t: f64,
+        mut rgba: Vec<u8>,
+    ) -> anyhow::Result<[f32; 2]> {
+        let choice = colors.choice();
+        let range = match choice.range {
+            ColorRange::Fixed(lo, hi) => [lo, hi],
+            ColorRange::Auto => colors.read_range(gpu, index)?,
+        };
+        if self.choice.overlay {
+            let text = OverlayText { t, quantity: choice.by.name(), map: choice.map, range };
+            overlay::draw(&mut rgba, self.size, &text);
+        }
+        if let Some((series, snapshot)) = &mut self.vtk {
+            series.write(index, t, &snapshot.read(gpu, index)?)?;
+        }
+        if let Some(video) = &mut self.video {
+            video.push(&rgba)?;
+        }
+        if let Some(png) = &self.png {
+            png.submit(index, self.size, self.size, rgba)?;
+        }
+        self.submitted.push(index);
+        Ok(range)
+    }
+
+    /// Waits for every sink. `written`: the frames that are whole in every output.
+    pub fn finish(self) -> FinishReport {
+        let mut report = match self.png {
+            Some(png) => png.finish_report(),
+            None => FinishReport { written: self.submitted.clone(), error: None },
+        };
+        if let Some(video) = self.video {
+            if let Err(e) = video.finish() {
+                report.error.get_or_insert(e);
+            }
+        }
+        report
+    }
+}
