@@ -36,7 +36,7 @@ impl ParticleSnapshot {
     /// density of `colors` (encode it first) for frame `frame`.
     pub fn encode(&self, encoder: &mut wgpu::CommandEncoder, sim: &Simulation, colors: &ColorField, frame: u32) {
         let set = &sim.particles.sets[sim.current_set()];
-        let sources = [&set.pos, &set.vel, &set.id, sim.pressure_buffer(), &colors.rho];
+        let sources = [&set.pos, &set.vel, &set.id, &set.p, &colors.rho];
         let staging = &self.staging[frame as usize % 2];
         let mut at = 0;
         for (source, bytes) in sources.into_iter().zip(PARTS) {

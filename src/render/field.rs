@@ -82,13 +82,13 @@ impl ColorField {
         });
         let params = sim.params_buffer();
         let cells = &sim.search.cell_range;
-        let pressure = sim.pressure_buffer();
         let bind_density = [0, 1].map(|k| {
             let (pos, _) = sim.set_buffers(k);
             bind_group(device, &density, "color density", &[(0, params), (1, pos), (3, cells), (5, &rho)])
         });
         let bind_scalar = [0, 1].map(|k| {
             let (pos, vel) = sim.set_buffers(k);
+            let pressure = sim.pressure_buffer(k);
             bind_group(
                 device,
                 &scalar,

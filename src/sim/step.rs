@@ -262,10 +262,10 @@ impl Simulation {
         out
     }
 
-    /// p_i of the last pressure solve, in the slot order of the current particle set
-    /// (zero before the first substep). Colouring and VTK output read it through here.
-    pub fn pressure_buffer(&self) -> &wgpu::Buffer {
-        &self.particles.p
+    /// p_i of particle set `k`, in its slot order: for the current set, the last pressure
+    /// solve (zero before the first substep). Colouring and VTK output read it through here.
+    pub fn pressure_buffer(&self, k: usize) -> &wgpu::Buffer {
+        &self.particles.sets[k].p
     }
 }
 
