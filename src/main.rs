@@ -71,6 +71,11 @@ struct FiguresArgs {
     /// Remedy of the panels and the solid RMSE curves (`none` is always run beside it, dashed).
     #[arg(long, value_enum, default_value_t = SimInput::default().remedy)]
     remedy: Remedy,
+    /// Refine the time step with the lattice (dt ∝ dx: round(5 n/n₀) substeps per 1/60 frame,
+    /// n₀ the coarsest lattice side, remeshing every two frames) — the resolution study in
+    /// which the RMSE converges. Default: the paper's five substeps of 1/300 at every resolution.
+    #[arg(long)]
+    refine_dt: bool,
     #[command(flatten)]
     gpu: GpuArgs,
     /// Only errors are printed.
@@ -360,6 +365,7 @@ fn main() -> ExitCode {
             quick: a.quick,
             force: a.force,
             remedy: a.remedy,
+            refine_dt: a.refine_dt,
             gpu: a.gpu.options(),
             quiet: a.quiet,
         })

@@ -11,6 +11,9 @@
 //! Each run goes through `validate::sample_run` (metrics after every frame); panels are the
 //! particle renderer's frames of the live simulation, read back and composed by `plot`.
 //! `--quick` is the same pipeline at 256/400/576 particles to t = 0.5 (for tests).
+//! `--refine-dt` refines the time step with the lattice (dt ∝ dx, see [`refined_input`]),
+//! the resolution study in which the RMSE converges; by default every run has the paper's
+//! five substeps of 1/300 per frame.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -51,8 +54,28 @@ pub struct FiguresOptions {
     pub force: bool,
     /// The remedy of the solid curves and of the panels; `none` is always run beside it.
     pub remedy: Remedy,
+    /// dt ∝ dx across the resolutions ([`refined_input`]) instead of the paper's fixed dt.
+    pub refine_dt: bool,
     pub gpu: GpuOptions,
     pub quiet: bool,
+}
+
+/// The resolution study's input for a lattice of side `n` when the coarsest has side `n0`:
+/// the frame time stays 1/60 (`DEFAULT_SUBSTEPS` × `DEFAULT_DT`), split into
+/// round(5 n / n0) substeps, so dt/dx is the same at every resolution (to rounding), and the
+/// remeshing keeps its period in time (every two frames, as 10 substeps of 1/300 are).
+/// At a fixed dt the first-order time error of the symplectic Euler step (≈ 6e-4 in the
+/// RMSE after one frame, whatever the resolution) hides the spatial convergence.
+pub fn refined_input(base: &SimInput, n: u32, n0: u32) -> SimInput {
+    use crate::config::{DEFAULT_DT, DEFAULT_SUBSTEPS};
+    let frame_dt = DEFAULT_DT * DEFAULT_SUBSTEPS as f64;
+    let substeps = ((DEFAULT_SUBSTEPS * n) as f64 / n0 as f64).round().max(1.0) as u32;
+    SimInput {
+        dt: Some(frame_dt / substeps as f64),
+        substeps,
+        remesh_interval: 2 * substeps,
+        ..base.clone()
+    }
 }
 
 /// What the figures contain.
@@ -191,9 +214,15 @@ pub fn run(opts: &FiguresOptions) -> Result<FiguresOutcome, AppError> {
             v
         })
         .collect();
+    let n0 = crate::scene::taylor_green::lattice_side(spec.resolutions[0]);
     let configs = inputs
         .iter()
-        .map(|&(particles, remedy)| SimConfig::new(&SimInput { particles, remedy, ..SimInput::default() }))
+        .map(|&(particles, remedy)| {
+            let input = SimInput { particles, remedy, ..SimInput::default() };
+            let n = crate::scene::taylor_green::lattice_side(particles);
+            let input = if opts.refine_dt { refined_input(&input, n, n0) } else { input };
+            SimConfig::new(&input)
+        })
         .collect::<Result<Vec<_>, _>>()
         .map_err(|e| AppError::Usage(e.0))?;
     prepare_out_dir(&opts.out, opts.force).map_err(|e| AppError::Usage(format!("{e:#}")))?;
@@ -263,7 +292,9 @@ pub fn run(opts: &FiguresOptions) -> Result<FiguresOutcome, AppError> {
         });
     }
 
-    let files = write_figures(&spec, opts.remedy, &configs[0], &runs, &shots, &opts.out).map_err(AppError::Runtime)?;
+    let steps = time_steps(&configs, opts.refine_dt);
+    let files =
+        write_figures(&spec, opts.remedy, &configs[0], &steps, &runs, &shots, &opts.out).map_err(AppError::Runtime)?;
     let wall_s = started.elapsed().as_secs_f64();
     say(&format!("wrote {} files to {} in {wall_s:.1} s", files.len(), opts.out.display()));
     Ok(FiguresOutcome { runs, files, wall_s })
@@ -313,10 +344,22 @@ fn simulate(
 /// Colours of the three resolutions (matplotlib's tab10 blue, orange, green).
 const RESOLUTION_COLORS: [RGBColor; 3] = [RGBColor(31, 119, 180), RGBColor(255, 127, 14), RGBColor(44, 160, 44)];
 
+/// Fig. 4's note on the time steps: "dt = 1/300" or "dt ∝ dx: 5, 10, 14 substeps per 1/60".
+fn time_steps(configs: &[SimConfig], refined: bool) -> String {
+    if !refined {
+        return format!("dt = {:.3e}", configs[0].dt);
+    }
+    let mut substeps: Vec<u32> = configs.iter().map(|c| c.substeps).collect();
+    substeps.dedup();
+    let list = substeps.iter().map(|s| s.to_string()).collect::<Vec<_>>().join(", ");
+    format!("dt ∝ dx: {list} substeps per frame of {}", fmt_time(configs[0].frame_dt))
+}
+
 fn write_figures(
     spec: &FigureSpec,
     remedy: Remedy,
     cfg0: &SimConfig,
+    steps: &str,
     runs: &[FigureRun],
     shots: &[PanelShot],
     out: &Path,
@@ -442,8 +485,9 @@ fn write_figures(
     } else {
         format!("solid: remedy {rname}, dashed: --remedy none")
     };
-    let subtitle =
-        format!("RMSE = √(mean_i |v_i − v_exact(x_i, t)|²), Eq. 34–35; ν = {nu}, box [0, 2π]², U₀ = 1; {styles}");
+    let subtitle = format!(
+        "RMSE = √(mean_i |v_i − v_exact(x_i, t)|²), Eq. 34–35; ν = {nu}, box [0, 2π]², U₀ = 1, {steps}; {styles}"
+    );
     let chart = LogChart {
         size: spec.chart_size,
         title,
