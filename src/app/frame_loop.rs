@@ -113,13 +113,33 @@ impl FrameLoop {
         index: u32,
         extra: impl FnOnce(&Simulation, &mut wgpu::CommandEncoder),
     ) -> Result<Option<FrameStats>, FrameError> {
+        self.submit(gpu, sim, index, extra)?;
+        self.complete(gpu, sim, index)
+    }
+
+    /// The first half of `advance`: records frame `index` (its substeps unless it is
+    /// frame 0, then `extra`) and submits it without waiting. Call `complete` for it
+    /// before the next `submit` (the statistics have one staging buffer).
+    pub fn submit(
+        &mut self,
+        gpu: &Gpu,
+        sim: &mut Simulation,
+        index: u32,
+        extra: impl FnOnce(&Simulation, &mut wgpu::CommandEncoder),
+    ) -> Result<wgpu::SubmissionIndex, FrameError> {
         self.check_fault()?;
         let mut encoder = gpu.device.create_command_encoder(&Default::default());
         if index > 0 {
             sim.encode_frame(gpu, &mut encoder);
         }
         extra(sim, &mut encoder);
-        gpu.queue.submit([encoder.finish()]);
+        Ok(gpu.queue.submit([encoder.finish()]))
+    }
+
+    /// The second half of `advance`: waits for frame `index`'s submission (the latest),
+    /// reads its statistics and health rows and checks them. `Ok(None)` for frame 0, which
+    /// has no substeps (and is not waited for).
+    pub fn complete(&mut self, gpu: &Gpu, sim: &Simulation, index: u32) -> Result<Option<FrameStats>, FrameError> {
         if index == 0 {
             self.check_fault()?;
             return Ok(None);
@@ -173,6 +193,23 @@ pub fn max_particles(limits: &wgpu::Limits) -> (u64, String) {
             ),
         )
     }
+}
+
+/// `cfg`'s particle count against the device's limits: the refusal says the largest
+/// count, the limit that decides it and the largest lattice that fits.
+pub fn check_particles(cfg: &SimConfig, limits: &wgpu::Limits) -> Result<(), String> {
+    let (max_n, why) = max_particles(limits);
+    if cfg.count as u64 <= max_n {
+        return Ok(());
+    }
+    let side = (max_n as f64).sqrt().floor() as u64;
+    Err(format!(
+        "--particles {} ({} on the lattice) exceeds what this adapter's limits allow: at most {max_n} particles \
+         ({why}); the largest lattice that fits is {side}×{side} (--particles {})",
+        cfg.requested_particles,
+        cfg.count,
+        side * side
+    ))
 }
 
 #[cfg(test)]

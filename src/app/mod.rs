@@ -3,6 +3,7 @@
 pub mod bench;
 pub mod figures;
 pub mod frame_loop;
+pub mod overlap;
 pub mod render;
 pub mod signals;
 pub mod validate;

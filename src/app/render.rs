@@ -10,6 +10,7 @@ use std::time::Instant;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::app::frame_loop::{self, FrameError, FrameLoop};
+use crate::app::overlap::{CompletedFrame, OverlappedFrames};
 use crate::app::{signals, AppError};
 use crate::config::{SimConfig, SimInput};
 use crate::gpu::{Gpu, GpuOptions};
@@ -80,38 +81,29 @@ pub fn run(opts: &RenderOptions) -> Result<RenderOutcome, AppError> {
 
 /// The frame size and particle count against the opened device's limits.
 fn check_device_limits(opts: &RenderOptions, cfg: &SimConfig, gpu: &Gpu) -> Result<(), AppError> {
-    let limits = &gpu.limits;
+    check_frame_size(opts.size, &gpu.limits).map_err(AppError::Usage)?;
+    frame_loop::check_particles(cfg, &gpu.limits).map_err(AppError::Usage)
+}
+
+/// A `size`² frame against the device's texture and buffer limits.
+pub fn check_frame_size(size: u32, limits: &wgpu::Limits) -> Result<(), String> {
     let max_size = limits.max_texture_dimension_2d;
-    if opts.size > max_size {
-        return Err(AppError::Usage(format!(
-            "--size {} exceeds this adapter's largest texture, {max_size}",
-            opts.size
-        )));
+    if size > max_size {
+        return Err(format!("--size {size} exceeds this adapter's largest texture, {max_size}"));
     }
-    let readback = u64::from(padded_bytes_per_row(opts.size)) * u64::from(opts.size);
+    let readback = u64::from(padded_bytes_per_row(size)) * u64::from(size);
     if readback > limits.max_buffer_size {
-        return Err(AppError::Usage(format!(
-            "--size {}: a frame's readback buffer ({readback} bytes) exceeds this adapter's max_buffer_size {}",
-            opts.size, limits.max_buffer_size
-        )));
-    }
-    let (max_n, why) = frame_loop::max_particles(limits);
-    if cfg.count as u64 > max_n {
-        let side = (max_n as f64).sqrt().floor() as u64;
-        return Err(AppError::Usage(format!(
-            "--particles {} ({} on the lattice) exceeds what this adapter's limits allow: at most {max_n} particles \
-             ({why}); the largest lattice that fits is {side}×{side} (--particles {})",
-            cfg.requested_particles,
-            cfg.count,
-            side * side
-        )));
+        return Err(format!(
+            "--size {size}: a frame's readback buffer ({readback} bytes) exceeds this adapter's max_buffer_size {}",
+            limits.max_buffer_size
+        ));
     }
     Ok(())
 }
 
 /// The simulation and the renderer, with wgpu's validation and out-of-memory errors
 /// caught (a device that cannot hold the buffers is a usage error, not a panic).
-fn build_gpu_state(gpu: &Gpu, cfg: &SimConfig, size: u32) -> Result<GpuState, String> {
+pub(crate) fn build_gpu_state(gpu: &Gpu, cfg: &SimConfig, size: u32) -> Result<GpuState, String> {
     let oom = gpu.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
     let invalid = gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
     let (x, v) = taylor_green_state(cfg);
@@ -135,10 +127,10 @@ const SPEED_RANGE: [f32; 2] = [0.0, 1.0];
 
 /// What a run needs on the GPU: the simulation, the renderer, and the renderer's bind
 /// groups of both particle sets.
-struct GpuState {
-    sim: Simulation,
-    renderer: ParticleRenderer,
-    binds: [wgpu::BindGroup; 2],
+pub(crate) struct GpuState {
+    pub sim: Simulation,
+    pub renderer: ParticleRenderer,
+    pub binds: [wgpu::BindGroup; 2],
 }
 
 fn say(opts: &RenderOptions, line: &str) {
@@ -211,37 +203,41 @@ fn render_frames(
     }
     let threads = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1).clamp(1, 4);
     let writer = FrameWriter::new(&dir, threads);
-    let mut frames = FrameLoop::new(gpu, cfg);
+    let mut frames = OverlappedFrames::new(FrameLoop::new(gpu, cfg), &renderer, &binds);
     let bar = progress_bar(opts);
     let stop = (|| {
-        for k in 0..opts.frames {
-            if signals::requested() {
-                return Stop::Interrupted;
-            }
-            let draw = |s: &Simulation, encoder: &mut wgpu::CommandEncoder| {
-                renderer.encode(encoder, &binds[s.current_set()], s.count());
+        // Frame k is computed while frame k − 1 is read back and handed to the writer
+        // (src/app/overlap.rs); every completed frame has passed its health check.
+        for k in 0..=opts.frames {
+            let interrupted = signals::requested();
+            let completed = if k == opts.frames || interrupted {
+                frames.flush(gpu, &sim)
+            } else {
+                frames.advance(gpu, &mut sim, k)
             };
-            let stats = match frames.advance(gpu, &mut sim, k, draw) {
-                Ok(stats) => stats,
+            let frame = match completed {
+                Ok(Some(frame)) => frame,
+                Ok(None) if interrupted => return Stop::Interrupted,
+                Ok(None) => continue,
                 Err(FrameError::BlowUp(b)) => return Stop::BlowUp(b),
                 Err(FrameError::Gpu(e)) => return Stop::Failed(e),
             };
-            let rgba = match renderer.try_read_frame(gpu) {
-                Ok(rgba) => rgba,
-                Err(e) => return Stop::Failed(frames.gpu_error(e).into()),
-            };
-            if let Err(e) = writer.submit(k, opts.size, opts.size, rgba) {
+            let CompletedFrame { index, rgba, stats } = frame;
+            if let Err(e) = writer.submit(index, opts.size, opts.size, rgba) {
                 return Stop::Failed(e);
             }
-            let path = FrameWriter::frame_path(&dir, k);
+            let path = FrameWriter::frame_path(&dir, index);
             record.frames.push(FrameRecord {
-                index: k,
-                t: k as f64 * cfg.frame_dt,
+                index,
+                t: index as f64 * cfg.frame_dt,
                 file: path.file_name().unwrap().to_string_lossy().into_owned(),
                 substeps: stats.as_ref().map(|s| s.substeps.clone()).unwrap_or_default(),
                 gpu_ms: stats.and_then(|s| s.gpu_ms),
             });
             bar.inc(1);
+            if interrupted {
+                return Stop::Interrupted;
+            }
         }
         Stop::Done
     })();

@@ -105,13 +105,24 @@ pub fn map_and_read(device: &wgpu::Device, staging: &wgpu::Buffer) -> Vec<u8> {
 
 /// `map_and_read` that reports a failed wait or map (a lost device) as an error.
 pub fn try_map_and_read(device: &wgpu::Device, staging: &wgpu::Buffer) -> anyhow::Result<Vec<u8>> {
+    try_map_and_read_after(device, staging, None)
+}
+
+/// `try_map_and_read` that waits only for `submission` (the last one that wrote
+/// `staging`), so later submissions keep the GPU busy meanwhile; `None` waits for the
+/// latest submission.
+pub fn try_map_and_read_after(
+    device: &wgpu::Device,
+    staging: &wgpu::Buffer,
+    submission: Option<wgpu::SubmissionIndex>,
+) -> anyhow::Result<Vec<u8>> {
     let slice = staging.slice(..);
     let (tx, rx) = std::sync::mpsc::channel();
     slice.map_async(wgpu::MapMode::Read, move |r| {
         let _ = tx.send(r);
     });
     let label = || staging_label(staging);
-    let polled = device.poll(wgpu::PollType::wait_indefinitely());
+    let polled = device.poll(wgpu::PollType::Wait { submission_index: submission, timeout: None });
     let mapped = match rx.try_recv() {
         Ok(r) => r,
         Err(_) => {

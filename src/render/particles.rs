@@ -164,8 +164,14 @@ impl ParticleRenderer {
     }
 
     /// Records the render pass (clear, then `count` discs) and the copy of the texture
-    /// into the staging buffer.
+    /// into staging slot 0 (what `read_frame` reads).
     pub fn encode(&self, encoder: &mut wgpu::CommandEncoder, bind: &wgpu::BindGroup, count: u32) {
+        self.encode_to(encoder, bind, count, 0);
+    }
+
+    /// `encode` into staging slot `slot` (0 or 1; read with `try_read_slot`): frame k+1
+    /// can be drawn and copied while frame k's slot is still being read.
+    pub fn encode_to(&self, encoder: &mut wgpu::CommandEncoder, bind: &wgpu::BindGroup, count: u32, slot: usize) {
         {
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("render particles"),
@@ -186,7 +192,7 @@ impl ParticleRenderer {
                 pass.draw(0..6, 0..count);
             }
         }
-        self.target.encode_copy(encoder);
+        self.target.encode_copy_to(encoder, slot);
     }
 
     /// After the encoder was submitted: waits, maps the staging buffer, strips the row
@@ -198,6 +204,16 @@ impl ParticleRenderer {
     /// `read_frame` that reports a lost device (a failed map) as an error.
     pub fn try_read_frame(&self, gpu: &Gpu) -> anyhow::Result<Vec<u8>> {
         self.target.try_read(&gpu.device)
+    }
+
+    /// The frame copied into `slot` by `submission` (waits for that submission only).
+    pub fn try_read_slot(
+        &self,
+        gpu: &Gpu,
+        slot: usize,
+        submission: Option<wgpu::SubmissionIndex>,
+    ) -> anyhow::Result<Vec<u8>> {
+        self.target.try_read_slot(&gpu.device, slot, submission)
     }
 
     /// Width and height of the frame in pixels.

@@ -1,23 +1,27 @@
-//! The render target: an `Rgba8UnormSrgb` texture, a staging buffer whose rows are
-//! padded to `COPY_BYTES_PER_ROW_ALIGNMENT`, the texture→buffer copy, and the readback
-//! that strips the padding (top row first). Everything is allocated once.
+//! The render target: an `Rgba8UnormSrgb` texture, two staging buffers whose rows are
+//! padded to `COPY_BYTES_PER_ROW_ALIGNMENT` (double-buffered, so frame k can be read back
+//! while frame k+1 is drawn and copied into the other), the texture→buffer copy, and the
+//! readback that strips the padding (top row first). Everything is allocated once.
 
 /// The texture format frames are rendered in (bytes are the sRGB-encoded colours).
 pub const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 
 const BYTES_PER_PIXEL: u32 = 4;
 
-/// A square off-screen colour target of `size`² pixels and its readback buffer.
+/// Staging buffers of a target: frame k is copied into slot k mod 2.
+pub const STAGING_SLOTS: usize = 2;
+
+/// A square off-screen colour target of `size`² pixels and its readback buffers.
 pub struct RenderTarget {
     size: u32,
     padded_row: u32,
     texture: wgpu::Texture,
     view: wgpu::TextureView,
-    staging: wgpu::Buffer,
+    staging: [wgpu::Buffer; STAGING_SLOTS],
 }
 
 impl RenderTarget {
-    /// Allocates the texture and the padded staging buffer. Panics if `size` is 0, above
+    /// Allocates the texture and the padded staging buffers. Panics if `size` is 0, above
     /// the device's `max_texture_dimension_2d`, or if the staging buffer would exceed its
     /// `max_buffer_size`.
     pub fn new(device: &wgpu::Device, limits: &wgpu::Limits, size: u32) -> Self {
@@ -44,11 +48,13 @@ impl RenderTarget {
             view_formats: &[],
         });
         let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
-        let staging = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("render readback"),
-            size: staging_bytes,
-            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
+        let staging = [0, 1].map(|k| {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(if k == 0 { "render readback 0" } else { "render readback 1" }),
+                size: staging_bytes,
+                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            })
         });
         RenderTarget { size, padded_row, texture, view, staging }
     }
@@ -63,8 +69,13 @@ impl RenderTarget {
         &self.view
     }
 
-    /// Records the copy of the whole texture into the staging buffer.
+    /// Records the copy of the whole texture into staging slot 0.
     pub fn encode_copy(&self, encoder: &mut wgpu::CommandEncoder) {
+        self.encode_copy_to(encoder, 0);
+    }
+
+    /// Records the copy of the whole texture into staging slot `slot` (0 or 1).
+    pub fn encode_copy_to(&self, encoder: &mut wgpu::CommandEncoder, slot: usize) {
         encoder.copy_texture_to_buffer(
             wgpu::TexelCopyTextureInfo {
                 texture: &self.texture,
@@ -73,7 +84,7 @@ impl RenderTarget {
                 aspect: wgpu::TextureAspect::All,
             },
             wgpu::TexelCopyBufferInfo {
-                buffer: &self.staging,
+                buffer: &self.staging[slot],
                 layout: wgpu::TexelCopyBufferLayout {
                     offset: 0,
                     bytes_per_row: Some(self.padded_row),
@@ -84,16 +95,28 @@ impl RenderTarget {
         );
     }
 
-    /// After the copy was submitted: waits for it, maps the staging buffer and returns the
-    /// pixels tightly packed (`size * size * 4` bytes, top row first). Panics if the
-    /// device was lost.
+    /// After the copy into slot 0 was submitted: waits for it, maps the staging buffer and
+    /// returns the pixels tightly packed (`size * size * 4` bytes, top row first). Panics
+    /// if the device was lost.
     pub fn read(&self, device: &wgpu::Device) -> Vec<u8> {
         self.try_read(device).unwrap_or_else(|e| panic!("render readback: {e:#}"))
     }
 
     /// `read` that reports a lost device (a failed map) as an error.
     pub fn try_read(&self, device: &wgpu::Device) -> anyhow::Result<Vec<u8>> {
-        let mapped = crate::gpu::util::try_map_and_read(device, &self.staging)?;
+        self.try_read_slot(device, 0, None)
+    }
+
+    /// The pixels copied into `slot` by `submission`: waits for that submission only (not
+    /// for later ones, which may still be computing the next frame), maps, strips the
+    /// padding. `None` waits for the latest submission.
+    pub fn try_read_slot(
+        &self,
+        device: &wgpu::Device,
+        slot: usize,
+        submission: Option<wgpu::SubmissionIndex>,
+    ) -> anyhow::Result<Vec<u8>> {
+        let mapped = crate::gpu::util::try_map_and_read_after(device, &self.staging[slot], submission)?;
         let row = (self.size * BYTES_PER_PIXEL) as usize;
         let mut pixels = Vec::with_capacity(row * self.size as usize);
         for padded in mapped.chunks_exact(self.padded_row as usize) {
