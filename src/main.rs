@@ -38,8 +38,13 @@ enum Command {
     /// decaying amplitude, PySPH's L1 speed error, the peak-speed error, and the solver's
     /// density errors and iterations.
     Validate(ValidateArgs),
-    /// Measure the GPU passes and write the tables as CSV (one mode per flag; with no mode
-    /// flag, every mode runs).
+    /// Measure the solver and the GPU passes and write the tables as CSV (and JSON).
+    ///
+    /// Solver mode (the default, or --solver): for each particle count, the wall ms of a
+    /// substep, its GPU ms, the Jacobi iterations, the ms per frame without output, with
+    /// rendering + readback and with PNG encoding, particle-substeps per second, one
+    /// substep pass by pass (timestamps) and the ratio to one bare neighbour pass; writes
+    /// DIR/solver.csv and DIR/solver.json. The work per count is bounded at large counts.
     ///
     /// `--neighbors`: for each particle count and each neighbour search × sort, the median
     /// GPU milliseconds of one build (keys, sort, cell ranges), of the gather into sorted
@@ -77,16 +82,27 @@ struct FiguresArgs {
 
 #[derive(Args, Debug)]
 struct BenchArgs {
+    /// Measure the solver (the default mode when no mode flag is given).
+    #[arg(long)]
+    solver: bool,
     /// Time the neighbour searches (grid, hash) with each sort (bitonic, radix).
     #[arg(long)]
     neighbors: bool,
-    /// Particle counts, comma-separated (each rounded to its n×n lattice).
-    #[arg(long, value_delimiter = ',', default_values_t = app::bench::DEFAULT_SIZES)]
-    sizes: Vec<u32>,
-    /// Timed runs of each measurement after two warm-up runs; the median is reported.
+    /// Particle counts, comma-separated, each rounded to its n×n lattice [default: solver
+    /// 1500,6000,12000,100000,1000000; --neighbors 1000,10000,100000,1000000; --quick 256,576].
+    #[arg(long, visible_alias = "sizes", value_delimiter = ',', value_name = "N,N,…")]
+    particles: Option<Vec<u32>>,
+    /// Timed runs of each measurement after warm-up; the median is reported (the solver
+    /// mode does fewer at large counts and says so).
     #[arg(long, default_value_t = 7)]
     repeats: u32,
-    /// Folder for the CSV files (created if missing; files of the chosen modes are replaced).
+    /// Tiny counts (256, 576), at most 2 repeats, frames of at most 64² px (for tests).
+    #[arg(long)]
+    quick: bool,
+    /// Frame size of the solver mode's frames, pixels (as `render --size`).
+    #[arg(long, default_value_t = 1024)]
+    size: u32,
+    /// Folder for the CSV/JSON files (created if missing; files of the chosen modes are replaced).
     #[arg(long, value_name = "DIR", default_value = "out/bench")]
     out: PathBuf,
     #[command(flatten)]
@@ -265,9 +281,12 @@ fn main() -> ExitCode {
         })
         .map(|_| ()),
         Command::Bench(a) => app::bench::run(&app::bench::BenchOptions {
+            solver: a.solver,
             neighbors: a.neighbors,
-            sizes: a.sizes,
+            particles: a.particles,
             repeats: a.repeats,
+            quick: a.quick,
+            size: a.size,
             out: a.out,
             gpu: a.gpu.options(),
             quiet: a.quiet,

@@ -1,7 +1,9 @@
-//! `iisph bench`: measurements, one mode per flag, each printing a table and writing a CSV
-//! into the output folder. Modes so far: `--neighbors` (every neighbour search × sort:
-//! the GPU milliseconds of one build — keys, sort, cell ranges —, of the gather into sorted
-//! order, and of one solver-like query pass, for a list of particle counts). Times are
+//! `iisph bench`: measurements, one mode per flag, each printing a table and writing its
+//! files into the output folder. Modes: the solver (the default, src/app/bench_solver.rs:
+//! substeps, passes, frames, per particle count) and `--neighbors` (every neighbour
+//! search × sort: the GPU milliseconds of one build — keys, sort, cell ranges —, of the
+//! gather into sorted order, and of one solver-like query pass, for a list of particle
+//! counts). Neighbour times are
 //! GPU timestamps around each compute pass where the adapter has them, otherwise the wall
 //! time of the pass submitted alone; each is the median of `repeats` runs after two
 //! warm-up builds, in the steady state of a simulation (the particles already in the
@@ -25,20 +27,34 @@ use crate::sim::sort::SortMethod;
 /// Everything `bench` takes.
 #[derive(Clone, Debug)]
 pub struct BenchOptions {
-    /// Run the neighbour-search mode (when no mode is chosen, every mode runs).
+    /// Run the solver mode (also when no mode is chosen).
+    pub solver: bool,
+    /// Run the neighbour-search mode.
     pub neighbors: bool,
-    /// Requested particle counts (each rounded to its n×n lattice).
-    pub sizes: Vec<u32>,
+    /// Requested particle counts (each rounded to its n×n lattice); `None`: each mode's
+    /// default list (`--quick`: a short one).
+    pub particles: Option<Vec<u32>>,
     /// Timed runs per measurement (the median is reported).
     pub repeats: u32,
-    /// Folder of the CSV files.
+    /// Tiny counts and few repeats (tests).
+    pub quick: bool,
+    /// Frame size of the solver mode's frames, pixels.
+    pub size: u32,
+    /// Folder of the CSV and JSON files.
     pub out: PathBuf,
     pub gpu: GpuOptions,
     pub quiet: bool,
 }
 
-/// The default particle counts of `--sizes`: 10³ … 10⁶.
+/// The default particle counts of the neighbour mode: 10³ … 10⁶.
 pub const DEFAULT_SIZES: [u32; 4] = [1_000, 10_000, 100_000, 1_000_000];
+
+/// The default particle counts of the solver mode.
+pub const DEFAULT_SOLVER_PARTICLES: [u32; 5] = [1_500, 6_000, 12_000, 100_000, 1_000_000];
+
+/// `--quick`: the counts of either mode, and the most repeats.
+pub const QUICK_PARTICLES: [u32; 2] = [256, 576];
+pub const QUICK_REPEATS: u32 = 2;
 
 /// One neighbour-search measurement.
 #[derive(Clone, Debug)]
@@ -64,25 +80,47 @@ pub struct NeighborRow {
 #[derive(Debug)]
 pub struct BenchOutcome {
     pub neighbors: Vec<NeighborRow>,
+    pub solver: Vec<crate::app::bench_solver::SolverRow>,
     pub csv: Vec<PathBuf>,
+    pub json: Vec<PathBuf>,
 }
 
 pub fn run(opts: &BenchOptions) -> Result<BenchOutcome, AppError> {
-    if opts.sizes.is_empty() {
-        return Err(AppError::Usage("--sizes needs at least one particle count".into()));
+    if opts.particles.as_ref().is_some_and(Vec::is_empty) {
+        return Err(AppError::Usage("--particles needs at least one particle count".into()));
     }
     if opts.repeats == 0 {
         return Err(AppError::Usage("--repeats must be ≥ 1".into()));
     }
-    let configs: Vec<SimConfig> = opts
-        .sizes
-        .iter()
-        .map(|&particles| {
-            SimConfig::new(&SimInput { particles, ..Default::default() })
-                .map_err(|e| AppError::Usage(format!("--sizes {particles}: {}", e.0)))
-        })
-        .collect::<Result<_, _>>()?;
+    let repeats = if opts.quick { opts.repeats.min(QUICK_REPEATS) } else { opts.repeats };
+    let counts = |default: &[u32]| -> Vec<u32> {
+        match (&opts.particles, opts.quick) {
+            (Some(list), _) => list.clone(),
+            (None, true) => QUICK_PARTICLES.to_vec(),
+            (None, false) => default.to_vec(),
+        }
+    };
+    let configs = |list: Vec<u32>| -> Result<Vec<SimConfig>, AppError> {
+        list.into_iter()
+            .map(|particles| {
+                SimConfig::new(&SimInput { particles, ..Default::default() })
+                    .map_err(|e| AppError::Usage(format!("--particles {particles}: {}", e.0)))
+            })
+            .collect()
+    };
+    let solver = opts.solver || !opts.neighbors;
+    let solver_configs = if solver { configs(counts(&DEFAULT_SOLVER_PARTICLES))? } else { Vec::new() };
+    let neighbor_configs = if opts.neighbors { configs(counts(&DEFAULT_SIZES))? } else { Vec::new() };
+    if solver && opts.size == 0 {
+        return Err(AppError::Usage("--size must be ≥ 1 pixel".into()));
+    }
     let gpu = Gpu::new(&opts.gpu).map_err(|e| AppError::Usage(e.to_string()))?;
+    for cfg in solver_configs.iter().chain(&neighbor_configs) {
+        crate::app::frame_loop::check_particles(cfg, &gpu.limits).map_err(AppError::Usage)?;
+    }
+    if solver {
+        crate::app::render::check_frame_size(opts.size, &gpu.limits).map_err(AppError::Usage)?;
+    }
     std::fs::create_dir_all(&opts.out)
         .with_context(|| format!("cannot create the output folder {}", opts.out.display()))
         .map_err(|e| AppError::Usage(format!("{e:#}")))?;
@@ -92,14 +130,18 @@ pub fn run(opts: &BenchOptions) -> Result<BenchOutcome, AppError> {
         }
     };
     say(&format!("adapter: {}", gpu.adapter_description()));
-    let mut outcome = BenchOutcome { neighbors: Vec::new(), csv: Vec::new() };
-    // The only mode so far; with no mode flag every mode runs.
-    let all = !opts.neighbors;
-    if opts.neighbors || all {
-        say(&format!("neighbour search, median of {} runs, ms", opts.repeats));
+    let mut outcome = BenchOutcome { neighbors: Vec::new(), solver: Vec::new(), csv: Vec::new(), json: Vec::new() };
+    if solver {
+        let (rows, files) = crate::app::bench_solver::run(&gpu, &solver_configs, repeats, opts, &say)?;
+        outcome.solver = rows;
+        outcome.csv.push(files.0);
+        outcome.json.push(files.1);
+    }
+    if opts.neighbors {
+        say(&format!("neighbour search, median of {repeats} runs, ms"));
         say(&format!("{:>9}  {:<6} {:<8} {:>9} {:>9} {:>9}", "N", "search", "sort", "build", "reorder", "query"));
-        for cfg in &configs {
-            for row in bench_neighbors(&gpu, cfg, opts.repeats)? {
+        for cfg in &neighbor_configs {
+            for row in bench_neighbors(&gpu, cfg, repeats)? {
                 say(&format!(
                     "{:>9}  {:<6} {:<8} {:>9.3} {:>9.3} {:>9.3}",
                     row.particles,
@@ -113,7 +155,7 @@ pub fn run(opts: &BenchOptions) -> Result<BenchOutcome, AppError> {
             }
         }
         let path = opts.out.join("neighbors.csv");
-        write_neighbors_csv(&path, &outcome.neighbors, &gpu.adapter_description(), opts.repeats)?;
+        write_neighbors_csv(&path, &outcome.neighbors, &gpu.adapter_description(), repeats)?;
         say(&format!("wrote {}", path.display()));
         outcome.csv.push(path);
     }
@@ -234,7 +276,8 @@ fn jitter(x: &mut [[f32; 2]], amount: f32, l: f32) {
     }
 }
 
-fn median(mut s: Vec<f64>) -> f64 {
+/// The median (the mean of the middle two for an even count); `s` must not be empty.
+pub fn median(mut s: Vec<f64>) -> f64 {
     s.sort_by(f64::total_cmp);
     let k = s.len();
     if k % 2 == 1 {
@@ -244,27 +287,34 @@ fn median(mut s: Vec<f64>) -> f64 {
     }
 }
 
-type Encode<'a> = &'a dyn Fn(&mut wgpu::ComputePass<'_>);
+/// Records one compute pass's commands.
+pub type Encode<'a> = &'a dyn Fn(&mut wgpu::ComputePass<'_>);
 
 /// Times a sequence of compute passes: timestamps around each pass in one submission where
 /// the device has TIMESTAMP_QUERY, otherwise each pass submitted alone and waited for.
-struct Timer {
+pub struct Timer {
     queries: Option<(wgpu::QuerySet, wgpu::Buffer, wgpu::Buffer, f64)>,
+    capacity: u32,
 }
-
-const MAX_PASSES: u32 = 8;
 
 impl Timer {
     fn new(gpu: &Gpu) -> Timer {
+        Timer::with_capacity(gpu, 8)
+    }
+
+    /// A timer for up to `passes` passes per `time` call (at most 2048: wgpu's query
+    /// sets hold 4096 queries).
+    pub fn with_capacity(gpu: &Gpu, passes: u32) -> Timer {
+        assert!((1..=2048).contains(&passes), "{passes} timed passes do not fit one query set");
         if !gpu.device.features().contains(wgpu::Features::TIMESTAMP_QUERY) {
-            return Timer { queries: None };
+            return Timer { queries: None, capacity: passes };
         }
         let set = gpu.device.create_query_set(&wgpu::QuerySetDescriptor {
             label: Some("bench timestamps"),
             ty: wgpu::QueryType::Timestamp,
-            count: 2 * MAX_PASSES,
+            count: 2 * passes,
         });
-        let bytes = 16 * MAX_PASSES as u64;
+        let bytes = 16 * passes as u64;
         let resolve = gpu.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("bench timestamps"),
             size: bytes,
@@ -277,12 +327,17 @@ impl Timer {
             usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        Timer { queries: Some((set, resolve, staging, gpu.queue.get_timestamp_period() as f64)) }
+        Timer { queries: Some((set, resolve, staging, gpu.queue.get_timestamp_period() as f64)), capacity: passes }
+    }
+
+    /// Whether the times are GPU timestamps (else the wall time of each pass alone).
+    pub fn timestamps(&self) -> bool {
+        self.queries.is_some()
     }
 
     /// Milliseconds of each pass.
-    fn time(&mut self, gpu: &Gpu, passes: &[Encode<'_>]) -> Vec<f64> {
-        assert!(passes.len() as u32 <= MAX_PASSES);
+    pub fn time(&mut self, gpu: &Gpu, passes: &[Encode<'_>]) -> Vec<f64> {
+        assert!(passes.len() as u32 <= self.capacity);
         match &self.queries {
             Some((set, resolve, staging, period)) => {
                 let mut encoder = gpu.device.create_command_encoder(&Default::default());

@@ -1,11 +1,13 @@
 //! The subcommands behind the CLI, as library functions: arguments in, a result or an
 //! `AppError` (whose kind decides the exit code) out.
 pub mod bench;
+pub mod bench_solver;
 pub mod figures;
 pub mod frame_loop;
 pub mod overlap;
 pub mod render;
 pub mod signals;
+pub mod solver_passes;
 pub mod validate;
 
 use std::fmt;

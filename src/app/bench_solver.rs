@@ -1,0 +1,468 @@
+//! `iisph bench` solver mode (issue 5.1), per particle count on the chosen adapter, with
+//! the default simulation settings: the wall ms of one substep (submitted alone, median);
+//! the ms per frame of `substeps` substeps alone, with the render pass and readback, and
+//! with PNG encoding too (the `render` command's overlapped loop, src/app/overlap.rs, into
+//! a scratch folder that is removed); the average Jacobi iterations per substep; the
+//! particle-substeps per second; and one substep recorded pass by pass with timestamps
+//! (src/app/solver_passes.rs), with the issue's bound "a substep ≤ 2 × neighbour passes ×
+//! one bare neighbour pass" as a ratio. The work per count is bounded (`plan`).
+//! Writes solver.csv and solver.json.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::Context;
+
+use crate::app::bench::{median, BenchOptions, Timer};
+use crate::app::frame_loop::{FrameError, FrameLoop};
+use crate::app::overlap::OverlappedFrames;
+use crate::app::render::{build_gpu_state, GpuState};
+use crate::app::solver_passes::{PassTimes, SolverPasses, NOOP_DISPATCHES};
+use crate::app::AppError;
+use crate::config::{Remedy, SimConfig};
+use crate::gpu::Gpu;
+use crate::output::FrameWriter;
+use crate::render::particles::ParticleRenderer;
+use crate::sim::Simulation;
+
+/// `--quick` draws frames of at most this size.
+pub const QUICK_MAX_SIZE: u32 = 64;
+
+/// How much is measured at one count: up to `repeats` of each, fewer at large counts so
+/// that 10⁶ particles take about a minute on lavapipe (2 cores).
+#[derive(Clone, Copy, Debug, serde::Serialize)]
+pub struct SolverPlan {
+    /// Frames of each frame measurement (substeps only; + render; + PNG).
+    pub frames: u32,
+    /// Substeps submitted alone for the wall time per substep.
+    pub substeps: u32,
+    /// Substeps recorded pass by pass.
+    pub profiles: u32,
+    /// Whether any of these is below `repeats` because of the count.
+    pub bounded: bool,
+}
+
+/// At most 2.4·10⁶ particle-substeps per frame measurement, 3·10⁶ for the single
+/// substeps (at least 3) and 10⁶ for the profiles (1 to 3); never more than `repeats`.
+pub fn plan(count: u32, substeps_per_frame: u32, repeats: u32) -> SolverPlan {
+    let fits = |budget: f64| (budget / count as f64).floor().min(u32::MAX as f64) as u32;
+    let frames = fits(2.4e6 / substeps_per_frame.max(1) as f64).max(1).min(repeats);
+    let substeps = fits(3e6).max(3).min(repeats);
+    let profiles = fits(1e6).clamp(1, 3).min(repeats);
+    let bounded = frames < repeats || substeps < repeats || profiles < repeats.min(3);
+    SolverPlan { frames, substeps, profiles, bounded }
+}
+
+/// One particle count's results. Times in ms.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct SolverRow {
+    pub requested: u32,
+    pub particles: u32,
+    pub plan: SolverPlan,
+    /// Wall time of one substep submitted alone and waited for (median).
+    pub substep_wall_ms: f64,
+    /// GPU time per substep of the substeps-only frames (timestamps; median over frames).
+    pub substep_gpu_ms: Option<f64>,
+    /// Jacobi iterations per substep, mean over every measured substep.
+    pub iterations: f64,
+    /// Wall time per frame: the frame's substeps in one submission, the statistics read.
+    pub frame_compute_ms: f64,
+    /// … plus the render pass and the readback of the pixels (overlapped).
+    pub frame_render_ms: f64,
+    /// … plus PNG encoding and writing (worker threads), until the last file is written.
+    pub frame_png_ms: f64,
+    /// frame_png_ms / frame_compute_ms (the issue's target: ≤ 1.2).
+    pub png_ratio: f64,
+    /// particles × substeps per frame / frame_compute_ms.
+    pub particle_substeps_per_s: f64,
+    /// Neighbour passes per substep: density, v*, s_i/a_ii, 2 per working Jacobi
+    /// iteration, the final a^p, and the remeshing every `remesh_interval` substeps.
+    pub neighbour_passes: f64,
+    /// Substep time (GPU where timestamps exist, else wall) / (neighbour_passes × one
+    /// bare neighbour pass); the issue's target: ≤ 2.
+    pub bound_ratio: f64,
+    /// One substep pass by pass (GPU timestamps, or the wall time of each pass alone).
+    pub passes: PassTimes,
+}
+
+/// Everything solver.json holds.
+#[derive(serde::Serialize)]
+struct Report<'a> {
+    mode: &'static str,
+    adapter: String,
+    backend: String,
+    /// "gpu-timestamps" or "wall".
+    timing: &'static str,
+    quick: bool,
+    repeats: u32,
+    size: u32,
+    substeps_per_frame: u32,
+    notes: &'a [String],
+    rows: &'a [SolverRow],
+}
+
+/// Measures every count, prints the tables, writes solver.csv and solver.json.
+pub fn run(
+    gpu: &Gpu,
+    configs: &[SimConfig],
+    repeats: u32,
+    opts: &BenchOptions,
+    say: &dyn Fn(&str),
+) -> Result<(Vec<SolverRow>, (PathBuf, PathBuf)), AppError> {
+    let size = if opts.quick { opts.size.min(QUICK_MAX_SIZE) } else { opts.size };
+    let timestamps = gpu.device.features().contains(wgpu::Features::TIMESTAMP_QUERY);
+    let mut notes = Vec::new();
+    if !timestamps {
+        notes.push(
+            "this adapter has no timestamp queries: per-pass times are the wall time of each pass submitted alone, \
+             and there is no GPU time per substep"
+                .to_string(),
+        );
+    }
+    notes.push(format!(
+        "frames are {size}² px; the per-pass profile records one substep of the default settings without its \
+         remeshing (every remesh_interval substeps); the no-op dispatch is one of {NOOP_DISPATCHES} zero-workgroup \
+         indirect dispatches in one pass"
+    ));
+    for note in &notes {
+        say(&format!("note: {note}"));
+    }
+    say(&format!(
+        "solver, median of up to {repeats} runs, ms ({})",
+        if timestamps { "GPU timestamps" } else { "wall" }
+    ));
+    say(&format!(
+        "{:>9} {:>9} {:>9} {:>6} {:>9} {:>9} {:>9} {:>6} {:>11} {:>7} {:>8} {:>6}",
+        "N", "substep", "GPU", "iters", "frame", "+render", "+PNG", "ratio", "part-sub/s", "nbr", "query", "bound"
+    ));
+    let mut rows = Vec::new();
+    for cfg in configs {
+        let plan = plan(cfg.count, cfg.substeps, repeats);
+        if plan.bounded {
+            let note = format!(
+                "{} particles: bounded to {} frame(s) per frame measurement, {} single substep(s), {} profile(s)",
+                cfg.count, plan.frames, plan.substeps, plan.profiles
+            );
+            say(&format!("note: {note}"));
+            notes.push(note);
+        }
+        let scratch = opts.out.join(format!(".frames-{}", cfg.count));
+        let row = measure(gpu, cfg, plan, size, &scratch);
+        let _ = std::fs::remove_dir_all(&scratch);
+        let row = row?;
+        say(&format!(
+            "{:>9} {:>9.3} {:>9} {:>6.2} {:>9.2} {:>9.2} {:>9.2} {:>6.2} {:>11.3e} {:>7.2} {:>8.3} {:>6.2}",
+            row.particles,
+            row.substep_wall_ms,
+            row.substep_gpu_ms.map(|t| format!("{t:.3}")).unwrap_or_else(|| "—".into()),
+            row.iterations,
+            row.frame_compute_ms,
+            row.frame_render_ms,
+            row.frame_png_ms,
+            row.png_ratio,
+            row.particle_substeps_per_s,
+            row.neighbour_passes,
+            row.passes.query,
+            row.bound_ratio
+        ));
+        rows.push(row);
+    }
+    say_passes(&rows, say);
+    let adapter = gpu.adapter_description();
+    let csv = opts.out.join("solver.csv");
+    write_atomic(&csv, &csv_text(&rows, &adapter, size, timestamps))?;
+    let report = Report {
+        mode: "solver",
+        adapter,
+        backend: format!("{:?}", gpu.info.backend).to_lowercase(),
+        timing: if timestamps { "gpu-timestamps" } else { "wall" },
+        quick: opts.quick,
+        repeats,
+        size,
+        substeps_per_frame: configs.first().map_or(0, |c| c.substeps),
+        notes: &notes,
+        rows: &rows,
+    };
+    let json = opts.out.join("solver.json");
+    let text = serde_json::to_string_pretty(&report).map_err(|e| AppError::Runtime(e.into()))?;
+    write_atomic(&json, &(text + "\n"))?;
+    say(&format!("wrote {} and {}", csv.display(), json.display()));
+    Ok((rows, (csv, json)))
+}
+
+fn frame_error(e: FrameError) -> AppError {
+    AppError::Runtime(e.into())
+}
+
+/// All measurements at one count, on a fresh simulation (the profile last: it advances
+/// the particles behind the `Simulation`'s back).
+fn measure(gpu: &Gpu, cfg: &SimConfig, plan: SolverPlan, size: u32, scratch: &Path) -> Result<SolverRow, AppError> {
+    let GpuState { mut sim, renderer, binds } = build_gpu_state(gpu, cfg, size).map_err(AppError::Usage)?;
+    let mut iterations: Vec<u32> = Vec::new();
+    // Warm-up: every pipeline's first use (shader compilation), frame 0 drawn and read.
+    output_frames(gpu, &mut sim, cfg, &renderer, &binds, 0, None, &mut iterations)?;
+    sim.step(gpu, 1);
+
+    let mut walls = Vec::new();
+    for _ in 0..plan.substeps {
+        let start = Instant::now();
+        let stats = sim.step(gpu, 1);
+        walls.push(ms_since(start));
+        iterations.extend(stats.iter().map(|s| s.iterations));
+    }
+
+    let mut frames = FrameLoop::new(gpu, cfg);
+    let mut gpu_ms = Vec::new();
+    let start = Instant::now();
+    for k in 1..=plan.frames {
+        if let Some(stats) = frames.advance(gpu, &mut sim, k, |_, _| {}).map_err(frame_error)? {
+            iterations.extend(stats.substeps.iter().map(|s| s.iterations));
+            gpu_ms.extend(stats.gpu_ms.map(|t| t / stats.substeps.len().max(1) as f64));
+        }
+    }
+    let frame_compute_ms = ms_since(start) / plan.frames as f64;
+    let frame_render_ms =
+        output_frames(gpu, &mut sim, cfg, &renderer, &binds, plan.frames, None, &mut iterations)? / plan.frames as f64;
+    std::fs::create_dir_all(scratch)
+        .with_context(|| format!("cannot create {}", scratch.display()))
+        .map_err(AppError::Runtime)?;
+    let threads = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1).clamp(1, 4);
+    let writer = FrameWriter::new(scratch, threads);
+    let frame_png_ms =
+        output_frames(gpu, &mut sim, cfg, &renderer, &binds, plan.frames, Some(writer), &mut iterations)?
+            / plan.frames as f64;
+
+    let profiler = SolverPasses::new(gpu, &sim);
+    let mut timer = Timer::with_capacity(gpu, profiler.pass_count());
+    let passes = profiler.profile(gpu, &sim, &mut timer, plan.profiles);
+
+    let iterations = iterations.iter().map(|&i| i as f64).sum::<f64>() / iterations.len().max(1) as f64;
+    let remesh =
+        if cfg.remedy == Remedy::Remesh && cfg.remesh_interval > 0 { 1.0 / cfg.remesh_interval as f64 } else { 0.0 };
+    let neighbour_passes = 4.0 + 2.0 * iterations + remesh;
+    let substep_gpu_ms = (!gpu_ms.is_empty()).then(|| median(gpu_ms));
+    let substep_wall_ms = median(walls);
+    let substep = substep_gpu_ms.unwrap_or(substep_wall_ms);
+    Ok(SolverRow {
+        requested: cfg.requested_particles,
+        particles: cfg.count,
+        plan,
+        substep_wall_ms,
+        substep_gpu_ms,
+        iterations,
+        frame_compute_ms,
+        frame_render_ms,
+        frame_png_ms,
+        png_ratio: frame_png_ms / frame_compute_ms,
+        particle_substeps_per_s: cfg.count as f64 * cfg.substeps as f64 / (frame_compute_ms * 1e-3),
+        neighbour_passes,
+        bound_ratio: substep / (neighbour_passes * passes.query),
+        passes,
+    })
+}
+
+/// Frames 1 ..= `frames` through the overlapped loop of `render` (frame 0 alone when
+/// `frames` is 0), handing each to `writer` if given; wall ms until the last frame is
+/// read back (and, with a writer, written).
+#[allow(clippy::too_many_arguments)]
+fn output_frames(
+    gpu: &Gpu,
+    sim: &mut Simulation,
+    cfg: &SimConfig,
+    renderer: &ParticleRenderer,
+    binds: &[wgpu::BindGroup; 2],
+    frames: u32,
+    writer: Option<FrameWriter>,
+    iterations: &mut Vec<u32>,
+) -> Result<f64, AppError> {
+    let mut out = OverlappedFrames::new(FrameLoop::new(gpu, cfg), renderer, binds);
+    let size = renderer.size();
+    let first = if frames == 0 { 0 } else { 1 };
+    let start = Instant::now();
+    for k in first..=frames + 1 {
+        let done = if k <= frames.max(first) { out.advance(gpu, sim, k) } else { out.flush(gpu, sim) };
+        if let Some(frame) = done.map_err(frame_error)? {
+            if let Some(stats) = &frame.stats {
+                iterations.extend(stats.substeps.iter().map(|s| s.iterations));
+            }
+            if let Some(w) = &writer {
+                w.submit(frame.index, size, size, frame.rgba).map_err(AppError::Runtime)?;
+            }
+        }
+    }
+    if let Some(w) = writer {
+        w.finish().map_err(AppError::Runtime)?;
+    }
+    Ok(ms_since(start))
+}
+
+fn ms_since(start: Instant) -> f64 {
+    start.elapsed().as_secs_f64() * 1e3
+}
+
+/// The per-pass table.
+fn say_passes(rows: &[SolverRow], say: &dyn Fn(&str)) {
+    say("one substep pass by pass, ms (accel/jacobi: a working iteration; noop: a converged one)");
+    say(&format!(
+        "{:>9} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>9} {:>9} {:>10}",
+        "N",
+        "build",
+        "reorder",
+        "density",
+        "predict",
+        "source",
+        "begin",
+        "accel",
+        "jacobi",
+        "final.",
+        "noopacc",
+        "noopjac",
+        "accel_f",
+        "integr.",
+        "health",
+        "iters Σ",
+        "substepΣ",
+        "noop disp."
+    ));
+    for r in rows {
+        let p = &r.passes;
+        say(&format!(
+            "{:>9} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.4} {:>8.4} {:>8.3} {:>8.3} {:>8.3} {:>9.3} {:>9.3} {:>10.5}",
+            r.particles,
+            p.build,
+            p.reorder,
+            p.density,
+            p.predict,
+            p.source,
+            p.begin,
+            p.accel,
+            p.jacobi,
+            p.finalize,
+            p.accel_noop,
+            p.jacobi_noop,
+            p.accel_final,
+            p.integrate,
+            p.health,
+            p.iterations_sum,
+            p.substep_sum,
+            p.noop_dispatch
+        ));
+    }
+}
+
+/// The CSV columns, in order.
+pub const CSV_COLUMNS: &[&str] = &[
+    "requested",
+    "particles",
+    "frames",
+    "substep_samples",
+    "profiles",
+    "bounded",
+    "substep_wall_ms",
+    "substep_gpu_ms",
+    "iterations",
+    "frame_compute_ms",
+    "frame_render_ms",
+    "frame_png_ms",
+    "png_ratio",
+    "particle_substeps_per_s",
+    "neighbour_passes",
+    "query_ms",
+    "bound_ratio",
+    "noop_dispatch_ms",
+    "build_ms",
+    "reorder_ms",
+    "density_ms",
+    "predict_ms",
+    "source_ms",
+    "begin_ms",
+    "accel_ms",
+    "jacobi_ms",
+    "finalize_ms",
+    "accel_noop_ms",
+    "jacobi_noop_ms",
+    "accel_final_ms",
+    "integrate_ms",
+    "health_ms",
+    "iterations_sum_ms",
+    "passes_sum_ms",
+    "size",
+    "timing",
+    "adapter",
+];
+
+fn csv_text(rows: &[SolverRow], adapter: &str, size: u32, timestamps: bool) -> String {
+    let mut text = CSV_COLUMNS.join(",") + "\n";
+    let num = |x: f64| if x.is_finite() { format!("{x:.6}") } else { String::new() };
+    for r in rows {
+        let p = &r.passes;
+        let mut fields = vec![
+            r.requested.to_string(),
+            r.particles.to_string(),
+            r.plan.frames.to_string(),
+            r.plan.substeps.to_string(),
+            r.plan.profiles.to_string(),
+            r.plan.bounded.to_string(),
+        ];
+        fields.push(num(r.substep_wall_ms));
+        fields.push(r.substep_gpu_ms.map(num).unwrap_or_default());
+        for x in [
+            r.iterations,
+            r.frame_compute_ms,
+            r.frame_render_ms,
+            r.frame_png_ms,
+            r.png_ratio,
+            r.particle_substeps_per_s,
+            r.neighbour_passes,
+            p.query,
+            r.bound_ratio,
+            p.noop_dispatch,
+            p.build,
+            p.reorder,
+            p.density,
+            p.predict,
+            p.source,
+            p.begin,
+            p.accel,
+            p.jacobi,
+            p.finalize,
+            p.accel_noop,
+            p.jacobi_noop,
+            p.accel_final,
+            p.integrate,
+            p.health,
+            p.iterations_sum,
+            p.substep_sum,
+        ] {
+            fields.push(num(x));
+        }
+        fields.push(size.to_string());
+        fields.push(if timestamps { "gpu-timestamps" } else { "wall" }.to_string());
+        fields.push(format!("\"{}\"", adapter.replace('"', "'")));
+        text.push_str(&(fields.join(",") + "\n"));
+    }
+    text
+}
+
+fn write_atomic(path: &Path, text: &str) -> Result<(), AppError> {
+    let tmp = path.with_extension("tmp");
+    std::fs::write(&tmp, text)
+        .and_then(|_| std::fs::rename(&tmp, path))
+        .with_context(|| format!("cannot write {}", path.display()))
+        .map_err(AppError::Runtime)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn plan_bounds_the_work_at_large_counts() {
+        let small = plan(5_929, 5, 7);
+        assert_eq!((small.frames, small.substeps, small.profiles, small.bounded), (7, 7, 3, false));
+        let huge = plan(1_000_000, 5, 7);
+        assert_eq!((huge.frames, huge.substeps, huge.profiles, huge.bounded), (1, 3, 1, true));
+        let quick = plan(256, 5, 2);
+        assert_eq!((quick.frames, quick.substeps, quick.profiles, quick.bounded), (2, 2, 2, false));
+    }
+}

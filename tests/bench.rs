@@ -1,0 +1,91 @@
+//! `iisph bench` solver mode end to end (`--quick`): solver.csv and solver.json exist, have
+//! the documented columns and one row per count, every measured number is positive and
+//! finite, no scratch frames are left behind, and counts beyond the adapter's limits are
+//! refused before anything is measured. No timing is asserted.
+
+mod common;
+
+use common::{run, stderr, Scratch};
+
+#[test]
+fn bench_quick_writes_csv_and_json_with_positive_finite_numbers() {
+    let dir = Scratch::new("bench-quick");
+    let out = run(&["bench", "--quick", "--out", dir.arg()]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("adapter: "), "{stdout}");
+    assert!(stdout.contains("one substep pass by pass"), "{stdout}");
+
+    let csv = std::fs::read_to_string(dir.path().join("solver.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    let header: Vec<&str> = lines[0].split(',').collect();
+    assert_eq!(header, iisph::app::bench_solver::CSV_COLUMNS, "{}", lines[0]);
+    assert_eq!(lines.len(), 3, "one row per quick count:\n{csv}");
+    let numeric = [
+        "substep_wall_ms",
+        "substep_gpu_ms",
+        "iterations",
+        "frame_compute_ms",
+        "frame_render_ms",
+        "frame_png_ms",
+        "png_ratio",
+        "particle_substeps_per_s",
+        "neighbour_passes",
+        "query_ms",
+        "bound_ratio",
+        "noop_dispatch_ms",
+        "build_ms",
+        "density_ms",
+        "accel_ms",
+        "jacobi_ms",
+        "passes_sum_ms",
+    ];
+    for (line, particles) in lines[1..].iter().zip(["256", "576"]) {
+        // The adapter is the last, quoted column; nothing before it holds a comma.
+        let fields: Vec<&str> = line.splitn(header.len(), ',').collect();
+        let col = |name: &str| fields[header.iter().position(|h| *h == name).unwrap()];
+        assert_eq!(col("particles"), particles, "{line}");
+        assert!(col("adapter").starts_with('"') && col("adapter").len() > 2, "{line}");
+        for name in numeric {
+            if name == "substep_gpu_ms" && col("timing") == "wall" {
+                continue;
+            }
+            let x: f64 = col(name).parse().unwrap_or_else(|e| panic!("{name} = {:?}: {e}", col(name)));
+            assert!(x.is_finite() && x > 0.0, "{name} = {x} in {line}");
+        }
+        let iterations: f64 = col("iterations").parse().unwrap();
+        assert!(iterations >= 2.0, "at least 2 Jacobi iterations per substep: {iterations}");
+    }
+
+    let json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("solver.json")).unwrap()).unwrap();
+    assert_eq!(json["mode"], "solver");
+    assert!(json["adapter"].as_str().is_some_and(|a| !a.is_empty()));
+    assert_eq!(json["quick"], true);
+    let rows = json["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 2);
+    for row in rows {
+        for key in ["substep_wall_ms", "frame_png_ms", "particle_substeps_per_s", "bound_ratio"] {
+            let x = row[key].as_f64().unwrap_or_else(|| panic!("{key} in {row}"));
+            assert!(x.is_finite() && x > 0.0, "{key} = {x}");
+        }
+        let query = row["passes"]["query"].as_f64().unwrap();
+        assert!(query.is_finite() && query > 0.0);
+    }
+    // The PNG scratch folders are gone: only the two reports remain.
+    let mut names: Vec<String> =
+        std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    names.sort();
+    assert_eq!(names, ["solver.csv", "solver.json"]);
+}
+
+#[test]
+fn bench_refuses_counts_beyond_the_adapter_before_measuring() {
+    let dir = Scratch::new("bench-too-many");
+    let out = run(&["bench", "--particles", "256,100000000", "--out", dir.arg(), "-q"]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    let err = stderr(&out);
+    assert!(err.contains("exceeds what this adapter's limits allow"), "{err}");
+    assert!(err.contains("--particles 100000000"), "{err}");
+    assert!(!dir.path().exists(), "nothing is written for a refused count");
+}
