@@ -47,7 +47,7 @@ fn bench_quick_writes_csv_and_json_with_positive_finite_numbers() {
         assert_eq!(col("particles"), particles, "{line}");
         assert!(col("adapter").starts_with('"') && col("adapter").len() > 2, "{line}");
         for name in numeric {
-            if name == "substep_gpu_ms" && col("timing") == "wall" {
+            if name == "substep_gpu_ms" && col("timing") == "none" {
                 continue;
             }
             let x: f64 = col(name).parse().unwrap_or_else(|e| panic!("{name} = {:?}: {e}", col(name)));

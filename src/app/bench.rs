@@ -330,6 +330,14 @@ impl Timer {
         Timer { queries: Some((set, resolve, staging, gpu.queue.get_timestamp_period() as f64)), capacity: passes }
     }
 
+    /// A timer that always takes the wall time of each pass submitted alone and waited
+    /// for, even where timestamps exist: on lavapipe, timestamps between the passes of
+    /// one submission put a direct dispatch's work into a later pass (it runs
+    /// asynchronously until something, e.g. an indirect dispatch, waits for it).
+    pub fn wall(passes: u32) -> Timer {
+        Timer { queries: None, capacity: passes }
+    }
+
     /// Whether the times are GPU timestamps (else the wall time of each pass alone).
     pub fn timestamps(&self) -> bool {
         self.queries.is_some()

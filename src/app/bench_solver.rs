@@ -3,9 +3,11 @@
 //! the ms per frame of `substeps` substeps alone, with the render pass and readback, and
 //! with PNG encoding too (the `render` command's overlapped loop, src/app/overlap.rs, into
 //! a scratch folder that is removed); the average Jacobi iterations per substep; the
-//! particle-substeps per second; and one substep recorded pass by pass with timestamps
-//! (src/app/solver_passes.rs), with the issue's bound "a substep ≤ 2 × neighbour passes ×
-//! one bare neighbour pass" as a ratio. The work per count is bounded (`plan`).
+//! particle-substeps per second; the GPU time per substep from timestamp queries where
+//! the adapter has them; and one substep run pass by pass, each pass submitted alone
+//! and timed by the wall clock (src/app/solver_passes.rs), with the issue's bound "a
+//! substep ≤ 2 × neighbour passes × one bare neighbour pass" as a ratio. The work per
+//! count is bounded (`plan`).
 //! Writes solver.csv and solver.json.
 
 use std::path::{Path, PathBuf};
@@ -19,7 +21,7 @@ use crate::app::overlap::OverlappedFrames;
 use crate::app::render::{build_gpu_state, GpuState};
 use crate::app::solver_passes::{PassTimes, SolverPasses, NOOP_DISPATCHES};
 use crate::app::AppError;
-use crate::config::{Remedy, SimConfig};
+use crate::config::{Remedy, SimConfig, SimInput};
 use crate::gpu::Gpu;
 use crate::output::FrameWriter;
 use crate::render::particles::ParticleRenderer;
@@ -32,6 +34,10 @@ pub const QUICK_MAX_SIZE: u32 = 64;
 /// that 10⁶ particles take about a minute on lavapipe (2 cores).
 #[derive(Clone, Copy, Debug, serde::Serialize)]
 pub struct SolverPlan {
+    /// Substeps per frame in the frame measurements: the configuration's (5 at the
+    /// default dt; more where the stability limit lowers dt: 20 at 10⁵, 200 at 10⁶
+    /// particles), fewer at large counts (same dt).
+    pub frame_substeps: u32,
     /// Frames of each frame measurement (substeps only; + render; + PNG).
     pub frames: u32,
     /// Substeps submitted alone for the wall time per substep.
@@ -42,15 +48,32 @@ pub struct SolverPlan {
     pub bounded: bool,
 }
 
-/// At most 2.4·10⁶ particle-substeps per frame measurement, 3·10⁶ for the single
-/// substeps (at least 3) and 10⁶ for the profiles (1 to 3); never more than `repeats`.
+/// At most 1.2·10⁶ particle-substeps per frame (at least one substep) and 2.4·10⁶ per
+/// frame measurement, 3·10⁶ for the single substeps (at least 3) and 10⁶ for the
+/// profiles (1 to 3); never more than `repeats`.
 pub fn plan(count: u32, substeps_per_frame: u32, repeats: u32) -> SolverPlan {
     let fits = |budget: f64| (budget / count as f64).floor().min(u32::MAX as f64) as u32;
-    let frames = fits(2.4e6 / substeps_per_frame.max(1) as f64).max(1).min(repeats);
+    let frame_substeps = fits(1.2e6).clamp(1, substeps_per_frame.max(1));
+    let frames = fits(2.4e6 / frame_substeps as f64).max(1).min(repeats);
     let substeps = fits(3e6).max(3).min(repeats);
     let profiles = fits(1e6).clamp(1, 3).min(repeats);
-    let bounded = frames < repeats || substeps < repeats || profiles < repeats.min(3);
-    SolverPlan { frames, substeps, profiles, bounded }
+    let bounded =
+        frame_substeps < substeps_per_frame || frames < repeats || substeps < repeats || profiles < repeats.min(3);
+    SolverPlan { frame_substeps, frames, substeps, profiles, bounded }
+}
+
+/// `cfg` with `plan.frame_substeps` substeps per frame at the same dt.
+fn bench_config(cfg: &SimConfig, plan: &SolverPlan) -> Result<SimConfig, AppError> {
+    if plan.frame_substeps == cfg.substeps {
+        return Ok(cfg.clone());
+    }
+    let input = SimInput {
+        particles: cfg.requested_particles,
+        dt: Some(cfg.dt),
+        substeps: plan.frame_substeps,
+        ..Default::default()
+    };
+    SimConfig::new(&input).map_err(|e| AppError::Usage(format!("--particles {}: {}", cfg.requested_particles, e.0)))
 }
 
 /// One particle count's results. Times in ms.
@@ -58,6 +81,9 @@ pub fn plan(count: u32, substeps_per_frame: u32, repeats: u32) -> SolverPlan {
 pub struct SolverRow {
     pub requested: u32,
     pub particles: u32,
+    /// Δt of one substep and the substeps of one frame of the default configuration.
+    pub dt: f64,
+    pub substeps_per_frame: u32,
     pub plan: SolverPlan,
     /// Wall time of one substep submitted alone and waited for (median).
     pub substep_wall_ms: f64,
@@ -65,7 +91,8 @@ pub struct SolverRow {
     pub substep_gpu_ms: Option<f64>,
     /// Jacobi iterations per substep, mean over every measured substep.
     pub iterations: f64,
-    /// Wall time per frame: the frame's substeps in one submission, the statistics read.
+    /// Wall time per frame (of `plan.frame_substeps` substeps): the substeps in one
+    /// submission, the statistics read.
     pub frame_compute_ms: f64,
     /// … plus the render pass and the readback of the pixels (overlapped).
     pub frame_render_ms: f64,
@@ -73,15 +100,15 @@ pub struct SolverRow {
     pub frame_png_ms: f64,
     /// frame_png_ms / frame_compute_ms (the issue's target: ≤ 1.2).
     pub png_ratio: f64,
-    /// particles × substeps per frame / frame_compute_ms.
+    /// particles × frame substeps / frame_compute_ms.
     pub particle_substeps_per_s: f64,
     /// Neighbour passes per substep: density, v*, s_i/a_ii, 2 per working Jacobi
     /// iteration, the final a^p, and the remeshing every `remesh_interval` substeps.
     pub neighbour_passes: f64,
-    /// Substep time (GPU where timestamps exist, else wall) / (neighbour_passes × one
-    /// bare neighbour pass); the issue's target: ≤ 2.
+    /// (substep_wall_ms − empty pass) / (neighbour_passes × (bare neighbour pass − empty
+    /// pass)): each time less the cost of one submission and wait; the issue's target: ≤ 2.
     pub bound_ratio: f64,
-    /// One substep pass by pass (GPU timestamps, or the wall time of each pass alone).
+    /// One substep pass by pass (the wall time of each pass submitted alone).
     pub passes: PassTimes,
 }
 
@@ -91,8 +118,10 @@ struct Report<'a> {
     mode: &'static str,
     adapter: String,
     backend: String,
-    /// "gpu-timestamps" or "wall".
+    /// How substep_gpu_ms was measured: "gpu-timestamps", or "none" without them.
     timing: &'static str,
+    /// How the per-pass times were measured.
+    pass_timing: &'static str,
     quick: bool,
     repeats: u32,
     size: u32,
@@ -113,24 +142,18 @@ pub fn run(
     let timestamps = gpu.device.features().contains(wgpu::Features::TIMESTAMP_QUERY);
     let mut notes = Vec::new();
     if !timestamps {
-        notes.push(
-            "this adapter has no timestamp queries: per-pass times are the wall time of each pass submitted alone, \
-             and there is no GPU time per substep"
-                .to_string(),
-        );
+        notes.push("this adapter has no timestamp queries: there is no GPU time per substep".to_string());
     }
     notes.push(format!(
-        "frames are {size}² px; the per-pass profile records one substep of the default settings without its \
-         remeshing (every remesh_interval substeps); the no-op dispatch is one of {NOOP_DISPATCHES} zero-workgroup \
-         indirect dispatches in one pass"
+        "frames are {size}² px; the per-pass profile runs one substep of the default settings without its \
+         remeshing (every remesh_interval substeps), each pass submitted alone and timed by the wall clock \
+         (timestamps between the passes of one submission misplace work on lavapipe); the no-op dispatch is one \
+         of {NOOP_DISPATCHES} zero-workgroup indirect dispatches in one pass, less an empty pass"
     ));
     for note in &notes {
         say(&format!("note: {note}"));
     }
-    say(&format!(
-        "solver, median of up to {repeats} runs, ms ({})",
-        if timestamps { "GPU timestamps" } else { "wall" }
-    ));
+    say(&format!("solver, median of up to {repeats} runs, ms (wall; GPU: timestamps)"));
     say(&format!(
         "{:>9} {:>9} {:>9} {:>6} {:>9} {:>9} {:>9} {:>6} {:>11} {:>7} {:>8} {:>6}",
         "N", "substep", "GPU", "iters", "frame", "+render", "+PNG", "ratio", "part-sub/s", "nbr", "query", "bound"
@@ -140,8 +163,9 @@ pub fn run(
         let plan = plan(cfg.count, cfg.substeps, repeats);
         if plan.bounded {
             let note = format!(
-                "{} particles: bounded to {} frame(s) per frame measurement, {} single substep(s), {} profile(s)",
-                cfg.count, plan.frames, plan.substeps, plan.profiles
+                "{} particles: bounded to frames of {} substep(s) (the default frame has {}), {} frame(s) per frame \
+                 measurement, {} single substep(s), {} profile(s)",
+                cfg.count, plan.frame_substeps, cfg.substeps, plan.frames, plan.substeps, plan.profiles
             );
             say(&format!("note: {note}"));
             notes.push(note);
@@ -151,11 +175,12 @@ pub fn run(
         let _ = std::fs::remove_dir_all(&scratch);
         let row = row?;
         say(&format!(
-            "{:>9} {:>9.3} {:>9} {:>6.2} {:>9.2} {:>9.2} {:>9.2} {:>6.2} {:>11.3e} {:>7.2} {:>8.3} {:>6.2}",
+            "{:>9} {:>9.3} {:>9} {:>6.2} {:>6} {:>9.2} {:>9.2} {:>9.2} {:>6.2} {:>11.3e} {:>7.2} {:>8.3} {:>6.2}",
             row.particles,
             row.substep_wall_ms,
             row.substep_gpu_ms.map(|t| format!("{t:.3}")).unwrap_or_else(|| "—".into()),
             row.iterations,
+            row.plan.frame_substeps,
             row.frame_compute_ms,
             row.frame_render_ms,
             row.frame_png_ms,
@@ -175,7 +200,8 @@ pub fn run(
         mode: "solver",
         adapter,
         backend: format!("{:?}", gpu.info.backend).to_lowercase(),
-        timing: if timestamps { "gpu-timestamps" } else { "wall" },
+        timing: if timestamps { "gpu-timestamps" } else { "none" },
+        pass_timing: "wall-per-pass",
         quick: opts.quick,
         repeats,
         size,
@@ -196,7 +222,8 @@ fn frame_error(e: FrameError) -> AppError {
 
 /// All measurements at one count, on a fresh simulation (the profile last: it advances
 /// the particles behind the `Simulation`'s back).
-fn measure(gpu: &Gpu, cfg: &SimConfig, plan: SolverPlan, size: u32, scratch: &Path) -> Result<SolverRow, AppError> {
+fn measure(gpu: &Gpu, default: &SimConfig, plan: SolverPlan, size: u32, scratch: &Path) -> Result<SolverRow, AppError> {
+    let cfg = &bench_config(default, &plan)?;
     let GpuState { mut sim, renderer, binds } = build_gpu_state(gpu, cfg, size).map_err(AppError::Usage)?;
     let mut iterations: Vec<u32> = Vec::new();
     // Warm-up: every pipeline's first use (shader compilation), frame 0 drawn and read.
@@ -233,7 +260,7 @@ fn measure(gpu: &Gpu, cfg: &SimConfig, plan: SolverPlan, size: u32, scratch: &Pa
             / plan.frames as f64;
 
     let profiler = SolverPasses::new(gpu, &sim);
-    let mut timer = Timer::with_capacity(gpu, profiler.pass_count());
+    let mut timer = Timer::wall(profiler.pass_count());
     let passes = profiler.profile(gpu, &sim, &mut timer, plan.profiles);
 
     let iterations = iterations.iter().map(|&i| i as f64).sum::<f64>() / iterations.len().max(1) as f64;
@@ -242,10 +269,11 @@ fn measure(gpu: &Gpu, cfg: &SimConfig, plan: SolverPlan, size: u32, scratch: &Pa
     let neighbour_passes = 4.0 + 2.0 * iterations + remesh;
     let substep_gpu_ms = (!gpu_ms.is_empty()).then(|| median(gpu_ms));
     let substep_wall_ms = median(walls);
-    let substep = substep_gpu_ms.unwrap_or(substep_wall_ms);
     Ok(SolverRow {
         requested: cfg.requested_particles,
         particles: cfg.count,
+        dt: cfg.dt,
+        substeps_per_frame: default.substeps,
         plan,
         substep_wall_ms,
         substep_gpu_ms,
@@ -256,7 +284,7 @@ fn measure(gpu: &Gpu, cfg: &SimConfig, plan: SolverPlan, size: u32, scratch: &Pa
         png_ratio: frame_png_ms / frame_compute_ms,
         particle_substeps_per_s: cfg.count as f64 * cfg.substeps as f64 / (frame_compute_ms * 1e-3),
         neighbour_passes,
-        bound_ratio: substep / (neighbour_passes * passes.query),
+        bound_ratio: (substep_wall_ms - passes.empty) / (neighbour_passes * (passes.query - passes.empty)),
         passes,
     })
 }
@@ -302,9 +330,9 @@ fn ms_since(start: Instant) -> f64 {
 
 /// The per-pass table.
 fn say_passes(rows: &[SolverRow], say: &dyn Fn(&str)) {
-    say("one substep pass by pass, ms (accel/jacobi: a working iteration; noop: a converged one)");
+    say("one substep pass by pass, wall ms of each pass submitted alone (accel/jacobi: a working iteration; noop: a converged one; empty: an empty pass)");
     say(&format!(
-        "{:>9} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>9} {:>9} {:>10}",
+        "{:>9} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>9} {:>9} {:>10} {:>8}",
         "N",
         "build",
         "reorder",
@@ -322,12 +350,13 @@ fn say_passes(rows: &[SolverRow], say: &dyn Fn(&str)) {
         "health",
         "iters Σ",
         "substepΣ",
-        "noop disp."
+        "noop disp.",
+        "empty"
     ));
     for r in rows {
         let p = &r.passes;
         say(&format!(
-            "{:>9} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.4} {:>8.4} {:>8.3} {:>8.3} {:>8.3} {:>9.3} {:>9.3} {:>10.5}",
+            "{:>9} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.4} {:>8.4} {:>8.3} {:>8.3} {:>8.3} {:>9.3} {:>9.3} {:>10.5} {:>8.3}",
             r.particles,
             p.build,
             p.reorder,
@@ -345,7 +374,8 @@ fn say_passes(rows: &[SolverRow], say: &dyn Fn(&str)) {
             p.health,
             p.iterations_sum,
             p.substep_sum,
-            p.noop_dispatch
+            p.noop_dispatch,
+            p.empty
         ));
     }
 }
@@ -354,6 +384,9 @@ fn say_passes(rows: &[SolverRow], say: &dyn Fn(&str)) {
 pub const CSV_COLUMNS: &[&str] = &[
     "requested",
     "particles",
+    "dt",
+    "substeps_per_frame",
+    "frame_substeps",
     "frames",
     "substep_samples",
     "profiles",
@@ -370,6 +403,7 @@ pub const CSV_COLUMNS: &[&str] = &[
     "query_ms",
     "bound_ratio",
     "noop_dispatch_ms",
+    "empty_pass_ms",
     "build_ms",
     "reorder_ms",
     "density_ms",
@@ -399,6 +433,9 @@ fn csv_text(rows: &[SolverRow], adapter: &str, size: u32, timestamps: bool) -> S
         let mut fields = vec![
             r.requested.to_string(),
             r.particles.to_string(),
+            format!("{:e}", r.dt),
+            r.substeps_per_frame.to_string(),
+            r.plan.frame_substeps.to_string(),
             r.plan.frames.to_string(),
             r.plan.substeps.to_string(),
             r.plan.profiles.to_string(),
@@ -417,6 +454,7 @@ fn csv_text(rows: &[SolverRow], adapter: &str, size: u32, timestamps: bool) -> S
             p.query,
             r.bound_ratio,
             p.noop_dispatch,
+            p.empty,
             p.build,
             p.reorder,
             p.density,
@@ -437,7 +475,7 @@ fn csv_text(rows: &[SolverRow], adapter: &str, size: u32, timestamps: bool) -> S
             fields.push(num(x));
         }
         fields.push(size.to_string());
-        fields.push(if timestamps { "gpu-timestamps" } else { "wall" }.to_string());
+        fields.push(if timestamps { "gpu-timestamps" } else { "none" }.to_string());
         fields.push(format!("\"{}\"", adapter.replace('"', "'")));
         text.push_str(&(fields.join(",") + "\n"));
     }
@@ -459,10 +497,17 @@ mod tests {
     #[test]
     fn plan_bounds_the_work_at_large_counts() {
         let small = plan(5_929, 5, 7);
-        assert_eq!((small.frames, small.substeps, small.profiles, small.bounded), (7, 7, 3, false));
-        let huge = plan(1_000_000, 5, 7);
-        assert_eq!((huge.frames, huge.substeps, huge.profiles, huge.bounded), (1, 3, 1, true));
+        assert_eq!((small.frame_substeps, small.frames, small.substeps, small.profiles), (5, 7, 7, 3));
+        assert!(!small.bounded);
+        // 10⁵ particles: the viscous limit makes 20 substeps per frame; 12 are measured.
+        let large = plan(99_856, 20, 7);
+        assert_eq!((large.frame_substeps, large.frames, large.substeps, large.profiles), (12, 2, 7, 3));
+        assert!(large.bounded);
+        let huge = plan(1_000_000, 200, 7);
+        assert_eq!((huge.frame_substeps, huge.frames, huge.substeps, huge.profiles), (1, 2, 3, 1));
+        assert!(huge.bounded);
         let quick = plan(256, 5, 2);
-        assert_eq!((quick.frames, quick.substeps, quick.profiles, quick.bounded), (2, 2, 2, false));
+        assert_eq!((quick.frame_substeps, quick.frames, quick.substeps, quick.profiles), (5, 2, 2, 2));
+        assert!(!quick.bounded);
     }
 }

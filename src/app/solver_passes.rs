@@ -2,10 +2,12 @@
 //! shaders/iisph.wgsl rebuilt here with the binding map of src/sim/iisph.rs (which this
 //! file must follow; the bench test fails if they drift apart) on a `Simulation`'s own
 //! buffers, so that one substep of the default configuration (remedy `remesh` aside,
-//! `--source-mean keep`) can be recorded as one compute pass per dispatch, each between
-//! two timestamps. Also a bare neighbour pass (Σ_j W_ij, src/sim/query.rs) and a pass
-//! of zero-workgroup indirect dispatches (what a converged Jacobi iteration issues).
-//! The solver's own state, statistics and indirect buffers are not touched.
+//! `--source-mean keep`) can be run one pass at a time, each submitted alone and timed
+//! by the wall clock (`Timer::wall`: lavapipe's timestamps misplace work between the
+//! passes of one submission). Also a bare neighbour pass (Σ_j W_ij, src/sim/query.rs),
+//! an empty pass (the cost of a submission and its wait, to subtract), and a pass of
+//! zero-workgroup indirect dispatches (what a converged Jacobi iteration issues). The
+//! solver's own state, statistics and indirect buffers are not touched.
 
 use crate::app::bench::{median, Encode, Timer};
 use crate::gpu::shader::module_with_common;
@@ -23,7 +25,8 @@ struct Pass {
     binds: [wgpu::BindGroup; 2],
 }
 
-/// Median milliseconds of each pass of one substep (see `SolverPasses::profile`).
+/// Median milliseconds of each pass of one substep (see `SolverPasses::profile`), each
+/// the wall time of the pass submitted alone, the submission's own cost included.
 #[derive(Clone, Debug, Default, serde::Serialize)]
 pub struct PassTimes {
     /// Keys, sort, table clear and cell ranges.
@@ -57,7 +60,10 @@ pub struct PassTimes {
     pub iterations: f64,
     /// A bare neighbour pass (Σ_j W_ij over the 3×3 cells), the unit of the issue's bound.
     pub query: f64,
-    /// One zero-workgroup indirect dispatch recorded among `NOOP_DISPATCHES` in one pass.
+    /// An empty compute pass: what submitting and waiting costs by itself.
+    pub empty: f64,
+    /// One zero-workgroup indirect dispatch recorded among `NOOP_DISPATCHES` in one
+    /// pass, the empty pass's cost subtracted.
     pub noop_dispatch: f64,
 }
 
@@ -159,8 +165,8 @@ impl SolverPasses {
     /// Compute passes in one profiled substep.
     pub fn pass_count(&self) -> u32 {
         // build, reorder, query, density, predict, source, begin, 3 per iteration, final
-        // a^p, integrate, health, the no-op pass.
-        11 + 3 * self.max_iterations
+        // a^p, integrate, health, the no-op pass, the empty pass.
+        12 + 3 * self.max_iterations
     }
 
     /// `samples` substeps of `sim`, each recorded pass by pass (parities alternating from
@@ -203,7 +209,8 @@ impl SolverPasses {
         for _ in 0..self.max_iterations {
             passes.extend([&accel as Encode<'_>, &jacobi, &finalize]);
         }
-        passes.extend([&accel_final as Encode<'_>, &integrate, &health, &noop]);
+        let empty = |_: &mut wgpu::ComputePass<'_>| {};
+        passes.extend([&accel_final as Encode<'_>, &integrate, &health, &noop, &empty]);
         debug_assert_eq!(passes.len() as u32, self.pass_count());
         timer.time(gpu, &passes)
     }
@@ -269,7 +276,8 @@ fn summarize(runs: &[(Vec<f64>, u32)], max_iterations: usize) -> PassTimes {
         accel_final: at(tail),
         integrate: at(tail + 1),
         health: at(tail + 2),
-        noop_dispatch: at(tail + 3) / NOOP_DISPATCHES as f64,
+        empty: at(tail + 4),
+        noop_dispatch: (at(tail + 3) - at(tail + 4)).max(0.0) / NOOP_DISPATCHES as f64,
         substep_sum: median(substep),
         iterations_sum: sums(7..tail),
         iterations: runs.iter().map(|(_, i)| *i as f64).sum::<f64>() / runs.len() as f64,
