@@ -70,12 +70,7 @@ pub fn refined_input(base: &SimInput, n: u32, n0: u32) -> SimInput {
     use crate::config::{DEFAULT_DT, DEFAULT_SUBSTEPS};
     let frame_dt = DEFAULT_DT * DEFAULT_SUBSTEPS as f64;
     let substeps = ((DEFAULT_SUBSTEPS * n) as f64 / n0 as f64).round().max(1.0) as u32;
-    SimInput {
-        dt: Some(frame_dt / substeps as f64),
-        substeps,
-        remesh_interval: 2 * substeps,
-        ..base.clone()
-    }
+    SimInput { dt: Some(frame_dt / substeps as f64), substeps, remesh_interval: 2 * substeps, ..base.clone() }
 }
 
 /// What the figures contain.

@@ -11,6 +11,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::app::frame_loop::{self, FrameError, FrameLoop};
 use crate::app::outputs::{FrameOutputs, OutputChoice};
+use crate::app::overlap::{CompletedFrame, OverlappedFrames};
 use crate::app::{signals, AppError};
 use crate::config::{SimConfig, SimInput};
 use crate::gpu::{Gpu, GpuOptions};
@@ -85,7 +86,7 @@ pub fn run(opts: &RenderOptions) -> Result<RenderOutcome, AppError> {
     signals::reset();
     let gpu = Gpu::new(&opts.gpu).map_err(|e| AppError::Usage(e.to_string()))?;
     check_device_limits(opts, &cfg, &gpu)?;
-    let state = build_gpu_state(&gpu, &cfg, opts).map_err(AppError::Usage)?;
+    let state = build_gpu_state(&gpu, &cfg, opts.size, opts.color, opts.outputs.vtk).map_err(AppError::Usage)?;
     if signals::requested() {
         return Err(AppError::Interrupted("interrupted before the run started; nothing was written".into()));
     }
@@ -95,39 +96,36 @@ pub fn run(opts: &RenderOptions) -> Result<RenderOutcome, AppError> {
 
 /// The frame size and particle count against the opened device's limits.
 fn check_device_limits(opts: &RenderOptions, cfg: &SimConfig, gpu: &Gpu) -> Result<(), AppError> {
-    let limits = &gpu.limits;
+    check_frame_size(opts.size, &gpu.limits).map_err(AppError::Usage)?;
+    frame_loop::check_particles(cfg, &gpu.limits).map_err(AppError::Usage)
+}
+
+/// A `size`² frame against the device's texture and buffer limits.
+pub fn check_frame_size(size: u32, limits: &wgpu::Limits) -> Result<(), String> {
     let max_size = limits.max_texture_dimension_2d;
-    if opts.size > max_size {
-        return Err(AppError::Usage(format!(
-            "--size {} exceeds this adapter's largest texture, {max_size}",
-            opts.size
-        )));
+    if size > max_size {
+        return Err(format!("--size {size} exceeds this adapter's largest texture, {max_size}"));
     }
-    let readback = u64::from(padded_bytes_per_row(opts.size)) * u64::from(opts.size);
+    let readback = u64::from(padded_bytes_per_row(size)) * u64::from(size);
     if readback > limits.max_buffer_size {
-        return Err(AppError::Usage(format!(
-            "--size {}: a frame's readback buffer ({readback} bytes) exceeds this adapter's max_buffer_size {}",
-            opts.size, limits.max_buffer_size
-        )));
-    }
-    let (max_n, why) = frame_loop::max_particles(limits);
-    if cfg.count as u64 > max_n {
-        let side = (max_n as f64).sqrt().floor() as u64;
-        return Err(AppError::Usage(format!(
-            "--particles {} ({} on the lattice) exceeds what this adapter's limits allow: at most {max_n} particles \
-             ({why}); the largest lattice that fits is {side}×{side} (--particles {})",
-            cfg.requested_particles,
-            cfg.count,
-            side * side
-        )));
+        return Err(format!(
+            "--size {size}: a frame's readback buffer ({readback} bytes) exceeds this adapter's max_buffer_size {}",
+            limits.max_buffer_size
+        ));
     }
     Ok(())
 }
 
 /// The simulation and the renderer, with wgpu's validation and out-of-memory errors
 /// caught (a device that cannot hold the buffers is a usage error, not a panic).
-fn build_gpu_state(gpu: &Gpu, cfg: &SimConfig, opts: &RenderOptions) -> Result<GpuState, String> {
-    let size = opts.size;
+/// `vtk`: the colour pass also computes the density (the VTK files carry it).
+pub(crate) fn build_gpu_state(
+    gpu: &Gpu,
+    cfg: &SimConfig,
+    size: u32,
+    color: ColorChoice,
+    vtk: bool,
+) -> Result<GpuState, String> {
     let oom = gpu.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
     let invalid = gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
     let (x, v) = taylor_green_state(cfg);
@@ -135,10 +133,10 @@ fn build_gpu_state(gpu: &Gpu, cfg: &SimConfig, opts: &RenderOptions) -> Result<G
     let settings =
         RenderSettings { size, box_size: cfg.box_size as f32, disc_diameter: cfg.dx as f32, speed_range: SPEED_RANGE };
     let renderer = ParticleRenderer::new(gpu, settings);
-    let colors = ColorField::new(gpu, &sim, opts.color, opts.outputs.vtk);
+    let colors = ColorField::new(gpu, &sim, color, vtk);
     let binds = [0, 1].map(|k| {
         let (pos, vel) = sim.set_buffers(k);
-        renderer.bind_field(gpu, pos, vel, &colors.field, &colors.range, opts.color.map)
+        renderer.bind_field(gpu, pos, vel, &colors.field, &colors.range, color.map)
     });
     let errors = [pollster::block_on(invalid.pop()), pollster::block_on(oom.pop())];
     match errors.into_iter().flatten().next() {
@@ -152,11 +150,12 @@ const SPEED_RANGE: [f32; 2] = [0.0, 1.0];
 
 /// What a run needs on the GPU: the simulation, the renderer, and the renderer's bind
 /// groups of both particle sets.
-struct GpuState {
-    sim: Simulation,
-    renderer: ParticleRenderer,
-    colors: ColorField,
-    binds: [wgpu::BindGroup; 2],
+pub(crate) struct GpuState {
+    pub sim: Simulation,
+    pub renderer: ParticleRenderer,
+    /// The colour pass whose field the render pass draws.
+    pub colors: ColorField,
+    pub binds: [wgpu::BindGroup; 2],
 }
 
 fn say(opts: &RenderOptions, line: &str) {
@@ -241,40 +240,46 @@ fn render_frames(
         }
     };
     colors.prepare(gpu, &mut sim);
-    let mut frames = FrameLoop::new(gpu, cfg);
+    let mut frames = OverlappedFrames::new(FrameLoop::new(gpu, cfg), &renderer, &binds);
     let bar = progress_bar(opts);
     let stop = (|| {
-        for k in 0..opts.frames {
-            if signals::requested() {
-                return Stop::Interrupted;
-            }
-            let draw = |s: &Simulation, encoder: &mut wgpu::CommandEncoder| {
-                writer.encode(encoder, s, &colors, k);
-                renderer.encode(encoder, &binds[s.current_set()], s.count());
+        // Frame k is computed while frame k − 1 is read back and handed to the outputs
+        // (src/app/overlap.rs); every completed frame has passed its health check. The
+        // outputs' GPU copies of frame k (colour range, VTK arrays) are kept per frame
+        // parity, so they are still frame k's after frame k + 1 was submitted.
+        for k in 0..=opts.frames {
+            let interrupted = signals::requested();
+            let completed = if k == opts.frames || interrupted {
+                frames.flush(gpu, &sim)
+            } else {
+                let writer = &writer;
+                frames.advance(gpu, &mut sim, k, |s, encoder| writer.encode(encoder, s, &colors, k))
             };
-            let stats = match frames.advance(gpu, &mut sim, k, draw) {
-                Ok(stats) => stats,
+            let frame = match completed {
+                Ok(Some(frame)) => frame,
+                Ok(None) if interrupted => return Stop::Interrupted,
+                Ok(None) => continue,
                 Err(FrameError::BlowUp(b)) => return Stop::BlowUp(b),
                 Err(FrameError::Gpu(e)) => return Stop::Failed(e),
             };
-            let rgba = match renderer.try_read_frame(gpu) {
-                Ok(rgba) => rgba,
-                Err(e) => return Stop::Failed(frames.gpu_error(e).into()),
-            };
-            let t = k as f64 * cfg.frame_dt;
-            let range = match writer.submit(gpu, &colors, k, t, rgba) {
+            let CompletedFrame { index, rgba, stats } = frame;
+            let t = index as f64 * cfg.frame_dt;
+            let range = match writer.submit(gpu, &colors, index, t, rgba) {
                 Ok(range) => range,
                 Err(e) => return Stop::Failed(e),
             };
             record.frames.push(FrameRecord {
-                index: k,
+                index,
                 t,
-                file: writer.frame_file(k),
+                file: writer.frame_file(index),
                 substeps: stats.as_ref().map(|s| s.substeps.clone()).unwrap_or_default(),
                 gpu_ms: stats.and_then(|s| s.gpu_ms),
                 color_range: Some(range),
             });
             bar.inc(1);
+            if interrupted {
+                return Stop::Interrupted;
+            }
         }
         Stop::Done
     })();

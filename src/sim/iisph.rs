@@ -12,6 +12,27 @@ use crate::sim::params::SimParams;
 use crate::sim::particles::ParticleBuffers;
 use crate::sim::workgroups;
 
+/// One dispatch of the substep (for `encode_stage`: `iisph bench` times them one by one).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Stage {
+    Density,
+    Predict,
+    /// s_i, a_ii and p⁰.
+    Source,
+    /// One workgroup: the box mean of s_i, the indirect size of the loop.
+    Begin,
+    /// a^p of one Jacobi iteration (indirect: zero workgroups once converged).
+    Accel,
+    /// (Ap)_i and the update of one iteration (indirect).
+    Jacobi,
+    /// One workgroup: Eq. 31 and the stop criterion after each iteration.
+    Finalize,
+    /// a^p of the final pressure (direct).
+    AccelFinal,
+    /// Symplectic Euler (with the shift, under `--remedy shift`).
+    Integrate,
+}
+
 /// Bytes of `struct Stat` in iisph.wgsl.
 pub const STAT_BYTES: u64 = 16;
 
@@ -175,22 +196,51 @@ impl IisphSolver {
     /// Records one substep's solver on particles already in cell order (parity `b`).
     pub fn encode(&self, pass: &mut wgpu::ComputePass<'_>, b: usize) {
         let g = workgroups(self.n);
-        Self::run(pass, &self.density, b, g);
+        self.encode_stage(pass, Stage::Density, b);
         if self.shifting {
             Self::run(pass, &self.shift, b, g);
         }
-        Self::run(pass, &self.predict, b, g);
-        Self::run(pass, &self.source, b, g); // also p⁰ = f·p(t − Δt)
-        Self::run(pass, &self.begin, b, 1); // also the box mean of s_i
+        self.encode_stage(pass, Stage::Predict, b);
+        self.encode_stage(pass, Stage::Source, b); // also p⁰ = f·p(t − Δt)
+        self.encode_stage(pass, Stage::Begin, b); // also the box mean of s_i
         if self.remove_source_mean {
             Self::run(pass, &self.center, b, g);
         }
         for _ in 0..self.max_iterations {
-            self.run_indirect(pass, &self.accel, b);
-            self.run_indirect(pass, &self.jacobi, b);
-            Self::run(pass, &self.finalize, b, 1);
+            self.encode_stage(pass, Stage::Accel, b);
+            self.encode_stage(pass, Stage::Jacobi, b);
+            self.encode_stage(pass, Stage::Finalize, b);
         }
-        Self::run(pass, &self.accel, b, g); // a^p of the final pressure
-        Self::run(pass, if self.shifting { &self.integrate_shifted } else { &self.integrate }, b, g);
+        self.encode_stage(pass, Stage::AccelFinal, b);
+        self.encode_stage(pass, Stage::Integrate, b);
+    }
+
+    /// Records one dispatch of the substep on parity `b`, with the solver's own buffers
+    /// (`encode` is these in order; `iisph bench` submits them one at a time).
+    pub fn encode_stage(&self, pass: &mut wgpu::ComputePass<'_>, stage: Stage, b: usize) {
+        let g = workgroups(self.n);
+        match stage {
+            Stage::Density => Self::run(pass, &self.density, b, g),
+            Stage::Predict => Self::run(pass, &self.predict, b, g),
+            Stage::Source => Self::run(pass, &self.source, b, g),
+            Stage::Begin => Self::run(pass, &self.begin, b, 1),
+            Stage::Accel => self.run_indirect(pass, &self.accel, b),
+            Stage::Jacobi => self.run_indirect(pass, &self.jacobi, b),
+            Stage::Finalize => Self::run(pass, &self.finalize, b, 1),
+            Stage::AccelFinal => Self::run(pass, &self.accel, b, g),
+            Stage::Integrate => {
+                Self::run(pass, if self.shifting { &self.integrate_shifted } else { &self.integrate }, b, g)
+            }
+        }
+    }
+
+    /// `count` zero-workgroup indirect dispatches of the a^p pipeline from `zero` (holding
+    /// [0, 1, 1]): the cost of converged iterations, for `iisph bench`.
+    pub fn encode_noops(&self, pass: &mut wgpu::ComputePass<'_>, b: usize, zero: &wgpu::Buffer, count: u32) {
+        pass.set_pipeline(&self.accel.pipeline);
+        pass.set_bind_group(0, &self.accel.binds[b], &[]);
+        for _ in 0..count {
+            pass.dispatch_workgroups_indirect(zero, 0);
+        }
     }
 }
