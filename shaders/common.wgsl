@@ -24,6 +24,10 @@ struct Params {
     search: u32,         // neighbour search: SEARCH_HASH bit (else dense grid), SEARCH_UNBOUNDED bit
     hash_size: u32,      // m, the hash table's slots (compact hash); cell_range has m + 1 entries
     warm_start: f32,     // f of the Jacobi warm start p⁰ = f·p(t − Δt) (0: Algorithm 1's p⁰ = 0)
+    nb_row: u32,         // u32 per particle of the neighbour lists (iisph.wgsl), 0: no lists
+    _pad1: u32,
+    _pad2: u32,
+    _pad3: u32,
 }
 
 @group(0) @binding(0) var<uniform> params: Params;

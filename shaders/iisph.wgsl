@@ -53,9 +53,72 @@ struct Remedy {
 @group(0) @binding(17) var<storage, read_write> remesh_vel: array<vec2<f32>>;
 @group(0) @binding(18) var<storage, read_write> remesh_id: array<u32>;
 @group(0) @binding(19) var<storage, read_write> remesh_p: array<f32>;
+@group(0) @binding(20) var<storage, read_write> nbr: array<u32>;
+
+// Neighbour lists: row i of `nbr` (params.nb_row u32) holds the count of the j with
+// r_ij < support, then those j in cell order, written by `density` at the substep's
+// positions (which hold until `integrate`). A count of NB_END (a row too short, or
+// params.nb_row = 0: no lists) makes the passes walk the 3×3 cells instead. Either way
+// a pass visits the same j in the same order, so the sums are the same.
+const NB_END: u32 = 0xffffffffu;
+
+struct Neighbours {
+    at: u32,    // list mode: index of the next entry in `nbr`
+    last: u32,  // list mode: one past the last entry; NB_END in cell mode
+    c: u32,     // cell mode: current cell of the 3×3
+    j: u32,     // cell mode: next particle of that cell
+    end: u32,   // cell mode: end of that cell
+    cells: array<u32, 9>,
+}
+
+fn neighbours_of(i: u32, xi: vec2<f32>) -> Neighbours {
+    var it: Neighbours;
+    it.last = NB_END;
+    if (params.nb_row > 0u) {
+        let row = i * params.nb_row;
+        let count = nbr[row];
+        if (count != NB_END) {
+            it.at = row + 1u;
+            it.last = row + 1u + count;
+            return it;
+        }
+    }
+    it.cells = neighbour_cells(cell_of(xi));
+    let range = cell_range[it.cells[0]];
+    it.c = 0u;
+    it.j = range.x;
+    it.end = range.y;
+    return it;
+}
+
+// The next candidate j (list mode: every one is within the support; cell mode: the
+// caller tests r_ij < support), or NB_END.
+fn next_neighbour(it: ptr<function, Neighbours>) -> u32 {
+    if ((*it).last != NB_END) {
+        if ((*it).at >= (*it).last) {
+            return NB_END;
+        }
+        let j = nbr[(*it).at];
+        (*it).at += 1u;
+        return j;
+    }
+    while ((*it).j >= (*it).end) {
+        (*it).c += 1u;
+        if ((*it).c >= 9u) {
+            return NB_END;
+        }
+        let range = cell_range[(*it).cells[(*it).c]];
+        (*it).j = range.x;
+        (*it).end = range.y;
+    }
+    let j = (*it).j;
+    (*it).j += 1u;
+    return j;
+}
 
 var<workgroup> wg_sum: array<f32, WG>;
 var<workgroup> wg_max: array<f32, WG>;
+var<workgroup> wg_done: u32;
 
 fn workgroups_for_particles() -> u32 {
     return (params.n + WG - 1u) / WG;
@@ -71,7 +134,9 @@ fn density(@builtin(global_invocation_id) gid: vec3<u32>) {
     let xi = pos[i];
     let cells = neighbour_cells(cell_of(xi));
     let h2 = params.support * params.support;
+    let row = i * params.nb_row;
     var sum = 0.0;
+    var count = 0u;
     for (var c = 0u; c < 9u; c++) {
         let range = cell_range[cells[c]];
         for (var j = range.x; j < range.y; j++) {
@@ -79,10 +144,17 @@ fn density(@builtin(global_invocation_id) gid: vec3<u32>) {
             let r2 = dot(xij, xij);
             if (r2 < h2) {
                 sum += kernel_w(sqrt(r2));
+                if (count + 1u < params.nb_row) {
+                    nbr[row + 1u + count] = j;
+                }
+                count += 1u;
             }
         }
     }
     rho[i] = params.mass * sum;
+    if (params.nb_row > 0u) {
+        nbr[row] = select(NB_END, count, count + 1u <= params.nb_row);
+    }
 }
 
 // Non-pressure acceleration (Morris et al. 1997 laminar viscosity, μ = ρν):
@@ -96,23 +168,25 @@ fn predict(@builtin(global_invocation_id) gid: vec3<u32>) {
     let xi = pos[i];
     let vi = vel[i];
     let rhoi = rho[i];
-    let cells = neighbour_cells(cell_of(xi));
     let h2 = params.support * params.support;
     var a = vec2<f32>(0.0);
-    for (var c = 0u; c < 9u; c++) {
-        let range = cell_range[cells[c]];
-        for (var j = range.x; j < range.y; j++) {
-            let xij = min_image(xi - pos[j]);
-            let r2 = dot(xij, xij);
-            if (r2 < h2 && j != i) {
-                let rhoj = rho[j];
-                let mu_sum = params.nu * (rhoi + rhoj);
-                let gw = grad_w(xij, sqrt(r2));
-                a += params.mass * mu_sum / (rhoi * rhoj) * dot(xij, gw) / (r2 + params.eps_visc) * (vi - vel[j]);
-            }
+    var nb = neighbours_of(i, xi);
+    for (var j = next_neighbour(&nb); j != NB_END; j = next_neighbour(&nb)) {
+        let xij = min_image(xi - pos[j]);
+        let r2 = dot(xij, xij);
+        if (r2 < h2 && j != i) {
+            let rhoj = rho[j];
+            let mu_sum = params.nu * (rhoi + rhoj);
+            let gw = grad_w(xij, sqrt(r2));
+            a += params.mass * mu_sum / (rhoi * rhoj) * dot(xij, gw) / (r2 + params.eps_visc) * (vi - vel[j]);
         }
     }
     v_star[i] = vi + params.dt * a;
+    // p⁰ = f·p(t − Δt): f = 0 is Algorithm 1, line 4; Ihmsen et al. 2014 (the IISPH
+    // paper, [6]) start from f = 0.5 of the last substep's pressure, which the neighbour
+    // search carried along with its particle. (Here rather than in `source`, which is at
+    // WebGPU's 8 storage buffers.)
+    p[i] = params.warm_start * p[i];
 }
 
 // Source term s_i = ρ0 − ρ_i − Δt Σ_j m_j (v*_i − v*_j)·∇W_ij (Eq. 23, 27) and the
@@ -138,22 +212,19 @@ fn source(
 fn source_and_diagonal(i: u32) -> f32 {
     let xi = pos[i];
     let vi = v_star[i];
-    let cells = neighbour_cells(cell_of(xi));
     let h2 = params.support * params.support;
     var div = 0.0;
     var d = vec2<f32>(0.0);
     var g = 0.0;
-    for (var c = 0u; c < 9u; c++) {
-        let range = cell_range[cells[c]];
-        for (var j = range.x; j < range.y; j++) {
-            let xij = min_image(xi - pos[j]);
-            let r2 = dot(xij, xij);
-            if (r2 < h2) {
-                let gw = grad_w(xij, sqrt(r2));
-                div += dot(vi - v_star[j], gw);
-                d += gw;
-                g += dot(gw, gw);
-            }
+    var nb = neighbours_of(i, xi);
+    for (var j = next_neighbour(&nb); j != NB_END; j = next_neighbour(&nb)) {
+        let xij = min_image(xi - pos[j]);
+        let r2 = dot(xij, xij);
+        if (r2 < h2) {
+            let gw = grad_w(xij, sqrt(r2));
+            div += dot(vi - v_star[j], gw);
+            d += gw;
+            g += dot(gw, gw);
         }
     }
     let m = params.mass;
@@ -162,10 +233,6 @@ fn source_and_diagonal(i: u32) -> f32 {
     s[i] = si;
     d *= m;
     a_ii[i] = -params.dt * params.dt * (dot(d, d) + m * m * g) / (rhoi * rhoi);
-    // p⁰ = f·p(t − Δt): f = 0 is Algorithm 1, line 4; Ihmsen et al. 2014 (the IISPH
-    // paper, [6]) start from f = 0.5 of the last substep's pressure, which the neighbour
-    // search carried along with its particle.
-    p[i] = params.warm_start * p[i];
     return si;
 }
 
@@ -244,18 +311,15 @@ fn pressure_accel(@builtin(global_invocation_id) gid: vec3<u32>) {
     let xi = pos[i];
     let rhoi = rho[i];
     let pi_term = p[i] / (rhoi * rhoi);
-    let cells = neighbour_cells(cell_of(xi));
     let h2 = params.support * params.support;
     var a = vec2<f32>(0.0);
-    for (var c = 0u; c < 9u; c++) {
-        let range = cell_range[cells[c]];
-        for (var j = range.x; j < range.y; j++) {
-            let xij = min_image(xi - pos[j]);
-            let r2 = dot(xij, xij);
-            if (r2 < h2) {
-                let rhoj = rho[j];
-                a -= (pi_term + p[j] / (rhoj * rhoj)) * grad_w(xij, sqrt(r2));
-            }
+    var nb = neighbours_of(i, xi);
+    for (var j = next_neighbour(&nb); j != NB_END; j = next_neighbour(&nb)) {
+        let xij = min_image(xi - pos[j]);
+        let r2 = dot(xij, xij);
+        if (r2 < h2) {
+            let rhoj = rho[j];
+            a -= (pi_term + p[j] / (rhoj * rhoj)) * grad_w(xij, sqrt(r2));
         }
     }
     a_p[i] = params.mass * a;
@@ -275,17 +339,14 @@ fn jacobi(
     if (i < params.n) {
         let xi = pos[i];
         let api = a_p[i];
-        let cells = neighbour_cells(cell_of(xi));
         let h2 = params.support * params.support;
         var sum = 0.0;
-        for (var c = 0u; c < 9u; c++) {
-            let range = cell_range[cells[c]];
-            for (var j = range.x; j < range.y; j++) {
-                let xij = min_image(xi - pos[j]);
-                let r2 = dot(xij, xij);
-                if (r2 < h2) {
-                    sum += dot(api - a_p[j], grad_w(xij, sqrt(r2)));
-                }
+        var nb = neighbours_of(i, xi);
+        for (var j = next_neighbour(&nb); j != NB_END; j = next_neighbour(&nb)) {
+            let xij = min_image(xi - pos[j]);
+            let r2 = dot(xij, xij);
+            if (r2 < h2) {
+                sum += dot(api - a_p[j], grad_w(xij, sqrt(r2)));
             }
         }
         let ap = params.dt * params.dt * params.mass * sum;
@@ -307,6 +368,13 @@ fn jacobi(
 // once it holds, sets the indirect workgroup count of the remaining iterations to zero.
 @compute @workgroup_size(WG)
 fn finalize(@builtin(local_invocation_id) lid: vec3<u32>) {
+    // After convergence the loop's passes are empty and so is this (one uniform load).
+    if (lid.x == 0u) {
+        wg_done = state.converged;
+    }
+    if (workgroupUniformLoad(&wg_done) != 0u) {
+        return;
+    }
     let total = reduce_partials(lid.x);
     if (lid.x == 0u && state.converged == 0u) {
         let avg = total.x / f32(params.n);

@@ -174,3 +174,47 @@ fn warm_started_substep_matches_the_reference() {
     assert!(d_v < 5e-4, "velocity {d_v}");
     assert!(d_x < 2e-6, "position {d_x}");
 }
+
+/// The neighbour lists hold 31 neighbours per particle; a particle with more walks the
+/// 3×3 cells instead (shaders/iisph.wgsl, `neighbours_of`). A clump (the particles within
+/// 4 dx of the centre pulled in to 0.55 of their distance) has both kinds side by side:
+/// one substep still matches the f64 reference.
+#[test]
+fn crowded_particles_fall_back_to_the_cell_walk_and_match_the_reference() {
+    let cfg = fixed_iterations_config(20, 0.0);
+    let (mut x, v) = perturbed_state(&cfg, 5);
+    let c = (cfg.box_size / 2.0) as f32;
+    let radius = 4.0 * cfg.dx as f32;
+    for p in &mut x {
+        let d = [p[0] - c, p[1] - c];
+        if (d[0] * d[0] + d[1] * d[1]).sqrt() < radius {
+            *p = [c + 0.55 * d[0], c + 0.55 * d[1]];
+        }
+    }
+    let (x64, v64) = (to_f64(&x), to_f64(&v));
+    let counts: Vec<usize> =
+        iisph::reference::neighbors::brute_force(&x64, cfg.box_size, cfg.h).iter().map(|n| n.len()).collect();
+    let crowded = counts.iter().filter(|&&k| k > 31).count();
+    assert!(crowded > 0 && crowded < counts.len() / 4, "{crowded} crowded particles: the test needs both kinds");
+
+    let gpu = common::gpu();
+    let mut sim = Simulation::new(gpu, &cfg, &x, &v);
+    sim.step(gpu, 1);
+    let rho = sim.read_scalar(gpu, Field::Density);
+    let p = sim.read_scalar(gpu, Field::Pressure);
+    let state = sim.read_state(gpu);
+    let r = substep(&ref_params(&cfg), &x64, &v64);
+    let count = x.len();
+    let d_rho = max_abs((0..count).map(|i| rho[i] as f64 - r.rho[i]));
+    let d_p = max_abs((0..count).map(|i| p[i] as f64 - r.p[i])) / max_abs(r.p.iter().copied());
+    let v_scale = max_abs(r.v.iter().flat_map(|v| *v));
+    let (vel, r_v) = (&state.vel, &r.v);
+    let d_v = max_abs((0..count).flat_map(|i| (0..2).map(move |k| vel[i][k] as f64 - r_v[i][k]))) / v_scale;
+    eprintln!(
+        "{crowded} crowded particles (up to {} neighbours): rho {d_rho:.2e}, p {d_p:.2e} rel, v {d_v:.2e} rel",
+        counts.iter().max().unwrap()
+    );
+    assert!(d_rho < 1e-5 * max_abs(r.rho.iter().copied()), "density {d_rho}");
+    assert!(d_p < 1e-3, "pressure {d_p}");
+    assert!(d_v < 1e-3, "velocity {d_v}");
+}

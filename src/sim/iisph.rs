@@ -1,5 +1,8 @@
-//! The IISPH passes (paper §5–6, Algorithm 1; shaders/iisph.wgsl): density by summation,
-//! v* with Morris viscosity, s_i and a_ii, then the relaxed Jacobi loop — a^p (Eq. 24),
+//! The IISPH passes (paper §5–6, Algorithm 1; shaders/iisph.wgsl): density by summation
+//! (which also records each particle's neighbour list, in cell order, for the passes after
+//! it: they visit only the ~21 particles within the support instead of the ~61 in the
+//! 3×3 cells, with the same sums in the same order), v* with Morris viscosity, s_i and
+//! a_ii, then the relaxed Jacobi loop — a^p (Eq. 24),
 //! (Ap)_i and the update (Eq. 26, 28) with the per-workgroup error of Eq. 30 — whose
 //! average (Eq. 31) is reduced on the GPU. All `max_iterations` iterations are recorded;
 //! once the stop criterion holds, `finalize` zeroes the indirect workgroup count, so the
@@ -62,6 +65,9 @@ pub struct IisphSolver {
     /// SolverState: iterations, converged, avg_err, slot, next_slot.
     pub state: wgpu::Buffer,
     _partials: wgpu::Buffer,
+    /// Per particle `nb_row` u32: the neighbour count (or `NB_END`: walk the cells),
+    /// then the neighbour indices in cell order (built by `density`).
+    _nbr: wgpu::Buffer,
     _shift: (wgpu::Buffer, wgpu::Buffer),
     n: u32,
     max_iterations: u32,
@@ -83,6 +89,7 @@ impl IisphSolver {
     ) -> IisphSolver {
         let module = module_with_common(device, "iisph.wgsl", include_str!("../../shaders/iisph.wgsl"));
         let partials = storage(device, "partials", 8 * workgroups(p.n) as u64);
+        let nbr = storage(device, "neighbour lists", 4 * u64::from(p.n) * u64::from(p.nb_row));
         let shift = storage(device, "shift", 16 * p.n as u64);
         let remedy = wgpu::util::DeviceExt::create_buffer_init(
             device,
@@ -141,6 +148,7 @@ impl IisphSolver {
                             17 => &other.vel,
                             18 => &other.id,
                             19 => &other.p,
+                            20 => &nbr,
                             _ => unreachable!("iisph.wgsl has no binding {k}"),
                         };
                         (k, buffer)
@@ -151,13 +159,13 @@ impl IisphSolver {
             Pass { pipeline, binds }
         };
         IisphSolver {
-            density: make("density", &[0, 1, 3, 4]),
-            predict: make("predict", &[0, 1, 2, 3, 4, 5]),
-            source: make("source", &[0, 1, 3, 4, 5, 6, 7, 8, 10]),
+            density: make("density", &[0, 1, 3, 4, 20]),
+            predict: make("predict", &[0, 1, 2, 3, 4, 5, 8, 20]),
+            source: make("source", &[0, 1, 3, 4, 5, 6, 7, 10, 20]),
             begin: make("solver_begin", &[0, 10, 11, 12]),
             center: make("center_source", &[0, 6, 11]),
-            accel: make("pressure_accel", &[0, 1, 3, 4, 8, 9]),
-            jacobi: make("jacobi", &[0, 1, 3, 6, 7, 8, 9, 10]),
+            accel: make("pressure_accel", &[0, 1, 3, 4, 8, 9, 20]),
+            jacobi: make("jacobi", &[0, 1, 3, 6, 7, 8, 9, 10, 20]),
             finalize: make("finalize", &[0, 10, 11, 12, 13]),
             integrate: make("integrate", &[0, 1, 2, 5, 9]),
             shift: make("shift_particles", &[0, 1, 2, 3, 4, 14, 15]),
@@ -167,6 +175,7 @@ impl IisphSolver {
             stats,
             state,
             _partials: partials,
+            _nbr: nbr,
             _shift: (shift, remedy),
             n: p.n,
             max_iterations: p.max_iterations,

@@ -4,7 +4,10 @@
 use crate::config::SimConfig;
 use crate::kernel;
 
-/// Mirror of `struct Params` in common.wgsl (80 bytes, field for field).
+/// u32 per particle of the neighbour lists: a count, then up to `NB_ROW − 1` indices.
+pub const NB_ROW: u32 = 32;
+
+/// Mirror of `struct Params` in common.wgsl (96 bytes, field for field).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct SimParams {
@@ -31,9 +34,13 @@ pub struct SimParams {
     pub hash_size: u32,
     /// f in the warm start p⁰ = f·p(t − Δt) of the Jacobi loop (0: Algorithm 1's p⁰ = 0).
     pub warm_start: f32,
+    /// u32 per particle of the neighbour lists (`NB_ROW`), or 0 where the device cannot
+    /// hold them: every pass then walks the 3×3 cells (src/sim/iisph.rs).
+    pub nb_row: u32,
+    pub _pad: [u32; 3],
 }
 
-const _: () = assert!(std::mem::size_of::<SimParams>() == 80);
+const _: () = assert!(std::mem::size_of::<SimParams>() == 96);
 
 /// Sort length: a power of two ≥ n and ≥ one 512-pair block.
 pub fn padded_len(n: u32) -> u32 {
@@ -64,6 +71,8 @@ impl SimParams {
             // Paper §7.2: a table of as many slots as particles.
             hash_size: cfg.count.max(1),
             warm_start: cfg.warm_start as f32,
+            nb_row: NB_ROW,
+            _pad: [0; 3],
         }
     }
 }

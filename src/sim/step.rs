@@ -68,7 +68,13 @@ impl Simulation {
         assert_eq!(x.len(), cfg.count as usize);
         assert_eq!(v.len(), cfg.count as usize);
         let device = &gpu.device;
-        let params = SimParams::new(cfg);
+        let mut params = SimParams::new(cfg);
+        // The neighbour lists (n × NB_ROW u32) where the device can bind them; else the
+        // passes walk the cells.
+        let list_bytes = u64::from(params.n) * u64::from(params.nb_row) * 4;
+        if list_bytes > gpu.limits.max_storage_buffer_binding_size.min(gpu.limits.max_buffer_size) {
+            params.nb_row = 0;
+        }
         let params_buffer = wgpu::util::DeviceExt::create_buffer_init(
             device,
             &wgpu::util::BufferInitDescriptor {
