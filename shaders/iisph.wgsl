@@ -32,6 +32,11 @@ struct Stat {
 @group(0) @binding(10) var<storage, read_write> partials: array<vec2<f32>>; // per workgroup: (sum, max)
 @group(0) @binding(11) var<storage, read_write> state: SolverState;
 @group(0) @binding(12) var<storage, read_write> indirect: array<u32, 3>;
+// Indirect arguments of iteration l's `finalize` (16-byte entries): zero workgroups until
+// iteration l's a^p pass runs and arms it, so once the loop has converged the remaining
+// finalize dispatches are empty like the loop's passes (a dispatch cannot clear its own
+// indirect arguments, hence one entry per iteration).
+@group(0) @binding(21) var<storage, read_write> fin_indirect: array<vec4<u32>>;
 @group(0) @binding(13) var<storage, read_write> stats: array<Stat>;
 @group(0) @binding(14) var<storage, read_write> shift: array<vec4<f32>>; // (δr_i, δv_i)
 @group(0) @binding(15) var<uniform> remedy: Remedy;
@@ -274,6 +279,9 @@ fn reduce_partials(t: u32) -> vec2<f32> {
 @compute @workgroup_size(WG)
 fn solver_begin(@builtin(local_invocation_id) lid: vec3<u32>) {
     let total = reduce_partials(lid.x).x;
+    for (var l = lid.x; l < params.max_iterations; l += WG) {
+        fin_indirect[l] = vec4<u32>(0u, 1u, 1u, 0u);
+    }
     if (lid.x != 0u) {
         return;
     }
@@ -305,6 +313,10 @@ fn center_source(@builtin(global_invocation_id) gid: vec3<u32>) {
 @compute @workgroup_size(WG)
 fn pressure_accel(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
+    // A working iteration arms its own `finalize` (not the final a^p after the loop).
+    if (i == 0u && state.converged == 0u && state.iterations < params.max_iterations) {
+        fin_indirect[state.iterations] = vec4<u32>(1u, 1u, 1u, 0u);
+    }
     if (i >= params.n) {
         return;
     }

@@ -341,7 +341,7 @@ fn ms_since(start: Instant) -> f64 {
 fn say_passes(rows: &[SolverRow], say: &dyn Fn(&str)) {
     say("one substep pass by pass, wall ms of each pass submitted alone (accel/jacobi: a working iteration; noop: a converged one; empty: an empty pass)");
     say(&format!(
-        "{:>9} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>9} {:>9} {:>10} {:>8}",
+        "{:>9} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>9} {:>9} {:>10} {:>8}",
         "N",
         "build",
         "reorder",
@@ -354,6 +354,7 @@ fn say_passes(rows: &[SolverRow], say: &dyn Fn(&str)) {
         "final.",
         "noopacc",
         "noopjac",
+        "noopfin",
         "accel_f",
         "integr.",
         "health",
@@ -365,7 +366,7 @@ fn say_passes(rows: &[SolverRow], say: &dyn Fn(&str)) {
     for r in rows {
         let p = &r.passes;
         say(&format!(
-            "{:>9} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.4} {:>8.4} {:>8.3} {:>8.3} {:>8.3} {:>9.3} {:>9.3} {:>10.5} {:>8.3}",
+            "{:>9} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.4} {:>8.4} {:>8.4} {:>8.3} {:>8.3} {:>8.3} {:>9.3} {:>9.3} {:>10.5} {:>8.3}",
             r.particles,
             p.build,
             p.reorder,
@@ -378,6 +379,7 @@ fn say_passes(rows: &[SolverRow], say: &dyn Fn(&str)) {
             p.finalize,
             p.accel_noop,
             p.jacobi_noop,
+            p.finalize_noop,
             p.accel_final,
             p.integrate,
             p.health,
@@ -424,6 +426,7 @@ pub const CSV_COLUMNS: &[&str] = &[
     "finalize_ms",
     "accel_noop_ms",
     "jacobi_noop_ms",
+    "finalize_noop_ms",
     "accel_final_ms",
     "integrate_ms",
     "health_ms",
@@ -475,6 +478,7 @@ fn csv_text(rows: &[SolverRow], adapter: &str, size: u32, timestamps: bool) -> S
             p.finalize,
             p.accel_noop,
             p.jacobi_noop,
+            p.finalize_noop,
             p.accel_final,
             p.integrate,
             p.health,

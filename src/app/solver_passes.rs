@@ -34,8 +34,10 @@ pub struct PassTimes {
     /// One Jacobi iteration that works: a^p, then the update (both indirect).
     pub accel: f64,
     pub jacobi: f64,
-    /// The one-workgroup reduction after each iteration (also after convergence).
+    /// The one-workgroup reduction after a working iteration.
     pub finalize: f64,
+    /// A converged iteration's finalize (indirect, zero workgroups).
+    pub finalize_noop: f64,
     /// A converged iteration's a^p and update passes (zero workgroups each).
     pub accel_noop: f64,
     pub jacobi_noop: f64,
@@ -118,14 +120,15 @@ impl SolverPasses {
         let query = |pass: &mut wgpu::ComputePass<'_>| self.query.encode(pass, 1 - b);
         let (density, predict, source, begin) =
             (stage(Stage::Density), stage(Stage::Predict), stage(Stage::Source), stage(Stage::Begin));
-        let (accel, jacobi, finalize) = (stage(Stage::Accel), stage(Stage::Jacobi), stage(Stage::Finalize));
+        let (accel, jacobi) = (stage(Stage::Accel), stage(Stage::Jacobi));
+        let finalize: Vec<_> = (0..self.max_iterations).map(|l| stage(Stage::Finalize(l))).collect();
         let (accel_final, integrate) = (stage(Stage::AccelFinal), stage(Stage::Integrate));
         let health = |pass: &mut wgpu::ComputePass<'_>| sim.health.encode(pass, b);
         let noop =
             |pass: &mut wgpu::ComputePass<'_>| solver.encode_noops(pass, b, &self.zero_indirect, NOOP_DISPATCHES);
         let mut passes: Vec<Encode<'_>> = vec![&build, &reorder, &query, &density, &predict, &source, &begin];
-        for _ in 0..self.max_iterations {
-            passes.extend([&accel as Encode<'_>, &jacobi, &finalize]);
+        for fin in &finalize {
+            passes.extend([&accel as Encode<'_>, &jacobi, fin]);
         }
         let empty = |_: &mut wgpu::ComputePass<'_>| {};
         passes.extend([&accel_final as Encode<'_>, &integrate, &health, &noop, &empty]);
@@ -138,18 +141,19 @@ impl SolverPasses {
 fn summarize(runs: &[(Vec<f64>, u32)], max_iterations: usize) -> PassTimes {
     let at = |k: usize| median(runs.iter().map(|(ms, _)| ms[k]).collect());
     let tail = 7 + 3 * max_iterations;
-    let (mut accel, mut jacobi, mut finalize, mut accel_noop, mut jacobi_noop) =
-        (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let (mut accel, mut jacobi, mut finalize, mut accel_noop, mut jacobi_noop, mut finalize_noop) =
+        (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
     for (ms, iterations) in runs {
         for i in 0..max_iterations {
             let base = 7 + 3 * i;
-            finalize.push(ms[base + 2]);
             if i < *iterations as usize {
                 accel.push(ms[base]);
                 jacobi.push(ms[base + 1]);
+                finalize.push(ms[base + 2]);
             } else {
                 accel_noop.push(ms[base]);
                 jacobi_noop.push(ms[base + 1]);
+                finalize_noop.push(ms[base + 2]);
             }
         }
     }
@@ -171,6 +175,7 @@ fn summarize(runs: &[(Vec<f64>, u32)], max_iterations: usize) -> PassTimes {
         accel: med(accel),
         jacobi: med(jacobi),
         finalize: med(finalize),
+        finalize_noop: med(finalize_noop),
         accel_noop: med(accel_noop),
         jacobi_noop: med(jacobi_noop),
         accel_final: at(tail),

@@ -112,6 +112,11 @@ impl Gpu {
             .unwrap_or(wgpu::Backends::VULKAN | wgpu::Backends::METAL | wgpu::Backends::DX12 | wgpu::Backends::GL);
         let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
         desc.backends = backends;
+        // No validation of indirect dispatch arguments: wgpu would add a validation
+        // dispatch before every indirect one (the Jacobi loop has 3 per iteration, most of
+        // them empty after convergence). The arguments are written by our own shaders:
+        // 0, 1 or the particle workgroups, which `check_particles` keeps within the limits.
+        desc.flags.remove(wgpu::InstanceFlags::VALIDATION_INDIRECT_CALL);
         let instance = wgpu::Instance::new(desc);
         let mut adapters = instance.enumerate_adapters(backends).await;
         if adapters.is_empty() {

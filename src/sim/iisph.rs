@@ -28,8 +28,9 @@ pub enum Stage {
     Accel,
     /// (Ap)_i and the update of one iteration (indirect).
     Jacobi,
-    /// One workgroup: Eq. 31 and the stop criterion after each iteration.
-    Finalize,
+    /// One workgroup: Eq. 31 and the stop criterion after iteration l (indirect: empty
+    /// unless iteration l's a^p pass ran).
+    Finalize(u32),
     /// a^p of the final pressure (direct).
     AccelFinal,
     /// Symplectic Euler (with the shift, under `--remedy shift`).
@@ -60,6 +61,8 @@ pub struct IisphSolver {
     remesh: Pass,
     /// [workgroups, 1, 1] of the loop passes; zero once converged.
     pub indirect: wgpu::Buffer,
+    /// [l, 1, 1, 0] per iteration l: the indirect arguments of iteration l's finalize.
+    fin_indirect: wgpu::Buffer,
     /// Iterations and ρ_avg,err of each substep of the frame (struct Stat).
     pub stats: wgpu::Buffer,
     /// SolverState: iterations, converged, avg_err, slot, next_slot.
@@ -118,6 +121,12 @@ impl IisphSolver {
             usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::INDIRECT,
             mapped_at_creation: false,
         });
+        let fin_indirect = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("finalize indirect"),
+            size: 16 * u64::from(p.max_iterations.max(1)),
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::INDIRECT,
+            mapped_at_creation: false,
+        });
         let pb = particles;
         let make = |entry: &str, bindings: &[u32]| {
             let pipeline = compute_pipeline(device, &module, entry);
@@ -149,6 +158,7 @@ impl IisphSolver {
                             18 => &other.id,
                             19 => &other.p,
                             20 => &nbr,
+                            21 => &fin_indirect,
                             _ => unreachable!("iisph.wgsl has no binding {k}"),
                         };
                         (k, buffer)
@@ -162,9 +172,9 @@ impl IisphSolver {
             density: make("density", &[0, 1, 3, 4, 20]),
             predict: make("predict", &[0, 1, 2, 3, 4, 5, 8, 20]),
             source: make("source", &[0, 1, 3, 4, 5, 6, 7, 10, 20]),
-            begin: make("solver_begin", &[0, 10, 11, 12]),
+            begin: make("solver_begin", &[0, 10, 11, 12, 21]),
             center: make("center_source", &[0, 6, 11]),
-            accel: make("pressure_accel", &[0, 1, 3, 4, 8, 9, 20]),
+            accel: make("pressure_accel", &[0, 1, 3, 4, 8, 9, 11, 20, 21]),
             jacobi: make("jacobi", &[0, 1, 3, 6, 7, 8, 9, 10, 20]),
             finalize: make("finalize", &[0, 10, 11, 12, 13]),
             integrate: make("integrate", &[0, 1, 2, 5, 9]),
@@ -172,6 +182,7 @@ impl IisphSolver {
             integrate_shifted: make("integrate_shifted", &[0, 1, 2, 5, 9, 14]),
             remesh: make("remesh", &[0, 1, 2, 3, 8, 15, 16, 17, 18, 19]),
             indirect,
+            fin_indirect,
             stats,
             state,
             _partials: partials,
@@ -215,10 +226,10 @@ impl IisphSolver {
         if self.remove_source_mean {
             Self::run(pass, &self.center, b, g);
         }
-        for _ in 0..self.max_iterations {
+        for l in 0..self.max_iterations {
             self.encode_stage(pass, Stage::Accel, b);
             self.encode_stage(pass, Stage::Jacobi, b);
-            self.encode_stage(pass, Stage::Finalize, b);
+            self.encode_stage(pass, Stage::Finalize(l), b);
         }
         self.encode_stage(pass, Stage::AccelFinal, b);
         self.encode_stage(pass, Stage::Integrate, b);
@@ -235,7 +246,11 @@ impl IisphSolver {
             Stage::Begin => Self::run(pass, &self.begin, b, 1),
             Stage::Accel => self.run_indirect(pass, &self.accel, b),
             Stage::Jacobi => self.run_indirect(pass, &self.jacobi, b),
-            Stage::Finalize => Self::run(pass, &self.finalize, b, 1),
+            Stage::Finalize(l) => {
+                pass.set_pipeline(&self.finalize.pipeline);
+                pass.set_bind_group(0, &self.finalize.binds[b], &[]);
+                pass.dispatch_workgroups_indirect(&self.fin_indirect, 16 * u64::from(l));
+            }
             Stage::AccelFinal => Self::run(pass, &self.accel, b, g),
             Stage::Integrate => {
                 Self::run(pass, if self.shifting { &self.integrate_shifted } else { &self.integrate }, b, g)
