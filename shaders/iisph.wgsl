@@ -61,35 +61,30 @@ struct Remedy {
 @group(0) @binding(20) var<storage, read_write> nbr: array<u32>;
 
 // Neighbour lists: row i of `nbr` (params.nb_row u32) holds the count of the j with
-// r_ij < support, then per neighbour (j, ∇W_ij.x, ∇W_ij.y as bits), in cell order,
-// written by `density` at the substep's positions (which hold until `integrate`). A count
-// of NB_END (a row too short, or params.nb_row = 0: no lists) makes the passes walk the
-// 3×3 cells and evaluate ∇W_ij themselves. Either way a pass visits the same j in the same
-// order with the same ∇W_ij expression, so the sums agree to f32 rounding.
+// r_ij < support, then those j in cell order, written by `density` at the substep's
+// positions (which hold until `integrate`). A count of NB_END (a row too short, or
+// params.nb_row = 0: no lists) makes the passes walk the 3×3 cells instead. Either way
+// a pass visits the same j in the same order, so the sums are the same.
 const NB_END: u32 = 0xffffffffu;
-const NB_ENTRY: u32 = 3u;
 
 struct Neighbours {
-    xi: vec2<f32>,
-    gw: vec2<f32>, // ∇W_ij of the j that `next_neighbour` returned last
-    at: u32,       // list mode: index of the next entry in `nbr`
-    last: u32,     // list mode: one past the last entry; NB_END in cell mode
-    c: u32,        // cell mode: current cell of the 3×3
-    j: u32,        // cell mode: next candidate of that cell
-    end: u32,      // cell mode: end of that cell
+    at: u32,    // list mode: index of the next entry in `nbr`
+    last: u32,  // list mode: one past the last entry; NB_END in cell mode
+    c: u32,     // cell mode: current cell of the 3×3
+    j: u32,     // cell mode: next particle of that cell
+    end: u32,   // cell mode: end of that cell
     cells: array<u32, 9>,
 }
 
 fn neighbours_of(i: u32, xi: vec2<f32>) -> Neighbours {
     var it: Neighbours;
-    it.xi = xi;
     it.last = NB_END;
     if (params.nb_row > 0u) {
         let row = i * params.nb_row;
         let count = nbr[row];
         if (count != NB_END) {
             it.at = row + 1u;
-            it.last = row + 1u + NB_ENTRY * count;
+            it.last = row + 1u + count;
             return it;
         }
     }
@@ -101,38 +96,29 @@ fn neighbours_of(i: u32, xi: vec2<f32>) -> Neighbours {
     return it;
 }
 
-// The next j with r_ij < support (∇W_ij in `gw`), or NB_END.
+// The next candidate j (list mode: every one is within the support; cell mode: the
+// caller tests r_ij < support), or NB_END.
 fn next_neighbour(it: ptr<function, Neighbours>) -> u32 {
     if ((*it).last != NB_END) {
-        let at = (*it).at;
-        if (at >= (*it).last) {
+        if ((*it).at >= (*it).last) {
             return NB_END;
         }
-        (*it).gw = vec2<f32>(bitcast<f32>(nbr[at + 1u]), bitcast<f32>(nbr[at + 2u]));
-        (*it).at = at + NB_ENTRY;
-        return nbr[at];
+        let j = nbr[(*it).at];
+        (*it).at += 1u;
+        return j;
     }
-    let h2 = params.support * params.support;
-    loop {
-        while ((*it).j >= (*it).end) {
-            (*it).c += 1u;
-            if ((*it).c >= 9u) {
-                return NB_END;
-            }
-            let range = cell_range[(*it).cells[(*it).c]];
-            (*it).j = range.x;
-            (*it).end = range.y;
+    while ((*it).j >= (*it).end) {
+        (*it).c += 1u;
+        if ((*it).c >= 9u) {
+            return NB_END;
         }
-        let j = (*it).j;
-        (*it).j += 1u;
-        let xij = min_image((*it).xi - pos[j]);
-        let r2 = dot(xij, xij);
-        if (r2 < h2) {
-            (*it).gw = grad_w(xij, sqrt(r2));
-            return j;
-        }
+        let range = cell_range[(*it).cells[(*it).c]];
+        (*it).j = range.x;
+        (*it).end = range.y;
     }
-    return NB_END; // not reached: the loop returns
+    let j = (*it).j;
+    (*it).j += 1u;
+    return j;
 }
 
 var<workgroup> wg_sum: array<f32, WG>;
@@ -154,7 +140,6 @@ fn density(@builtin(global_invocation_id) gid: vec3<u32>) {
     let cells = neighbour_cells(cell_of(xi));
     let h2 = params.support * params.support;
     let row = i * params.nb_row;
-    let capacity = select(0u, (params.nb_row - 1u) / NB_ENTRY, params.nb_row > 0u);
     var sum = 0.0;
     var count = 0u;
     for (var c = 0u; c < 9u; c++) {
@@ -163,14 +148,9 @@ fn density(@builtin(global_invocation_id) gid: vec3<u32>) {
             let xij = min_image(xi - pos[j]);
             let r2 = dot(xij, xij);
             if (r2 < h2) {
-                let r = sqrt(r2);
-                sum += kernel_w(r);
-                if (count < capacity) {
-                    let at = row + 1u + NB_ENTRY * count;
-                    let gw = grad_w(xij, r);
-                    nbr[at] = j;
-                    nbr[at + 1u] = bitcast<u32>(gw.x);
-                    nbr[at + 2u] = bitcast<u32>(gw.y);
+                sum += kernel_w(sqrt(r2));
+                if (count + 1u < params.nb_row) {
+                    nbr[row + 1u + count] = j;
                 }
                 count += 1u;
             }
@@ -178,7 +158,7 @@ fn density(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     rho[i] = params.mass * sum;
     if (params.nb_row > 0u) {
-        nbr[row] = select(NB_END, count, count <= capacity);
+        nbr[row] = select(NB_END, count, count + 1u <= params.nb_row);
     }
 }
 
@@ -193,15 +173,17 @@ fn predict(@builtin(global_invocation_id) gid: vec3<u32>) {
     let xi = pos[i];
     let vi = vel[i];
     let rhoi = rho[i];
+    let h2 = params.support * params.support;
     var a = vec2<f32>(0.0);
     var nb = neighbours_of(i, xi);
     for (var j = next_neighbour(&nb); j != NB_END; j = next_neighbour(&nb)) {
-        if (j != i) {
-            let xij = min_image(xi - pos[j]);
-            let r2 = dot(xij, xij);
+        let xij = min_image(xi - pos[j]);
+        let r2 = dot(xij, xij);
+        if (r2 < h2 && j != i) {
             let rhoj = rho[j];
             let mu_sum = params.nu * (rhoi + rhoj);
-            a += params.mass * mu_sum / (rhoi * rhoj) * dot(xij, nb.gw) / (r2 + params.eps_visc) * (vi - vel[j]);
+            let gw = grad_w(xij, sqrt(r2));
+            a += params.mass * mu_sum / (rhoi * rhoj) * dot(xij, gw) / (r2 + params.eps_visc) * (vi - vel[j]);
         }
     }
     v_star[i] = vi + params.dt * a;
@@ -235,15 +217,20 @@ fn source(
 fn source_and_diagonal(i: u32) -> f32 {
     let xi = pos[i];
     let vi = v_star[i];
+    let h2 = params.support * params.support;
     var div = 0.0;
     var d = vec2<f32>(0.0);
     var g = 0.0;
     var nb = neighbours_of(i, xi);
     for (var j = next_neighbour(&nb); j != NB_END; j = next_neighbour(&nb)) {
-        let gw = nb.gw;
-        div += dot(vi - v_star[j], gw);
-        d += gw;
-        g += dot(gw, gw);
+        let xij = min_image(xi - pos[j]);
+        let r2 = dot(xij, xij);
+        if (r2 < h2) {
+            let gw = grad_w(xij, sqrt(r2));
+            div += dot(vi - v_star[j], gw);
+            d += gw;
+            g += dot(gw, gw);
+        }
     }
     let m = params.mass;
     let rhoi = rho[i];
@@ -336,11 +323,16 @@ fn pressure_accel(@builtin(global_invocation_id) gid: vec3<u32>) {
     let xi = pos[i];
     let rhoi = rho[i];
     let pi_term = p[i] / (rhoi * rhoi);
+    let h2 = params.support * params.support;
     var a = vec2<f32>(0.0);
     var nb = neighbours_of(i, xi);
     for (var j = next_neighbour(&nb); j != NB_END; j = next_neighbour(&nb)) {
-        let rhoj = rho[j];
-        a -= (pi_term + p[j] / (rhoj * rhoj)) * nb.gw;
+        let xij = min_image(xi - pos[j]);
+        let r2 = dot(xij, xij);
+        if (r2 < h2) {
+            let rhoj = rho[j];
+            a -= (pi_term + p[j] / (rhoj * rhoj)) * grad_w(xij, sqrt(r2));
+        }
     }
     a_p[i] = params.mass * a;
 }
@@ -359,10 +351,15 @@ fn jacobi(
     if (i < params.n) {
         let xi = pos[i];
         let api = a_p[i];
+        let h2 = params.support * params.support;
         var sum = 0.0;
         var nb = neighbours_of(i, xi);
         for (var j = next_neighbour(&nb); j != NB_END; j = next_neighbour(&nb)) {
-            sum += dot(api - a_p[j], nb.gw);
+            let xij = min_image(xi - pos[j]);
+            let r2 = dot(xij, xij);
+            if (r2 < h2) {
+                sum += dot(api - a_p[j], grad_w(xij, sqrt(r2)));
+            }
         }
         let ap = params.dt * params.dt * params.mass * sum;
         let si = s[i];

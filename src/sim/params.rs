@@ -4,9 +4,8 @@
 use crate::config::SimConfig;
 use crate::kernel;
 
-/// u32 per particle of the neighbour lists: a count, then up to 31 neighbours of three
-/// u32 each (j, ∇W_ij.x, ∇W_ij.y), shaders/iisph.wgsl.
-pub const NB_ROW: u32 = 1 + 3 * 31;
+/// u32 per particle of the neighbour lists: a count, then up to `NB_ROW − 1` indices.
+pub const NB_ROW: u32 = 32;
 
 /// Mirror of `struct Params` in common.wgsl (96 bytes, field for field).
 #[repr(C)]
