@@ -339,15 +339,26 @@ fn simulate(
 /// Colours of the three resolutions (matplotlib's tab10 blue, orange, green).
 const RESOLUTION_COLORS: [RGBColor; 3] = [RGBColor(31, 119, 180), RGBColor(255, 127, 14), RGBColor(44, 160, 44)];
 
-/// Fig. 4's note on the time steps: "dt = 1/300" or "dt ∝ dx: 5, 10, 14 substeps per 1/60".
+/// Fig. 4's note on the time steps: "dt = 1/300" or "dt = 1/300, 1/600, 1/840 (dt/dx fixed)".
 fn time_steps(configs: &[SimConfig], refined: bool) -> String {
-    if !refined {
-        return format!("dt = {:.3e}", configs[0].dt);
+    let mut steps: Vec<String> = configs.iter().map(|c| fmt_dt(c.dt)).collect();
+    steps.dedup();
+    let list = steps.join(", ");
+    if refined {
+        format!("dt = {list} (dt/dx fixed)")
+    } else {
+        format!("dt = {list}")
     }
-    let mut substeps: Vec<u32> = configs.iter().map(|c| c.substeps).collect();
-    substeps.dedup();
-    let list = substeps.iter().map(|s| s.to_string()).collect::<Vec<_>>().join(", ");
-    format!("dt ∝ dx: {list} substeps per frame of {}", fmt_time(configs[0].frame_dt))
+}
+
+/// 1/k where dt is the reciprocal of a whole number, else three digits.
+fn fmt_dt(dt: f64) -> String {
+    let k = (1.0 / dt).round();
+    if k >= 1.0 && (1.0 / dt - k).abs() < 1e-6 * k {
+        format!("1/{k}")
+    } else {
+        format!("{dt:.3e}")
+    }
 }
 
 fn write_figures(
@@ -478,11 +489,9 @@ fn write_figures(
     let styles = if remedy == Remedy::None {
         "all runs --remedy none".to_string()
     } else {
-        format!("solid: remedy {rname}, dashed: --remedy none")
+        format!("remedy {rname} solid, none dashed")
     };
-    let subtitle = format!(
-        "RMSE = √(mean_i |v_i − v_exact(x_i, t)|²), Eq. 34–35; ν = {nu}, box [0, 2π]², U₀ = 1, {steps}; {styles}"
-    );
+    let subtitle = format!("RMSE = √(mean_i |v_i − v_exact(x_i, t)|²), Eq. 34–35; ν = {nu}; {steps}; {styles}");
     let chart = LogChart {
         size: spec.chart_size,
         title,

@@ -113,13 +113,14 @@ impl FrameLoop {
         index: u32,
         extra: impl FnOnce(&Simulation, &mut wgpu::CommandEncoder),
     ) -> Result<Option<FrameStats>, FrameError> {
-        self.submit(gpu, sim, index, extra)?;
-        self.complete(gpu, sim, index)
+        let submission = self.submit(gpu, sim, index, extra)?;
+        self.complete(gpu, sim, index, Some(submission))
     }
 
     /// The first half of `advance`: records frame `index` (its substeps unless it is
-    /// frame 0, then `extra`) and submits it without waiting. Call `complete` for it
-    /// before the next `submit` (the statistics have one staging buffer).
+    /// frame 0, then `extra`) and submits it without waiting. The statistics go to staging
+    /// slot `index` mod 2, so frame `index` − 1 can still be completed after this; at most
+    /// one frame may be submitted ahead of the one completed next.
     pub fn submit(
         &mut self,
         gpu: &Gpu,
@@ -130,21 +131,27 @@ impl FrameLoop {
         self.check_fault()?;
         let mut encoder = gpu.device.create_command_encoder(&Default::default());
         if index > 0 {
-            sim.encode_frame(gpu, &mut encoder);
+            sim.encode_frame(gpu, &mut encoder, index as usize % 2);
         }
         extra(sim, &mut encoder);
         Ok(gpu.queue.submit([encoder.finish()]))
     }
 
-    /// The second half of `advance`: waits for frame `index`'s submission (the latest),
-    /// reads its statistics and health rows and checks them. `Ok(None)` for frame 0, which
-    /// has no substeps (and is not waited for).
-    pub fn complete(&mut self, gpu: &Gpu, sim: &Simulation, index: u32) -> Result<Option<FrameStats>, FrameError> {
+    /// The second half of `advance`: waits for frame `index`'s `submission` (only that one:
+    /// a later frame may be running), reads its statistics and health rows and checks them.
+    /// `Ok(None)` for frame 0, which has no substeps (and is not waited for).
+    pub fn complete(
+        &mut self,
+        gpu: &Gpu,
+        sim: &Simulation,
+        index: u32,
+        submission: Option<wgpu::SubmissionIndex>,
+    ) -> Result<Option<FrameStats>, FrameError> {
         if index == 0 {
             self.check_fault()?;
             return Ok(None);
         }
-        let stats = sim.try_read_frame_stats(gpu).map_err(|e| self.gpu_error(e))?;
+        let stats = sim.try_read_frame_stats(gpu, index as usize % 2, submission).map_err(|e| self.gpu_error(e))?;
         self.check_fault()?;
         let first = self.substeps_done + 1;
         self.substeps_done += stats.substeps.len() as u64;

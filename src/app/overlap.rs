@@ -1,9 +1,11 @@
 //! Frame output overlapped with simulation (issue 5.3): frame k is computed, drawn and
-//! copied into staging slot k mod 2 in one submission; its statistics are read and
-//! health-checked before frame k+1 is submitted; frame k's pixels are mapped only after
-//! that submission, so the GPU computes frame k+1 while the host reads back frame k and
-//! hands it on (PNG encoding runs on the writer's worker threads). A frame whose health
-//! check fails is never read back, so it is never written.
+//! copied into staging slot k mod 2 (pixels, statistics, health rows, timestamps) in one
+//! submission; frame k+1 is submitted next, and only then are frame k's statistics read
+//! and health-checked and its pixels mapped (each wait is for frame k's submission only),
+//! so the GPU computes frame k+1 while the host checks, reads back and hands on frame k
+//! (PNG encoding runs on the writer's worker threads). A frame whose health check fails
+//! is never read back, so it is never written (nor is the frame after it, already
+//! submitted, which started from its state).
 
 use crate::app::frame_loop::{FrameError, FrameLoop};
 use crate::gpu::Gpu;
@@ -47,9 +49,9 @@ impl<'a> OverlappedFrames<'a> {
         &self.frames
     }
 
-    /// Checks the frame in flight, submits frame `index` (substeps, the caller's `extra`
-    /// commands such as the colour pass, render pass, copy into the other staging slot),
-    /// then reads back the checked frame while `index` computes.
+    /// Submits frame `index` (substeps, the caller's `extra` commands such as the colour
+    /// pass, render pass, copy into its staging slot), then checks and reads back the frame
+    /// in flight while `index` computes.
     /// Returns that earlier frame (none on the first call). On `Err` the earlier frame is
     /// not to be kept (a blow-up in it, or a GPU failure); stop.
     pub fn advance(
@@ -59,10 +61,6 @@ impl<'a> OverlappedFrames<'a> {
         index: u32,
         extra: impl FnOnce(&Simulation, &mut wgpu::CommandEncoder),
     ) -> Result<Option<CompletedFrame>, FrameError> {
-        let checked = match self.in_flight.take() {
-            Some(f) => Some((self.frames.complete(gpu, sim, f.index)?, f)),
-            None => None,
-        };
         let slot = index as usize % STAGING_SLOTS;
         let (renderer, binds) = (self.renderer, self.binds);
         let draw = |s: &Simulation, encoder: &mut wgpu::CommandEncoder| {
@@ -70,7 +68,10 @@ impl<'a> OverlappedFrames<'a> {
             renderer.encode_to(encoder, &binds[s.current_set()], s.count(), slot);
         };
         let submission = self.frames.submit(gpu, sim, index, draw)?;
-        self.in_flight = Some(InFlight { index, slot, submission });
+        let checked = match self.in_flight.replace(InFlight { index, slot, submission }) {
+            Some(f) => Some((self.frames.complete(gpu, sim, f.index, Some(f.submission.clone()))?, f)),
+            None => None,
+        };
         checked.map(|(stats, f)| self.read_back(gpu, f, stats)).transpose()
     }
 
@@ -78,7 +79,7 @@ impl<'a> OverlappedFrames<'a> {
     /// early: Ctrl-C finishes the frame in flight).
     pub fn flush(&mut self, gpu: &Gpu, sim: &Simulation) -> Result<Option<CompletedFrame>, FrameError> {
         let Some(f) = self.in_flight.take() else { return Ok(None) };
-        let stats = self.frames.complete(gpu, sim, f.index)?;
+        let stats = self.frames.complete(gpu, sim, f.index, Some(f.submission.clone()))?;
         self.read_back(gpu, f, stats).map(Some)
     }
 

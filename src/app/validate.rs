@@ -133,9 +133,9 @@ pub fn sample_into(
     for k in 0..=frames {
         let stats = if k > 0 {
             let mut encoder = gpu.device.create_command_encoder(&Default::default());
-            sim.encode_frame(gpu, &mut encoder);
-            gpu.queue.submit([encoder.finish()]);
-            sim.read_frame_stats(gpu).substeps
+            sim.encode_frame(gpu, &mut encoder, 0);
+            let submission = gpu.queue.submit([encoder.finish()]);
+            sim.try_read_frame_stats(gpu, 0, Some(submission))?.substeps
         } else {
             Vec::new()
         };

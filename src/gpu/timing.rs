@@ -1,13 +1,14 @@
 //! GPU time of a compute pass from timestamp queries, where the adapter has
 //! TIMESTAMP_QUERY: written at the pass's start and end, resolved and copied into a
-//! staging buffer in the same submission, read with the frame's other readbacks.
+//! staging buffer (one of two, by frame parity, so a frame's time can be read while the
+//! next frame runs) in the same submission, read with the frame's other readbacks.
 
 use crate::gpu::Gpu;
 
 pub struct PassTimer {
     queries: wgpu::QuerySet,
     resolve: wgpu::Buffer,
-    staging: wgpu::Buffer,
+    staging: [wgpu::Buffer; 2],
     period_ns: f64,
 }
 
@@ -28,11 +29,13 @@ impl PassTimer {
             usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
             mapped_at_creation: false,
         });
-        let staging = gpu.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("timestamps staging"),
-            size: 16,
-            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
+        let staging = [0, 1].map(|_| {
+            gpu.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("timestamps staging"),
+                size: 16,
+                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            })
         });
         Some(PassTimer { queries, resolve, staging, period_ns: gpu.queue.get_timestamp_period() as f64 })
     }
@@ -46,20 +49,21 @@ impl PassTimer {
         }
     }
 
-    /// After the timed pass: resolve and copy to staging.
-    pub fn resolve(&self, encoder: &mut wgpu::CommandEncoder) {
+    /// After the timed pass: resolve and copy to staging buffer `slot` (0 or 1).
+    pub fn resolve(&self, encoder: &mut wgpu::CommandEncoder, slot: usize) {
         encoder.resolve_query_set(&self.queries, 0..2, &self.resolve, 0);
-        encoder.copy_buffer_to_buffer(&self.resolve, 0, &self.staging, 0, 16);
+        encoder.copy_buffer_to_buffer(&self.resolve, 0, &self.staging[slot], 0, 16);
     }
 
-    /// Milliseconds of the timed pass (after the submission completed).
-    pub fn read_ms(&self, gpu: &Gpu) -> f64 {
-        self.try_read_ms(gpu).unwrap_or_else(|e| panic!("{e:#}"))
-    }
-
-    /// `read_ms` that reports a lost device (a failed map) as an error.
-    pub fn try_read_ms(&self, gpu: &Gpu) -> anyhow::Result<f64> {
-        let bytes = crate::gpu::util::try_map_and_read(&gpu.device, &self.staging)?;
+    /// Milliseconds of the timed pass resolved into `slot`, once `submission` (which
+    /// did; `None`: the latest) has completed. A failed map (lost device) is an error.
+    pub fn try_read_ms(
+        &self,
+        gpu: &Gpu,
+        slot: usize,
+        submission: Option<wgpu::SubmissionIndex>,
+    ) -> anyhow::Result<f64> {
+        let bytes = crate::gpu::util::try_map_and_read_after(&gpu.device, &self.staging[slot], submission)?;
         let t: &[u64] = bytemuck::cast_slice(&bytes);
         Ok(t[1].saturating_sub(t[0]) as f64 * self.period_ns * 1e-6)
     }

@@ -220,7 +220,8 @@ pub struct HealthCheck {
     pub rows: wgpu::Buffer,
     /// `next_slot` (u32) and padding: reset to 0 by `reset`.
     counter: wgpu::Buffer,
-    staging: wgpu::Buffer,
+    /// By frame parity, so one frame's rows can be read while the next frame runs.
+    staging: [wgpu::Buffer; 2],
     _partials: wgpu::Buffer,
     n: u32,
     slots: u32,
@@ -239,11 +240,13 @@ impl HealthCheck {
         let partials = storage(device, "health partials", HEALTH_BYTES * workgroups(n) as u64);
         let rows = storage(device, "health rows", HEALTH_BYTES * slots.max(1) as u64);
         let counter = storage(device, "health counter", 16);
-        let staging = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("health staging"),
-            size: rows.size(),
-            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
+        let staging = [0, 1].map(|_| {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("health staging"),
+                size: rows.size(),
+                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            })
         });
         let partials_pipeline = compute_pipeline(device, &module, "health_partials");
         let finalize_pipeline = compute_pipeline(device, &module, "health_finalize");
@@ -291,14 +294,19 @@ impl HealthCheck {
         pass.dispatch_workgroups(1, 1, 1);
     }
 
-    /// Records the copy of the rows into the staging buffer (after the frame's substeps).
-    pub fn encode_copy(&self, encoder: &mut wgpu::CommandEncoder) {
-        encoder.copy_buffer_to_buffer(&self.rows, 0, &self.staging, 0, self.staging.size());
+    /// Records the copy of the rows into staging buffer `slot` (after the frame's substeps).
+    pub fn encode_copy(&self, encoder: &mut wgpu::CommandEncoder, slot: usize) {
+        encoder.copy_buffer_to_buffer(&self.rows, 0, &self.staging[slot], 0, self.rows.size());
     }
 
-    /// The frame's rows, after its submission (maps the staging buffer).
-    pub fn read(&self, device: &wgpu::Device) -> anyhow::Result<Vec<SubstepHealth>> {
-        let bytes = crate::gpu::util::try_map_and_read(device, &self.staging)?;
+    /// The rows copied into `slot`, once `submission` (`None`: the latest) has completed.
+    pub fn read(
+        &self,
+        device: &wgpu::Device,
+        slot: usize,
+        submission: Option<wgpu::SubmissionIndex>,
+    ) -> anyhow::Result<Vec<SubstepHealth>> {
+        let bytes = crate::gpu::util::try_map_and_read_after(device, &self.staging[slot], submission)?;
         Ok(SubstepHealth::parse(&bytes, self.slots))
     }
 }

@@ -4,7 +4,7 @@
 
 use crate::config::SimConfig;
 use crate::gpu::timing::PassTimer;
-use crate::gpu::util::{read_buffer, read_buffers, try_map_and_read};
+use crate::gpu::util::{read_buffer, read_buffers, try_map_and_read_after};
 use crate::gpu::Gpu;
 use crate::sim::health::{HealthCheck, SubstepHealth};
 use crate::sim::iisph::{IisphSolver, STAT_BYTES};
@@ -43,7 +43,8 @@ pub struct Simulation {
     /// Parity of the next substep: set `parity` is its source.
     parity: usize,
     stat_slots: u32,
-    stats_staging: wgpu::Buffer,
+    /// The statistics' staging buffers, by frame parity (`encode_frame`'s `slot`).
+    stats_staging: [wgpu::Buffer; 2],
     /// GPU time of each frame's compute pass, where timestamps exist.
     timer: Option<PassTimer>,
     /// Substeps recorded so far.
@@ -88,11 +89,13 @@ impl Simulation {
         let stat_slots = cfg.substeps;
         let solver = IisphSolver::new(device, &params, &params_buffer, &particles, &search.cell_range, stat_slots, cfg);
         let health = HealthCheck::new(device, params.n, &params_buffer, &particles, stat_slots);
-        let stats_staging = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("stats staging"),
-            size: STAT_BYTES * stat_slots as u64,
-            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
+        let stats_staging = [0, 1].map(|_| {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("stats staging"),
+                size: STAT_BYTES * stat_slots as u64,
+                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            })
         });
         let sim = Simulation {
             params,
@@ -161,29 +164,32 @@ impl Simulation {
     }
 
     /// Records one frame: the stats rewind, the frame's substeps, and the copy of the
-    /// statistics into their staging buffer (read with `read_frame_stats` after submit).
-    pub fn encode_frame(&mut self, gpu: &Gpu, encoder: &mut wgpu::CommandEncoder) {
+    /// statistics into staging slot `slot` (0 or 1; read with `try_read_frame_stats`
+    /// after the submission). Two slots let frame k be read while frame k + 1 runs.
+    pub fn encode_frame(&mut self, gpu: &Gpu, encoder: &mut wgpu::CommandEncoder, slot: usize) {
         self.reset_stats(gpu);
         self.encode_substeps(encoder, self.stat_slots);
-        encoder.copy_buffer_to_buffer(&self.solver.stats, 0, &self.stats_staging, 0, self.stats_staging.size());
-        self.health.encode_copy(encoder);
+        let staging = &self.stats_staging[slot];
+        encoder.copy_buffer_to_buffer(&self.solver.stats, 0, staging, 0, staging.size());
+        self.health.encode_copy(encoder, slot);
         if let Some(timer) = &self.timer {
-            timer.resolve(encoder);
+            timer.resolve(encoder, slot);
         }
     }
 
-    /// The statistics of the frame recorded last (after its submission).
-    pub fn read_frame_stats(&self, gpu: &Gpu) -> FrameStats {
-        self.try_read_frame_stats(gpu).unwrap_or_else(|e| panic!("{e:#}"))
-    }
-
-    /// `read_frame_stats` that reports a lost device (a failed map) as an error.
-    pub fn try_read_frame_stats(&self, gpu: &Gpu) -> anyhow::Result<FrameStats> {
-        let stats = try_map_and_read(&gpu.device, &self.stats_staging)?;
+    /// The statistics of the frame recorded into `slot`, once `submission` (the one that
+    /// carried it; `None`: the latest) has completed. A failed map (lost device) is an error.
+    pub fn try_read_frame_stats(
+        &self,
+        gpu: &Gpu,
+        slot: usize,
+        submission: Option<wgpu::SubmissionIndex>,
+    ) -> anyhow::Result<FrameStats> {
+        let stats = try_map_and_read_after(&gpu.device, &self.stats_staging[slot], submission.clone())?;
         Ok(FrameStats {
             substeps: parse_stats(&stats, self.stat_slots),
-            health: self.health.read(&gpu.device)?,
-            gpu_ms: self.timer.as_ref().map(|t| t.try_read_ms(gpu)).transpose()?,
+            health: self.health.read(&gpu.device, slot, submission.clone())?,
+            gpu_ms: self.timer.as_ref().map(|t| t.try_read_ms(gpu, slot, submission)).transpose()?,
         })
     }
 
