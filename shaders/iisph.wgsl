@@ -123,7 +123,6 @@ fn next_neighbour(it: ptr<function, Neighbours>) -> u32 {
 
 var<workgroup> wg_sum: array<f32, WG>;
 var<workgroup> wg_max: array<f32, WG>;
-var<workgroup> wg_done: u32;
 
 fn workgroups_for_particles() -> u32 {
     return (params.n + WG - 1u) / WG;
@@ -380,13 +379,6 @@ fn jacobi(
 // once it holds, sets the indirect workgroup count of the remaining iterations to zero.
 @compute @workgroup_size(WG)
 fn finalize(@builtin(local_invocation_id) lid: vec3<u32>) {
-    // After convergence the loop's passes are empty and so is this (one uniform load).
-    if (lid.x == 0u) {
-        wg_done = state.converged;
-    }
-    if (workgroupUniformLoad(&wg_done) != 0u) {
-        return;
-    }
     let total = reduce_partials(lid.x);
     if (lid.x == 0u && state.converged == 0u) {
         let avg = total.x / f32(params.n);

@@ -2,11 +2,12 @@
 //! (which also records each particle's neighbour list, in cell order, for the passes after
 //! it: they visit only the ~21 particles within the support instead of the ~61 in the
 //! 3×3 cells, with the same sums in the same order), v* with Morris viscosity, s_i and
-//! a_ii, then the relaxed Jacobi loop — a^p (Eq. 24),
-//! (Ap)_i and the update (Eq. 26, 28) with the per-workgroup error of Eq. 30 — whose
-//! average (Eq. 31) is reduced on the GPU. All `max_iterations` iterations are recorded;
-//! once the stop criterion holds, `finalize` zeroes the indirect workgroup count, so the
-//! rest cost almost nothing and no iteration needs a CPU round trip.
+//! a_ii, then the relaxed Jacobi loop — a^p (Eq. 24), (Ap)_i and the update (Eq. 26, 28)
+//! with the per-workgroup error of Eq. 30 — whose average (Eq. 31) is reduced on the GPU.
+//! All `max_iterations` iterations are recorded; once the stop criterion holds, `finalize`
+//! zeroes the loop's indirect workgroup count, and each later `finalize` is empty too (its
+//! own indirect arguments, armed only by its iteration's a^p pass), so the rest cost almost
+//! nothing and no iteration needs a CPU round trip.
 
 use crate::config::{Remedy, SimConfig, SourceMean};
 use crate::gpu::shader::module_with_common;
@@ -18,9 +19,11 @@ use crate::sim::workgroups;
 /// One dispatch of the substep (for `encode_stage`: `iisph bench` times them one by one).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Stage {
+    /// ρ_i and the neighbour lists.
     Density,
+    /// v* and p⁰ = f·p(t − Δt).
     Predict,
-    /// s_i, a_ii and p⁰.
+    /// s_i and a_ii.
     Source,
     /// One workgroup: the box mean of s_i, the indirect size of the loop.
     Begin,
@@ -61,7 +64,8 @@ pub struct IisphSolver {
     remesh: Pass,
     /// [workgroups, 1, 1] of the loop passes; zero once converged.
     pub indirect: wgpu::Buffer,
-    /// [l, 1, 1, 0] per iteration l: the indirect arguments of iteration l's finalize.
+    /// [x, 1, 1, 0] per iteration l, the indirect arguments of iteration l's finalize:
+    /// x = 0 from `solver_begin` until iteration l's a^p pass sets it to 1.
     fin_indirect: wgpu::Buffer,
     /// Iterations and ρ_avg,err of each substep of the frame (struct Stat).
     pub stats: wgpu::Buffer,
@@ -220,8 +224,8 @@ impl IisphSolver {
         if self.shifting {
             Self::run(pass, &self.shift, b, g);
         }
-        self.encode_stage(pass, Stage::Predict, b);
-        self.encode_stage(pass, Stage::Source, b); // also p⁰ = f·p(t − Δt)
+        self.encode_stage(pass, Stage::Predict, b); // also p⁰ = f·p(t − Δt)
+        self.encode_stage(pass, Stage::Source, b);
         self.encode_stage(pass, Stage::Begin, b); // also the box mean of s_i
         if self.remove_source_mean {
             Self::run(pass, &self.center, b, g);
