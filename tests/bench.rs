@@ -19,7 +19,7 @@ fn bench_quick_writes_csv_and_json_with_positive_finite_numbers() {
     let csv = std::fs::read_to_string(dir.path().join("solver.csv")).unwrap();
     let lines: Vec<&str> = csv.lines().collect();
     let header: Vec<&str> = lines[0].split(',').collect();
-    assert_eq!(header, iisph::app::bench_solver::CSV_COLUMNS, "{}", lines[0]);
+    assert_eq!(header, iisph::app::bench_solver::csv_columns(), "{}", lines[0]);
     assert_eq!(lines.len(), 3, "one row per quick count:\n{csv}");
     let numeric = [
         "substep_wall_ms",

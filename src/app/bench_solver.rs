@@ -337,62 +337,49 @@ fn ms_since(start: Instant) -> f64 {
     start.elapsed().as_secs_f64() * 1e3
 }
 
+/// The per-pass columns: printed heading, CSV name, width and decimals of the table, value.
+fn pass_columns(p: &PassTimes) -> [(&'static str, &'static str, usize, usize, f64); 17] {
+    [
+        ("build", "build_ms", 8, 3, p.build),
+        ("reorder", "reorder_ms", 8, 3, p.reorder),
+        ("density", "density_ms", 8, 3, p.density),
+        ("predict", "predict_ms", 8, 3, p.predict),
+        ("source", "source_ms", 8, 3, p.source),
+        ("begin", "begin_ms", 8, 3, p.begin),
+        ("accel", "accel_ms", 8, 3, p.accel),
+        ("jacobi", "jacobi_ms", 8, 3, p.jacobi),
+        ("final.", "finalize_ms", 8, 3, p.finalize),
+        ("noopacc", "accel_noop_ms", 8, 4, p.accel_noop),
+        ("noopjac", "jacobi_noop_ms", 8, 4, p.jacobi_noop),
+        ("noopfin", "finalize_noop_ms", 8, 4, p.finalize_noop),
+        ("accel_f", "accel_final_ms", 8, 3, p.accel_final),
+        ("integr.", "integrate_ms", 8, 3, p.integrate),
+        ("health", "health_ms", 8, 3, p.health),
+        ("iters Σ", "iterations_sum_ms", 9, 3, p.iterations_sum),
+        ("substepΣ", "passes_sum_ms", 9, 3, p.substep_sum),
+    ]
+}
+
 /// The per-pass table.
 fn say_passes(rows: &[SolverRow], say: &dyn Fn(&str)) {
     say("one substep pass by pass, wall ms of each pass submitted alone (accel/jacobi: a working iteration; noop: a converged one; empty: an empty pass)");
-    say(&format!(
-        "{:>9} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>9} {:>9} {:>10} {:>8}",
-        "N",
-        "build",
-        "reorder",
-        "density",
-        "predict",
-        "source",
-        "begin",
-        "accel",
-        "jacobi",
-        "final.",
-        "noopacc",
-        "noopjac",
-        "noopfin",
-        "accel_f",
-        "integr.",
-        "health",
-        "iters Σ",
-        "substepΣ",
-        "noop disp.",
-        "empty"
-    ));
+    let mut head = format!("{:>9}", "N");
+    for (name, _, width, _, _) in pass_columns(&PassTimes::default()) {
+        head += &format!(" {name:>width$}");
+    }
+    say(&format!("{head} {:>10} {:>8}", "noop disp.", "empty"));
     for r in rows {
         let p = &r.passes;
-        say(&format!(
-            "{:>9} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.4} {:>8.4} {:>8.4} {:>8.3} {:>8.3} {:>8.3} {:>9.3} {:>9.3} {:>10.5} {:>8.3}",
-            r.particles,
-            p.build,
-            p.reorder,
-            p.density,
-            p.predict,
-            p.source,
-            p.begin,
-            p.accel,
-            p.jacobi,
-            p.finalize,
-            p.accel_noop,
-            p.jacobi_noop,
-            p.finalize_noop,
-            p.accel_final,
-            p.integrate,
-            p.health,
-            p.iterations_sum,
-            p.substep_sum,
-            p.noop_dispatch,
-            p.empty
-        ));
+        let mut line = format!("{:>9}", r.particles);
+        for (_, _, width, digits, value) in pass_columns(p) {
+            line += &format!(" {value:>width$.digits$}");
+        }
+        say(&format!("{line} {:>10.5} {:>8.3}", p.noop_dispatch, p.empty));
     }
 }
 
-/// The CSV columns, in order.
-pub const CSV_COLUMNS: &[&str] = &[
+/// The CSV columns before the per-pass ones (`pass_columns`), and after them.
+const CSV_HEAD: &[&str] = &[
     "requested",
     "particles",
     "dt",
@@ -415,30 +402,17 @@ pub const CSV_COLUMNS: &[&str] = &[
     "bound_ratio",
     "noop_dispatch_ms",
     "empty_pass_ms",
-    "build_ms",
-    "reorder_ms",
-    "density_ms",
-    "predict_ms",
-    "source_ms",
-    "begin_ms",
-    "accel_ms",
-    "jacobi_ms",
-    "finalize_ms",
-    "accel_noop_ms",
-    "jacobi_noop_ms",
-    "finalize_noop_ms",
-    "accel_final_ms",
-    "integrate_ms",
-    "health_ms",
-    "iterations_sum_ms",
-    "passes_sum_ms",
-    "size",
-    "timing",
-    "adapter",
 ];
+const CSV_TAIL: &[&str] = &["size", "timing", "adapter"];
+
+/// The CSV columns, in order.
+pub fn csv_columns() -> Vec<&'static str> {
+    let passes = pass_columns(&PassTimes::default()).map(|c| c.1);
+    CSV_HEAD.iter().copied().chain(passes).chain(CSV_TAIL.iter().copied()).collect()
+}
 
 fn csv_text(rows: &[SolverRow], adapter: &str, size: u32, timestamps: bool) -> String {
-    let mut text = CSV_COLUMNS.join(",") + "\n";
+    let mut text = csv_columns().join(",") + "\n";
     let num = |x: f64| if x.is_finite() { format!("{x:.6}") } else { String::new() };
     for r in rows {
         let p = &r.passes;
@@ -467,26 +441,10 @@ fn csv_text(rows: &[SolverRow], adapter: &str, size: u32, timestamps: bool) -> S
             r.bound_ratio,
             p.noop_dispatch,
             p.empty,
-            p.build,
-            p.reorder,
-            p.density,
-            p.predict,
-            p.source,
-            p.begin,
-            p.accel,
-            p.jacobi,
-            p.finalize,
-            p.accel_noop,
-            p.jacobi_noop,
-            p.finalize_noop,
-            p.accel_final,
-            p.integrate,
-            p.health,
-            p.iterations_sum,
-            p.substep_sum,
         ] {
             fields.push(num(x));
         }
+        fields.extend(pass_columns(p).map(|c| num(c.4)));
         fields.push(size.to_string());
         fields.push(if timestamps { "gpu-timestamps" } else { "none" }.to_string());
         fields.push(format!("\"{}\"", adapter.replace('"', "'")));
