@@ -38,7 +38,7 @@ fn field_by_id(sim: &mut Simulation, choice: ColorChoice, prepare: bool) -> (Vec
     let mut encoder = gpu.device.create_command_encoder(&Default::default());
     colors.encode(&mut encoder, sim.current_set(), 0);
     gpu.queue.submit([encoder.finish()]);
-    let range = colors.read_range(gpu, 0).unwrap();
+    let range = colors.read_range(gpu, 0, None).unwrap();
     let n = sim.count() as usize;
     let by_slot = |b: &wgpu::Buffer| -> Vec<f32> {
         bytemuck::cast_slice(&read_buffer(&gpu.device, &gpu.queue, b)[..4 * n]).to_vec()
@@ -104,12 +104,12 @@ fn a_frames_range_and_snapshot_survive_the_next_frames_submission() {
         gpu.queue.submit([encoder.finish()]);
         states.push(sim.read_state(gpu));
     }
-    let (p0, p1) = (snapshot.read(gpu, 0).unwrap(), snapshot.read(gpu, 1).unwrap());
+    let (p0, p1) = (snapshot.read(gpu, 0, None).unwrap(), snapshot.read(gpu, 1, None).unwrap());
     assert_eq!((p0.pos.clone(), p0.vel.clone()), (states[0].pos.clone(), states[0].vel.clone()), "frame 0's snapshot");
     assert_eq!((p1.pos.clone(), p1.vel.clone()), (states[1].pos.clone(), states[1].vel.clone()), "frame 1's snapshot");
     assert_ne!(p0.pos, p1.pos);
     assert!(p0.pressure.iter().all(|p| *p == 0.0) && p1.pressure.iter().any(|p| *p != 0.0));
-    let (r0, r1) = (colors.read_range(gpu, 0).unwrap(), colors.read_range(gpu, 1).unwrap());
+    let (r0, r1) = (colors.read_range(gpu, 0, None).unwrap(), colors.read_range(gpu, 1, None).unwrap());
     assert!(r0 != r1 && r0[1] > 1.5 && r1[1] > 1.5, "frame ranges {r0:?} {r1:?}");
 }
 

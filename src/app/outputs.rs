@@ -99,8 +99,9 @@ impl FrameOutputs {
         }
     }
 
-    /// Hands frame `index` (time `t`, read-back `rgba`; `encode(index)` was submitted)
-    /// to every sink. Returns the colour range the frame shows.
+    /// Hands frame `index` (time `t`, read-back `rgba`; `encode(index)` was in
+    /// `submission`, which the GPU readbacks wait for — not for a later frame's) to every
+    /// sink. Returns the colour range the frame shows.
     pub fn submit(
         &mut self,
         gpu: &Gpu,
@@ -108,18 +109,19 @@ impl FrameOutputs {
         index: u32,
         t: f64,
         mut rgba: Vec<u8>,
+        submission: Option<wgpu::SubmissionIndex>,
     ) -> anyhow::Result<[f32; 2]> {
         let choice = colors.choice();
         let range = match choice.range {
             ColorRange::Fixed(lo, hi) => [lo, hi],
-            ColorRange::Auto => colors.read_range(gpu, index)?,
+            ColorRange::Auto => colors.read_range(gpu, index, submission.clone())?,
         };
         if self.choice.overlay {
             let text = OverlayText { t, quantity: choice.by.name(), map: choice.map, range };
             overlay::draw(&mut rgba, self.size, &text);
         }
         if let Some((series, snapshot)) = &mut self.vtk {
-            series.write(index, t, &snapshot.read(gpu, index)?)?;
+            series.write(index, t, &snapshot.read(gpu, index, submission)?)?;
         }
         if let Some(video) = &mut self.video {
             video.push(&rgba)?;

@@ -21,6 +21,8 @@ pub struct CompletedFrame {
     pub rgba: Vec<u8>,
     /// `None` for frame 0 (no substeps).
     pub stats: Option<FrameStats>,
+    /// The frame's own submission (complete): what its other readbacks wait for.
+    pub submission: wgpu::SubmissionIndex,
 }
 
 /// The frame submitted last, not yet checked or read back.
@@ -84,8 +86,10 @@ impl<'a> OverlappedFrames<'a> {
     }
 
     fn read_back(&self, gpu: &Gpu, f: InFlight, stats: Option<FrameStats>) -> Result<CompletedFrame, FrameError> {
-        let rgba =
-            self.renderer.try_read_slot(gpu, f.slot, Some(f.submission)).map_err(|e| self.frames.gpu_error(e))?;
-        Ok(CompletedFrame { index: f.index, rgba, stats })
+        let rgba = self
+            .renderer
+            .try_read_slot(gpu, f.slot, Some(f.submission.clone()))
+            .map_err(|e| self.frames.gpu_error(e))?;
+        Ok(CompletedFrame { index: f.index, rgba, stats, submission: f.submission })
     }
 }

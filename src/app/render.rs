@@ -262,9 +262,9 @@ fn render_frames(
                 Err(FrameError::BlowUp(b)) => return Stop::BlowUp(b),
                 Err(FrameError::Gpu(e)) => return Stop::Failed(e),
             };
-            let CompletedFrame { index, rgba, stats } = frame;
+            let CompletedFrame { index, rgba, stats, submission } = frame;
             let t = index as f64 * cfg.frame_dt;
-            let range = match writer.submit(gpu, &colors, index, t, rgba) {
+            let range = match writer.submit(gpu, &colors, index, t, rgba, Some(submission)) {
                 Ok(range) => range,
                 Err(e) => return Stop::Failed(e),
             };

@@ -3,7 +3,7 @@
 //! buffers by frame parity and read back later as `vtk::Particles` in original id order —
 //! so frame k's data can be read after frame k + 1 was already submitted.
 
-use crate::gpu::util::try_map_and_read;
+use crate::gpu::util::try_map_and_read_after;
 use crate::gpu::Gpu;
 use crate::output::vtk::Particles;
 use crate::render::field::ColorField;
@@ -46,9 +46,10 @@ impl ParticleSnapshot {
         }
     }
 
-    /// Frame `frame`'s data after its submission, by original particle id.
-    pub fn read(&self, gpu: &Gpu, frame: u32) -> anyhow::Result<Particles> {
-        let bytes = try_map_and_read(&gpu.device, &self.staging[frame as usize % 2])?;
+    /// Frame `frame`'s data, by original particle id, once `submission` (the frame's own;
+    /// `None`: the latest) has completed.
+    pub fn read(&self, gpu: &Gpu, frame: u32, submission: Option<wgpu::SubmissionIndex>) -> anyhow::Result<Particles> {
+        let bytes = try_map_and_read_after(&gpu.device, &self.staging[frame as usize % 2], submission)?;
         let n = self.n as usize;
         let mut parts = Vec::new();
         let mut at = 0;

@@ -10,7 +10,7 @@ use bytemuck::{Pod, Zeroable};
 use wgpu::util::DeviceExt;
 
 use crate::gpu::shader::module_with_common;
-use crate::gpu::util::{bind_group, compute_pipeline, storage, try_map_and_read};
+use crate::gpu::util::{bind_group, compute_pipeline, storage, try_map_and_read_after};
 use crate::gpu::Gpu;
 use crate::render::color::{ColorBy, ColorChoice, ColorRange};
 use crate::sim::{workgroups, Simulation};
@@ -153,10 +153,15 @@ impl ColorField {
         encoder.copy_buffer_to_buffer(&self.range, 0, &self.staging[frame as usize % 2], 0, 8);
     }
 
-    /// The range of frame `frame`, after its submission: [lo, hi] as drawn. Valid until
-    /// frame `frame + 2` is submitted.
-    pub fn read_range(&self, gpu: &Gpu, frame: u32) -> anyhow::Result<[f32; 2]> {
-        let bytes = try_map_and_read(&gpu.device, &self.staging[frame as usize % 2])?;
+    /// The range of frame `frame`, once `submission` (the frame's own; `None`: the latest)
+    /// has completed: [lo, hi] as drawn. Valid until frame `frame + 2` is submitted.
+    pub fn read_range(
+        &self,
+        gpu: &Gpu,
+        frame: u32,
+        submission: Option<wgpu::SubmissionIndex>,
+    ) -> anyhow::Result<[f32; 2]> {
+        let bytes = try_map_and_read_after(&gpu.device, &self.staging[frame as usize % 2], submission)?;
         let v: &[f32] = bytemuck::cast_slice(&bytes[..8]);
         Ok([v[0], v[1]])
     }
