@@ -394,7 +394,8 @@ fn finalize(@builtin(local_invocation_id) lid: vec3<u32>) {
 }
 
 // Particle shifting, computed on the cell-ordered start-of-substep positions (so the
-// neighbour query is exact) and applied by `integrate_shifted`:
+// neighbour query is exact; over the density pass's neighbour lists) and applied by
+// `integrate_shifted`:
 // δr_i = −A h U Δt Σ_j (m_j/ρ_j) (1 + R (W_ij/W(Δx))^n) ∇W_ij, and the velocity is
 // carried to the shifted position to first order, δv_i = (∇v)_i δr_i with
 // (∇v)_i δr = Σ_j (m_j/ρ_j) (v_j − v_i) (∇W_ij · δr).
@@ -406,31 +407,26 @@ fn shift_particles(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     let xi = pos[i];
     let vi = vel[i];
-    let cells = neighbour_cells(cell_of(xi));
     let h2 = params.support * params.support;
     var grad_c = vec2<f32>(0.0);
-    for (var c = 0u; c < 9u; c++) {
-        let range = cell_range[cells[c]];
-        for (var j = range.x; j < range.y; j++) {
-            let xij = min_image(xi - pos[j]);
-            let r2 = dot(xij, xij);
-            if (r2 < h2 && j != i) {
-                let r = sqrt(r2);
-                let f = kernel_w(r) / remedy.w_dx;
-                grad_c += (1.0 + remedy.r * pow(f, remedy.n)) / rho[j] * grad_w(xij, r);
-            }
+    var nb = neighbours_of(i, xi);
+    for (var j = next_neighbour(&nb); j != NB_END; j = next_neighbour(&nb)) {
+        let xij = min_image(xi - pos[j]);
+        let r2 = dot(xij, xij);
+        if (r2 < h2 && j != i) {
+            let r = sqrt(r2);
+            let f = kernel_w(r) / remedy.w_dx;
+            grad_c += (1.0 + remedy.r * pow(f, remedy.n)) / rho[j] * grad_w(xij, r);
         }
     }
     let dr = -remedy.a * params.h * remedy.u * params.dt * params.mass * grad_c;
     var dv = vec2<f32>(0.0);
-    for (var c = 0u; c < 9u; c++) {
-        let range = cell_range[cells[c]];
-        for (var j = range.x; j < range.y; j++) {
-            let xij = min_image(xi - pos[j]);
-            let r2 = dot(xij, xij);
-            if (r2 < h2 && j != i) {
-                dv += (vel[j] - vi) * (dot(grad_w(xij, sqrt(r2)), dr) / rho[j]);
-            }
+    nb = neighbours_of(i, xi);
+    for (var j = next_neighbour(&nb); j != NB_END; j = next_neighbour(&nb)) {
+        let xij = min_image(xi - pos[j]);
+        let r2 = dot(xij, xij);
+        if (r2 < h2 && j != i) {
+            dv += (vel[j] - vi) * (dot(grad_w(xij, sqrt(r2)), dr) / rho[j]);
         }
     }
     shift[i] = vec4<f32>(dr, params.mass * dv);

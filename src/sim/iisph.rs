@@ -182,7 +182,7 @@ impl IisphSolver {
             jacobi: make("jacobi", &[0, 1, 3, 6, 7, 8, 9, 10, 20]),
             finalize: make("finalize", &[0, 10, 11, 12, 13]),
             integrate: make("integrate", &[0, 1, 2, 5, 9]),
-            shift: make("shift_particles", &[0, 1, 2, 3, 4, 14, 15]),
+            shift: make("shift_particles", &[0, 1, 2, 3, 4, 14, 15, 20]),
             integrate_shifted: make("integrate_shifted", &[0, 1, 2, 5, 9, 14]),
             remesh: make("remesh", &[0, 1, 2, 3, 8, 15, 16, 17, 18, 19]),
             indirect,
