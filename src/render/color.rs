@@ -45,7 +45,8 @@ impl ColorBy {
     }
 }
 
-/// A perceptual colour map (tables in `colormap.rs` and `shaders/render.wgsl`).
+/// A perceptual colour map (tables in `colormap.rs`, handed to `shaders/render.wgsl` in
+/// its uniform block).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Colormap {
@@ -62,11 +63,6 @@ impl Colormap {
             Colormap::Viridis => "viridis",
             Colormap::Turbo => "turbo",
         }
-    }
-
-    /// The shader's map number (`render.wgsl`).
-    pub fn code(self) -> u32 {
-        self as u32
     }
 }
 
@@ -163,11 +159,6 @@ mod tests {
         for by in [ColorBy::Speed, ColorBy::Pressure, ColorBy::Density, ColorBy::Vorticity] {
             let line = format!("const MODE_{}: u32 = {}u;", by.name().to_uppercase(), by.code());
             assert!(field.contains(&line), "color_field.wgsl lacks `{line}`");
-        }
-        let render = include_str!("../../shaders/render.wgsl");
-        for map in [Colormap::Viridis, Colormap::Turbo] {
-            let line = format!("const MAP_{}: u32 = {}u;", map.name().to_uppercase(), map.code());
-            assert!(render.contains(&line), "render.wgsl lacks `{line}`");
         }
     }
 }

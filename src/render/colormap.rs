@@ -1,8 +1,8 @@
-//! The colour maps of the particle renderer (viridis, turbo), on the CPU: the same 52
-//! sRGB samples each as `shaders/render.wgsl` (matplotlib's `_viridis_data` and
-//! `_turbo_data`, every 5th of 256 entries) and the same linear interpolation, so colour
-//! bars and legends drawn on the CPU match the discs drawn on the GPU. A test holds these
-//! tables against the shader's, number by number.
+//! The colour maps of the particle renderer (viridis, turbo): 52 sRGB samples each
+//! (matplotlib's `_viridis_data` and `_turbo_data`, every 5th of 256 entries), the one
+//! copy of them — the renderer uploads them into `shaders/render.wgsl`'s uniform block —
+//! and the shader's linear interpolation on the CPU, so colour bars and legends drawn on
+//! the CPU match the discs drawn on the GPU.
 
 use crate::render::color::Colormap;
 
@@ -10,7 +10,7 @@ use crate::render::color::Colormap;
 pub const VIRIDIS_LAST: usize = 51;
 
 /// viridis in sRGB (components in [0, 1]) at t = k / 51, k = 0 ..= 51 (matplotlib entries
-/// 0, 5, …, 255). Keep in step with `VIRIDIS` in `shaders/render.wgsl`.
+/// 0, 5, …, 255).
 pub const VIRIDIS: [[f32; 3]; VIRIDIS_LAST + 1] = [
     [0.267004, 0.004874, 0.329415], // 0
     [0.273809, 0.031497, 0.358853], // 5
@@ -69,8 +69,7 @@ pub const VIRIDIS: [[f32; 3]; VIRIDIS_LAST + 1] = [
 /// Index of turbo's last sample (as `VIRIDIS_LAST`).
 pub const TURBO_LAST: usize = 51;
 
-/// turbo in sRGB at t = k / 51 (matplotlib `_turbo_data` entries 0, 5, …, 255). Keep in
-/// step with `TURBO` in `shaders/render.wgsl`.
+/// turbo in sRGB at t = k / 51 (matplotlib `_turbo_data` entries 0, 5, …, 255).
 pub const TURBO: [[f32; 3]; TURBO_LAST + 1] = [
     [0.189950, 0.071760, 0.232170], // 0
     [0.212910, 0.129470, 0.373140], // 5
@@ -151,7 +150,7 @@ pub fn rgb8(map: Colormap, t: f32) -> [u8; 3] {
     srgb(map, t).map(|c| (c * 255.0).round().clamp(0.0, 255.0) as u8)
 }
 
-/// viridis at t (clamped to [0, 1]) in sRGB components, interpolated as `viridis_srgb` in
+/// viridis at t (clamped to [0, 1]) in sRGB components, interpolated as `colormap_srgb` in
 /// `shaders/render.wgsl` does.
 pub fn viridis_srgb(t: f32) -> [f32; 3] {
     srgb(Colormap::Viridis, t)
@@ -167,45 +166,13 @@ pub fn viridis_rgb8(t: f32) -> [u8; 3] {
 mod tests {
     use super::*;
 
-    /// The table `NAME` of render.wgsl, parsed: (NAME_LAST, rgb rows).
-    fn shader_table(name: &str) -> (usize, Vec<[f32; 3]>) {
-        let src = include_str!("../../shaders/render.wgsl");
-        let last = src
-            .lines()
-            .find_map(|l| l.trim().strip_prefix(&format!("const {name}_LAST: u32 = ")))
-            .and_then(|rest| rest.trim_end_matches(';').trim_end_matches("u").parse().ok())
-            .unwrap_or_else(|| panic!("{name}_LAST in render.wgsl"));
-        let start =
-            src.find(&format!("const {name} = array<vec3<f32>,")).unwrap_or_else(|| panic!("{name} in render.wgsl"));
-        let body = &src[start..];
-        let body = &body[body.find('(').unwrap() + 1..body.find(");").unwrap()];
-        let rows = body
-            .lines()
-            .filter_map(|l| l.trim().strip_prefix("vec3<f32>("))
-            .map(|l| {
-                let inner = &l[..l.find(')').unwrap()];
-                let v: Vec<f32> = inner.split(',').map(|s| s.trim().parse().unwrap()).collect();
-                [v[0], v[1], v[2]]
-            })
-            .collect();
-        (last, rows)
-    }
-
     #[test]
-    fn tables_equal_the_shader_tables() {
-        for (name, last_cpu, table) in [("VIRIDIS", VIRIDIS_LAST, &VIRIDIS), ("TURBO", TURBO_LAST, &TURBO)] {
-            let (last, rows) = shader_table(name);
-            assert_eq!(last, last_cpu, "{name}_LAST differs from render.wgsl");
-            assert_eq!(
-                rows.len(),
-                table.len(),
-                "{name}: render.wgsl has {} samples, colormap.rs {}",
-                rows.len(),
-                table.len()
-            );
-            for (k, (gpu, cpu)) in rows.iter().zip(table).enumerate() {
-                assert_eq!(gpu, cpu, "{name} sample {k}: render.wgsl {gpu:?}, colormap.rs {cpu:?}");
-            }
+    fn tables_fit_the_shaders_uniform_block() {
+        let src = include_str!("../../shaders/render.wgsl");
+        for (name, last, table) in [("VIRIDIS", VIRIDIS_LAST, &VIRIDIS[..]), ("TURBO", TURBO_LAST, &TURBO[..])] {
+            assert_eq!(table.len(), last + 1, "{name}");
+            assert!(src.contains(&format!("const TABLE_LAST: u32 = {last}u;")), "{name}: TABLE_LAST in render.wgsl");
+            assert!(src.contains(&format!("table: array<vec4<f32>, {}>,", last + 1)), "{name}: table in render.wgsl");
         }
     }
 

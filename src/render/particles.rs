@@ -1,5 +1,5 @@
 //! The particle pipeline: reads the simulation's `pos`/`vel` storage buffers directly in
-//! the vertex shader (`shaders/render.wgsl`), draws one instanced quad per particle as a
+//! the vertex shader (`shaders/render.wgsl`), draws one quad per particle as a
 //! hard-edged disc over a dark background, coloured by speed (viridis on a fixed scale,
 //! `bind`) or by a per-particle scalar on a range held in GPU buffers (`bind_field`, fed
 //! by `field::ColorField`), through viridis or turbo.
@@ -10,6 +10,7 @@ use wgpu::util::DeviceExt;
 
 use crate::gpu::{shader, Gpu};
 use crate::render::color::Colormap;
+use crate::render::colormap;
 use crate::render::target::{self, RenderTarget};
 
 /// The background in sRGB (what the stored bytes encode: ≈ 13, 13, 18).
@@ -42,7 +43,8 @@ impl Default for RenderSettings {
     }
 }
 
-/// The uniform block of `render.wgsl`.
+/// The uniform block of `render.wgsl` up to its colour-map table (`uniform_buffer` appends
+/// the table of `colormap`).
 #[repr(C)]
 #[derive(Clone, Copy, Pod, Zeroable)]
 struct Params {
@@ -51,9 +53,11 @@ struct Params {
     speed_lo: f32,
     speed_hi: f32,
     mode: u32,
-    colormap: u32,
-    _pad: [u32; 2],
+    _pad: [u32; 3],
 }
+
+/// Samples in `render.wgsl`'s `Params.table`.
+const TABLE_LEN: usize = 52;
 
 /// Draws particle buffers into its own off-screen target and reads the frame back.
 pub struct ParticleRenderer {
@@ -83,10 +87,9 @@ impl ParticleRenderer {
             speed_lo: settings.speed_range[0],
             speed_hi: settings.speed_range[1],
             mode: 0,
-            colormap: Colormap::Viridis.code(),
-            _pad: [0; 2],
+            _pad: [0; 3],
         };
-        let uniform = uniform_buffer(device, &params);
+        let uniform = uniform_buffer(device, &params, Colormap::Viridis);
         let unused = crate::gpu::util::storage(device, "render unused", 16);
 
         let storage = |binding| wgpu::BindGroupLayoutEntry {
@@ -108,7 +111,7 @@ impl ParticleRenderer {
                     ty: wgpu::BindingType::Buffer {
                         ty: wgpu::BufferBindingType::Uniform,
                         has_dynamic_offset: false,
-                        min_binding_size: wgpu::BufferSize::new(std::mem::size_of::<Params>() as u64),
+                        min_binding_size: wgpu::BufferSize::new(UNIFORM_BYTES),
                     },
                     count: None,
                 },
@@ -178,8 +181,8 @@ impl ParticleRenderer {
         range: &wgpu::Buffer,
         map: Colormap,
     ) -> wgpu::BindGroup {
-        let params = Params { mode: 1, colormap: map.code(), ..self.params };
-        let uniform = uniform_buffer(&gpu.device, &params);
+        let params = Params { mode: 1, ..self.params };
+        let uniform = uniform_buffer(&gpu.device, &params, map);
         self.bind_all(gpu, &uniform, [pos, vel, field, range])
     }
 
@@ -221,7 +224,7 @@ impl ParticleRenderer {
             if count > 0 {
                 pass.set_pipeline(&self.pipeline);
                 pass.set_bind_group(0, bind, &[]);
-                pass.draw(0..6, 0..count);
+                pass.draw(0..6 * count, 0..1);
             }
         }
         self.target.encode_copy_to(encoder, slot);
@@ -254,10 +257,22 @@ impl ParticleRenderer {
     }
 }
 
-fn uniform_buffer(device: &wgpu::Device, params: &Params) -> wgpu::Buffer {
+/// Bytes of `render.wgsl`'s `Params`: the fields, then the table as vec4s.
+const UNIFORM_BYTES: u64 = (std::mem::size_of::<Params>() + 16 * TABLE_LEN) as u64;
+
+/// `params` followed by the sRGB samples of `map` (src/render/colormap.rs, the tables the
+/// overlay's colour bar uses too).
+fn uniform_buffer(device: &wgpu::Device, params: &Params, map: Colormap) -> wgpu::Buffer {
+    let table = colormap::table(map);
+    assert_eq!(table.len(), TABLE_LEN, "render.wgsl holds {TABLE_LEN} colour-map samples");
+    let mut contents = bytemuck::bytes_of(params).to_vec();
+    for &[r, g, b] in table {
+        contents.extend_from_slice(bytemuck::cast_slice(&[r, g, b, 1.0f32]));
+    }
+    debug_assert_eq!(contents.len() as u64, UNIFORM_BYTES);
     device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
         label: Some("render params"),
-        contents: bytemuck::bytes_of(params),
+        contents: &contents,
         usage: wgpu::BufferUsages::UNIFORM,
     })
 }
