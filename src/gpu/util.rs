@@ -116,6 +116,17 @@ pub fn try_map_and_read_after(
     staging: &wgpu::Buffer,
     submission: Option<wgpu::SubmissionIndex>,
 ) -> anyhow::Result<Vec<u8>> {
+    try_map_and_with(device, staging, submission, <[u8]>::to_vec)
+}
+
+/// `try_map_and_read_after` that hands the mapped bytes to `read` instead of copying them
+/// out first (e.g. to strip row padding in the one copy), then unmaps.
+pub fn try_map_and_with<T>(
+    device: &wgpu::Device,
+    staging: &wgpu::Buffer,
+    submission: Option<wgpu::SubmissionIndex>,
+    read: impl FnOnce(&[u8]) -> T,
+) -> anyhow::Result<T> {
     let slice = staging.slice(..);
     let (tx, rx) = std::sync::mpsc::channel();
     slice.map_async(wgpu::MapMode::Read, move |r| {
@@ -131,12 +142,13 @@ pub fn try_map_and_read_after(
         }
     };
     mapped.map_err(|e| anyhow::anyhow!("cannot read {} back from the GPU (device lost?): {e}", label()))?;
-    let bytes = slice
-        .get_mapped_range()
-        .map_err(|e| anyhow::anyhow!("cannot read {} back from the GPU: {e}", label()))?
-        .to_vec();
+    let value = {
+        let view =
+            slice.get_mapped_range().map_err(|e| anyhow::anyhow!("cannot read {} back from the GPU: {e}", label()))?;
+        read(&view)
+    };
     staging.unmap();
-    Ok(bytes)
+    Ok(value)
 }
 
 fn staging_label(buffer: &wgpu::Buffer) -> String {

@@ -116,13 +116,20 @@ impl RenderTarget {
         slot: usize,
         submission: Option<wgpu::SubmissionIndex>,
     ) -> anyhow::Result<Vec<u8>> {
-        let mapped = crate::gpu::util::try_map_and_read_after(device, &self.staging[slot], submission)?;
         let row = (self.size * BYTES_PER_PIXEL) as usize;
-        let mut pixels = Vec::with_capacity(row * self.size as usize);
-        for padded in mapped.chunks_exact(self.padded_row as usize) {
-            pixels.extend_from_slice(&padded[..row]);
-        }
-        Ok(pixels)
+        let padded_row = self.padded_row as usize;
+        let rows = self.size as usize;
+        // Straight from the mapped staging buffer into the frame: one copy.
+        crate::gpu::util::try_map_and_with(device, &self.staging[slot], submission, |mapped| {
+            if padded_row == row {
+                return mapped[..row * rows].to_vec();
+            }
+            let mut pixels = Vec::with_capacity(row * rows);
+            for padded in mapped.chunks_exact(padded_row).take(rows) {
+                pixels.extend_from_slice(&padded[..row]);
+            }
+            pixels
+        })
     }
 }
 
