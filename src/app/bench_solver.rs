@@ -1,5 +1,6 @@
 //! `iisph bench` solver mode (issue 5.1), per particle count on the chosen adapter, with
-//! the default simulation settings: the wall ms of one substep (submitted alone, median);
+//! the default simulation settings: the wall ms of one substep (submitted alone, median,
+//! every `max_iterations` iteration recorded, where frames record the adaptive cap);
 //! the ms per frame of `substeps` substeps alone, with the render pass and readback, and
 //! with PNG encoding too (the `render` command's overlapped loop, src/app/overlap.rs, into
 //! a scratch folder that is removed); the average Jacobi iterations per substep; the
@@ -313,11 +314,10 @@ fn output_frames(
     let first = if frames == 0 { 0 } else { 1 };
     let start = Instant::now();
     for k in first..=frames + 1 {
-        let done = if k <= frames.max(first) {
-            out.advance(gpu, sim, k, |s, encoder| colors.encode(encoder, s.current_set(), k))
-        } else {
-            out.flush(gpu, sim)
-        };
+        let color_pass =
+            |s: &Simulation, encoder: &mut wgpu::CommandEncoder, k| colors.encode(encoder, s.current_set(), k);
+        let done =
+            if k <= frames.max(first) { out.advance(gpu, sim, k, color_pass) } else { out.flush(gpu, sim, color_pass) };
         if let Some(frame) = done.map_err(frame_error)? {
             if let Some(stats) = &frame.stats {
                 iterations.extend(stats.substeps.iter().map(|s| s.iterations));

@@ -1,9 +1,10 @@
 //! One frame of any subcommand that advances the simulation frame by frame (`render`,
-//! `validate`): the frame's substeps plus the caller's own commands (e.g. the render pass)
+//! `bench`): the frame's substeps plus the caller's own commands (e.g. the render pass)
 //! in one submission, one readback of the solver statistics and the health rows, and the
-//! blow-up check (src/sim/health.rs) — no CPU round trip per substep. A lost device or a
-//! failed readback is an error, not a panic. Also the largest particle count an adapter's
-//! limits allow.
+//! blow-up check (src/sim/health.rs) — no CPU round trip per substep. A frame whose
+//! adaptive Jacobi cap may have cut a substep short is recomputed (src/sim/frame_start.rs).
+//! A lost device or a failed readback is an error, not a panic. Also the largest particle
+//! count an adapter's limits allow.
 
 use std::sync::{Arc, Mutex};
 
@@ -37,6 +38,16 @@ impl From<FrameError> for anyhow::Error {
             FrameError::Gpu(e) => e,
         }
     }
+}
+
+/// What `FrameLoop::complete` found.
+#[derive(Debug)]
+pub enum Completion {
+    /// The frame passed its checks (`None`: frame 0, which has no substeps).
+    Checked(Option<FrameStats>),
+    /// The adaptive cap may have cut a substep short: the simulation is back at the frame's
+    /// start; submit the frame again (any frame submitted after it is void).
+    Redo,
 }
 
 /// Advances a `Simulation` frame by frame and checks each frame's health.
@@ -104,17 +115,22 @@ impl FrameLoop {
 
     /// Frame `index`: for `index > 0` the frame's substeps, then `extra` (given the
     /// simulation after them, e.g. to draw it), in one submission; then one readback of
-    /// the statistics and health rows, checked. `Ok(None)` for frame 0 (no substeps).
-    /// After `Err(FrameError::BlowUp)` the state is broken; stop.
+    /// the statistics and health rows, checked (and the frame recorded again, `extra`
+    /// too, where the adaptive cap may have cut it short). `Ok(None)` for frame 0 (no
+    /// substeps). After `Err(FrameError::BlowUp)` the state is broken; stop.
     pub fn advance(
         &mut self,
         gpu: &Gpu,
         sim: &mut Simulation,
         index: u32,
-        extra: impl FnOnce(&Simulation, &mut wgpu::CommandEncoder),
+        extra: impl Fn(&Simulation, &mut wgpu::CommandEncoder),
     ) -> Result<Option<FrameStats>, FrameError> {
-        let submission = self.submit(gpu, sim, index, extra)?;
-        self.complete(gpu, sim, index, Some(submission))
+        loop {
+            let submission = self.submit(gpu, sim, index, &extra)?;
+            if let Completion::Checked(stats) = self.complete(gpu, sim, index, Some(submission))? {
+                return Ok(stats);
+            }
+        }
     }
 
     /// The first half of `advance`: records frame `index` (its substeps unless it is
@@ -139,25 +155,32 @@ impl FrameLoop {
 
     /// The second half of `advance`: waits for frame `index`'s `submission` (only that one:
     /// a later frame may be running), reads its statistics and health rows and checks them.
-    /// `Ok(None)` for frame 0, which has no substeps (and is not waited for).
+    /// `Checked(None)` for frame 0, which has no substeps (and is not waited for). `Redo`
+    /// where the adaptive cap may have cut a substep short: `sim` was rewound to the
+    /// frame's start (its cap now `max_iterations`), and the frame is to be submitted again.
     pub fn complete(
         &mut self,
         gpu: &Gpu,
-        sim: &Simulation,
+        sim: &mut Simulation,
         index: u32,
         submission: Option<wgpu::SubmissionIndex>,
-    ) -> Result<Option<FrameStats>, FrameError> {
+    ) -> Result<Completion, FrameError> {
         if index == 0 {
             self.check_fault()?;
-            return Ok(None);
+            return Ok(Completion::Checked(None));
         }
-        let stats = sim.try_read_frame_stats(gpu, index as usize % 2, submission).map_err(|e| self.gpu_error(e))?;
+        let slot = index as usize % 2;
+        let stats = sim.try_read_frame_stats(gpu, slot, submission).map_err(|e| self.gpu_error(e))?;
         self.check_fault()?;
+        if stats.cut_short && sim.rewind_frame(gpu, slot) {
+            return Ok(Completion::Redo);
+        }
         let first = self.substeps_done + 1;
         self.substeps_done += stats.substeps.len() as u64;
         check_frame(index, first, self.dt, self.count, self.limit, &stats.substeps, &stats.health)
             .map_err(FrameError::BlowUp)?;
-        Ok(Some(stats))
+        sim.accept_frame(&stats);
+        Ok(Completion::Checked(Some(stats)))
     }
 
     /// A readback error, with the device-lost reason when wgpu gave one.

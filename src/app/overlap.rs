@@ -5,9 +5,11 @@
 //! so the GPU computes frame k+1 while the host checks, reads back and hands on frame k
 //! (PNG encoding runs on the writer's worker threads). A frame whose health check fails
 //! is never read back, so it is never written (nor is the frame after it, already
-//! submitted, which started from its state).
+//! submitted, which started from its state). A frame that must be recomputed (its
+//! adaptive Jacobi cap may have cut a substep short) is submitted again, and so is the
+//! frame after it.
 
-use crate::app::frame_loop::{FrameError, FrameLoop};
+use crate::app::frame_loop::{Completion, FrameError, FrameLoop};
 use crate::gpu::Gpu;
 use crate::render::particles::ParticleRenderer;
 use crate::render::target::STAGING_SLOTS;
@@ -51,38 +53,83 @@ impl<'a> OverlappedFrames<'a> {
         &self.frames
     }
 
-    /// Submits frame `index` (substeps, the caller's `extra` commands such as the colour
-    /// pass, render pass, copy into its staging slot), then checks and reads back the frame
-    /// in flight while `index` computes.
-    /// Returns that earlier frame (none on the first call). On `Err` the earlier frame is
-    /// not to be kept (a blow-up in it, or a GPU failure); stop.
+    /// Submits frame `index` (substeps, the caller's `extra(sim, encoder, index)` commands
+    /// such as the colour pass, render pass, copy into its staging slot), then checks and
+    /// reads back the frame in flight while `index` computes. Returns that earlier frame
+    /// (none on the first call). Where the earlier frame must be recomputed (its adaptive
+    /// Jacobi cap may have cut it short), it is submitted again with `extra` of its own
+    /// index and waited for, and then frame `index` again, from the recomputed state.
+    /// On `Err` the earlier frame is not to be kept (a blow-up in it, or a GPU failure); stop.
     pub fn advance(
         &mut self,
         gpu: &Gpu,
         sim: &mut Simulation,
         index: u32,
-        extra: impl FnOnce(&Simulation, &mut wgpu::CommandEncoder),
+        extra: impl Fn(&Simulation, &mut wgpu::CommandEncoder, u32),
     ) -> Result<Option<CompletedFrame>, FrameError> {
-        let slot = index as usize % STAGING_SLOTS;
-        let (renderer, binds) = (self.renderer, self.binds);
-        let draw = |s: &Simulation, encoder: &mut wgpu::CommandEncoder| {
-            extra(s, encoder);
-            renderer.encode_to(encoder, &binds[s.current_set()], s.count(), slot);
+        let submission = self.submit(gpu, sim, index, &extra)?;
+        let Some(earlier) = self.in_flight.replace(InFlight { index, slot: slot_of(index), submission }) else {
+            return Ok(None);
         };
-        let submission = self.frames.submit(gpu, sim, index, draw)?;
-        let checked = match self.in_flight.replace(InFlight { index, slot, submission }) {
-            Some(f) => Some((self.frames.complete(gpu, sim, f.index, Some(f.submission.clone()))?, f)),
-            None => None,
-        };
-        checked.map(|(stats, f)| self.read_back(gpu, f, stats)).transpose()
+        let (stats, earlier, redone) = self.complete(gpu, sim, earlier, &extra)?;
+        if redone {
+            // Frame `index` started from the state the recomputation replaced.
+            let submission = self.submit(gpu, sim, index, &extra)?;
+            self.in_flight = Some(InFlight { index, slot: slot_of(index), submission });
+        }
+        self.read_back(gpu, earlier, stats).map(Some)
     }
 
     /// Checks and reads back the frame in flight (after the last `advance`, or to stop
-    /// early: Ctrl-C finishes the frame in flight).
-    pub fn flush(&mut self, gpu: &Gpu, sim: &Simulation) -> Result<Option<CompletedFrame>, FrameError> {
+    /// early: Ctrl-C finishes the frame in flight); `extra` as for `advance`, for a
+    /// recomputation.
+    pub fn flush(
+        &mut self,
+        gpu: &Gpu,
+        sim: &mut Simulation,
+        extra: impl Fn(&Simulation, &mut wgpu::CommandEncoder, u32),
+    ) -> Result<Option<CompletedFrame>, FrameError> {
         let Some(f) = self.in_flight.take() else { return Ok(None) };
-        let stats = self.frames.complete(gpu, sim, f.index, Some(f.submission.clone()))?;
+        let (stats, f, _) = self.complete(gpu, sim, f, &extra)?;
         self.read_back(gpu, f, stats).map(Some)
+    }
+
+    /// Records frame `index` and its draw into staging slot `index` mod 2, and submits it.
+    fn submit(
+        &mut self,
+        gpu: &Gpu,
+        sim: &mut Simulation,
+        index: u32,
+        extra: &impl Fn(&Simulation, &mut wgpu::CommandEncoder, u32),
+    ) -> Result<wgpu::SubmissionIndex, FrameError> {
+        let (renderer, binds) = (self.renderer, self.binds);
+        let draw = |s: &Simulation, encoder: &mut wgpu::CommandEncoder| {
+            extra(s, encoder, index);
+            renderer.encode_to(encoder, &binds[s.current_set()], s.count(), slot_of(index));
+        };
+        self.frames.submit(gpu, sim, index, draw)
+    }
+
+    /// Checks frame `f`, recomputing it until it is not cut short (once at most: a
+    /// recomputation records every iteration). Returns its statistics, the frame as last
+    /// submitted, and whether it was recomputed.
+    fn complete(
+        &mut self,
+        gpu: &Gpu,
+        sim: &mut Simulation,
+        mut f: InFlight,
+        extra: &impl Fn(&Simulation, &mut wgpu::CommandEncoder, u32),
+    ) -> Result<(Option<FrameStats>, InFlight, bool), FrameError> {
+        let mut redone = false;
+        loop {
+            match self.frames.complete(gpu, sim, f.index, Some(f.submission.clone()))? {
+                Completion::Checked(stats) => return Ok((stats, f, redone)),
+                Completion::Redo => {
+                    f.submission = self.submit(gpu, sim, f.index, extra)?;
+                    redone = true;
+                }
+            }
+        }
     }
 
     fn read_back(&self, gpu: &Gpu, f: InFlight, stats: Option<FrameStats>) -> Result<CompletedFrame, FrameError> {
@@ -92,4 +139,8 @@ impl<'a> OverlappedFrames<'a> {
             .map_err(|e| self.frames.gpu_error(e))?;
         Ok(CompletedFrame { index: f.index, rgba, stats, submission: f.submission })
     }
+}
+
+fn slot_of(index: u32) -> usize {
+    index as usize % STAGING_SLOTS
 }

@@ -249,11 +249,12 @@ fn render_frames(
         // parity, so they are still frame k's after frame k + 1 was submitted.
         for k in 0..=opts.frames {
             let interrupted = signals::requested();
+            let outputs = &writer;
+            let encode = |s: &Simulation, encoder: &mut wgpu::CommandEncoder, k| outputs.encode(encoder, s, &colors, k);
             let completed = if k == opts.frames || interrupted {
-                frames.flush(gpu, &sim)
+                frames.flush(gpu, &mut sim, encode)
             } else {
-                let writer = &writer;
-                frames.advance(gpu, &mut sim, k, |s, encoder| writer.encode(encoder, s, &colors, k))
+                frames.advance(gpu, &mut sim, k, encode)
             };
             let frame = match completed {
                 Ok(Some(frame)) => frame,

@@ -131,14 +131,7 @@ pub fn sample_into(
     let (x, v) = taylor_green_state(cfg);
     let mut sim = Simulation::new(gpu, cfg, &x, &v);
     for k in 0..=frames {
-        let stats = if k > 0 {
-            let mut encoder = gpu.device.create_command_encoder(&Default::default());
-            sim.encode_frame(gpu, &mut encoder, 0);
-            let submission = gpu.queue.submit([encoder.finish()]);
-            sim.try_read_frame_stats(gpu, 0, Some(submission))?.substeps
-        } else {
-            Vec::new()
-        };
+        let stats = if k > 0 { sim.run_frame(gpu)?.substeps } else { Vec::new() };
         let t = k as f64 * cfg.frame_dt;
         let state = sim.read_state(gpu);
         let row = MetricsRow::new(t, velocity_errors(&state.pos, &state.vel, t, cfg.nu), &stats);

@@ -4,10 +4,11 @@
 //! 3×3 cells, with the same sums in the same order), v* with Morris viscosity, s_i and
 //! a_ii, then the relaxed Jacobi loop — a^p (Eq. 24), (Ap)_i and the update (Eq. 26, 28)
 //! with the per-workgroup error of Eq. 30 — whose average (Eq. 31) is reduced on the GPU.
-//! All `max_iterations` iterations are recorded; once the stop criterion holds, `finalize`
-//! zeroes the loop's indirect workgroup count, and each later `finalize` is empty too (its
-//! own indirect arguments, armed only by its iteration's a^p pass), so the rest cost almost
-//! nothing and no iteration needs a CPU round trip.
+//! Up to `max_iterations` iterations are recorded (frames record an adaptive cap and are
+//! recomputed if it may have cut the loop short: src/sim/frame_start.rs); once the stop
+//! criterion holds, `finalize` zeroes the loop's indirect workgroup count, and each later
+//! `finalize` is empty too (its own indirect arguments, armed only by its iteration's a^p
+//! pass), so the rest cost almost nothing and no iteration needs a CPU round trip.
 
 use crate::config::{Remedy, SimConfig, SourceMean};
 use crate::gpu::shader::module_with_common;
@@ -217,8 +218,10 @@ impl IisphSolver {
         pass.dispatch_workgroups_indirect(&self.indirect, 0);
     }
 
-    /// Records one substep's solver on particles already in cell order (parity `b`).
-    pub fn encode(&self, pass: &mut wgpu::ComputePass<'_>, b: usize) {
+    /// Records one substep's solver on particles already in cell order (parity `b`), with
+    /// `iterations` Jacobi iterations (at most `max_iterations`; frames record fewer,
+    /// src/sim/frame_start.rs).
+    pub fn encode(&self, pass: &mut wgpu::ComputePass<'_>, b: usize, iterations: u32) {
         let g = workgroups(self.n);
         self.encode_stage(pass, Stage::Density, b);
         if self.shifting {
@@ -230,7 +233,7 @@ impl IisphSolver {
         if self.remove_source_mean {
             Self::run(pass, &self.center, b, g);
         }
-        for l in 0..self.max_iterations {
+        for l in 0..iterations.min(self.max_iterations) {
             self.encode_stage(pass, Stage::Accel, b);
             self.encode_stage(pass, Stage::Jacobi, b);
             self.encode_stage(pass, Stage::Finalize(l), b);

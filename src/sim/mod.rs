@@ -3,7 +3,9 @@
 //! (bitonic, and the choice of sort), `radix` (LSD radix sort), `iisph` (density,
 //! prediction, a_ii, s_i, Jacobi, integration), `health` (the per-substep blow-up check:
 //! non-finite counts, momentum); `particles` owns the buffers, `params` the
-//! uniform block, and `step` the `Simulation` that encodes substeps.
+//! uniform block, `frame_start` the adaptive Jacobi cap of frames and the snapshots that
+//! let a frame be recomputed, and `step` the `Simulation` that encodes substeps.
+pub mod frame_start;
 pub mod health;
 pub mod iisph;
 pub mod neighbors;

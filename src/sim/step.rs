@@ -1,11 +1,14 @@
 //! `Simulation`: owns the parameter block, the particle buffers, the neighbour search and
 //! the IISPH solver, and records substeps — all substeps of a frame into one compute pass
 //! of one submission. Statistics stay on the GPU until the host reads them once a frame.
+//! Frames record an adaptive number of Jacobi iterations and are recomputed when that cap
+//! may have cut a substep short (src/sim/frame_start.rs).
 
 use crate::config::SimConfig;
 use crate::gpu::timing::PassTimer;
 use crate::gpu::util::{read_buffer, read_buffers, try_map_and_read_after};
 use crate::gpu::Gpu;
+use crate::sim::frame_start::{FrameStarts, IterationCap, StartState};
 use crate::sim::health::{HealthCheck, SubstepHealth};
 use crate::sim::iisph::{IisphSolver, STAT_BYTES};
 use crate::sim::neighbors::NeighborSearch;
@@ -51,6 +54,12 @@ pub struct Simulation {
     substep: u64,
     /// Remesh every this many substeps (0: never).
     remesh_interval: u64,
+    /// Jacobi iterations recorded per substep of the next frame.
+    cap: IterationCap,
+    /// Where the frames of each staging slot started (for `rewind_frame`).
+    starts: FrameStarts,
+    /// Frames recomputed because the cap may have cut a substep short.
+    frames_redone: u64,
 }
 
 /// What the host learns about a frame after its submission.
@@ -61,6 +70,11 @@ pub struct FrameStats {
     pub gpu_ms: Option<f64>,
     /// The health check after each substep (non-finite counts, momentum, energy).
     pub health: Vec<SubstepHealth>,
+    /// Jacobi iterations recorded per substep (the adaptive cap, or `max_iterations`).
+    pub cap: u32,
+    /// A substep reached a cap below `max_iterations`: its loop may have been stopped by
+    /// the cap, so the frame is not to be kept but recomputed (`Simulation::rewind_frame`).
+    pub cut_short: bool,
 }
 
 impl Simulation {
@@ -110,6 +124,9 @@ impl Simulation {
             timer: PassTimer::new(gpu),
             substep: 0,
             remesh_interval: if cfg.remedy == crate::config::Remedy::Remesh { cfg.remesh_interval as u64 } else { 0 },
+            cap: IterationCap::new(cfg.max_iterations),
+            starts: FrameStarts::new(device, cfg.count),
+            frames_redone: 0,
         };
         sim.reset_stats(gpu);
         sim
@@ -129,9 +146,10 @@ impl Simulation {
         self.health.reset(&gpu.queue);
     }
 
-    /// Records `count` substeps into one compute pass. At most `stat_slots` substeps
-    /// between two `reset_stats` calls keep their statistics.
-    pub fn encode_substeps(&mut self, encoder: &mut wgpu::CommandEncoder, count: u32) {
+    /// Records `count` substeps, each with `iterations` Jacobi iterations (at most
+    /// `max_iterations`), into one compute pass. At most `stat_slots` substeps between two
+    /// `reset_stats` calls keep their statistics.
+    pub fn encode_substeps(&mut self, encoder: &mut wgpu::CommandEncoder, count: u32, iterations: u32) {
         let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
             label: Some("substeps"),
             timestamp_writes: self.timer.as_ref().map(PassTimer::writes),
@@ -145,7 +163,7 @@ impl Simulation {
                 self.solver.encode_remesh(&mut pass, b);
                 self.search.encode(&mut pass, b);
             }
-            self.solver.encode(&mut pass, b);
+            self.solver.encode(&mut pass, b, iterations);
             self.health.encode(&mut pass, b);
             self.parity = 1 - b;
         }
@@ -163,12 +181,17 @@ impl Simulation {
         self.parity = 1 - self.parity;
     }
 
-    /// Records one frame: the stats rewind, the frame's substeps, and the copy of the
-    /// statistics into staging slot `slot` (0 or 1; read with `try_read_frame_stats`
-    /// after the submission). Two slots let frame k be read while frame k + 1 runs.
+    /// Records one frame: the stats rewind, the copy of the frame's initial state (for
+    /// `rewind_frame`), the frame's substeps with the adaptive iteration cap, and the copy
+    /// of the statistics into staging slot `slot` (0 or 1; read with
+    /// `try_read_frame_stats` after the submission). Two slots let frame k be read — and
+    /// recomputed — while frame k + 1 runs.
     pub fn encode_frame(&mut self, gpu: &Gpu, encoder: &mut wgpu::CommandEncoder, slot: usize) {
         self.reset_stats(gpu);
-        self.encode_substeps(encoder, self.stat_slots);
+        let cap = self.cap.next();
+        let start = StartState { parity: self.parity, substep: self.substep, cap };
+        self.starts.encode_save(encoder, slot, &self.particles.sets[self.parity], start);
+        self.encode_substeps(encoder, self.stat_slots, cap);
         let staging = &self.stats_staging[slot];
         encoder.copy_buffer_to_buffer(&self.solver.stats, 0, staging, 0, staging.size());
         self.health.encode_copy(encoder, slot);
@@ -186,11 +209,69 @@ impl Simulation {
         submission: Option<wgpu::SubmissionIndex>,
     ) -> anyhow::Result<FrameStats> {
         let stats = try_map_and_read_after(&gpu.device, &self.stats_staging[slot], submission.clone())?;
+        let substeps = parse_stats(&stats, self.stat_slots);
+        let cap = self.starts.state(slot).map_or(self.params.max_iterations, |s| s.cap);
         Ok(FrameStats {
-            substeps: parse_stats(&stats, self.stat_slots),
+            cut_short: substeps.iter().any(|s| self.cap.cut_short(cap, s.iterations)),
+            cap,
+            substeps,
             health: self.health.read(&gpu.device, slot, submission.clone())?,
             gpu_ms: self.timer.as_ref().map(|t| t.try_read_ms(gpu, slot, submission)).transpose()?,
         })
+    }
+
+    /// After a frame was read and kept: the next frames' cap follows its iterations.
+    pub fn accept_frame(&mut self, stats: &FrameStats) {
+        self.cap.observe(stats.substeps.iter().map(|s| s.iterations).max().unwrap_or(0));
+    }
+
+    /// Puts the simulation back where the frame recorded into `slot` started (its state is
+    /// copied back, in a submission of its own after everything submitted so far, and the
+    /// substep parity and count are reset), so the frame can be recorded again — with
+    /// every Jacobi iteration: the cap goes to `max_iterations` for the next frame.
+    /// Frames submitted after that one are void. False if no frame was saved in `slot`.
+    pub fn rewind_frame(&mut self, gpu: &Gpu, slot: usize) -> bool {
+        let Some(start) = self.starts.state(slot) else { return false };
+        log::info!(
+            "a substep reached the frame's Jacobi cap of {} iterations; recomputing the frame with {}",
+            start.cap,
+            self.params.max_iterations
+        );
+        let mut encoder = gpu.device.create_command_encoder(&Default::default());
+        self.starts.encode_restore(&mut encoder, slot, &self.particles.sets[start.parity]);
+        gpu.queue.submit([encoder.finish()]);
+        self.parity = start.parity;
+        self.substep = start.substep;
+        self.cap.full();
+        self.frames_redone += 1;
+        true
+    }
+
+    /// Records, submits and reads one frame (staging slot 0), recomputing it when the
+    /// adaptive cap cut a substep short; for loops that wait for each frame (`validate`).
+    pub fn run_frame(&mut self, gpu: &Gpu) -> anyhow::Result<FrameStats> {
+        loop {
+            let mut encoder = gpu.device.create_command_encoder(&Default::default());
+            self.encode_frame(gpu, &mut encoder, 0);
+            let submission = gpu.queue.submit([encoder.finish()]);
+            let stats = self.try_read_frame_stats(gpu, 0, Some(submission))?;
+            if !stats.cut_short {
+                self.accept_frame(&stats);
+                return Ok(stats);
+            }
+            self.rewind_frame(gpu, 0);
+        }
+    }
+
+    /// Frames recomputed so far because the adaptive cap may have cut a substep short.
+    pub fn frames_redone(&self) -> u64 {
+        self.frames_redone
+    }
+
+    /// Caps the next frame at `iterations` Jacobi iterations per substep (tests of the
+    /// recomputation; the cap adapts again after that frame).
+    pub fn limit_next_frame(&mut self, iterations: u32) {
+        self.cap = IterationCap::with_next(self.params.max_iterations, iterations);
     }
 
     /// Substeps per frame.
@@ -198,7 +279,8 @@ impl Simulation {
         self.stat_slots
     }
 
-    /// Runs `count` substeps now and returns their statistics (tests, tools).
+    /// Runs `count` substeps now, every Jacobi iteration recorded, and returns their
+    /// statistics (tests, tools).
     pub fn step(&mut self, gpu: &Gpu, count: u32) -> Vec<SubstepStat> {
         let mut out = Vec::new();
         let mut left = count;
@@ -206,7 +288,7 @@ impl Simulation {
             let k = left.min(self.stat_slots);
             self.reset_stats(gpu);
             let mut encoder = gpu.device.create_command_encoder(&Default::default());
-            self.encode_substeps(&mut encoder, k);
+            self.encode_substeps(&mut encoder, k, self.params.max_iterations);
             gpu.queue.submit([encoder.finish()]);
             let stats = parse_stats(&read_buffer(&gpu.device, &gpu.queue, &self.solver.stats), k);
             out.extend(stats);
