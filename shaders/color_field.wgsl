@@ -1,5 +1,6 @@
 // color_field.wgsl — the scalar each disc is coloured by, per particle slot of the drawn
-// set, and its range (src/render/field.rs). Prepended with common.wgsl. Runs after a
+// set, its range, and the disc's colour (src/render/field.rs). Prepended with common.wgsl
+// and colormap.wgsl. Runs after a
 // frame's substeps, on the frame's final positions, with the neighbour table of the last
 // substep's search: a particle has moved by |v|·Δt since, so a neighbour within the
 // support could be missed only at r > cell − |v|Δt ≥ support − |v|Δt, where W and ∇W are
@@ -25,6 +26,8 @@ const MODE_VORTICITY: u32 = 3u;
 @group(0) @binding(6) var<storage, read_write> field: array<f32>;  // the colour scalar
 @group(0) @binding(7) var<storage, read_write> range: array<f32>;  // [lo, hi]
 @group(0) @binding(8) var<uniform> fp: FieldParams;
+@group(0) @binding(9) var<uniform> colormap: Colormap;             // colormap.wgsl
+@group(0) @binding(10) var<storage, read_write> colors: array<vec4<f32>>; // what the discs are drawn in
 
 // ρ_i = Σ_j m W_ij over the drawn positions (itself included).
 @compute @workgroup_size(WG)
@@ -136,4 +139,15 @@ fn reduce_range(@builtin(local_invocation_id) lid: vec3<u32>) {
             range[1] = fp.hi;
         }
     }
+}
+
+// The linear RGBA of every disc: its scalar on the range through the colour map, once per
+// particle (the vertex stage reads it instead of evaluating the map at each of 6 vertices).
+@compute @workgroup_size(WG)
+fn color_rgba(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.x;
+    if (i >= params.n) {
+        return;
+    }
+    colors[i] = disc_color(field[i], range[0], range[1]);
 }

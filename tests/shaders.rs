@@ -1,21 +1,24 @@
-//! Every WGSL file in shaders/ compiles and validates on the test adapter (simulation
-//! shaders with the common.wgsl prelude, as the program loads them), and every compute
-//! entry point builds a pipeline.
+//! Every WGSL file in shaders/ compiles and validates on the test adapter (with the
+//! preludes the program prepends: common.wgsl to simulation shaders, colormap.wgsl to the
+//! ones that colour discs), and every compute entry point builds a pipeline.
 mod common;
 
-use iisph::gpu::shader::{module, module_with_common};
+use iisph::gpu::shader::{module, module_with_common, COLORMAP};
 
-/// (file, source, needs the common prelude)
-const SHADERS: &[(&str, &str, bool)] = &[
-    ("iisph.wgsl", include_str!("../shaders/iisph.wgsl"), true),
-    ("neighbors.wgsl", include_str!("../shaders/neighbors.wgsl"), true),
-    ("sort.wgsl", include_str!("../shaders/sort.wgsl"), true),
-    ("radix.wgsl", include_str!("../shaders/radix.wgsl"), true),
-    ("health.wgsl", include_str!("../shaders/health.wgsl"), true),
-    ("neighbor_query.wgsl", include_str!("../shaders/neighbor_query.wgsl"), true),
-    ("color_field.wgsl", include_str!("../shaders/color_field.wgsl"), true),
-    ("render.wgsl", include_str!("../shaders/render.wgsl"), false),
+/// (file, source, needs the common prelude, needs the colour-map prelude)
+const SHADERS: &[(&str, &str, bool, bool)] = &[
+    ("iisph.wgsl", include_str!("../shaders/iisph.wgsl"), true, false),
+    ("neighbors.wgsl", include_str!("../shaders/neighbors.wgsl"), true, false),
+    ("sort.wgsl", include_str!("../shaders/sort.wgsl"), true, false),
+    ("radix.wgsl", include_str!("../shaders/radix.wgsl"), true, false),
+    ("health.wgsl", include_str!("../shaders/health.wgsl"), true, false),
+    ("neighbor_query.wgsl", include_str!("../shaders/neighbor_query.wgsl"), true, false),
+    ("color_field.wgsl", include_str!("../shaders/color_field.wgsl"), true, true),
+    ("render.wgsl", include_str!("../shaders/render.wgsl"), false, true),
 ];
+
+/// The preludes, which are compiled only as part of the files above.
+const PRELUDES: [&str; 2] = ["common.wgsl", "colormap.wgsl"];
 
 #[test]
 fn every_shader_module_compiles_and_every_compute_entry_point_builds() {
@@ -23,15 +26,16 @@ fn every_shader_module_compiles_and_every_compute_entry_point_builds() {
     let listed: Vec<String> = std::fs::read_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/shaders"))
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .filter(|n| n.ends_with(".wgsl") && n != "common.wgsl")
+        .filter(|n| n.ends_with(".wgsl") && !PRELUDES.contains(&n.as_str()))
         .collect();
     for name in &listed {
-        assert!(SHADERS.iter().any(|(n, _, _)| n == name), "shaders/{name} is not covered by this test");
+        assert!(SHADERS.iter().any(|(n, ..)| n == name), "shaders/{name} is not covered by this test");
     }
-    for (name, source, prelude) in SHADERS {
+    for (name, source, common, colormap) in SHADERS {
         let scope = gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let source = if *colormap { format!("{COLORMAP}\n{source}") } else { source.to_string() };
         let m =
-            if *prelude { module_with_common(&gpu.device, name, source) } else { module(&gpu.device, name, source) };
+            if *common { module_with_common(&gpu.device, name, &source) } else { module(&gpu.device, name, &source) };
         // Every `@compute` entry point of the file.
         let entries: Vec<&str> = source
             .split("@compute")

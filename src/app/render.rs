@@ -136,7 +136,7 @@ pub(crate) fn build_gpu_state(
     let colors = ColorField::new(gpu, &sim, color, vtk);
     let binds = [0, 1].map(|k| {
         let (pos, vel) = sim.set_buffers(k);
-        renderer.bind_field(gpu, pos, vel, &colors.field, &colors.range, color.map)
+        renderer.bind_field(gpu, pos, vel, &colors.colors)
     });
     let errors = [pollster::block_on(invalid.pop()), pollster::block_on(oom.pop())];
     match errors.into_iter().flatten().next() {

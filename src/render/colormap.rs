@@ -1,8 +1,8 @@
 //! The colour maps of the particle renderer (viridis, turbo): 52 sRGB samples each
 //! (matplotlib's `_viridis_data` and `_turbo_data`, every 5th of 256 entries), the one
-//! copy of them — the renderer uploads them into `shaders/render.wgsl`'s uniform block —
-//! and the shader's linear interpolation on the CPU, so colour bars and legends drawn on
-//! the CPU match the discs drawn on the GPU.
+//! copy of them — `uniform_bytes` is what the GPU's `colormap` uniform holds
+//! (shaders/colormap.wgsl) — and the shader's linear interpolation on the CPU, so colour
+//! bars and legends drawn on the CPU match the discs drawn on the GPU.
 
 use crate::render::color::Colormap;
 
@@ -133,8 +133,18 @@ pub fn table(map: Colormap) -> &'static [[f32; 3]] {
     }
 }
 
+/// Samples in `shaders/colormap.wgsl`'s `Colormap.table`.
+pub const GPU_SAMPLES: usize = 52;
+
+/// The contents of the GPU's `Colormap` uniform for `map`: its samples as vec4s (a = 1).
+pub fn uniform_bytes(map: Colormap) -> Vec<u8> {
+    let table = table(map);
+    assert_eq!(table.len(), GPU_SAMPLES, "colormap.wgsl holds {GPU_SAMPLES} samples");
+    table.iter().flat_map(|&[r, g, b]| [r, g, b, 1.0f32]).flat_map(f32::to_le_bytes).collect()
+}
+
 /// `map` at t (clamped to [0, 1], NaN as 0) in sRGB components, interpolated as
-/// `colormap_srgb` in `shaders/render.wgsl` does.
+/// `colormap_srgb` in `shaders/colormap.wgsl` does.
 pub fn srgb(map: Colormap, t: f32) -> [f32; 3] {
     let table = table(map);
     let last = table.len() - 1;
@@ -151,7 +161,7 @@ pub fn rgb8(map: Colormap, t: f32) -> [u8; 3] {
 }
 
 /// viridis at t (clamped to [0, 1]) in sRGB components, interpolated as `colormap_srgb` in
-/// `shaders/render.wgsl` does.
+/// `shaders/colormap.wgsl` does.
 pub fn viridis_srgb(t: f32) -> [f32; 3] {
     srgb(Colormap::Viridis, t)
 }
@@ -168,11 +178,14 @@ mod tests {
 
     #[test]
     fn tables_fit_the_shaders_uniform_block() {
-        let src = include_str!("../../shaders/render.wgsl");
-        for (name, last, table) in [("VIRIDIS", VIRIDIS_LAST, &VIRIDIS[..]), ("TURBO", TURBO_LAST, &TURBO[..])] {
-            assert_eq!(table.len(), last + 1, "{name}");
-            assert!(src.contains(&format!("const TABLE_LAST: u32 = {last}u;")), "{name}: TABLE_LAST in render.wgsl");
-            assert!(src.contains(&format!("table: array<vec4<f32>, {}>,", last + 1)), "{name}: table in render.wgsl");
+        let src = include_str!("../../shaders/colormap.wgsl");
+        for (map, last) in [(Colormap::Viridis, VIRIDIS_LAST), (Colormap::Turbo, TURBO_LAST)] {
+            assert_eq!(table(map).len(), last + 1);
+            assert!(src.contains(&format!("const TABLE_LAST: u32 = {last}u;")), "TABLE_LAST in colormap.wgsl");
+            assert!(src.contains(&format!("table: array<vec4<f32>, {GPU_SAMPLES}>,")), "table in colormap.wgsl");
+            let bytes = uniform_bytes(map);
+            assert_eq!(bytes.len(), 16 * GPU_SAMPLES);
+            assert_eq!(f32::from_le_bytes(bytes[16..20].try_into().unwrap()), table(map)[1][0]);
         }
     }
 

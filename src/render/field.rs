@@ -1,7 +1,8 @@
 //! `ColorField`: the compute passes (`shaders/color_field.wgsl`) that turn a frame's
 //! particle state into the scalar the discs are coloured by — speed, pressure, summation
-//! density or SPH vorticity — and its range (fixed, or each frame's min/max), on the GPU
-//! in the frame's own submission; the renderer reads both buffers (`bind_field`). The
+//! density or SPH vorticity — its range (fixed, or each frame's min/max) and each disc's
+//! colour through the colour map, on the GPU in the frame's own submission; the renderer
+//! reads the colours (`bind_field`). The
 //! range is copied out for the host (overlay, run.json) into one of two staging buffers
 //! by frame parity, so frame k's range can still be read after frame k + 1 was
 //! submitted; the density of the drawn positions stays available (VTK output).
@@ -9,10 +10,11 @@
 use bytemuck::{Pod, Zeroable};
 use wgpu::util::DeviceExt;
 
-use crate::gpu::shader::module_with_common;
+use crate::gpu::shader::{self, module_with_common};
 use crate::gpu::util::{bind_group, compute_pipeline, storage, try_map_and_read_after};
 use crate::gpu::Gpu;
 use crate::render::color::{ColorBy, ColorChoice, ColorRange};
+use crate::render::colormap;
 use crate::sim::{workgroups, Simulation};
 
 const SHADER: &str = include_str!("../../shaders/color_field.wgsl");
@@ -35,16 +37,20 @@ pub struct ColorField {
     density: wgpu::ComputePipeline,
     scalar: wgpu::ComputePipeline,
     reduce: wgpu::ComputePipeline,
+    rgba: wgpu::ComputePipeline,
     /// Per particle set.
     bind_density: [wgpu::BindGroup; 2],
     bind_scalar: [wgpu::BindGroup; 2],
     bind_reduce: wgpu::BindGroup,
+    bind_rgba: wgpu::BindGroup,
     /// ρ_i = Σ_j m W_ij of the drawn positions, per slot (when computed).
     pub rho: wgpu::Buffer,
     /// The colour scalar per slot.
     pub field: wgpu::Buffer,
-    /// [lo, hi] the renderer maps onto the colour map.
+    /// [lo, hi], mapped onto the colour map.
     pub range: wgpu::Buffer,
+    /// Linear RGBA per slot: what the renderer draws each disc in.
+    pub colors: wgpu::Buffer,
     /// By frame parity.
     staging: [wgpu::Buffer; 2],
 }
@@ -55,13 +61,15 @@ impl ColorField {
     pub fn new(gpu: &Gpu, sim: &Simulation, choice: ColorChoice, with_density: bool) -> ColorField {
         let device = &gpu.device;
         let n = sim.count();
-        let module = module_with_common(device, "color_field.wgsl", SHADER);
+        let module = module_with_common(device, "color_field.wgsl", &format!("{}\n{SHADER}", shader::COLORMAP));
         let density = compute_pipeline(device, &module, "color_density");
         let scalar = compute_pipeline(device, &module, "color_scalar");
         let reduce = compute_pipeline(device, &module, "reduce_range");
+        let rgba = compute_pipeline(device, &module, "color_rgba");
         let rho = storage(device, "color rho", 4 * n as u64);
         let field = storage(device, "color field", 4 * n as u64);
         let range = storage(device, "color range", 8);
+        let colors = storage(device, "disc colours", 16 * n as u64);
         let staging = [0, 1].map(|_| {
             device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("color range staging"),
@@ -98,6 +106,17 @@ impl ColorField {
         });
         let bind_reduce =
             bind_group(device, &reduce, "color range", &[(0, params), (6, &field), (7, &range), (8, &fp)]);
+        let table = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("colour map"),
+            contents: &colormap::uniform_bytes(choice.map),
+            usage: wgpu::BufferUsages::UNIFORM,
+        });
+        let bind_rgba = bind_group(
+            device,
+            &rgba,
+            "disc colours",
+            &[(0, params), (6, &field), (7, &range), (9, &table), (10, &colors)],
+        );
         let with_density = with_density || matches!(choice.by, ColorBy::Density | ColorBy::Vorticity);
         ColorField {
             choice,
@@ -106,12 +125,15 @@ impl ColorField {
             density,
             scalar,
             reduce,
+            rgba,
             bind_density,
             bind_scalar,
             bind_reduce,
+            bind_rgba,
             rho,
             field,
             range,
+            colors,
             staging,
         }
     }
@@ -149,6 +171,9 @@ impl ColorField {
             pass.set_pipeline(&self.reduce);
             pass.set_bind_group(0, &self.bind_reduce, &[]);
             pass.dispatch_workgroups(1, 1, 1);
+            pass.set_pipeline(&self.rgba);
+            pass.set_bind_group(0, &self.bind_rgba, &[]);
+            pass.dispatch_workgroups(workgroups(self.n), 1, 1);
         }
         encoder.copy_buffer_to_buffer(&self.range, 0, &self.staging[frame as usize % 2], 0, 8);
     }

@@ -1,8 +1,8 @@
 //! The particle pipeline: reads the simulation's `pos`/`vel` storage buffers directly in
 //! the vertex shader (`shaders/render.wgsl`), draws one quad per particle as a
 //! hard-edged disc over a dark background, coloured by speed (viridis on a fixed scale,
-//! `bind`) or by a per-particle scalar on a range held in GPU buffers (`bind_field`, fed
-//! by `field::ColorField`), through viridis or turbo.
+//! `bind`) or in per-particle colours held in a GPU buffer (`bind_field`, fed by
+//! `field::ColorField`: any quantity, viridis or turbo).
 //! No blending and no multisampling, so identical input gives identical pixels.
 
 use bytemuck::{Pod, Zeroable};
@@ -43,8 +43,7 @@ impl Default for RenderSettings {
     }
 }
 
-/// The uniform block of `render.wgsl` up to its colour-map table (`uniform_buffer` appends
-/// the table of `colormap`).
+/// The uniform block `Params` of `render.wgsl`.
 #[repr(C)]
 #[derive(Clone, Copy, Pod, Zeroable)]
 struct Params {
@@ -56,16 +55,15 @@ struct Params {
     _pad: [u32; 3],
 }
 
-/// Samples in `render.wgsl`'s `Params.table`.
-const TABLE_LEN: usize = 52;
-
 /// Draws particle buffers into its own off-screen target and reads the frame back.
 pub struct ParticleRenderer {
     pipeline: wgpu::RenderPipeline,
     layout: wgpu::BindGroupLayout,
     params: Params,
     uniform: wgpu::Buffer,
-    /// Bound as `field` and `range` where the speed is drawn (the shader does not read them).
+    /// viridis, the colour map of speed-coloured discs (`bind`).
+    viridis: wgpu::Buffer,
+    /// Bound as `colors` where the speed is drawn (the shader does not read it).
     unused: wgpu::Buffer,
     target: RenderTarget,
     clear: wgpu::Color,
@@ -89,9 +87,20 @@ impl ParticleRenderer {
             mode: 0,
             _pad: [0; 3],
         };
-        let uniform = uniform_buffer(device, &params, Colormap::Viridis);
+        let params_buffer = uniform_buffer(device, bytemuck::bytes_of(&params));
+        let viridis = uniform_buffer(device, &colormap::uniform_bytes(Colormap::Viridis));
         let unused = crate::gpu::util::storage(device, "render unused", 16);
 
+        let uniform = |binding, bytes: usize| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::VERTEX,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Uniform,
+                has_dynamic_offset: false,
+                min_binding_size: wgpu::BufferSize::new(bytes as u64),
+            },
+            count: None,
+        };
         let storage = |binding| wgpu::BindGroupLayoutEntry {
             binding,
             visibility: wgpu::ShaderStages::VERTEX,
@@ -105,20 +114,11 @@ impl ParticleRenderer {
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("render particles"),
             entries: &[
-                wgpu::BindGroupLayoutEntry {
-                    binding: 0,
-                    visibility: wgpu::ShaderStages::VERTEX,
-                    ty: wgpu::BindingType::Buffer {
-                        ty: wgpu::BufferBindingType::Uniform,
-                        has_dynamic_offset: false,
-                        min_binding_size: wgpu::BufferSize::new(UNIFORM_BYTES),
-                    },
-                    count: None,
-                },
+                uniform(0, std::mem::size_of::<Params>()),
                 storage(1),
                 storage(2),
                 storage(3),
-                storage(4),
+                uniform(4, colormap::uniform_bytes(Colormap::Viridis).len()),
             ],
         });
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -126,7 +126,7 @@ impl ParticleRenderer {
             bind_group_layouts: &[Some(&layout)],
             immediate_size: 0,
         });
-        let module = shader::module(device, "render.wgsl", SHADER);
+        let module = shader::module(device, "render.wgsl", &format!("{}\n{SHADER}", shader::COLORMAP));
         let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some("render particles"),
             layout: Some(&pipeline_layout),
@@ -160,37 +160,35 @@ impl ParticleRenderer {
         // Clear colours of an sRGB target are given in linear light.
         let [r, g, b] = BACKGROUND_SRGB.map(srgb_to_linear);
         let clear = wgpu::Color { r, g, b, a: 1.0 };
-        ParticleRenderer { pipeline, layout, params, uniform, unused, target, clear }
+        ParticleRenderer { pipeline, layout, params, uniform: params_buffer, viridis, unused, target, clear }
     }
 
     /// A bind group for one (pos, vel) buffer pair (`array<vec2<f32>>` each, at least as
     /// long as the `count` later drawn); create it once per pair.
     pub fn bind(&self, gpu: &Gpu, pos: &wgpu::Buffer, vel: &wgpu::Buffer) -> wgpu::BindGroup {
-        self.bind_all(gpu, &self.uniform, [pos, vel, &self.unused, &self.unused])
+        self.bind_all(gpu, &self.uniform, [pos, vel, &self.unused])
     }
 
-    /// A bind group that colours particle i by `field[i]` (`array<f32>`) through `map`,
-    /// mapping `range[0]`..`range[1]` (an `array<f32>` of 2, written on the GPU) onto it;
-    /// `settings.speed_range` is not used.
+    /// A bind group that draws particle i in `colors[i]` (`array<vec4<f32>>`, linear RGBA,
+    /// written on the GPU by `field::ColorField`); `settings.speed_range` is not used.
     pub fn bind_field(
         &self,
         gpu: &Gpu,
         pos: &wgpu::Buffer,
         vel: &wgpu::Buffer,
-        field: &wgpu::Buffer,
-        range: &wgpu::Buffer,
-        map: Colormap,
+        colors: &wgpu::Buffer,
     ) -> wgpu::BindGroup {
         let params = Params { mode: 1, ..self.params };
-        let uniform = uniform_buffer(&gpu.device, &params, map);
-        self.bind_all(gpu, &uniform, [pos, vel, field, range])
+        let uniform = uniform_buffer(&gpu.device, bytemuck::bytes_of(&params));
+        self.bind_all(gpu, &uniform, [pos, vel, colors])
     }
 
-    fn bind_all(&self, gpu: &Gpu, uniform: &wgpu::Buffer, storage: [&wgpu::Buffer; 4]) -> wgpu::BindGroup {
+    fn bind_all(&self, gpu: &Gpu, uniform: &wgpu::Buffer, storage: [&wgpu::Buffer; 3]) -> wgpu::BindGroup {
         let mut entries = vec![wgpu::BindGroupEntry { binding: 0, resource: uniform.as_entire_binding() }];
         for (k, b) in storage.into_iter().enumerate() {
             entries.push(wgpu::BindGroupEntry { binding: k as u32 + 1, resource: b.as_entire_binding() });
         }
+        entries.push(wgpu::BindGroupEntry { binding: 4, resource: self.viridis.as_entire_binding() });
         gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("render particles"),
             layout: &self.layout,
@@ -257,22 +255,11 @@ impl ParticleRenderer {
     }
 }
 
-/// Bytes of `render.wgsl`'s `Params`: the fields, then the table as vec4s.
-const UNIFORM_BYTES: u64 = (std::mem::size_of::<Params>() + 16 * TABLE_LEN) as u64;
-
-/// `params` followed by the sRGB samples of `map` (src/render/colormap.rs, the tables the
-/// overlay's colour bar uses too).
-fn uniform_buffer(device: &wgpu::Device, params: &Params, map: Colormap) -> wgpu::Buffer {
-    let table = colormap::table(map);
-    assert_eq!(table.len(), TABLE_LEN, "render.wgsl holds {TABLE_LEN} colour-map samples");
-    let mut contents = bytemuck::bytes_of(params).to_vec();
-    for &[r, g, b] in table {
-        contents.extend_from_slice(bytemuck::cast_slice(&[r, g, b, 1.0f32]));
-    }
-    debug_assert_eq!(contents.len() as u64, UNIFORM_BYTES);
+/// A uniform buffer holding `contents`.
+fn uniform_buffer(device: &wgpu::Device, contents: &[u8]) -> wgpu::Buffer {
     device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-        label: Some("render params"),
-        contents: &contents,
+        label: Some("render uniform"),
+        contents,
         usage: wgpu::BufferUsages::UNIFORM,
     })
 }
