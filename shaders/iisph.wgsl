@@ -278,8 +278,10 @@ fn reduce_partials(t: u32) -> vec2<f32> {
 @compute @workgroup_size(WG)
 fn solver_begin(@builtin(local_invocation_id) lid: vec3<u32>) {
     let total = reduce_partials(lid.x).x;
+    // Only iteration 0 always works (its a^p pass may not run: `jacobi_first`); the
+    // others' finalize is armed by their a^p pass.
     for (var l = lid.x; l < params.max_iterations; l += WG) {
-        fin_indirect[l] = vec4<u32>(0u, 1u, 1u, 0u);
+        fin_indirect[l] = vec4<u32>(select(0u, 1u, l == 0u), 1u, 1u, 0u);
     }
     if (lid.x != 0u) {
         return;
@@ -360,17 +362,44 @@ fn jacobi(
                 sum += dot(api - a_p[j], grad_w(xij, sqrt(r2)));
             }
         }
-        let ap = params.dt * params.dt * params.mass * sum;
-        let si = s[i];
-        err = abs(ap - si) / params.rho0;
-        let aii = a_ii[i];
-        if (abs(aii) > 1e-30) {
-            p[i] = p[i] + params.omega * (si - ap) / aii;
-        }
+        err = relax(i, params.dt * params.dt * params.mass * sum);
     }
-    let total = workgroup_reduce(lid.x, vec2<f32>(err, err));
-    if (lid.x == 0u) {
-        partials[wid.x] = total;
+    store_partial(lid.x, wid.x, err);
+}
+
+// The first iteration from p⁰ = 0 (Algorithm 1, line 4; not under a warm start): every
+// p_j is 0, so a^p (Eq. 24) is exactly 0 and so is (Ap)_i (Eq. 26) — sums of zeros — and
+// the iteration needs no neighbours: the `jacobi` update with (Ap)_i = 0, bit for bit what
+// `pressure_accel` and `jacobi` give, for two neighbour passes fewer per substep.
+@compute @workgroup_size(WG)
+fn jacobi_first(
+    @builtin(global_invocation_id) gid: vec3<u32>,
+    @builtin(local_invocation_id) lid: vec3<u32>,
+    @builtin(workgroup_id) wid: vec3<u32>,
+) {
+    let i = gid.x;
+    var err = 0.0;
+    if (i < params.n) {
+        err = relax(i, 0.0);
+    }
+    store_partial(lid.x, wid.x, err);
+}
+
+// The update of Eq. 28 of particle i given (Ap)_i = ap; returns |ρ_err,i| (Eq. 30).
+fn relax(i: u32, ap: f32) -> f32 {
+    let si = s[i];
+    let aii = a_ii[i];
+    if (abs(aii) > 1e-30) {
+        p[i] = p[i] + params.omega * (si - ap) / aii;
+    }
+    return abs(ap - si) / params.rho0;
+}
+
+// The workgroup's (Σ, max) of the errors, for `finalize`. Every invocation must call it.
+fn store_partial(t: u32, group: u32, err: f32) {
+    let total = workgroup_reduce(t, vec2<f32>(err, err));
+    if (t == 0u) {
+        partials[group] = total;
     }
 }
 

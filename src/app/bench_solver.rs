@@ -106,7 +106,8 @@ pub struct SolverRow {
     /// particles × frame substeps / frame_compute_ms.
     pub particle_substeps_per_s: f64,
     /// Neighbour passes per substep: density, v*, s_i/a_ii, 2 per working Jacobi
-    /// iteration, the final a^p, and the remeshing every `remesh_interval` substeps.
+    /// iteration but the first from p⁰ = 0 (which needs none), the final a^p, and the
+    /// remeshing every `remesh_interval` substeps.
     pub neighbour_passes: f64,
     /// (substep_wall_ms − empty pass) / (neighbour_passes × (bare neighbour pass − empty
     /// pass)): each time less the cost of one submission and wait; the target: ≤ 2.
@@ -271,7 +272,9 @@ fn measure(gpu: &Gpu, default: &SimConfig, plan: SolverPlan, size: u32, scratch:
     let iterations = iterations.iter().map(|&i| i as f64).sum::<f64>() / iterations.len().max(1) as f64;
     let remesh =
         if cfg.remedy == Remedy::Remesh && cfg.remesh_interval > 0 { 1.0 / cfg.remesh_interval as f64 } else { 0.0 };
-    let neighbour_passes = 4.0 + 2.0 * iterations + remesh;
+    // The first iteration from p⁰ = 0 visits no neighbours (`Stage::JacobiFirst`).
+    let first = if sim.solver.cold_start() { 1.0 } else { 0.0 };
+    let neighbour_passes = 4.0 + 2.0 * (iterations - first) + remesh;
     let substep_gpu_ms = (!gpu_ms.is_empty()).then(|| median(gpu_ms));
     let substep_wall_ms = median(walls);
     Ok(SolverRow {
@@ -338,7 +341,7 @@ fn ms_since(start: Instant) -> f64 {
 }
 
 /// The per-pass columns: printed heading, CSV name, width and decimals of the table, value.
-fn pass_columns(p: &PassTimes) -> [(&'static str, &'static str, usize, usize, f64); 17] {
+fn pass_columns(p: &PassTimes) -> [(&'static str, &'static str, usize, usize, f64); 18] {
     [
         ("build", "build_ms", 8, 3, p.build),
         ("reorder", "reorder_ms", 8, 3, p.reorder),
@@ -346,6 +349,7 @@ fn pass_columns(p: &PassTimes) -> [(&'static str, &'static str, usize, usize, f6
         ("predict", "predict_ms", 8, 3, p.predict),
         ("source", "source_ms", 8, 3, p.source),
         ("begin", "begin_ms", 8, 3, p.begin),
+        ("jacobi0", "jacobi_first_ms", 8, 3, p.jacobi_first),
         ("accel", "accel_ms", 8, 3, p.accel),
         ("jacobi", "jacobi_ms", 8, 3, p.jacobi),
         ("final.", "finalize_ms", 8, 3, p.finalize),

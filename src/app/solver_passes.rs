@@ -31,6 +31,9 @@ pub struct PassTimes {
     pub source: f64,
     /// One workgroup: box mean of s_i, indirect size.
     pub begin: f64,
+    /// The first iteration from p⁰ = 0: the update alone, no neighbours (NaN under a warm
+    /// start, whose first iteration is an ordinary one).
+    pub jacobi_first: f64,
     /// One Jacobi iteration that works: a^p, then the update (both indirect).
     pub accel: f64,
     pub jacobi: f64,
@@ -88,7 +91,7 @@ impl SolverPasses {
         }
     }
 
-    /// Compute passes in one profiled substep.
+    /// Compute passes in one profiled substep, at most.
     pub fn pass_count(&self) -> u32 {
         // build, reorder, query, density, predict, source, begin, 3 per iteration, final
         // a^p, integrate, health, the no-op pass, the empty pass.
@@ -100,91 +103,118 @@ impl SolverPasses {
     /// by `samples` substeps without the `Simulation` knowing: call it last.
     pub fn profile(&self, gpu: &Gpu, sim: &Simulation, timer: &mut Timer, samples: u32) -> PassTimes {
         let mut b = sim.current_set();
-        let mut runs: Vec<(Vec<f64>, u32)> = Vec::new();
+        let mut runs: Vec<Run> = Vec::new();
         for _ in 0..samples.max(1) {
             sim.reset_stats(gpu);
-            let ms = self.sample(gpu, sim, timer, b);
+            let (ms, kinds) = self.sample(gpu, sim, timer, b);
             let iterations =
                 u32::from_le_bytes(read_buffer(&gpu.device, &gpu.queue, &sim.solver.stats)[..4].try_into().unwrap());
-            runs.push((ms, iterations));
+            runs.push(Run { ms, kinds, iterations });
             b = 1 - b;
         }
-        summarize(&runs, self.max_iterations as usize)
+        summarize(&runs)
     }
 
-    fn sample(&self, gpu: &Gpu, sim: &Simulation, timer: &mut Timer, b: usize) -> Vec<f64> {
+    fn sample(&self, gpu: &Gpu, sim: &Simulation, timer: &mut Timer, b: usize) -> (Vec<f64>, Vec<Kind>) {
         let solver = &sim.solver;
-        let stage = |st: Stage| move |pass: &mut wgpu::ComputePass<'_>| solver.encode_stage(pass, st, b);
+        let stages: Vec<(Kind, Stage)> = [Stage::Density, Stage::Predict, Stage::Source, Stage::Begin]
+            .into_iter()
+            .map(|st| (Kind::Stage(st), st))
+            .chain(
+                (0..self.max_iterations)
+                    .flat_map(|l| solver.iteration_stages(l).map(move |st| (Kind::Iteration(l, st), st))),
+            )
+            .chain([Stage::AccelFinal, Stage::Integrate].map(|st| (Kind::Stage(st), st)))
+            .collect();
+        let stage_passes: Vec<_> = stages
+            .iter()
+            .map(|&(_, st)| move |pass: &mut wgpu::ComputePass<'_>| solver.encode_stage(pass, st, b))
+            .collect();
         let build = |pass: &mut wgpu::ComputePass<'_>| sim.search.encode_build(pass, b);
         let reorder = |pass: &mut wgpu::ComputePass<'_>| sim.search.encode_reorder(pass, b);
         let query = |pass: &mut wgpu::ComputePass<'_>| self.query.encode(pass, 1 - b);
-        let (density, predict, source, begin) =
-            (stage(Stage::Density), stage(Stage::Predict), stage(Stage::Source), stage(Stage::Begin));
-        let (accel, jacobi) = (stage(Stage::Accel), stage(Stage::Jacobi));
-        let finalize: Vec<_> = (0..self.max_iterations).map(|l| stage(Stage::Finalize(l))).collect();
-        let (accel_final, integrate) = (stage(Stage::AccelFinal), stage(Stage::Integrate));
         let health = |pass: &mut wgpu::ComputePass<'_>| sim.health.encode(pass, b);
         let noop =
             |pass: &mut wgpu::ComputePass<'_>| solver.encode_noops(pass, b, &self.zero_indirect, NOOP_DISPATCHES);
-        let mut passes: Vec<Encode<'_>> = vec![&build, &reorder, &query, &density, &predict, &source, &begin];
-        for fin in &finalize {
-            passes.extend([&accel as Encode<'_>, &jacobi, fin]);
-        }
         let empty = |_: &mut wgpu::ComputePass<'_>| {};
-        passes.extend([&accel_final as Encode<'_>, &integrate, &health, &noop, &empty]);
-        debug_assert_eq!(passes.len() as u32, self.pass_count());
-        timer.time(gpu, &passes)
+        let mut passes: Vec<Encode<'_>> = vec![&build, &reorder, &query];
+        let mut kinds = vec![Kind::Build, Kind::Reorder, Kind::Query];
+        for (pass, &(kind, _)) in stage_passes.iter().zip(&stages) {
+            passes.push(pass);
+            kinds.push(kind);
+        }
+        passes.extend([&health as Encode<'_>, &noop, &empty]);
+        kinds.extend([Kind::Health, Kind::Noop, Kind::Empty]);
+        debug_assert!(passes.len() as u32 <= self.pass_count());
+        (timer.time(gpu, &passes), kinds)
     }
 }
 
+/// What a profiled pass was.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Kind {
+    Build,
+    Reorder,
+    Query,
+    /// A stage outside the Jacobi loop.
+    Stage(Stage),
+    /// A stage of Jacobi iteration l.
+    Iteration(u32, Stage),
+    Health,
+    Noop,
+    Empty,
+}
+
+/// One profiled substep: each pass's milliseconds and kind, and the iterations that worked.
+struct Run {
+    ms: Vec<f64>,
+    kinds: Vec<Kind>,
+    iterations: u32,
+}
+
 /// Medians over the samples, with iterations split into working and no-op ones.
-fn summarize(runs: &[(Vec<f64>, u32)], max_iterations: usize) -> PassTimes {
-    let at = |k: usize| median(runs.iter().map(|(ms, _)| ms[k]).collect());
-    let tail = 7 + 3 * max_iterations;
-    let (mut accel, mut jacobi, mut finalize, mut accel_noop, mut jacobi_noop, mut finalize_noop) =
-        (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
-    for (ms, iterations) in runs {
-        for i in 0..max_iterations {
-            let base = 7 + 3 * i;
-            if i < *iterations as usize {
-                accel.push(ms[base]);
-                jacobi.push(ms[base + 1]);
-                finalize.push(ms[base + 2]);
-            } else {
-                accel_noop.push(ms[base]);
-                jacobi_noop.push(ms[base + 1]);
-                finalize_noop.push(ms[base + 2]);
-            }
-        }
-    }
+fn summarize(runs: &[Run]) -> PassTimes {
+    let of = |want: &dyn Fn(Kind, u32) -> bool| -> Vec<f64> {
+        runs.iter()
+            .flat_map(|r| r.kinds.iter().zip(&r.ms).filter(|(k, _)| want(**k, r.iterations)).map(|(_, &ms)| ms))
+            .collect()
+    };
     let med = |v: Vec<f64>| if v.is_empty() { f64::NAN } else { median(v) };
-    let sums =
-        |range: std::ops::Range<usize>| median(runs.iter().map(|(ms, _)| ms[range.clone()].iter().sum()).collect());
-    let substep: Vec<f64> = runs
-        .iter()
-        .map(|(ms, _)| ms[..tail + 3].iter().sum::<f64>() - ms[2]) // all but the query and no-op passes
-        .collect();
+    let kind = |k: Kind| med(of(&|x, _| x == k));
+    let stage = |st: Stage| kind(Kind::Stage(st));
+    let working = |st: Stage| med(of(&|x, n| matches!(x, Kind::Iteration(l, s) if s == st && l < n)));
+    let converged = |st: Stage| med(of(&|x, n| matches!(x, Kind::Iteration(l, s) if s == st && l >= n)));
+    let finalize =
+        |done: bool| med(of(&|x, n| matches!(x, Kind::Iteration(l, Stage::Finalize(_)) if (l >= n) == done)));
+    // Per run: Σ of the iterations, and of every pass but the query and the no-op pass.
+    let sum_of = |want: &dyn Fn(Kind) -> bool| {
+        median(
+            runs.iter().map(|r| r.kinds.iter().zip(&r.ms).filter(|(k, _)| want(**k)).map(|(_, ms)| ms).sum()).collect(),
+        )
+    };
+    let (empty, noop) = (kind(Kind::Empty), kind(Kind::Noop));
     PassTimes {
-        build: at(0),
-        reorder: at(1),
-        query: at(2),
-        density: at(3),
-        predict: at(4),
-        source: at(5),
-        begin: at(6),
-        accel: med(accel),
-        jacobi: med(jacobi),
-        finalize: med(finalize),
-        finalize_noop: med(finalize_noop),
-        accel_noop: med(accel_noop),
-        jacobi_noop: med(jacobi_noop),
-        accel_final: at(tail),
-        integrate: at(tail + 1),
-        health: at(tail + 2),
-        empty: at(tail + 4),
-        noop_dispatch: (at(tail + 3) - at(tail + 4)).max(0.0) / NOOP_DISPATCHES as f64,
-        substep_sum: median(substep),
-        iterations_sum: sums(7..tail),
-        iterations: runs.iter().map(|(_, i)| *i as f64).sum::<f64>() / runs.len() as f64,
+        build: kind(Kind::Build),
+        reorder: kind(Kind::Reorder),
+        query: kind(Kind::Query),
+        density: stage(Stage::Density),
+        predict: stage(Stage::Predict),
+        source: stage(Stage::Source),
+        begin: stage(Stage::Begin),
+        jacobi_first: working(Stage::JacobiFirst),
+        accel: working(Stage::Accel),
+        jacobi: working(Stage::Jacobi),
+        finalize: finalize(false),
+        finalize_noop: finalize(true),
+        accel_noop: converged(Stage::Accel),
+        jacobi_noop: converged(Stage::Jacobi),
+        accel_final: stage(Stage::AccelFinal),
+        integrate: stage(Stage::Integrate),
+        health: kind(Kind::Health),
+        empty,
+        noop_dispatch: (noop - empty).max(0.0) / NOOP_DISPATCHES as f64,
+        substep_sum: sum_of(&|k| !matches!(k, Kind::Query | Kind::Noop | Kind::Empty)),
+        iterations_sum: sum_of(&|k| matches!(k, Kind::Iteration(..))),
+        iterations: runs.iter().map(|r| r.iterations as f64).sum::<f64>() / runs.len() as f64,
     }
 }

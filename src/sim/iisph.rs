@@ -4,6 +4,8 @@
 //! 3×3 cells, with the same sums in the same order), v* with Morris viscosity, s_i and
 //! a_ii, then the relaxed Jacobi loop — a^p (Eq. 24), (Ap)_i and the update (Eq. 26, 28)
 //! with the per-workgroup error of Eq. 30 — whose average (Eq. 31) is reduced on the GPU.
+//! From p⁰ = 0 the first iteration has a^p = (Ap)_i = 0 exactly and needs no neighbours
+//! (`Stage::JacobiFirst`).
 //! Up to `max_iterations` iterations are recorded (frames record an adaptive cap and are
 //! recomputed if it may have cut the loop short: src/sim/frame_start.rs); once the stop
 //! criterion holds, `finalize` zeroes the loop's indirect workgroup count, and each later
@@ -32,6 +34,9 @@ pub enum Stage {
     Accel,
     /// (Ap)_i and the update of one iteration (indirect).
     Jacobi,
+    /// The first iteration from p⁰ = 0, which needs no neighbours: a^p = (Ap)_i = 0
+    /// (direct; in place of `Accel` and `Jacobi` of iteration 0 unless warm-started).
+    JacobiFirst,
     /// One workgroup: Eq. 31 and the stop criterion after iteration l (indirect: empty
     /// unless iteration l's a^p pass ran).
     Finalize(u32),
@@ -58,6 +63,7 @@ pub struct IisphSolver {
     center: Pass,
     accel: Pass,
     jacobi: Pass,
+    jacobi_first: Pass,
     finalize: Pass,
     integrate: Pass,
     shift: Pass,
@@ -81,6 +87,8 @@ pub struct IisphSolver {
     max_iterations: u32,
     remove_source_mean: bool,
     shifting: bool,
+    /// p⁰ = 0 (`--warm-start 0`): iteration 0 is `JacobiFirst`.
+    cold_start: bool,
 }
 
 impl IisphSolver {
@@ -181,6 +189,7 @@ impl IisphSolver {
             center: make("center_source", &[0, 6, 11]),
             accel: make("pressure_accel", &[0, 1, 3, 4, 8, 9, 11, 20, 21]),
             jacobi: make("jacobi", &[0, 1, 3, 6, 7, 8, 9, 10, 20]),
+            jacobi_first: make("jacobi_first", &[0, 6, 7, 8, 10]),
             finalize: make("finalize", &[0, 10, 11, 12, 13]),
             integrate: make("integrate", &[0, 1, 2, 5, 9]),
             shift: make("shift_particles", &[0, 1, 2, 3, 4, 14, 15, 20]),
@@ -196,6 +205,7 @@ impl IisphSolver {
             n: p.n,
             max_iterations: p.max_iterations,
             remove_source_mean: cfg.source_mean == SourceMean::Remove,
+            cold_start: cfg.warm_start == 0.0,
             shifting: cfg.remedy == Remedy::Shift,
         }
     }
@@ -234,9 +244,9 @@ impl IisphSolver {
             Self::run(pass, &self.center, b, g);
         }
         for l in 0..iterations.min(self.max_iterations) {
-            self.encode_stage(pass, Stage::Accel, b);
-            self.encode_stage(pass, Stage::Jacobi, b);
-            self.encode_stage(pass, Stage::Finalize(l), b);
+            for stage in self.iteration_stages(l) {
+                self.encode_stage(pass, stage, b);
+            }
         }
         self.encode_stage(pass, Stage::AccelFinal, b);
         self.encode_stage(pass, Stage::Integrate, b);
@@ -253,6 +263,7 @@ impl IisphSolver {
             Stage::Begin => Self::run(pass, &self.begin, b, 1),
             Stage::Accel => self.run_indirect(pass, &self.accel, b),
             Stage::Jacobi => self.run_indirect(pass, &self.jacobi, b),
+            Stage::JacobiFirst => Self::run(pass, &self.jacobi_first, b, g),
             Stage::Finalize(l) => {
                 pass.set_pipeline(&self.finalize.pipeline);
                 pass.set_bind_group(0, &self.finalize.binds[b], &[]);
@@ -263,6 +274,22 @@ impl IisphSolver {
                 Self::run(pass, if self.shifting { &self.integrate_shifted } else { &self.integrate }, b, g)
             }
         }
+    }
+
+    /// The stages of Jacobi iteration `l`: a^p, the update and the stop criterion; the
+    /// first iteration from p⁰ = 0 is the update alone (`JacobiFirst`).
+    pub fn iteration_stages(&self, l: u32) -> impl Iterator<Item = Stage> {
+        let first = l == 0 && self.cold_start;
+        [Stage::Accel, Stage::Jacobi]
+            .into_iter()
+            .filter(move |_| !first)
+            .chain(first.then_some(Stage::JacobiFirst))
+            .chain([Stage::Finalize(l)])
+    }
+
+    /// Whether iteration 0 starts from p⁰ = 0 (no `--warm-start`): it is `JacobiFirst`.
+    pub fn cold_start(&self) -> bool {
+        self.cold_start
     }
 
     /// `count` zero-workgroup indirect dispatches of the a^p pipeline from `zero` (holding
