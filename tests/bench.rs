@@ -33,7 +33,6 @@ fn bench_quick_writes_csv_and_json_with_positive_finite_numbers() {
         "neighbour_passes",
         "query_ms",
         "bound_ratio",
-        "noop_dispatch_ms",
         "build_ms",
         "density_ms",
         "accel_ms",
@@ -53,6 +52,9 @@ fn bench_quick_writes_csv_and_json_with_positive_finite_numbers() {
             let x: f64 = col(name).parse().unwrap_or_else(|e| panic!("{name} = {:?}: {e}", col(name)));
             assert!(x.is_finite() && x > 0.0, "{name} = {x} in {line}");
         }
+        // A difference of two timed passes (clamped at 0): it can be 0 where noise hides it.
+        let noop: f64 = col("noop_dispatch_ms").parse().unwrap();
+        assert!(noop.is_finite() && noop >= 0.0, "noop_dispatch_ms = {noop} in {line}");
         let iterations: f64 = col("iterations").parse().unwrap();
         assert!(iterations >= 2.0, "at least 2 Jacobi iterations per substep: {iterations}");
     }

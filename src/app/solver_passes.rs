@@ -15,7 +15,7 @@ use crate::sim::query::KernelSumPass;
 use crate::sim::Simulation;
 
 /// Zero-workgroup indirect dispatches in the no-op pass.
-pub const NOOP_DISPATCHES: u32 = 64;
+pub const NOOP_DISPATCHES: u32 = 256;
 
 /// Median milliseconds of each pass of one substep (see `SolverPasses::profile`), each
 /// the wall time of the pass submitted alone, the submission's own cost included.
