@@ -293,6 +293,7 @@ fn render_frames(
     });
     record.last_complete_frame =
         record.frames.iter().enumerate().take_while(|(i, f)| f.index == *i as u32).map(|(_, f)| f.index).last();
+    record.summary.frames_redone = sim.frames_redone();
     record.summarize(started.elapsed().as_secs_f64());
     let stop = match (stop, report.error) {
         (Stop::Failed(e), _) => Stop::Failed(e),

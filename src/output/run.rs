@@ -204,6 +204,9 @@ pub struct Summary {
     /// Median over frames of (GPU ms of the frame's substeps) / substeps.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub gpu_ms_per_substep_median: Option<f64>,
+    /// Frames recorded again because a substep reached the adaptive Jacobi cap
+    /// (src/sim/frame_start.rs; the results are those of recording every iteration).
+    pub frames_redone: u64,
     pub wall_s: f64,
 }
 
@@ -256,6 +259,7 @@ impl RunRecord {
             max_iterations_seen: stats.iter().map(|s| s.iterations).max().unwrap_or(0),
             max_avg_density_error: stats.iter().map(|s| s.avg_density_error as f64).fold(0.0, f64::max),
             gpu_ms_per_substep_median: per_substep.get(per_substep.len() / 2).copied(),
+            frames_redone: self.summary.frames_redone,
             wall_s,
         };
     }
