@@ -1,6 +1,6 @@
 //! `iisph bench` solver mode (issue 5.1), per particle count on the chosen adapter, with
 //! the default simulation settings: the wall ms of one substep (submitted alone, median,
-//! every `max_iterations` iteration recorded, where frames record the adaptive cap);
+//! with the adaptive Jacobi cap that frames record);
 //! the ms per frame of `substeps` substeps alone, with the render pass and readback, and
 //! with PNG encoding too (the `render` command's overlapped loop, src/app/overlap.rs, into
 //! a scratch folder that is removed); the average Jacobi iterations per substep; the
@@ -28,6 +28,7 @@ use crate::output::FrameWriter;
 use crate::render::color::ColorChoice;
 use crate::render::field::ColorField;
 use crate::render::particles::ParticleRenderer;
+use crate::sim::frame_start::IterationCap;
 use crate::sim::Simulation;
 
 /// `--quick` draws frames of at most this size.
@@ -233,13 +234,20 @@ fn measure(gpu: &Gpu, default: &SimConfig, plan: SolverPlan, size: u32, scratch:
     let mut iterations: Vec<u32> = Vec::new();
     // Warm-up: every pipeline's first use (shader compilation), frame 0 drawn and read.
     output_frames(gpu, &mut sim, cfg, &renderer, &colors, &binds, 0, None, &mut iterations)?;
-    sim.step(gpu, 1);
+    let warm = sim.step(gpu, 1);
 
+    // Single substeps as frames record them: with the adaptive Jacobi cap that the warm-up
+    // substep's iterations give (src/sim/frame_start.rs), all iterations once one reaches it.
+    let mut cap = IterationCap::new(cfg.max_iterations);
+    cap.observe(warm.iter().map(|s| s.iterations).max().unwrap_or(0));
     let mut walls = Vec::new();
     for _ in 0..plan.substeps {
         let start = Instant::now();
-        let stats = sim.step(gpu, 1);
+        let stats = sim.step_with(gpu, 1, cap.next());
         walls.push(ms_since(start));
+        if stats.iter().any(|s| cap.cut_short(cap.next(), s.iterations)) {
+            cap.full();
+        }
         iterations.extend(stats.iter().map(|s| s.iterations));
     }
 

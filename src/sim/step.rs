@@ -282,13 +282,20 @@ impl Simulation {
     /// Runs `count` substeps now, every Jacobi iteration recorded, and returns their
     /// statistics (tests, tools).
     pub fn step(&mut self, gpu: &Gpu, count: u32) -> Vec<SubstepStat> {
+        self.step_with(gpu, count, self.params.max_iterations)
+    }
+
+    /// `step` recording `iterations` Jacobi iterations per substep (at most
+    /// `max_iterations`): a substep whose statistics show `iterations` may have been cut
+    /// short, and nothing recomputes it (`iisph bench` times substeps as frames record them).
+    pub fn step_with(&mut self, gpu: &Gpu, count: u32, iterations: u32) -> Vec<SubstepStat> {
         let mut out = Vec::new();
         let mut left = count;
         while left > 0 {
             let k = left.min(self.stat_slots);
             self.reset_stats(gpu);
             let mut encoder = gpu.device.create_command_encoder(&Default::default());
-            self.encode_substeps(&mut encoder, k, self.params.max_iterations);
+            self.encode_substeps(&mut encoder, k, iterations);
             gpu.queue.submit([encoder.finish()]);
             let stats = parse_stats(&read_buffer(&gpu.device, &gpu.queue, &self.solver.stats), k);
             out.extend(stats);
