@@ -1,7 +1,6 @@
 //! LSD radix sort of (key, index) pairs on the GPU (shaders/radix.wgsl), the faster
-//! deterministic alternative to the bitonic sort: 6-bit digits, as many passes as the
-//! largest key needs (⌈bits / 6⌉; 6-bit digits measured 35 % faster than 4-bit ones at
-//! 6000 particles, two passes instead of three, and as fast at 10⁵–10⁶), each pass a per-tile histogram, one exclusive scan and a
+//! deterministic alternative to the bitonic sort: 4-bit digits, as many passes as the
+//! largest key needs (⌈bits / 4⌉), each pass a per-tile histogram, one exclusive scan and a
 //! stable scatter. Stability makes it equal to a sort by (key, index) when the pairs are
 //! (key, i) at position i, which is how the neighbour search writes them. It sorts exactly
 //! n pairs (no padding) and ping-pongs between the caller's buffer and one of its own;
@@ -11,7 +10,7 @@ use crate::gpu::shader::module_with_common;
 use crate::gpu::util::{compute_pipeline, storage};
 
 /// Key bits per pass (`RADIX_BITS` in radix.wgsl).
-pub const RADIX_BITS: u32 = 6;
+pub const RADIX_BITS: u32 = 4;
 const RADIX: u32 = 1 << RADIX_BITS;
 /// Pairs per tile (`TILE` in radix.wgsl).
 pub const TILE: u32 = 1024;
@@ -151,14 +150,11 @@ mod tests {
         assert_eq!(passes(1), 0);
         assert_eq!(key_bits(2), 1);
         assert_eq!(key_bits(16), 4);
-        assert_eq!(passes(64), 1);
-        assert_eq!(key_bits(65), 7);
-        assert_eq!(passes(65), 2);
-        // 5929 particles (77², support 2.6 dx): a 29 × 29 grid, 10 bits; 10⁶: 384², 18 bits.
-        assert_eq!(passes(29 * 29), 2);
-        assert_eq!(passes(384 * 384), 3);
-        assert_eq!(passes(1_000_001), 4);
+        assert_eq!(passes(16), 1);
+        assert_eq!(key_bits(17), 5);
+        assert_eq!(passes(17), 2);
+        assert_eq!(passes(1_000_001), 5);
         assert_eq!(key_bits(u32::MAX), 32);
-        assert_eq!(passes(u32::MAX), 6);
+        assert_eq!(passes(u32::MAX), 8);
     }
 }
