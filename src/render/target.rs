@@ -121,9 +121,6 @@ impl RenderTarget {
         let rows = self.size as usize;
         // Straight from the mapped staging buffer into the frame: one copy.
         crate::gpu::util::try_map_and_with(device, &self.staging[slot], submission, |mapped| {
-            if padded_row == row {
-                return mapped[..row * rows].to_vec();
-            }
             let mut pixels = Vec::with_capacity(row * rows);
             for padded in mapped.chunks_exact(padded_row).take(rows) {
                 pixels.extend_from_slice(&padded[..row]);

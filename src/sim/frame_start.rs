@@ -70,12 +70,9 @@ pub struct StartState {
     pub cap: u32,
 }
 
-/// One frame-start copy of a particle set.
+/// One frame-start copy of a particle set: x, v, id and p, in `set_buffers` order.
 struct Snapshot {
-    pos: wgpu::Buffer,
-    vel: wgpu::Buffer,
-    id: wgpu::Buffer,
-    p: wgpu::Buffer,
+    buffers: [wgpu::Buffer; 4],
     state: Option<StartState>,
 }
 
@@ -89,10 +86,8 @@ impl FrameStarts {
     pub fn new(device: &wgpu::Device, n: u32) -> FrameStarts {
         let n = u64::from(n);
         let slots = [0, 1].map(|_| Snapshot {
-            pos: storage(device, "frame start pos", 8 * n),
-            vel: storage(device, "frame start vel", 8 * n),
-            id: storage(device, "frame start id", 4 * n),
-            p: storage(device, "frame start p", 4 * n),
+            buffers: [("pos", 8), ("vel", 8), ("id", 4), ("p", 4)]
+                .map(|(name, bytes)| storage(device, &format!("frame start {name}"), bytes * n)),
             state: None,
         });
         FrameStarts { slots }
@@ -107,9 +102,7 @@ impl FrameStarts {
         state: StartState,
     ) {
         let s = &mut self.slots[slot];
-        for (from, to) in [(&set.pos, &s.pos), (&set.vel, &s.vel), (&set.id, &s.id), (&set.p, &s.p)] {
-            encoder.copy_buffer_to_buffer(from, 0, to, 0, to.size().min(from.size()));
-        }
+        copy_all(encoder, set_buffers(set), s.buffers.each_ref());
         s.state = Some(state);
     }
 
@@ -120,10 +113,18 @@ impl FrameStarts {
 
     /// Records the copy of `slot`'s snapshot back into `set` (the set its state names).
     pub fn encode_restore(&self, encoder: &mut wgpu::CommandEncoder, slot: usize, set: &ParticleSet) {
-        let s = &self.slots[slot];
-        for (from, to) in [(&s.pos, &set.pos), (&s.vel, &set.vel), (&s.id, &set.id), (&s.p, &set.p)] {
-            encoder.copy_buffer_to_buffer(from, 0, to, 0, to.size().min(from.size()));
-        }
+        copy_all(encoder, self.slots[slot].buffers.each_ref(), set_buffers(set));
+    }
+}
+
+/// The buffers of `set` a snapshot holds.
+fn set_buffers(set: &ParticleSet) -> [&wgpu::Buffer; 4] {
+    [&set.pos, &set.vel, &set.id, &set.p]
+}
+
+fn copy_all(encoder: &mut wgpu::CommandEncoder, from: [&wgpu::Buffer; 4], to: [&wgpu::Buffer; 4]) {
+    for (from, to) in from.into_iter().zip(to) {
+        encoder.copy_buffer_to_buffer(from, 0, to, 0, to.size().min(from.size()));
     }
 }
 
