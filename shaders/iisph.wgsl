@@ -65,29 +65,34 @@ struct Remedy {
 // positions (which hold until `integrate`). A count of NB_END (a row too short, or
 // params.nb_row = 0: no lists) makes the passes walk the 3×3 cells instead. Either way
 // a pass visits the same j in the same order, so the sums are the same.
+//
+// Each pass adds its summand in a function (`add_…`) and has two loops, over the list
+// or over the cells. (One iterator serving both modes cost ≈ 6 % more GPU time per
+// frame on lavapipe, which takes every lane through both modes' code, masked.)
 const NB_END: u32 = 0xffffffffu;
 
-struct Neighbours {
-    at: u32,    // list mode: index of the next entry in `nbr`
-    last: u32,  // list mode: one past the last entry; NB_END in cell mode
-    c: u32,     // cell mode: current cell of the 3×3
-    j: u32,     // cell mode: next particle of that cell
-    end: u32,   // cell mode: end of that cell
-    cells: array<u32, 9>,
-}
-
-fn neighbours_of(i: u32, xi: vec2<f32>) -> Neighbours {
-    var it: Neighbours;
-    it.last = NB_END;
+// The entries [x, y) of particle i's list in `nbr`, or y = NB_END: walk the cells.
+fn list_of(i: u32) -> vec2<u32> {
     if (params.nb_row > 0u) {
         let row = i * params.nb_row;
         let count = nbr[row];
         if (count != NB_END) {
-            it.at = row + 1u;
-            it.last = row + 1u + count;
-            return it;
+            return vec2<u32>(row + 1u, row + 1u + count);
         }
     }
+    return vec2<u32>(0u, NB_END);
+}
+
+// The particles of the 3×3 cells around x_i (the caller tests r_ij < support).
+struct Cells {
+    c: u32,   // current cell of the 3×3
+    j: u32,   // next particle of that cell
+    end: u32, // end of that cell
+    cells: array<u32, 9>,
+}
+
+fn cells_around(xi: vec2<f32>) -> Cells {
+    var it: Cells;
     it.cells = neighbour_cells(cell_of(xi));
     let range = cell_range[it.cells[0]];
     it.c = 0u;
@@ -96,17 +101,8 @@ fn neighbours_of(i: u32, xi: vec2<f32>) -> Neighbours {
     return it;
 }
 
-// The next candidate j (list mode: every one is within the support; cell mode: the
-// caller tests r_ij < support), or NB_END.
-fn next_neighbour(it: ptr<function, Neighbours>) -> u32 {
-    if ((*it).last != NB_END) {
-        if ((*it).at >= (*it).last) {
-            return NB_END;
-        }
-        let j = nbr[(*it).at];
-        (*it).at += 1u;
-        return j;
-    }
+// The next candidate j, or NB_END.
+fn next_in_cells(it: ptr<function, Cells>) -> u32 {
     while ((*it).j >= (*it).end) {
         (*it).c += 1u;
         if ((*it).c >= 9u) {
@@ -174,15 +170,16 @@ fn predict(@builtin(global_invocation_id) gid: vec3<u32>) {
     let rhoi = rho[i];
     let h2 = params.support * params.support;
     var a = vec2<f32>(0.0);
-    var nb = neighbours_of(i, xi);
-    for (var j = next_neighbour(&nb); j != NB_END; j = next_neighbour(&nb)) {
-        let xij = min_image(xi - pos[j]);
-        let r2 = dot(xij, xij);
-        if (r2 < h2 && j != i) {
-            let rhoj = rho[j];
-            let mu_sum = params.nu * (rhoi + rhoj);
-            let gw = grad_w(xij, sqrt(r2));
-            a += params.mass * mu_sum / (rhoi * rhoj) * dot(xij, gw) / (r2 + params.eps_visc) * (vi - vel[j]);
+    let list = list_of(i);
+    if (list.y != NB_END) {
+        for (var k = list.x; k < list.y; k++) {
+            let j = nbr[k];
+            add_viscosity(&a, i, xi, vi, rhoi, j, min_image(xi - pos[j]), h2);
+        }
+    } else {
+        var nb = cells_around(xi);
+        for (var j = next_in_cells(&nb); j != NB_END; j = next_in_cells(&nb)) {
+            add_viscosity(&a, i, xi, vi, rhoi, j, min_image(xi - pos[j]), h2);
         }
     }
     v_star[i] = vi + params.dt * a;
@@ -191,6 +188,16 @@ fn predict(@builtin(global_invocation_id) gid: vec3<u32>) {
     // search carried along with its particle. (Here rather than in `source`, which is at
     // WebGPU's 8 storage buffers.)
     p[i] = params.warm_start * p[i];
+}
+
+fn add_viscosity(a: ptr<function, vec2<f32>>, i: u32, xi: vec2<f32>, vi: vec2<f32>, rhoi: f32, j: u32, xij: vec2<f32>, h2: f32) {
+    let r2 = dot(xij, xij);
+    if (r2 < h2 && j != i) {
+        let rhoj = rho[j];
+        let mu_sum = params.nu * (rhoi + rhoj);
+        let gw = grad_w(xij, sqrt(r2));
+        *a += params.mass * mu_sum / (rhoi * rhoj) * dot(xij, gw) / (r2 + params.eps_visc) * (vi - vel[j]);
+    }
 }
 
 // Source term s_i = ρ0 − ρ_i − Δt Σ_j m_j (v*_i − v*_j)·∇W_ij (Eq. 23, 27) and the
@@ -217,20 +224,22 @@ fn source_and_diagonal(i: u32) -> f32 {
     let xi = pos[i];
     let vi = v_star[i];
     let h2 = params.support * params.support;
-    var div = 0.0;
-    var d = vec2<f32>(0.0);
-    var g = 0.0;
-    var nb = neighbours_of(i, xi);
-    for (var j = next_neighbour(&nb); j != NB_END; j = next_neighbour(&nb)) {
-        let xij = min_image(xi - pos[j]);
-        let r2 = dot(xij, xij);
-        if (r2 < h2) {
-            let gw = grad_w(xij, sqrt(r2));
-            div += dot(vi - v_star[j], gw);
-            d += gw;
-            g += dot(gw, gw);
+    var sums = SourceSums(0.0, vec2<f32>(0.0), 0.0);
+    let list = list_of(i);
+    if (list.y != NB_END) {
+        for (var k = list.x; k < list.y; k++) {
+            let j = nbr[k];
+            add_source(&sums, xi, vi, j, min_image(xi - pos[j]), h2);
+        }
+    } else {
+        var nb = cells_around(xi);
+        for (var j = next_in_cells(&nb); j != NB_END; j = next_in_cells(&nb)) {
+            add_source(&sums, xi, vi, j, min_image(xi - pos[j]), h2);
         }
     }
+    let div = sums.div;
+    var d = sums.d;
+    let g = sums.g;
     let m = params.mass;
     let rhoi = rho[i];
     let si = params.rho0 - rhoi - params.dt * m * div;
@@ -238,6 +247,23 @@ fn source_and_diagonal(i: u32) -> f32 {
     d *= m;
     a_ii[i] = -params.dt * params.dt * (dot(d, d) + m * m * g) / (rhoi * rhoi);
     return si;
+}
+
+// Adds to sums = (Σ (v*_i − v*_j)·∇W_ij, Σ ∇W_ij, Σ |∇W_ij|²).
+fn add_source(sums: ptr<function, SourceSums>, xi: vec2<f32>, vi: vec2<f32>, j: u32, xij: vec2<f32>, h2: f32) {
+    let r2 = dot(xij, xij);
+    if (r2 < h2) {
+        let gw = grad_w(xij, sqrt(r2));
+        (*sums).div += dot(vi - v_star[j], gw);
+        (*sums).d += gw;
+        (*sums).g += dot(gw, gw);
+    }
+}
+
+struct SourceSums {
+    div: f32,
+    d: vec2<f32>,
+    g: f32,
 }
 
 // Sum of `value` over the workgroup (a fixed tree: deterministic), returned to all.
@@ -326,16 +352,27 @@ fn pressure_accel(@builtin(global_invocation_id) gid: vec3<u32>) {
     let pi_term = p[i] / (rhoi * rhoi);
     let h2 = params.support * params.support;
     var a = vec2<f32>(0.0);
-    var nb = neighbours_of(i, xi);
-    for (var j = next_neighbour(&nb); j != NB_END; j = next_neighbour(&nb)) {
-        let xij = min_image(xi - pos[j]);
-        let r2 = dot(xij, xij);
-        if (r2 < h2) {
-            let rhoj = rho[j];
-            a -= (pi_term + p[j] / (rhoj * rhoj)) * grad_w(xij, sqrt(r2));
+    let list = list_of(i);
+    if (list.y != NB_END) {
+        for (var k = list.x; k < list.y; k++) {
+            let j = nbr[k];
+            add_accel(&a, xi, pi_term, j, min_image(xi - pos[j]), h2);
+        }
+    } else {
+        var nb = cells_around(xi);
+        for (var j = next_in_cells(&nb); j != NB_END; j = next_in_cells(&nb)) {
+            add_accel(&a, xi, pi_term, j, min_image(xi - pos[j]), h2);
         }
     }
     a_p[i] = params.mass * a;
+}
+
+fn add_accel(a: ptr<function, vec2<f32>>, xi: vec2<f32>, pi_term: f32, j: u32, xij: vec2<f32>, h2: f32) {
+    let r2 = dot(xij, xij);
+    if (r2 < h2) {
+        let rhoj = rho[j];
+        *a -= (pi_term + p[j] / (rhoj * rhoj)) * grad_w(xij, sqrt(r2));
+    }
 }
 
 // (Ap)_i = Δt² Σ_j m_j (a^p_i − a^p_j)·∇W_ij (Eq. 26); ρ_err,i = ((Ap)_i − s_i)/ρ0
@@ -354,17 +391,28 @@ fn jacobi(
         let api = a_p[i];
         let h2 = params.support * params.support;
         var sum = 0.0;
-        var nb = neighbours_of(i, xi);
-        for (var j = next_neighbour(&nb); j != NB_END; j = next_neighbour(&nb)) {
-            let xij = min_image(xi - pos[j]);
-            let r2 = dot(xij, xij);
-            if (r2 < h2) {
-                sum += dot(api - a_p[j], grad_w(xij, sqrt(r2)));
+        let list = list_of(i);
+        if (list.y != NB_END) {
+            for (var k = list.x; k < list.y; k++) {
+                let j = nbr[k];
+                add_ap(&sum, xi, api, j, min_image(xi - pos[j]), h2);
+            }
+        } else {
+            var nb = cells_around(xi);
+            for (var j = next_in_cells(&nb); j != NB_END; j = next_in_cells(&nb)) {
+                add_ap(&sum, xi, api, j, min_image(xi - pos[j]), h2);
             }
         }
         err = relax(i, params.dt * params.dt * params.mass * sum);
     }
     store_partial(lid.x, wid.x, err);
+}
+
+fn add_ap(sum: ptr<function, f32>, xi: vec2<f32>, api: vec2<f32>, j: u32, xij: vec2<f32>, h2: f32) {
+    let r2 = dot(xij, xij);
+    if (r2 < h2) {
+        *sum += dot(api - a_p[j], grad_w(xij, sqrt(r2)));
+    }
 }
 
 // The first iteration from p⁰ = 0 (Algorithm 1, line 4; not under a warm start): every
@@ -438,27 +486,50 @@ fn shift_particles(@builtin(global_invocation_id) gid: vec3<u32>) {
     let vi = vel[i];
     let h2 = params.support * params.support;
     var grad_c = vec2<f32>(0.0);
-    var nb = neighbours_of(i, xi);
-    for (var j = next_neighbour(&nb); j != NB_END; j = next_neighbour(&nb)) {
-        let xij = min_image(xi - pos[j]);
-        let r2 = dot(xij, xij);
-        if (r2 < h2 && j != i) {
-            let r = sqrt(r2);
-            let f = kernel_w(r) / remedy.w_dx;
-            grad_c += (1.0 + remedy.r * pow(f, remedy.n)) / rho[j] * grad_w(xij, r);
+    let list = list_of(i);
+    if (list.y != NB_END) {
+        for (var k = list.x; k < list.y; k++) {
+            let j = nbr[k];
+            add_concentration(&grad_c, i, xi, j, min_image(xi - pos[j]), h2);
+        }
+    } else {
+        var nb = cells_around(xi);
+        for (var j = next_in_cells(&nb); j != NB_END; j = next_in_cells(&nb)) {
+            add_concentration(&grad_c, i, xi, j, min_image(xi - pos[j]), h2);
         }
     }
     let dr = -remedy.a * params.h * remedy.u * params.dt * params.mass * grad_c;
     var dv = vec2<f32>(0.0);
-    nb = neighbours_of(i, xi);
-    for (var j = next_neighbour(&nb); j != NB_END; j = next_neighbour(&nb)) {
-        let xij = min_image(xi - pos[j]);
-        let r2 = dot(xij, xij);
-        if (r2 < h2 && j != i) {
-            dv += (vel[j] - vi) * (dot(grad_w(xij, sqrt(r2)), dr) / rho[j]);
+    if (list.y != NB_END) {
+        for (var k = list.x; k < list.y; k++) {
+            let j = nbr[k];
+            add_velocity_carry(&dv, i, xi, vi, dr, j, min_image(xi - pos[j]), h2);
+        }
+    } else {
+        var nb = cells_around(xi);
+        for (var j = next_in_cells(&nb); j != NB_END; j = next_in_cells(&nb)) {
+            add_velocity_carry(&dv, i, xi, vi, dr, j, min_image(xi - pos[j]), h2);
         }
     }
     shift[i] = vec4<f32>(dr, params.mass * dv);
+}
+
+// Adds (1 + R (W_ij/W(Δx))^n) ∇W_ij / ρ_j, the summand of δr_i.
+fn add_concentration(grad_c: ptr<function, vec2<f32>>, i: u32, xi: vec2<f32>, j: u32, xij: vec2<f32>, h2: f32) {
+    let r2 = dot(xij, xij);
+    if (r2 < h2 && j != i) {
+        let r = sqrt(r2);
+        let f = kernel_w(r) / remedy.w_dx;
+        *grad_c += (1.0 + remedy.r * pow(f, remedy.n)) / rho[j] * grad_w(xij, r);
+    }
+}
+
+// Adds (v_j − v_i) (∇W_ij · δr_i) / ρ_j, the summand of δv_i.
+fn add_velocity_carry(dv: ptr<function, vec2<f32>>, i: u32, xi: vec2<f32>, vi: vec2<f32>, dr: vec2<f32>, j: u32, xij: vec2<f32>, h2: f32) {
+    let r2 = dot(xij, xij);
+    if (r2 < h2 && j != i) {
+        *dv += (vel[j] - vi) * (dot(grad_w(xij, sqrt(r2)), dr) / rho[j]);
+    }
 }
 
 // Remeshing (Koumoutsakos 1997; Chaniotis et al. 2002): particle k goes back to lattice

@@ -176,7 +176,7 @@ fn warm_started_substep_matches_the_reference() {
 }
 
 /// The neighbour lists hold 31 neighbours per particle; a particle with more walks the
-/// 3×3 cells instead (shaders/iisph.wgsl, `neighbours_of`). A clump (the particles within
+/// 3×3 cells instead (shaders/iisph.wgsl, `list_of`, `cells_around`). A clump (the particles within
 /// 4 dx of the centre pulled in to 0.55 of their distance) has both kinds side by side:
 /// one substep still matches the f64 reference.
 #[test]
