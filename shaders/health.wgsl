@@ -1,8 +1,9 @@
 // health.wgsl — the per-substep health check (after common.wgsl; see src/sim/health.rs):
 // after each substep, counts the particles whose position, velocity, pressure or density
 // is not finite, and sums the momentum Σ m v and kinetic energy Σ ½ m |v|² and takes the
-// largest finite speed. `health_partials` reduces each workgroup in a fixed tree;
-// `health_finalize` (one workgroup) sums the partials in a fixed order and appends the
+// largest finite speed, in one workgroup (`health_row`: invocation t takes particles t,
+// t + WG, … in turn, then a fixed tree combines the WG results; no pass over all
+// particles with a barrier, which lavapipe runs as one fibre per 8 lanes) and appends the
 // row to `rows` at `counter.next_slot` (reset by the host before each frame). Integer
 // counts and fixed-order sums: the rows are deterministic. No CPU round trip: the rows are
 // copied out with the frame's solver statistics.
@@ -28,7 +29,6 @@ struct Counter {
 @group(0) @binding(2) var<storage, read_write> vel: array<vec2<f32>>;
 @group(0) @binding(3) var<storage, read_write> rho: array<f32>;
 @group(0) @binding(4) var<storage, read_write> p: array<f32>;
-@group(0) @binding(5) var<storage, read_write> partials: array<HealthRow>;
 @group(0) @binding(6) var<storage, read_write> rows: array<HealthRow>;
 @group(0) @binding(7) var<storage, read_write> counter: Counter;
 
@@ -61,44 +61,23 @@ fn row_of(c: vec4<u32>, f: vec4<f32>) -> HealthRow {
 }
 
 @compute @workgroup_size(WG)
-fn health_partials(
-    @builtin(global_invocation_id) gid: vec3<u32>,
-    @builtin(local_invocation_id) lid: vec3<u32>,
-    @builtin(workgroup_id) wid: vec3<u32>,
-) {
-    let i = gid.x;
+fn health_row(@builtin(local_invocation_id) lid: vec3<u32>) {
+    let t = lid.x;
+    let m = params.mass;
     var c = vec4<u32>(0u);
     var f = vec4<f32>(0.0);
-    if (i < params.n) {
+    for (var i = t; i < params.n; i += WG) {
         let x = pos[i];
         let v = vel[i];
-        c = vec4<u32>(
+        c += vec4<u32>(
             u32(non_finite(x.x) || non_finite(x.y)),
             u32(non_finite(v.x) || non_finite(v.y)),
             u32(non_finite(p[i])),
             u32(non_finite(rho[i])),
         );
-        let m = params.mass;
         let v2 = dot(v, v);
         let speed = sqrt(v2);
-        f = vec4<f32>(m * v, select(speed, 0.0, non_finite(speed)), 0.5 * m * v2);
-    }
-    reduce(lid.x, c, f);
-    if (lid.x == 0u) {
-        partials[wid.x] = row_of(wg_count[0], wg_sum[0]);
-    }
-}
-
-@compute @workgroup_size(WG)
-fn health_finalize(@builtin(local_invocation_id) lid: vec3<u32>) {
-    let t = lid.x;
-    let groups = (params.n + WG - 1u) / WG;
-    var c = vec4<u32>(0u);
-    var f = vec4<f32>(0.0);
-    for (var k = t; k < groups; k += WG) {
-        let r = partials[k];
-        c += vec4<u32>(r.bad_pos, r.bad_vel, r.bad_p, r.bad_rho);
-        f = vec4<f32>(f.xy + r.momentum, max(f.z, r.max_speed), f.w + r.kinetic);
+        f = vec4<f32>(f.xy + m * v, max(f.z, select(speed, 0.0, non_finite(speed))), f.w + 0.5 * m * v2);
     }
     reduce(t, c, f);
     if (t == 0u) {

@@ -29,7 +29,10 @@ struct Stat {
 @group(0) @binding(7) var<storage, read_write> a_ii: array<f32>;
 @group(0) @binding(8) var<storage, read_write> p: array<f32>;
 @group(0) @binding(9) var<storage, read_write> a_p: array<vec2<f32>>;
-@group(0) @binding(10) var<storage, read_write> partials: array<vec2<f32>>; // per workgroup: (sum, max)
+// |ρ_err,i| of the last Jacobi iteration (Eq. 30), summed by `finalize` for Eq. 31. The
+// particle passes have no workgroup reduction (no barrier): lavapipe runs a shader with a
+// barrier as one fibre per 8 lanes for the whole shader, which cost ≈ 15 % of a substep.
+@group(0) @binding(10) var<storage, read_write> err_abs: array<f32>;
 @group(0) @binding(11) var<storage, read_write> state: SolverState;
 @group(0) @binding(12) var<storage, read_write> indirect: array<u32, 3>;
 // Indirect arguments of iteration l's `finalize` (16-byte entries): zero workgroups until
@@ -204,23 +207,14 @@ fn add_viscosity(a: ptr<function, vec2<f32>>, i: u32, xi: vec2<f32>, vi: vec2<f3
 // diagonal a_ii (Eq. 29, as the coefficient of p_i in Eq. 26):
 // a_ii = −Δt² (D_i·D_i + m_i G_i)/ρ_i², D_i = Σ_j m_j ∇W_ij, G_i = Σ_j m_j |∇W_ij|².
 @compute @workgroup_size(WG)
-fn source(
-    @builtin(global_invocation_id) gid: vec3<u32>,
-    @builtin(local_invocation_id) lid: vec3<u32>,
-    @builtin(workgroup_id) wid: vec3<u32>,
-) {
+fn source(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
-    var si = 0.0;
     if (i < params.n) {
-        si = source_and_diagonal(i);
-    }
-    let total = workgroup_sum(lid.x, si);
-    if (lid.x == 0u) {
-        partials[wid.x] = vec2<f32>(total, 0.0);
+        source_and_diagonal(i);
     }
 }
 
-fn source_and_diagonal(i: u32) -> f32 {
+fn source_and_diagonal(i: u32) {
     let xi = pos[i];
     let vi = v_star[i];
     let h2 = params.support * params.support;
@@ -246,7 +240,6 @@ fn source_and_diagonal(i: u32) -> f32 {
     s[i] = si;
     d *= m;
     a_ii[i] = -params.dt * params.dt * (dot(d, d) + m * m * g) / (rhoi * rhoi);
-    return si;
 }
 
 // Adds to sums = (Σ (v*_i − v*_j)·∇W_ij, Σ ∇W_ij, Σ |∇W_ij|²).
@@ -266,12 +259,6 @@ struct SourceSums {
     g: f32,
 }
 
-// Sum of `value` over the workgroup (a fixed tree: deterministic), returned to all.
-// Every invocation of the workgroup must call it.
-fn workgroup_sum(t: u32, value: f32) -> f32 {
-    return workgroup_reduce(t, vec2<f32>(value, 0.0)).x;
-}
-
 // (Σ x, max y) over the workgroup, by a fixed tree; returned to all invocations.
 fn workgroup_reduce(t: u32, value: vec2<f32>) -> vec2<f32> {
     wg_sum[t] = value.x;
@@ -289,21 +276,32 @@ fn workgroup_reduce(t: u32, value: vec2<f32>) -> vec2<f32> {
     return result;
 }
 
-// (Σ sums, max maxima) of the per-workgroup partials in a fixed order, by one workgroup.
-fn reduce_partials(t: u32) -> vec2<f32> {
+// Σ_i s_i over all particles by one workgroup, in a fixed order (deterministic):
+// invocation t sums s_t, s_{t+WG}, … in turn, then the tree sums the WG results.
+fn sum_source(t: u32) -> f32 {
+    var acc = 0.0;
+    for (var i = t; i < params.n; i += WG) {
+        acc += s[i];
+    }
+    return workgroup_reduce(t, vec2<f32>(acc, 0.0)).x;
+}
+
+// (Σ_i |ρ_err,i|, max_i |ρ_err,i|) over all particles, by one workgroup, in the order
+// of `sum_source`.
+fn reduce_errors(t: u32) -> vec2<f32> {
     var acc = vec2<f32>(0.0);
-    for (var k = t; k < workgroups_for_particles(); k += WG) {
-        let q = partials[k];
-        acc = vec2<f32>(acc.x + q.x, max(acc.y, q.y));
+    for (var i = t; i < params.n; i += WG) {
+        let e = err_abs[i];
+        acc = vec2<f32>(acc.x + e, max(acc.y, e));
     }
     return workgroup_reduce(t, acc);
 }
 
 // Resets the solver state for this substep, arms the indirect dispatch of the loop and
-// records the box mean of s_i (from the partials of `source`).
+// records the box mean of s_i.
 @compute @workgroup_size(WG)
 fn solver_begin(@builtin(local_invocation_id) lid: vec3<u32>) {
-    let total = reduce_partials(lid.x).x;
+    let total = sum_source(lid.x);
     // Only iteration 0 always works (its a^p pass may not run: `jacobi_first`); the
     // others' finalize is armed by their a^p pass.
     for (var l = lid.x; l < params.max_iterations; l += WG) {
@@ -376,16 +374,11 @@ fn add_accel(a: ptr<function, vec2<f32>>, xi: vec2<f32>, pi_term: f32, j: u32, x
 }
 
 // (Ap)_i = Δt² Σ_j m_j (a^p_i − a^p_j)·∇W_ij (Eq. 26); ρ_err,i = ((Ap)_i − s_i)/ρ0
-// (Eq. 30) summed per workgroup for Eq. 31; relaxed Jacobi p ← p + ω (s_i − (Ap)_i)/a_ii
+// (Eq. 30) stored for Eq. 31 (`finalize`); relaxed Jacobi p ← p + ω (s_i − (Ap)_i)/a_ii
 // (Eq. 28). Only p_i is written, and only a^p is read from neighbours, so p updates in place.
 @compute @workgroup_size(WG)
-fn jacobi(
-    @builtin(global_invocation_id) gid: vec3<u32>,
-    @builtin(local_invocation_id) lid: vec3<u32>,
-    @builtin(workgroup_id) wid: vec3<u32>,
-) {
+fn jacobi(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
-    var err = 0.0;
     if (i < params.n) {
         let xi = pos[i];
         let api = a_p[i];
@@ -403,9 +396,8 @@ fn jacobi(
                 add_ap(&sum, xi, api, j, min_image(xi - pos[j]), h2);
             }
         }
-        err = relax(i, params.dt * params.dt * params.mass * sum);
+        relax(i, params.dt * params.dt * params.mass * sum);
     }
-    store_partial(lid.x, wid.x, err);
 }
 
 fn add_ap(sum: ptr<function, f32>, xi: vec2<f32>, api: vec2<f32>, j: u32, xij: vec2<f32>, h2: f32) {
@@ -420,43 +412,29 @@ fn add_ap(sum: ptr<function, f32>, xi: vec2<f32>, api: vec2<f32>, j: u32, xij: v
 // the iteration needs no neighbours: the `jacobi` update with (Ap)_i = 0, bit for bit what
 // `pressure_accel` and `jacobi` give, for two neighbour passes fewer per substep.
 @compute @workgroup_size(WG)
-fn jacobi_first(
-    @builtin(global_invocation_id) gid: vec3<u32>,
-    @builtin(local_invocation_id) lid: vec3<u32>,
-    @builtin(workgroup_id) wid: vec3<u32>,
-) {
+fn jacobi_first(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
-    var err = 0.0;
     if (i < params.n) {
-        err = relax(i, 0.0);
+        relax(i, 0.0);
     }
-    store_partial(lid.x, wid.x, err);
 }
 
-// The update of Eq. 28 of particle i given (Ap)_i = ap; returns |ρ_err,i| (Eq. 30).
-fn relax(i: u32, ap: f32) -> f32 {
+// The update of Eq. 28 of particle i given (Ap)_i = ap, and its |ρ_err,i| (Eq. 30).
+fn relax(i: u32, ap: f32) {
     let si = s[i];
     let aii = a_ii[i];
     if (abs(aii) > 1e-30) {
         p[i] = p[i] + params.omega * (si - ap) / aii;
     }
-    return abs(ap - si) / params.rho0;
+    err_abs[i] = abs(ap - si) / params.rho0;
 }
 
-// The workgroup's (Σ, max) of the errors, for `finalize`. Every invocation must call it.
-fn store_partial(t: u32, group: u32, err: f32) {
-    let total = workgroup_reduce(t, vec2<f32>(err, err));
-    if (t == 0u) {
-        partials[group] = total;
-    }
-}
-
-// Sums the per-workgroup errors in a fixed order (deterministic), applies the stop
+// Sums the particles' errors in a fixed order (deterministic), applies the stop
 // criterion (Algorithm 1, line 16; at least min_iterations, at most max_iterations) and,
 // once it holds, sets the indirect workgroup count of the remaining iterations to zero.
 @compute @workgroup_size(WG)
 fn finalize(@builtin(local_invocation_id) lid: vec3<u32>) {
-    let total = reduce_partials(lid.x);
+    let total = reduce_errors(lid.x);
     if (lid.x == 0u && state.converged == 0u) {
         let avg = total.x / f32(params.n);
         let l = state.iterations + 1u;

@@ -11,7 +11,6 @@ use crate::gpu::shader::module_with_common;
 use crate::gpu::util::{bind_group, compute_pipeline, storage};
 use crate::sim::particles::ParticleBuffers;
 use crate::sim::step::SubstepStat;
-use crate::sim::workgroups;
 
 /// Bytes of `struct HealthRow` in health.wgsl.
 pub const HEALTH_BYTES: u64 = 32;
@@ -209,21 +208,17 @@ fn short(x: f64) -> String {
     }
 }
 
-/// The health passes and their buffers.
+/// The health pass (one workgroup) and its buffers.
 pub struct HealthCheck {
-    partials_pipeline: wgpu::ComputePipeline,
-    finalize_pipeline: wgpu::ComputePipeline,
+    pipeline: wgpu::ComputePipeline,
     /// Per parity b of the substep: bindings to the state it leaves (set 1 − b).
-    partials_binds: [wgpu::BindGroup; 2],
-    finalize_bind: wgpu::BindGroup,
+    binds: [wgpu::BindGroup; 2],
     /// One `HealthRow` per substep of a frame.
     pub rows: wgpu::Buffer,
     /// `next_slot` (u32) and padding: reset to 0 by `reset`.
     counter: wgpu::Buffer,
     /// By frame parity, so one frame's rows can be read while the next frame runs.
     staging: [wgpu::Buffer; 2],
-    _partials: wgpu::Buffer,
-    n: u32,
     slots: u32,
 }
 
@@ -231,13 +226,11 @@ impl HealthCheck {
     /// `slots`: substeps per frame (rows kept between two `reset`s).
     pub fn new(
         device: &wgpu::Device,
-        n: u32,
         params: &wgpu::Buffer,
         particles: &ParticleBuffers,
         slots: u32,
     ) -> HealthCheck {
         let module = module_with_common(device, "health.wgsl", include_str!("../../shaders/health.wgsl"));
-        let partials = storage(device, "health partials", HEALTH_BYTES * workgroups(n) as u64);
         let rows = storage(device, "health rows", HEALTH_BYTES * slots.max(1) as u64);
         let counter = storage(device, "health counter", 16);
         let staging = [0, 1].map(|_| {
@@ -248,35 +241,25 @@ impl HealthCheck {
                 mapped_at_creation: false,
             })
         });
-        let partials_pipeline = compute_pipeline(device, &module, "health_partials");
-        let finalize_pipeline = compute_pipeline(device, &module, "health_finalize");
-        let partials_binds = [0usize, 1].map(|b| {
+        let pipeline = compute_pipeline(device, &module, "health_row");
+        let binds = [0usize, 1].map(|b| {
             let cur = &particles.sets[1 - b];
             bind_group(
                 device,
-                &partials_pipeline,
-                "health_partials",
-                &[(0, params), (1, &cur.pos), (2, &cur.vel), (3, &particles.rho), (4, &cur.p), (5, &partials)],
+                &pipeline,
+                "health_row",
+                &[
+                    (0, params),
+                    (1, &cur.pos),
+                    (2, &cur.vel),
+                    (3, &particles.rho),
+                    (4, &cur.p),
+                    (6, &rows),
+                    (7, &counter),
+                ],
             )
         });
-        let finalize_bind = bind_group(
-            device,
-            &finalize_pipeline,
-            "health_finalize",
-            &[(0, params), (5, &partials), (6, &rows), (7, &counter)],
-        );
-        HealthCheck {
-            partials_pipeline,
-            finalize_pipeline,
-            partials_binds,
-            finalize_bind,
-            rows,
-            counter,
-            staging,
-            _partials: partials,
-            n,
-            slots,
-        }
+        HealthCheck { pipeline, binds, rows, counter, staging, slots }
     }
 
     /// Rewinds the rows (with the solver's statistics, before a frame).
@@ -286,11 +269,8 @@ impl HealthCheck {
 
     /// Records the check of the state a substep of parity `b` left.
     pub fn encode(&self, pass: &mut wgpu::ComputePass<'_>, b: usize) {
-        pass.set_pipeline(&self.partials_pipeline);
-        pass.set_bind_group(0, &self.partials_binds[b], &[]);
-        pass.dispatch_workgroups(workgroups(self.n), 1, 1);
-        pass.set_pipeline(&self.finalize_pipeline);
-        pass.set_bind_group(0, &self.finalize_bind, &[]);
+        pass.set_pipeline(&self.pipeline);
+        pass.set_bind_group(0, &self.binds[b], &[]);
         pass.dispatch_workgroups(1, 1, 1);
     }
 

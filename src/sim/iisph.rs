@@ -3,7 +3,9 @@
 //! it: they visit only the ~21 particles within the support instead of the ~61 in the
 //! 3×3 cells, with the same sums in the same order), v* with Morris viscosity, s_i and
 //! a_ii, then the relaxed Jacobi loop — a^p (Eq. 24), (Ap)_i and the update (Eq. 26, 28)
-//! with the per-workgroup error of Eq. 30 — whose average (Eq. 31) is reduced on the GPU.
+//! with the per-particle error of Eq. 30 — whose average (Eq. 31) one workgroup reduces
+//! on the GPU (the particle passes have no barrier: lavapipe runs a shader with one as a
+//! fibre per 8 lanes throughout).
 //! From p⁰ = 0 the first iteration has a^p = (Ap)_i = 0 exactly and needs no neighbours
 //! (`Stage::JacobiFirst`).
 //! Up to `max_iterations` iterations are recorded (frames record an adaptive cap and are
@@ -28,7 +30,8 @@ pub enum Stage {
     Predict,
     /// s_i and a_ii.
     Source,
-    /// One workgroup: the box mean of s_i, the indirect size of the loop.
+    /// One workgroup: the box mean of s_i (summed over the particles), the indirect size
+    /// of the loop.
     Begin,
     /// a^p of one Jacobi iteration (indirect: zero workgroups once converged).
     Accel,
@@ -78,7 +81,8 @@ pub struct IisphSolver {
     pub stats: wgpu::Buffer,
     /// SolverState: iterations, converged, avg_err, slot, next_slot.
     pub state: wgpu::Buffer,
-    _partials: wgpu::Buffer,
+    /// |ρ_err,i| of the last iteration, per particle (summed by `finalize`).
+    _err_abs: wgpu::Buffer,
     /// Per particle `nb_row` u32: the neighbour count (or `NB_END`: walk the cells),
     /// then the neighbour indices in cell order (built by `density`).
     _nbr: wgpu::Buffer,
@@ -104,7 +108,7 @@ impl IisphSolver {
         cfg: &SimConfig,
     ) -> IisphSolver {
         let module = module_with_common(device, "iisph.wgsl", include_str!("../../shaders/iisph.wgsl"));
-        let partials = storage(device, "partials", 8 * workgroups(p.n) as u64);
+        let err_abs = storage(device, "density errors", 4 * u64::from(p.n));
         let nbr = storage(device, "neighbour lists", 4 * u64::from(p.n) * u64::from(p.nb_row));
         let shift = storage(device, "shift", 16 * p.n as u64);
         let remedy = wgpu::util::DeviceExt::create_buffer_init(
@@ -160,7 +164,7 @@ impl IisphSolver {
                             7 => &pb.a_ii,
                             8 => &cur.p,
                             9 => &pb.a_p,
-                            10 => &partials,
+                            10 => &err_abs,
                             11 => &state,
                             12 => &indirect,
                             13 => &stats,
@@ -184,8 +188,8 @@ impl IisphSolver {
         IisphSolver {
             density: make("density", &[0, 1, 3, 4, 20]),
             predict: make("predict", &[0, 1, 2, 3, 4, 5, 8, 20]),
-            source: make("source", &[0, 1, 3, 4, 5, 6, 7, 10, 20]),
-            begin: make("solver_begin", &[0, 10, 11, 12, 21]),
+            source: make("source", &[0, 1, 3, 4, 5, 6, 7, 20]),
+            begin: make("solver_begin", &[0, 6, 11, 12, 21]),
             center: make("center_source", &[0, 6, 11]),
             accel: make("pressure_accel", &[0, 1, 3, 4, 8, 9, 11, 20, 21]),
             jacobi: make("jacobi", &[0, 1, 3, 6, 7, 8, 9, 10, 20]),
@@ -199,7 +203,7 @@ impl IisphSolver {
             fin_indirect,
             stats,
             state,
-            _partials: partials,
+            _err_abs: err_abs,
             _nbr: nbr,
             _shift: (shift, remedy),
             n: p.n,
