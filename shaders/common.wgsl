@@ -33,6 +33,8 @@ struct Params {
 @group(0) @binding(0) var<uniform> params: Params;
 
 const WG: u32 = 256u;
+// SWG, the invocations of the one-workgroup reductions over all particles (solver_begin,
+// finalize, health_row), is prepended per adapter (src/gpu/shader.rs).
 
 // Cubic spline (Monaghan 1992), q = r/h, support 2h.
 fn kernel_w(r: f32) -> f32 {

@@ -2,7 +2,7 @@
 // after each substep, counts the particles whose position, velocity, pressure or density
 // is not finite, and sums the momentum Σ m v and kinetic energy Σ ½ m |v|² and takes the
 // largest finite speed, in one workgroup (`health_row`: invocation t takes particles t,
-// t + WG, … in turn, then a fixed tree combines the WG results; no pass over all
+// t + SWG, … in turn, then a fixed tree combines the SWG results; no pass over all
 // particles with a barrier, which lavapipe runs as one fibre per 8 lanes) and appends the
 // row to `rows` at `counter.next_slot` (reset by the host before each frame). Integer
 // counts and fixed-order sums: the rows are deterministic. No CPU round trip: the rows are
@@ -32,8 +32,8 @@ struct Counter {
 @group(0) @binding(6) var<storage, read_write> rows: array<HealthRow>;
 @group(0) @binding(7) var<storage, read_write> counter: Counter;
 
-var<workgroup> wg_count: array<vec4<u32>, WG>;
-var<workgroup> wg_sum: array<vec4<f32>, WG>; // momentum.xy, max speed, kinetic energy
+var<workgroup> wg_count: array<vec4<u32>, SWG>;
+var<workgroup> wg_sum: array<vec4<f32>, SWG>; // momentum.xy, max speed, kinetic energy
 
 // Infinity or NaN, by the exponent bits (comparisons such as x != x may be folded away).
 fn non_finite(x: f32) -> bool {
@@ -45,7 +45,7 @@ fn reduce(t: u32, c: vec4<u32>, f: vec4<f32>) {
     wg_count[t] = c;
     wg_sum[t] = f;
     workgroupBarrier();
-    for (var stride = WG / 2u; stride > 0u; stride >>= 1u) {
+    for (var stride = SWG / 2u; stride > 0u; stride >>= 1u) {
         if (t < stride) {
             wg_count[t] += wg_count[t + stride];
             let a = wg_sum[t];
@@ -60,13 +60,13 @@ fn row_of(c: vec4<u32>, f: vec4<f32>) -> HealthRow {
     return HealthRow(c.x, c.y, c.z, c.w, f.xy, f.z, f.w);
 }
 
-@compute @workgroup_size(WG)
+@compute @workgroup_size(SWG)
 fn health_row(@builtin(local_invocation_id) lid: vec3<u32>) {
     let t = lid.x;
     let m = params.mass;
     var c = vec4<u32>(0u);
     var f = vec4<f32>(0.0);
-    for (var i = t; i < params.n; i += WG) {
+    for (var i = t; i < params.n; i += SWG) {
         let x = pos[i];
         let v = vel[i];
         c += vec4<u32>(

@@ -120,8 +120,8 @@ fn next_in_cells(it: ptr<function, Cells>) -> u32 {
     return j;
 }
 
-var<workgroup> wg_sum: array<f32, WG>;
-var<workgroup> wg_max: array<f32, WG>;
+var<workgroup> wg_sum: array<f32, SWG>;
+var<workgroup> wg_max: array<f32, SWG>;
 
 fn workgroups_for_particles() -> u32 {
     return (params.n + WG - 1u) / WG;
@@ -264,7 +264,7 @@ fn workgroup_reduce(t: u32, value: vec2<f32>) -> vec2<f32> {
     wg_sum[t] = value.x;
     wg_max[t] = value.y;
     workgroupBarrier();
-    for (var stride = WG / 2u; stride > 0u; stride >>= 1u) {
+    for (var stride = SWG / 2u; stride > 0u; stride >>= 1u) {
         if (t < stride) {
             wg_sum[t] += wg_sum[t + stride];
             wg_max[t] = max(wg_max[t], wg_max[t + stride]);
@@ -277,10 +277,10 @@ fn workgroup_reduce(t: u32, value: vec2<f32>) -> vec2<f32> {
 }
 
 // Σ_i s_i over all particles by one workgroup, in a fixed order (deterministic):
-// invocation t sums s_t, s_{t+WG}, … in turn, then the tree sums the WG results.
+// invocation t sums s_t, s_{t+SWG}, … in turn, then the tree sums the SWG results.
 fn sum_source(t: u32) -> f32 {
     var acc = 0.0;
-    for (var i = t; i < params.n; i += WG) {
+    for (var i = t; i < params.n; i += SWG) {
         acc += s[i];
     }
     return workgroup_reduce(t, vec2<f32>(acc, 0.0)).x;
@@ -290,7 +290,7 @@ fn sum_source(t: u32) -> f32 {
 // of `sum_source`.
 fn reduce_errors(t: u32) -> vec2<f32> {
     var acc = vec2<f32>(0.0);
-    for (var i = t; i < params.n; i += WG) {
+    for (var i = t; i < params.n; i += SWG) {
         let e = err_abs[i];
         acc = vec2<f32>(acc.x + e, max(acc.y, e));
     }
@@ -299,12 +299,12 @@ fn reduce_errors(t: u32) -> vec2<f32> {
 
 // Resets the solver state for this substep, arms the indirect dispatch of the loop and
 // records the box mean of s_i.
-@compute @workgroup_size(WG)
+@compute @workgroup_size(SWG)
 fn solver_begin(@builtin(local_invocation_id) lid: vec3<u32>) {
     let total = sum_source(lid.x);
     // Only iteration 0 always works (its a^p pass may not run: `jacobi_first`); the
     // others' finalize is armed by their a^p pass.
-    for (var l = lid.x; l < params.max_iterations; l += WG) {
+    for (var l = lid.x; l < params.max_iterations; l += SWG) {
         fin_indirect[l] = vec4<u32>(select(0u, 1u, l == 0u), 1u, 1u, 0u);
     }
     if (lid.x != 0u) {
@@ -432,7 +432,7 @@ fn relax(i: u32, ap: f32) {
 // Sums the particles' errors in a fixed order (deterministic), applies the stop
 // criterion (Algorithm 1, line 16; at least min_iterations, at most max_iterations) and,
 // once it holds, sets the indirect workgroup count of the remaining iterations to zero.
-@compute @workgroup_size(WG)
+@compute @workgroup_size(SWG)
 fn finalize(@builtin(local_invocation_id) lid: vec3<u32>) {
     let total = reduce_errors(lid.x);
     if (lid.x == 0u && state.converged == 0u) {

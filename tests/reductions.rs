@@ -28,7 +28,8 @@ fn health_row_and_source_mean_match_the_cpu_sums() {
     let (pos, vel) = sim.current_buffers();
     let p = sim.pressure_buffer(sim.current_set());
     let parts = read_buffers(&gpu.device, &gpu.queue, &[pos, vel, p, &sim.particles.rho]);
-    let (x, v, p, rho) = (floats(&parts[0], 2 * n), floats(&parts[1], 2 * n), floats(&parts[2], n), floats(&parts[3], n));
+    let (x, v, p, rho) =
+        (floats(&parts[0], 2 * n), floats(&parts[1], 2 * n), floats(&parts[2], n), floats(&parts[3], n));
     let m = cfg.mass;
     let (mut momentum, mut kinetic, mut top, mut scale) = ([0.0f64; 2], 0.0f64, 0.0f64, 0.0f64);
     for i in 0..n {

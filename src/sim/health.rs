@@ -224,12 +224,7 @@ pub struct HealthCheck {
 
 impl HealthCheck {
     /// `slots`: substeps per frame (rows kept between two `reset`s).
-    pub fn new(
-        device: &wgpu::Device,
-        params: &wgpu::Buffer,
-        particles: &ParticleBuffers,
-        slots: u32,
-    ) -> HealthCheck {
+    pub fn new(device: &wgpu::Device, params: &wgpu::Buffer, particles: &ParticleBuffers, slots: u32) -> HealthCheck {
         let module = module_with_common(device, "health.wgsl", include_str!("../../shaders/health.wgsl"));
         let rows = storage(device, "health rows", HEALTH_BYTES * slots.max(1) as u64);
         let counter = storage(device, "health counter", 16);
