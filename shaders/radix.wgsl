@@ -22,9 +22,9 @@ struct Stage {
 @group(0) @binding(3) var<storage, read_write> hist: array<u32>; // RADIX × tiles, digit-major
 @group(0) @binding(4) var<uniform> stage: Stage;
 
-const RADIX_BITS: u32 = 4u;
-const RADIX: u32 = 16u;       // 1 << RADIX_BITS
-const HALF: u32 = 8u;         // RADIX / 2: digits per 16-bit half of a counter word
+// RADIX_BITS, the key bits per pass, is prepended by src/sim/radix.rs (6, or 4 on GL).
+const RADIX: u32 = 1u << RADIX_BITS;
+const HALF: u32 = RADIX / 2u; // digits per 16-bit half of a counter word
 const RWG: u32 = 64u;         // threads per workgroup
 const PER_THREAD: u32 = 16u;
 const TILE: u32 = 1024u;      // RWG · PER_THREAD (≤ 65535: a count fits 16 bits)
@@ -35,7 +35,7 @@ fn digit(key: u32) -> u32 {
 
 // Per-thread digit counters, two 16-bit halves per word: word (d mod HALF) · RWG + t holds
 // thread t's count of digit d in half d / HALF.
-var<workgroup> ranks: array<u32, 512>; // HALF · RWG
+var<workgroup> ranks: array<u32, HALF * RWG>;
 
 // hist[d · tiles + tile] = pairs of the tile whose digit is d: each thread counts its own
 // pairs into its own counters (`ranks`, below), then thread d sums digit d's column.

@@ -207,8 +207,8 @@ struct SimArgs {
     /// agrees to f32 rounding (the neighbours are summed in another order).
     #[arg(long, value_enum, default_value_t = NeighborMethod::DEFAULT)]
     neighbors: NeighborMethod,
-    /// Sort of the (cell, particle) pairs: `bitonic` (paper §7.3) or `radix` (LSD, 4-bit digits,
-    /// stable). Both give the same order. `iisph bench --neighbors` measures them.
+    /// Sort of the (cell, particle) pairs: `bitonic` (paper §7.3) or `radix` (LSD, 6-bit digits,
+    /// 4-bit on GL; stable). Both give the same order. `iisph bench --neighbors` measures them.
     #[arg(long, value_enum, default_value_t = SortMethod::DEFAULT)]
     sort: SortMethod,
 }

@@ -1,6 +1,7 @@
 //! Every WGSL file in shaders/ compiles and validates on the test adapter (with the
 //! preludes the program prepends: common.wgsl to simulation shaders, colormap.wgsl to the
-//! ones that colour discs), and every compute entry point builds a pipeline.
+//! ones that colour discs, the digit width to radix.wgsl), and every compute entry point
+//! builds a pipeline.
 mod common;
 
 use iisph::gpu::shader::{module, module_with_common, COLORMAP};
@@ -34,6 +35,9 @@ fn every_shader_module_compiles_and_every_compute_entry_point_builds() {
     for (name, source, common, colormap) in SHADERS {
         let scope = gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let source = if *colormap { format!("{COLORMAP}\n{source}") } else { source.to_string() };
+        // radix.wgsl is given its digit width.
+        let bits = iisph::sim::radix::digit_bits(gpu.device.adapter_info().backend);
+        let source = if *name == "radix.wgsl" { iisph::sim::radix::source(bits) } else { source };
         let m =
             if *common { module_with_common(&gpu.device, name, &source) } else { module(&gpu.device, name, &source) };
         // Every `@compute` entry point of the file.

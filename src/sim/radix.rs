@@ -1,7 +1,7 @@
 //! LSD radix sort of (key, index) pairs on the GPU (shaders/radix.wgsl), the faster
-//! deterministic alternative to the bitonic sort: 4-bit digits, as many passes as the
-//! largest key needs (⌈bits / 4⌉), each pass a per-tile histogram, one exclusive scan and a
-//! stable scatter. Stability makes it equal to a sort by (key, index) when the pairs are
+//! deterministic alternative to the bitonic sort: 6-bit digits (4 on GL), as many passes as
+//! the largest key needs (⌈bits / 6⌉), each pass a per-tile histogram, one exclusive scan
+//! and a stable scatter. Stability makes it equal to a sort by (key, index) when the pairs are
 //! (key, i) at position i, which is how the neighbour search writes them. It sorts exactly
 //! n pairs (no padding) and ping-pongs between the caller's buffer and one of its own;
 //! `input` says where the unsorted pairs must go so that the sorted ones end in `pairs`.
@@ -9,9 +9,17 @@
 use crate::gpu::shader::module_with_common;
 use crate::gpu::util::{compute_pipeline, storage};
 
-/// Key bits per pass (`RADIX_BITS` in radix.wgsl).
-pub const RADIX_BITS: u32 = 4;
-const RADIX: u32 = 1 << RADIX_BITS;
+/// Key bits per pass (`RADIX_BITS` in radix.wgsl) on `backend`: 6, two passes instead of
+/// three for the 841 cells of 6000 particles (the build 1.9–2.3 → 1.1–1.5 ms on lavapipe's
+/// Vulkan driver); 4 on GL, whose Mesa compiler takes ≈ 87 s instead of ≈ 20 s for the
+/// 6-bit shaders on an empty shader cache. The sorted order is the same either way.
+pub fn digit_bits(backend: wgpu::Backend) -> u32 {
+    if backend == wgpu::Backend::Gl {
+        4
+    } else {
+        6
+    }
+}
 /// Pairs per tile (`TILE` in radix.wgsl).
 pub const TILE: u32 = 1024;
 const STAGE_STRIDE: u64 = 256;
@@ -21,9 +29,14 @@ pub fn key_bits(key_bound: u32) -> u32 {
     32 - key_bound.saturating_sub(1).leading_zeros()
 }
 
-/// Passes for keys in [0, key_bound).
-pub fn passes(key_bound: u32) -> u32 {
-    key_bits(key_bound).div_ceil(RADIX_BITS)
+/// radix.wgsl with `bits`-bit digits (before common.wgsl is prepended).
+pub fn source(bits: u32) -> String {
+    format!("const RADIX_BITS: u32 = {bits}u;\n{}", include_str!("../../shaders/radix.wgsl"))
+}
+
+/// Passes for keys in [0, key_bound) with `bits`-bit digits.
+pub fn passes(key_bound: u32, bits: u32) -> u32 {
+    key_bits(key_bound).div_ceil(bits)
 }
 
 struct Pass {
@@ -55,18 +68,19 @@ impl RadixSort {
         n: u32,
         key_bound: u32,
     ) -> RadixSort {
-        let module = module_with_common(device, "radix.wgsl", include_str!("../../shaders/radix.wgsl"));
+        let bits = digit_bits(device.adapter_info().backend);
+        let module = module_with_common(device, "radix.wgsl", &source(bits));
         let histogram = compute_pipeline(device, &module, "radix_histogram");
         let scan = compute_pipeline(device, &module, "radix_scan");
         let scatter = compute_pipeline(device, &module, "radix_scatter");
         let tiles = n.div_ceil(TILE).max(1);
-        let count = passes(key_bound);
+        let count = passes(key_bound, bits);
         let tmp = storage(device, "radix tmp", 8 * n as u64);
-        let hist = storage(device, "radix histogram", 4 * (RADIX * tiles) as u64);
+        let hist = storage(device, "radix histogram", 4 * ((1 << bits) * tiles) as u64);
         let mut data = vec![0u8; STAGE_STRIDE as usize * count.max(1) as usize];
         for p in 0..count as usize {
             let at = p * STAGE_STRIDE as usize;
-            data[at..at + 8].copy_from_slice(bytemuck::cast_slice(&[p as u32 * RADIX_BITS, tiles]));
+            data[at..at + 8].copy_from_slice(bytemuck::cast_slice(&[p as u32 * bits, tiles]));
         }
         let stages = wgpu::util::DeviceExt::create_buffer_init(
             device,
@@ -147,14 +161,23 @@ mod tests {
     #[test]
     fn pass_counts() {
         assert_eq!(key_bits(1), 0);
-        assert_eq!(passes(1), 0);
+        assert_eq!(passes(1, 4), 0);
         assert_eq!(key_bits(2), 1);
         assert_eq!(key_bits(16), 4);
-        assert_eq!(passes(16), 1);
+        assert_eq!(passes(16, 4), 1);
         assert_eq!(key_bits(17), 5);
-        assert_eq!(passes(17), 2);
-        assert_eq!(passes(1_000_001), 5);
+        assert_eq!(passes(17, 4), 2);
+        assert_eq!(passes(1_000_001, 4), 5);
         assert_eq!(key_bits(u32::MAX), 32);
-        assert_eq!(passes(u32::MAX), 8);
+        assert_eq!(passes(u32::MAX, 4), 8);
+        assert_eq!(passes(64, 6), 1);
+        assert_eq!(passes(65, 6), 2);
+        // 5929 particles (77², support 2.6 dx): a 29 × 29 grid, 10 bits; 10⁶: 384², 18 bits.
+        assert_eq!(passes(29 * 29, 6), 2);
+        assert_eq!(passes(29 * 29, 4), 3);
+        assert_eq!(passes(384 * 384, 6), 3);
+        assert_eq!(passes(u32::MAX, 6), 6);
+        assert_eq!(digit_bits(wgpu::Backend::Vulkan), 6);
+        assert_eq!(digit_bits(wgpu::Backend::Gl), 4);
     }
 }

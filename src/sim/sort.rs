@@ -22,7 +22,7 @@ use crate::sim::workgroups;
 pub enum SortMethod {
     /// Bitonic sort (paper §7.3), n padded to a power of two.
     Bitonic,
-    /// LSD radix sort, 4-bit digits, stable: ⌈key bits / 4⌉ passes over exactly n pairs.
+    /// LSD radix sort, 6-bit digits (4 on GL), stable: ⌈key bits / 6⌉ passes over exactly n pairs.
     Radix,
 }
 
