@@ -20,6 +20,7 @@ pub fn digit_bits(backend: wgpu::Backend) -> u32 {
         6
     }
 }
+
 /// Pairs per tile (`TILE` in radix.wgsl).
 pub const TILE: u32 = 1024;
 const STAGE_STRIDE: u64 = 256;
