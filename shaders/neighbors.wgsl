@@ -14,21 +14,18 @@
 @group(0) @binding(9) var<storage, read_write> p_src: array<f32>;
 @group(0) @binding(10) var<storage, read_write> p: array<f32>;
 
-// (key, i) for particle i, into the sort's input. The bitonic sort's padding beyond n
-// (u32::MAX pairs, which sort last and so stay in place) was written once at creation.
+// (key, i) for particle i, into the sort's input, and the emptied cell_range (one
+// dispatch over max(n, table entries): the two are independent). The bitonic sort's
+// padding beyond n (u32::MAX pairs, which sort last and so stay in place) was written
+// once at creation.
 @compute @workgroup_size(WG)
 fn cell_keys(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
-    if (i >= params.n) {
-        return;
+    if (i < table_len()) {
+        cell_range[i] = vec2<u32>(0u, 0u);
     }
-    pairs[i] = vec2<u32>(cell_key(cell_of(pos_src[i])), i);
-}
-
-@compute @workgroup_size(WG)
-fn clear_ranges(@builtin(global_invocation_id) gid: vec3<u32>) {
-    if (gid.x < table_len()) {
-        cell_range[gid.x] = vec2<u32>(0u, 0u);
+    if (i < params.n) {
+        pairs[i] = vec2<u32>(cell_key(cell_of(pos_src[i])), i);
     }
 }
 
@@ -63,7 +60,8 @@ fn reorder(@builtin(global_invocation_id) gid: vec3<u32>) {
 
 // The pressure's gather, like `reorder` (its own entry point: WebGPU allows 8 storage
 // buffers per stage). The final pressure of the last substep moves with its particle so
-// that the next substep can start its Jacobi loop from it (warm start).
+// that the next substep can start its Jacobi loop from it (warm start; from p⁰ = 0 the
+// host skips it: `predict` sets p⁰ without reading it).
 @compute @workgroup_size(WG)
 fn reorder_pressure(@builtin(global_invocation_id) gid: vec3<u32>) {
     let s = gid.x;

@@ -92,8 +92,8 @@ pub struct NeighborSearch {
     sort: PairSort,
     method: NeighborMethod,
     sort_method: SortMethod,
+    /// The keys and the emptied cell ranges, in one dispatch.
     keys: wgpu::ComputePipeline,
-    clear: wgpu::ComputePipeline,
     ranges: wgpu::ComputePipeline,
     reorder: wgpu::ComputePipeline,
     /// The pressure's gather (its own pass: WebGPU's 8 storage buffers per stage).
@@ -102,10 +102,12 @@ pub struct NeighborSearch {
     keys_bind: [wgpu::BindGroup; 2],
     reorder_bind: [wgpu::BindGroup; 2],
     reorder_p_bind: [wgpu::BindGroup; 2],
-    clear_bind: wgpu::BindGroup,
     ranges_bind: wgpu::BindGroup,
     n: u32,
     table_len: u32,
+    /// Whether the pressure moves with its particle: only a warm start reads it
+    /// (p⁰ = f·p(t − Δt)); from p⁰ = 0 `predict` overwrites it unread.
+    carry_pressure: bool,
 }
 
 impl NeighborSearch {
@@ -129,14 +131,14 @@ impl NeighborSearch {
         let cell_range = storage(device, "cell_range", 8 * table_len as u64);
         let pair_sort = PairSort::new(device, sort, params, &pairs, p, key_bound);
         let keys = compute_pipeline(device, &module, "cell_keys");
-        let clear = compute_pipeline(device, &module, "clear_ranges");
         let ranges = compute_pipeline(device, &module, "cell_ranges");
         let reorder = compute_pipeline(device, &module, "reorder");
         let reorder_p = compute_pipeline(device, &module, "reorder_pressure");
         let sets = &particles.sets;
         let unsorted = pair_sort.input(&pairs);
-        let keys_bind =
-            [0, 1].map(|b| bind_group(device, &keys, "cell_keys", &[(0, params), (1, unsorted), (3, &sets[b].pos)]));
+        let keys_bind = [0, 1].map(|b| {
+            bind_group(device, &keys, "cell_keys", &[(0, params), (1, unsorted), (2, &cell_range), (3, &sets[b].pos)])
+        });
         let reorder_bind = [0, 1].map(|b| {
             let (src, dst) = (&sets[b], &sets[1 - b]);
             bind_group(
@@ -159,7 +161,6 @@ impl NeighborSearch {
             let (src, dst) = (&sets[b], &sets[1 - b]);
             bind_group(device, &reorder_p, "reorder_pressure", &[(0, params), (1, &pairs), (9, &src.p), (10, &dst.p)])
         });
-        let clear_bind = bind_group(device, &clear, "clear_ranges", &[(0, params), (2, &cell_range)]);
         let ranges_bind = bind_group(device, &ranges, "cell_ranges", &[(0, params), (1, &pairs), (2, &cell_range)]);
         NeighborSearch {
             pairs,
@@ -168,17 +169,16 @@ impl NeighborSearch {
             method,
             sort_method: sort,
             keys,
-            clear,
             ranges,
             reorder,
             reorder_p,
             keys_bind,
             reorder_bind,
             reorder_p_bind,
-            clear_bind,
             ranges_bind,
             n: p.n,
             table_len,
+            carry_pressure: p.warm_start != 0.0,
         }
     }
 
@@ -194,11 +194,8 @@ impl NeighborSearch {
     pub fn encode_build(&self, pass: &mut wgpu::ComputePass<'_>, b: usize) {
         pass.set_pipeline(&self.keys);
         pass.set_bind_group(0, &self.keys_bind[b], &[]);
-        pass.dispatch_workgroups(workgroups(self.n), 1, 1);
+        pass.dispatch_workgroups(workgroups(self.n.max(self.table_len)), 1, 1);
         self.sort.encode(pass);
-        pass.set_pipeline(&self.clear);
-        pass.set_bind_group(0, &self.clear_bind, &[]);
-        pass.dispatch_workgroups(workgroups(self.table_len), 1, 1);
         pass.set_pipeline(&self.ranges);
         pass.set_bind_group(0, &self.ranges_bind, &[]);
         pass.dispatch_workgroups(workgroups(self.n), 1, 1);
@@ -209,9 +206,11 @@ impl NeighborSearch {
         pass.set_pipeline(&self.reorder);
         pass.set_bind_group(0, &self.reorder_bind[b], &[]);
         pass.dispatch_workgroups(workgroups(self.n), 1, 1);
-        pass.set_pipeline(&self.reorder_p);
-        pass.set_bind_group(0, &self.reorder_p_bind[b], &[]);
-        pass.dispatch_workgroups(workgroups(self.n), 1, 1);
+        if self.carry_pressure {
+            pass.set_pipeline(&self.reorder_p);
+            pass.set_bind_group(0, &self.reorder_p_bind[b], &[]);
+            pass.dispatch_workgroups(workgroups(self.n), 1, 1);
+        }
     }
 
     pub fn method(&self) -> NeighborMethod {
@@ -229,7 +228,7 @@ impl NeighborSearch {
 
     /// Dispatches per build and reorder (for reports).
     pub fn dispatches(&self) -> usize {
-        5 + self.sort.dispatches()
+        3 + usize::from(self.carry_pressure) + self.sort.dispatches()
     }
 }
 
