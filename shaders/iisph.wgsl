@@ -193,7 +193,17 @@ fn predict(@builtin(global_invocation_id) gid: vec3<u32>) {
     p[i] = params.warm_start * p[i];
 }
 
-fn add_viscosity(a: ptr<function, vec2<f32>>, i: u32, xi: vec2<f32>, vi: vec2<f32>, rhoi: f32, j: u32, xij: vec2<f32>, h2: f32) {
+// Adds j's term of the viscous acceleration a_i (x_ij = min_image(x_i − x_j)).
+fn add_viscosity(
+    a: ptr<function, vec2<f32>>,
+    i: u32,
+    xi: vec2<f32>,
+    vi: vec2<f32>,
+    rhoi: f32,
+    j: u32,
+    xij: vec2<f32>,
+    h2: f32,
+) {
     let r2 = dot(xij, xij);
     if (r2 < h2 && j != i) {
         let rhoj = rho[j];
@@ -365,6 +375,7 @@ fn pressure_accel(@builtin(global_invocation_id) gid: vec3<u32>) {
     a_p[i] = params.mass * a;
 }
 
+// Adds j's term of a^p_i (before the factor m).
 fn add_accel(a: ptr<function, vec2<f32>>, xi: vec2<f32>, pi_term: f32, j: u32, xij: vec2<f32>, h2: f32) {
     let r2 = dot(xij, xij);
     if (r2 < h2) {
@@ -400,6 +411,7 @@ fn jacobi(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
 }
 
+// Adds j's term (a^p_i − a^p_j)·∇W_ij of (Ap)_i (before the factor Δt² m).
 fn add_ap(sum: ptr<function, f32>, xi: vec2<f32>, api: vec2<f32>, j: u32, xij: vec2<f32>, h2: f32) {
     let r2 = dot(xij, xij);
     if (r2 < h2) {
@@ -503,7 +515,16 @@ fn add_concentration(grad_c: ptr<function, vec2<f32>>, i: u32, xi: vec2<f32>, j:
 }
 
 // Adds (v_j − v_i) (∇W_ij · δr_i) / ρ_j, the summand of δv_i.
-fn add_velocity_carry(dv: ptr<function, vec2<f32>>, i: u32, xi: vec2<f32>, vi: vec2<f32>, dr: vec2<f32>, j: u32, xij: vec2<f32>, h2: f32) {
+fn add_velocity_carry(
+    dv: ptr<function, vec2<f32>>,
+    i: u32,
+    xi: vec2<f32>,
+    vi: vec2<f32>,
+    dr: vec2<f32>,
+    j: u32,
+    xij: vec2<f32>,
+    h2: f32,
+) {
     let r2 = dot(xij, xij);
     if (r2 < h2 && j != i) {
         *dv += (vel[j] - vi) * (dot(grad_w(xij, sqrt(r2)), dr) / rho[j]);
