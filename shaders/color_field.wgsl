@@ -141,7 +141,7 @@ fn reduce_range(@builtin(local_invocation_id) lid: vec3<u32>) {
     }
 }
 
-// The linear RGBA of every disc: its scalar on the range through the colour map, once per
+// The sRGB-encoded RGBA of every disc: its scalar on the range through the colour map, once per
 // particle (the vertex stage reads it instead of evaluating the map at each of 6 vertices).
 @compute @workgroup_size(WG)
 fn color_rgba(@builtin(global_invocation_id) gid: vec3<u32>) {

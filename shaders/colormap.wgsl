@@ -20,17 +20,11 @@ fn colormap_srgb(t: f32) -> vec3<f32> {
     return mix(colormap.table[i].rgb, colormap.table[i + 1u].rgb, f);
 }
 
-fn srgb_to_linear(c: vec3<f32>) -> vec3<f32> {
-    let lo = c / 12.92;
-    let hi = pow((c + 0.055) / 1.055, vec3<f32>(2.4));
-    return select(hi, lo, c <= vec3<f32>(0.04045));
-}
-
-// The linear RGBA of a disc whose value is `value` on the range [lo, hi] (an empty range
-// draws the map's low end). The target is Rgba8UnormSrgb: its linear→sRGB store gives
-// back the map's sRGB bytes.
+// The sRGB-encoded RGBA of a disc whose value is `value` on the range [lo, hi] (an empty
+// range draws the map's low end). The target is Rgba8Unorm holding sRGB bytes, so the
+// store rounds the map's interpolated sRGB value: the bytes of `colormap::rgb8`.
 fn disc_color(value: f32, lo: f32, hi: f32) -> vec4<f32> {
     let span = hi - lo;
     let t = select(0.0, (value - lo) / span, span != 0.0);
-    return vec4<f32>(srgb_to_linear(colormap_srgb(t)), 1.0);
+    return vec4<f32>(colormap_srgb(t), 1.0);
 }

@@ -2,7 +2,7 @@
 //! straight from the simulation's `pos`/`vel` storage buffers, drawn as a hard-edged disc
 //! coloured by speed on the fixed scale of `params` through `colormap` (mode 0), or in the
 //! per-slot colour the colour pass computed (mode 1; src/render/field.rs). The target is
-//! `Rgba8UnormSrgb`: the colours are linear, and the store gives back the map's sRGB bytes.
+//! `Rgba8Unorm` holding sRGB-encoded colours, which the shaders write as they are.
 
 struct Params {
     // World units per box side (the periodic box is [0, L]²).

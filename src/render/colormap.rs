@@ -155,7 +155,8 @@ pub fn srgb(map: Colormap, t: f32) -> [f32; 3] {
     [0, 1, 2].map(|c| a[c] + (b[c] - a[c]) * f)
 }
 
-/// `srgb` as 8-bit sRGB, rounded (within one level of the GPU's discs).
+/// `srgb` as 8-bit sRGB, rounded: the bytes of the GPU's discs (within one level where the
+/// shader's `mix` rounds the interpolation differently).
 pub fn rgb8(map: Colormap, t: f32) -> [u8; 3] {
     srgb(map, t).map(|c| (c * 255.0).round().clamp(0.0, 255.0) as u8)
 }
@@ -167,7 +168,7 @@ pub fn viridis_srgb(t: f32) -> [f32; 3] {
 }
 
 /// `viridis_srgb` as 8-bit sRGB, rounded: what the renderer stores for a disc of speed
-/// `lo + t (hi − lo)` (within one level: the GPU goes through linear light and back).
+/// `lo + t (hi − lo)` (within one level where the shader's `mix` rounds differently).
 pub fn viridis_rgb8(t: f32) -> [u8; 3] {
     viridis_srgb(t).map(|c| (c * 255.0).round().clamp(0.0, 255.0) as u8)
 }

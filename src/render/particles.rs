@@ -157,8 +157,8 @@ impl ParticleRenderer {
             cache: None,
         });
 
-        // Clear colours of an sRGB target are given in linear light.
-        let [r, g, b] = BACKGROUND_SRGB.map(srgb_to_linear);
+        // The target holds sRGB-encoded values as they are.
+        let [r, g, b] = BACKGROUND_SRGB;
         let clear = wgpu::Color { r, g, b, a: 1.0 };
         ParticleRenderer { pipeline, layout, params, uniform: params_buffer, viridis, unused, target, clear }
     }
@@ -169,7 +169,7 @@ impl ParticleRenderer {
         self.bind_all(gpu, &self.uniform, [pos, vel, &self.unused])
     }
 
-    /// A bind group that draws particle i in `colors[i]` (`array<vec4<f32>>`, linear RGBA,
+    /// A bind group that draws particle i in `colors[i]` (`array<vec4<f32>>`, sRGB-encoded RGBA,
     /// written on the GPU by `field::ColorField`); `settings.speed_range` is not used.
     pub fn bind_field(
         &self,
@@ -262,13 +262,4 @@ fn uniform_buffer(device: &wgpu::Device, contents: &[u8]) -> wgpu::Buffer {
         contents,
         usage: wgpu::BufferUsages::UNIFORM,
     })
-}
-
-/// The sRGB transfer function, inverted (sRGB-encoded value → linear light).
-pub fn srgb_to_linear(c: f64) -> f64 {
-    if c <= 0.04045 {
-        c / 12.92
-    } else {
-        ((c + 0.055) / 1.055).powf(2.4)
-    }
 }
