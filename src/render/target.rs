@@ -1,6 +1,7 @@
 //! The render target: an `Rgba8Unorm` texture holding sRGB-encoded colours (the shaders
-//! write them as they are: an `Rgba8UnormSrgb` target's linear→sRGB conversion per pixel
-//! cost ≈ 7 % of the quick start on lavapipe), two staging buffers whose rows are
+//! write the colour map's sRGB values as they are; an `Rgba8UnormSrgb` target would
+//! convert every pixel from linear light, which lavapipe does in the fragment stage), two
+//! staging buffers whose rows are
 //! padded to `COPY_BYTES_PER_ROW_ALIGNMENT` (double-buffered, so frame k can be read back
 //! while frame k+1 is drawn and copied into the other), the texture→buffer copy, and the
 //! readback that strips the padding (top row first). Everything is allocated once.
