@@ -188,8 +188,7 @@ fn predict(@builtin(global_invocation_id) gid: vec3<u32>) {
     v_star[i] = vi + params.dt * a;
     // p⁰ = f·p(t − Δt): f = 0 is Algorithm 1, line 4; Ihmsen et al. 2014 (the IISPH
     // paper, [6]) start from f = 0.5 of the last substep's pressure, which the neighbour
-    // search carried along with its particle. (Here rather than in `source`, which is at
-    // WebGPU's 8 storage buffers.)
+    // search carried along with its particle (only then: from p⁰ = 0 it does not).
     p[i] = params.warm_start * p[i];
 }
 
@@ -219,12 +218,9 @@ fn add_viscosity(
 @compute @workgroup_size(WG)
 fn source(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
-    if (i < params.n) {
-        source_and_diagonal(i);
+    if (i >= params.n) {
+        return;
     }
-}
-
-fn source_and_diagonal(i: u32) {
     let xi = pos[i];
     let vi = v_star[i];
     let h2 = params.support * params.support;
