@@ -1,4 +1,4 @@
-//! Particle rendering (after colormap.wgsl): one quad (six vertices) per particle, read
+//! Particle rendering (after colormap.wgsl): one triangle (three vertices) per particle, read
 //! straight from the simulation's `pos`/`vel` storage buffers, drawn as a hard-edged disc
 //! coloured by speed on the fixed scale of `params` through `colormap` (mode 0), or in the
 //! per-slot colour the colour pass computed (mode 1; src/render/field.rs). The target is
@@ -19,6 +19,9 @@ struct Params {
     _pad2: u32,
 }
 
+// √3 rounded up in f32, so that the triangle's sides stay outside the unit disc.
+const SQRT_3: f32 = 1.7320509;
+
 @group(0) @binding(0) var<uniform> params: Params;
 @group(0) @binding(1) var<storage, read> pos: array<vec2<f32>>;
 @group(0) @binding(2) var<storage, read> vel: array<vec2<f32>>;
@@ -29,21 +32,27 @@ struct Params {
 
 struct VsOut {
     @builtin(position) clip: vec4<f32>,
-    // Position inside the quad, in units of the radius: the disc is |local| <= 1.
+    // Position inside the triangle, in units of the radius: the disc is |local| <= 1.
     @location(0) local: vec2<f32>,
     @location(1) @interpolate(flat) color: vec4<f32>,
 }
 
 @vertex
 fn vs_main(@builtin(vertex_index) index: u32) -> VsOut {
-    // Six vertices per particle, in one non-instanced draw (lavapipe runs each instance of
-    // an instanced draw through the vertex pipeline on its own).
-    let particle = index / 6u;
-    let vertex = index % 6u;
-    // Two triangles: corners (0,1,2) and (0,2,3) of (-1,-1), (1,-1), (1,1), (-1,1),
-    // computed rather than looked up in a run-time indexed array (see colormap.wgsl).
-    let k = select(select(vertex - 2u, 0u, vertex == 3u), vertex, vertex < 3u);
-    let corner = vec2<f32>(select(-1.0, 1.0, k == 1u || k == 2u), select(-1.0, 1.0, k >= 2u));
+    // Three vertices per particle, in one non-instanced draw (lavapipe runs each instance
+    // of an instanced draw through the vertex pipeline on its own). One triangle per disc,
+    // not a quad's two: on lavapipe a small triangle costs its set-up and binning far more
+    // than its few fragments, and the equilateral triangle whose inscribed circle is the
+    // disc (corners at distance 2 from the centre, at 90°, 210° and 330°) has only 30 %
+    // more area than the square. `local` is affine in the pixel position either way, so
+    // the same pixels pass the disc test, but for rounding exactly at the edge.
+    let particle = index / 3u;
+    let vertex = index % 3u;
+    let corner = select(
+        select(vec2<f32>(SQRT_3, -1.0), vec2<f32>(-SQRT_3, -1.0), vertex == 1u),
+        vec2<f32>(0.0, 2.0),
+        vertex == 0u,
+    );
     let world = pos[particle] + corner * params.radius;
     // x/L·2−1, y up: y = 0 is the bottom edge of the image.
     let ndc = world / params.box_size * 2.0 - vec2<f32>(1.0);

@@ -1,5 +1,5 @@
 //! The particle pipeline: reads the simulation's `pos`/`vel` storage buffers directly in
-//! the vertex shader (`shaders/render.wgsl`), draws one quad per particle as a
+//! the vertex shader (`shaders/render.wgsl`), draws one triangle per particle as a
 //! hard-edged disc over a dark background, coloured by speed (viridis on a fixed scale,
 //! `bind`) or in per-particle colours held in a GPU buffer (`bind_field`, fed by
 //! `field::ColorField`: any quantity, viridis or turbo).
@@ -19,6 +19,9 @@ pub const BACKGROUND_SRGB: [f64; 3] = [0.05, 0.05, 0.07];
 /// Smallest disc diameter drawn, in pixels: a disc at least this wide covers at least one
 /// pixel centre wherever it lies, so no particle vanishes between frames.
 pub const MIN_DIAMETER_PX: f32 = std::f32::consts::SQRT_2;
+
+/// Vertices drawn per particle: one triangle around each disc (`shaders/render.wgsl`).
+const VERTICES_PER_DISC: u32 = 3;
 
 const SHADER: &str = include_str!("../../shaders/render.wgsl");
 
@@ -222,7 +225,7 @@ impl ParticleRenderer {
             if count > 0 {
                 pass.set_pipeline(&self.pipeline);
                 pass.set_bind_group(0, bind, &[]);
-                pass.draw(0..6 * count, 0..1);
+                pass.draw(0..VERTICES_PER_DISC * count, 0..1);
             }
         }
         self.target.encode_copy_to(encoder, slot);
