@@ -8,8 +8,8 @@
 
 struct FieldParams {
     mode: u32,  // MODE_*
-    auto_range: u32,  // 1: range = min/max of the field; 0: range = [lo, hi]
-    lo: f32,
+    _pad: u32,
+    lo: f32,  // a fixed range (`color_fixed`; the host picks the passes by the range)
     hi: f32,
 }
 
@@ -76,12 +76,7 @@ fn vorticity(i: u32) -> f32 {
     return w;
 }
 
-@compute @workgroup_size(WG)
-fn color_scalar(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let i = gid.x;
-    if (i >= params.n) {
-        return;
-    }
+fn scalar_of(i: u32) -> f32 {
     var f = length(vel[i]);
     if (fp.mode == MODE_PRESSURE) {
         f = pressure[i];
@@ -90,7 +85,30 @@ fn color_scalar(@builtin(global_invocation_id) gid: vec3<u32>) {
     } else if (fp.mode == MODE_VORTICITY) {
         f = vorticity(i);
     }
+    return f;
+}
+
+// The scalar of every slot, for `reduce_range` and `color_rgba` (an automatic range).
+@compute @workgroup_size(WG)
+fn color_scalar(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.x;
+    if (i >= params.n) {
+        return;
+    }
+    field[i] = scalar_of(i);
+}
+
+// A fixed range: the scalar and its colour in one pass (the range buffer holds
+// [fp.lo, fp.hi] from the start; no reduction).
+@compute @workgroup_size(WG)
+fn color_fixed(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.x;
+    if (i >= params.n) {
+        return;
+    }
+    let f = scalar_of(i);
     field[i] = f;
+    colors[i] = disc_color(f, fp.lo, fp.hi);
 }
 
 fn is_finite(x: f32) -> bool {
@@ -98,17 +116,18 @@ fn is_finite(x: f32) -> bool {
     return (bitcast<u32>(x) & 0x7f800000u) != 0x7f800000u;
 }
 
-var<workgroup> lo_part: array<f32, WG>;
-var<workgroup> hi_part: array<f32, WG>;
+var<workgroup> lo_part: array<f32, SWG>;
+var<workgroup> hi_part: array<f32, SWG>;
 
-// One workgroup: min and max of the finite field values, in a fixed order (deterministic),
-// or the fixed range. An all-non-finite field gives [0, 0].
-@compute @workgroup_size(WG)
+// One workgroup (SWG invocations: few on a CPU adapter, where a shader with barriers runs
+// as one fibre per lane group): min and max of the finite field values, in a fixed order
+// (deterministic). An all-non-finite field gives [0, 0]. Automatic ranges only.
+@compute @workgroup_size(SWG)
 fn reduce_range(@builtin(local_invocation_id) lid: vec3<u32>) {
     let t = lid.x;
     var lo = 3.4e38;
     var hi = -3.4e38;
-    for (var i = t; i < params.n; i += WG) {
+    for (var i = t; i < params.n; i += SWG) {
         let f = field[i];
         if (is_finite(f)) {
             lo = min(lo, f);
@@ -118,7 +137,7 @@ fn reduce_range(@builtin(local_invocation_id) lid: vec3<u32>) {
     lo_part[t] = lo;
     hi_part[t] = hi;
     workgroupBarrier();
-    for (var s = WG / 2u; s > 0u; s = s / 2u) {
+    for (var s = SWG / 2u; s > 0u; s = s / 2u) {
         if (t < s) {
             lo_part[t] = min(lo_part[t], lo_part[t + s]);
             hi_part[t] = max(hi_part[t], hi_part[t + s]);
@@ -126,23 +145,18 @@ fn reduce_range(@builtin(local_invocation_id) lid: vec3<u32>) {
         workgroupBarrier();
     }
     if (t == 0u) {
-        if (fp.auto_range == 1u) {
-            if (lo_part[0] > hi_part[0]) {
-                range[0] = 0.0;
-                range[1] = 0.0;
-            } else {
-                range[0] = lo_part[0];
-                range[1] = hi_part[0];
-            }
+        if (lo_part[0] > hi_part[0]) {
+            range[0] = 0.0;
+            range[1] = 0.0;
         } else {
-            range[0] = fp.lo;
-            range[1] = fp.hi;
+            range[0] = lo_part[0];
+            range[1] = hi_part[0];
         }
     }
 }
 
 // The sRGB-encoded RGBA of every disc: its scalar on the range through the colour map, once per
-// particle (the vertex stage reads it instead of evaluating the map at each of 6 vertices).
+// particle (the vertex stage reads it instead of evaluating the map at each of 3 vertices).
 @compute @workgroup_size(WG)
 fn color_rgba(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;

@@ -24,9 +24,22 @@ const SHADER: &str = include_str!("../../shaders/color_field.wgsl");
 #[derive(Clone, Copy, Pod, Zeroable)]
 struct FieldParams {
     mode: u32,
-    auto_range: u32,
+    _pad: u32,
     lo: f32,
     hi: f32,
+}
+
+/// The passes after the density: by the range.
+enum Passes {
+    /// Each frame's min/max: the scalar (per particle set), the one-workgroup range, the colours.
+    Auto {
+        scalar: (wgpu::ComputePipeline, [wgpu::BindGroup; 2]),
+        reduce: (wgpu::ComputePipeline, wgpu::BindGroup),
+        rgba: (wgpu::ComputePipeline, wgpu::BindGroup),
+    },
+    /// A fixed range (held by the range buffer from the start): scalar and colour in one
+    /// pass (per particle set).
+    Fixed { fixed: (wgpu::ComputePipeline, [wgpu::BindGroup; 2]) },
 }
 
 /// The colour scalar of every particle of a `Simulation`, and its range.
@@ -35,14 +48,9 @@ pub struct ColorField {
     with_density: bool,
     n: u32,
     density: wgpu::ComputePipeline,
-    scalar: wgpu::ComputePipeline,
-    reduce: wgpu::ComputePipeline,
-    rgba: wgpu::ComputePipeline,
     /// Per particle set.
     bind_density: [wgpu::BindGroup; 2],
-    bind_scalar: [wgpu::BindGroup; 2],
-    bind_reduce: wgpu::BindGroup,
-    bind_rgba: wgpu::BindGroup,
+    passes: Passes,
     /// ρ_i = Σ_j m W_ij of the drawn positions, per slot (when computed).
     pub rho: wgpu::Buffer,
     /// The colour scalar per slot.
@@ -63,12 +71,14 @@ impl ColorField {
         let n = sim.count();
         let module = module_with_common(device, "color_field.wgsl", &format!("{}\n{SHADER}", shader::COLORMAP));
         let density = compute_pipeline(device, &module, "color_density");
-        let scalar = compute_pipeline(device, &module, "color_scalar");
-        let reduce = compute_pipeline(device, &module, "reduce_range");
-        let rgba = compute_pipeline(device, &module, "color_rgba");
         let rho = storage(device, "color rho", 4 * n as u64);
         let field = storage(device, "color field", 4 * n as u64);
-        let range = storage(device, "color range", 8);
+        // A fixed range is written once; an automatic one by `reduce_range` each frame.
+        let (lo, hi) = match choice.range {
+            ColorRange::Auto => (0.0, 0.0),
+            ColorRange::Fixed(lo, hi) => (lo, hi),
+        };
+        let range = crate::gpu::util::storage_init(device, "color range", bytemuck::cast_slice(&[lo, hi]));
         let colors = storage(device, "disc colours", 16 * n as u64);
         let staging = [0, 1].map(|_| {
             device.create_buffer(&wgpu::BufferDescriptor {
@@ -78,14 +88,15 @@ impl ColorField {
                 mapped_at_creation: false,
             })
         });
-        let (auto_range, lo, hi) = match choice.range {
-            ColorRange::Auto => (1, 0.0, 0.0),
-            ColorRange::Fixed(lo, hi) => (0, lo, hi),
-        };
-        let fp = FieldParams { mode: choice.by.code(), auto_range, lo, hi };
+        let fp = FieldParams { mode: choice.by.code(), _pad: 0, lo, hi };
         let fp = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("color field params"),
             contents: bytemuck::bytes_of(&fp),
+            usage: wgpu::BufferUsages::UNIFORM,
+        });
+        let table = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("colour map"),
+            contents: &colormap::uniform_bytes(choice.map),
             usage: wgpu::BufferUsages::UNIFORM,
         });
         let params = sim.params_buffer();
@@ -94,48 +105,40 @@ impl ColorField {
             let (pos, _) = sim.set_buffers(k);
             bind_group(device, &density, "color density", &[(0, params), (1, pos), (3, cells), (5, &rho)])
         });
-        let bind_scalar = [0, 1].map(|k| {
-            let (pos, vel) = sim.set_buffers(k);
-            let pressure = sim.pressure_buffer(k);
-            bind_group(
-                device,
-                &scalar,
-                "color scalar",
-                &[(0, params), (1, pos), (2, vel), (3, cells), (4, pressure), (5, &rho), (6, &field), (8, &fp)],
-            )
-        });
-        let bind_reduce =
-            bind_group(device, &reduce, "color range", &[(0, params), (6, &field), (7, &range), (8, &fp)]);
-        let table = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("colour map"),
-            contents: &colormap::uniform_bytes(choice.map),
-            usage: wgpu::BufferUsages::UNIFORM,
-        });
-        let bind_rgba = bind_group(
-            device,
-            &rgba,
-            "disc colours",
-            &[(0, params), (6, &field), (7, &range), (9, &table), (10, &colors)],
-        );
+        // The scalar's inputs of particle set k, and `extra` bindings.
+        let per_set = |pipeline: &wgpu::ComputePipeline, label: &str, extra: &[(u32, &wgpu::Buffer)]| {
+            [0, 1].map(|k| {
+                let (pos, vel) = sim.set_buffers(k);
+                let pressure = sim.pressure_buffer(k);
+                let mut entries =
+                    vec![(0, params), (1, pos), (2, vel), (3, cells), (4, pressure), (5, &rho), (6, &field), (8, &fp)];
+                entries.extend_from_slice(extra);
+                bind_group(device, pipeline, label, &entries)
+            })
+        };
+        let passes = match choice.range {
+            ColorRange::Auto => {
+                let scalar = compute_pipeline(device, &module, "color_scalar");
+                let reduce = compute_pipeline(device, &module, "reduce_range");
+                let rgba = compute_pipeline(device, &module, "color_rgba");
+                let bind_scalar = per_set(&scalar, "color scalar", &[]);
+                let bind_reduce = bind_group(device, &reduce, "color range", &[(0, params), (6, &field), (7, &range)]);
+                let bind_rgba = bind_group(
+                    device,
+                    &rgba,
+                    "disc colours",
+                    &[(0, params), (6, &field), (7, &range), (9, &table), (10, &colors)],
+                );
+                Passes::Auto { scalar: (scalar, bind_scalar), reduce: (reduce, bind_reduce), rgba: (rgba, bind_rgba) }
+            }
+            ColorRange::Fixed(..) => {
+                let fixed = compute_pipeline(device, &module, "color_fixed");
+                let bind_fixed = per_set(&fixed, "color fixed", &[(9, &table), (10, &colors)]);
+                Passes::Fixed { fixed: (fixed, bind_fixed) }
+            }
+        };
         let with_density = with_density || matches!(choice.by, ColorBy::Density | ColorBy::Vorticity);
-        ColorField {
-            choice,
-            with_density,
-            n,
-            density,
-            scalar,
-            reduce,
-            rgba,
-            bind_density,
-            bind_scalar,
-            bind_reduce,
-            bind_rgba,
-            rho,
-            field,
-            range,
-            colors,
-            staging,
-        }
+        ColorField { choice, with_density, n, density, bind_density, passes, rho, field, range, colors, staging }
     }
 
     /// Before frame 0: density and vorticity need the neighbour table, which exists only
@@ -165,15 +168,24 @@ impl ColorField {
                 pass.set_bind_group(0, &self.bind_density[set], &[]);
                 pass.dispatch_workgroups(workgroups(self.n), 1, 1);
             }
-            pass.set_pipeline(&self.scalar);
-            pass.set_bind_group(0, &self.bind_scalar[set], &[]);
-            pass.dispatch_workgroups(workgroups(self.n), 1, 1);
-            pass.set_pipeline(&self.reduce);
-            pass.set_bind_group(0, &self.bind_reduce, &[]);
-            pass.dispatch_workgroups(1, 1, 1);
-            pass.set_pipeline(&self.rgba);
-            pass.set_bind_group(0, &self.bind_rgba, &[]);
-            pass.dispatch_workgroups(workgroups(self.n), 1, 1);
+            match &self.passes {
+                Passes::Auto { scalar, reduce, rgba } => {
+                    pass.set_pipeline(&scalar.0);
+                    pass.set_bind_group(0, &scalar.1[set], &[]);
+                    pass.dispatch_workgroups(workgroups(self.n), 1, 1);
+                    pass.set_pipeline(&reduce.0);
+                    pass.set_bind_group(0, &reduce.1, &[]);
+                    pass.dispatch_workgroups(1, 1, 1);
+                    pass.set_pipeline(&rgba.0);
+                    pass.set_bind_group(0, &rgba.1, &[]);
+                    pass.dispatch_workgroups(workgroups(self.n), 1, 1);
+                }
+                Passes::Fixed { fixed } => {
+                    pass.set_pipeline(&fixed.0);
+                    pass.set_bind_group(0, &fixed.1[set], &[]);
+                    pass.dispatch_workgroups(workgroups(self.n), 1, 1);
+                }
+            }
         }
         encoder.copy_buffer_to_buffer(&self.range, 0, &self.staging[frame as usize % 2], 0, 8);
     }
