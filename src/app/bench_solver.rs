@@ -3,7 +3,8 @@
 //! with the adaptive Jacobi cap that frames record);
 //! the ms per frame of `substeps` substeps alone, with the render pass and readback, and
 //! with PNG encoding too (the `render` command's overlapped loop, src/app/overlap.rs, into
-//! a scratch folder that is removed); the average Jacobi iterations per substep; the
+//! a scratch folder that is removed), in short rounds of the three taking turns, with the
+//! +PNG ratio per round (the machine's speed drifts); the average Jacobi iterations per substep; the
 //! particle-substeps per second; the GPU time per substep from timestamp queries where
 //! the adapter has them; and one substep run pass by pass, each pass submitted alone
 //! and timed by the wall clock (src/app/solver_passes.rs), with the issue's bound "a
@@ -42,8 +43,12 @@ pub struct SolverPlan {
     /// default dt; more where the stability limit lowers dt: 20 at 10⁵, 200 at 10⁶
     /// particles), fewer at large counts (same dt).
     pub frame_substeps: u32,
-    /// Frames of each frame measurement (substeps only; + render; + PNG).
+    /// Frames timed in each round of each frame measurement (substeps only; + render;
+    /// + PNG): the intervals between the completions of `frames + 1` frames.
     pub frames: u32,
+    /// Rounds of the three frame measurements, taking turns in a rotating order (the
+    /// +PNG ratio per round; the medians over the rounds are reported).
+    pub rounds: u32,
     /// Substeps submitted alone for the wall time per substep.
     pub substeps: u32,
     /// Substeps recorded pass by pass.
@@ -52,19 +57,27 @@ pub struct SolverPlan {
     pub bounded: bool,
 }
 
-/// At most 1.2·10⁶ particle-substeps per frame (at least one substep) and 2.4·10⁶ per
-/// frame measurement, 3·10⁶ for the single substeps (at least 3) and 10⁶ for the
-/// profiles (1 to 3); never more than `repeats`.
+/// At most 1.2·10⁶ particle-substeps per frame (at least one substep); rounds of
+/// `FRAMES_PER_ROUND` timed frames (fewer where they would exceed 1.2·10⁶, at least one),
+/// as many rounds as `repeats` or as fit 7.2·10⁶ particle-substeps for the three
+/// measurements' frames (at least one round); 3·10⁶ for the single substeps (at least 3)
+/// and 10⁶ for the profiles (1 to 3); never more than `repeats` of each.
 pub fn plan(count: u32, substeps_per_frame: u32, repeats: u32) -> SolverPlan {
     let fits = |budget: f64| (budget / count as f64).floor().min(u32::MAX as f64) as u32;
     let frame_substeps = fits(1.2e6).clamp(1, substeps_per_frame.max(1));
-    let frames = fits(2.4e6 / frame_substeps as f64).max(1).min(repeats);
+    let frames = fits(1.2e6 / frame_substeps as f64).clamp(1, FRAMES_PER_ROUND).min(repeats.max(1));
+    // Each round runs frames + 1 frames per measurement (the first is not timed).
+    let rounds = fits(7.2e6 / (3.0 * (frames + 1) as f64 * frame_substeps as f64)).clamp(1, repeats.max(1));
     let substeps = fits(3e6).max(3).min(repeats);
     let profiles = fits(1e6).clamp(1, 3).min(repeats);
     let bounded =
-        frame_substeps < substeps_per_frame || frames < repeats || substeps < repeats || profiles < repeats.min(3);
-    SolverPlan { frame_substeps, frames, substeps, profiles, bounded }
+        frame_substeps < substeps_per_frame || rounds < repeats || substeps < repeats || profiles < repeats.min(3);
+    SolverPlan { frame_substeps, frames, rounds, substeps, profiles, bounded }
 }
+
+/// Frames timed per round of a frame measurement: short rounds, so that the three
+/// measurements of a round are close in time on a machine whose speed drifts.
+pub const FRAMES_PER_ROUND: u32 = 4;
 
 /// `cfg` with `plan.frame_substeps` substeps per frame at the same dt.
 fn bench_config(cfg: &SimConfig, plan: &SolverPlan) -> Result<SimConfig, AppError> {
@@ -95,15 +108,18 @@ pub struct SolverRow {
     pub substep_gpu_ms: Option<f64>,
     /// Jacobi iterations per substep, mean over every measured substep.
     pub iterations: f64,
-    /// Wall time per frame (of `plan.frame_substeps` substeps): the substeps in one
-    /// submission, the statistics read.
+    /// Wall time per frame (of `plan.frame_substeps` substeps) without output: the
+    /// substeps in one submission, the statistics read, through the same overlapped loop
+    /// as the output frames (one frame in flight); the median over the rounds.
     pub frame_compute_ms: f64,
-    /// … plus the render pass and the readback of the pixels (overlapped).
+    /// … plus the colour and render passes and the readback of the pixels (overlapped).
     pub frame_render_ms: f64,
     /// … plus PNG encoding and writing (worker threads), until the last file is written.
     pub frame_png_ms: f64,
-    /// frame_png_ms / frame_compute_ms (the issue's target: ≤ 1.2).
+    /// The median over the rounds of each round's +PNG / frame (the issue's target: ≤ 1.2).
     pub png_ratio: f64,
+    /// Each round's +PNG / frame.
+    pub png_ratios: Vec<f64>,
     /// particles × frame substeps / frame_compute_ms.
     pub particle_substeps_per_s: f64,
     /// Neighbour passes per substep: density, v*, s_i/a_ii, 2 per working Jacobi
@@ -158,19 +174,34 @@ pub fn run(
     for note in &notes {
         say(&format!("note: {note}"));
     }
-    say(&format!("solver, median of up to {repeats} runs, ms (wall; GPU: timestamps)"));
     say(&format!(
-        "{:>9} {:>9} {:>9} {:>6} {:>9} {:>9} {:>9} {:>6} {:>11} {:>7} {:>8} {:>6}",
-        "N", "substep", "GPU", "iters", "frame", "+render", "+PNG", "ratio", "part-sub/s", "nbr", "query", "bound"
+        "solver, median of up to {repeats} runs (frames: of up to {repeats} rounds of the three measurements \
+         taking turns; ratio: the median of the rounds' ratios), ms (wall; GPU: timestamps)"
+    ));
+    say(&format!(
+        "{:>9} {:>9} {:>9} {:>6} {:>6} {:>9} {:>9} {:>9} {:>6} {:>11} {:>7} {:>8} {:>6}",
+        "N",
+        "substep",
+        "GPU",
+        "iters",
+        "sub/fr",
+        "frame",
+        "+render",
+        "+PNG",
+        "ratio",
+        "part-sub/s",
+        "nbr",
+        "query",
+        "bound"
     ));
     let mut rows = Vec::new();
     for cfg in configs {
         let plan = plan(cfg.count, cfg.substeps, repeats);
         if plan.bounded {
             let note = format!(
-                "{} particles: bounded to frames of {} substep(s) (the default frame has {}), {} frame(s) per frame \
-                 measurement, {} single substep(s), {} profile(s)",
-                cfg.count, plan.frame_substeps, cfg.substeps, plan.frames, plan.substeps, plan.profiles
+                "{} particles: bounded to frames of {} substep(s) (the default frame has {}), {} round(s) of {} \
+                 frame(s) per frame measurement, {} single substep(s), {} profile(s)",
+                cfg.count, plan.frame_substeps, cfg.substeps, plan.rounds, plan.frames, plan.substeps, plan.profiles
             );
             say(&format!("note: {note}"));
             notes.push(note);
@@ -231,9 +262,11 @@ fn measure(gpu: &Gpu, default: &SimConfig, plan: SolverPlan, size: u32, scratch:
     let cfg = &bench_config(default, &plan)?;
     let GpuState { mut sim, renderer, colors, binds } =
         build_gpu_state(gpu, cfg, size, ColorChoice::default(), false).map_err(AppError::Usage)?;
+    let draw = Draw { renderer: &renderer, colors: &colors, binds: &binds };
     let mut iterations: Vec<u32> = Vec::new();
+    let mut gpu_ms = Vec::new();
     // Warm-up: every pipeline's first use (shader compilation), frame 0 drawn and read.
-    output_frames(gpu, &mut sim, cfg, &renderer, &colors, &binds, 0, None, &mut iterations)?;
+    loop_frames(gpu, &mut sim, cfg, Some(draw), 0, None, &mut iterations, &mut gpu_ms)?;
     let warm = sim.step(gpu, 1);
 
     // Single substeps as frames record them: with the adaptive Jacobi cap that the warm-up
@@ -251,27 +284,25 @@ fn measure(gpu: &Gpu, default: &SimConfig, plan: SolverPlan, size: u32, scratch:
         iterations.extend(stats.iter().map(|s| s.iterations));
     }
 
-    let mut frames = FrameLoop::new(gpu, cfg);
-    let mut gpu_ms = Vec::new();
-    let start = Instant::now();
-    for k in 1..=plan.frames {
-        if let Some(stats) = frames.advance(gpu, &mut sim, k, |_, _| {}).map_err(frame_error)? {
-            iterations.extend(stats.substeps.iter().map(|s| s.iterations));
-            gpu_ms.extend(stats.gpu_ms.map(|t| t / stats.substeps.len().max(1) as f64));
-        }
-    }
-    let frame_compute_ms = ms_since(start) / plan.frames as f64;
-    let frame_render_ms =
-        output_frames(gpu, &mut sim, cfg, &renderer, &colors, &binds, plan.frames, None, &mut iterations)?
-            / plan.frames as f64;
+    // The three frame measurements take turns, round by round, in a rotating order, so
+    // that the machine's drift (shared, noisy) falls on each alike; the ratio is taken per
+    // round, between measurements a few seconds apart at most.
     std::fs::create_dir_all(scratch)
         .with_context(|| format!("cannot create {}", scratch.display()))
         .map_err(AppError::Runtime)?;
     let threads = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1).clamp(1, 4);
-    let writer = FrameWriter::new(scratch, threads);
-    let frame_png_ms =
-        output_frames(gpu, &mut sim, cfg, &renderer, &colors, &binds, plan.frames, Some(writer), &mut iterations)?
-            / plan.frames as f64;
+    let mut ms = [Vec::new(), Vec::new(), Vec::new()];
+    for round in 0..plan.rounds {
+        for turn in 0..3 {
+            let mode = (round + turn) as usize % 3;
+            let writer = (mode == 2).then(|| FrameWriter::new(scratch, threads));
+            let draw = (mode > 0).then_some(draw);
+            let t = loop_frames(gpu, &mut sim, cfg, draw, plan.frames, writer, &mut iterations, &mut gpu_ms)?;
+            ms[mode].push(t);
+        }
+    }
+    let png_ratios: Vec<f64> = ms[2].iter().zip(&ms[0]).map(|(png, compute)| png / compute).collect();
+    let [frame_compute_ms, frame_render_ms, frame_png_ms] = ms.map(median);
 
     let profiler = SolverPasses::new(gpu, &sim);
     let mut timer = Timer::wall(profiler.pass_count());
@@ -297,7 +328,8 @@ fn measure(gpu: &Gpu, default: &SimConfig, plan: SolverPlan, size: u32, scratch:
         frame_compute_ms,
         frame_render_ms,
         frame_png_ms,
-        png_ratio: frame_png_ms / frame_compute_ms,
+        png_ratio: median(png_ratios.clone()),
+        png_ratios,
         particle_substeps_per_s: cfg.count as f64 * cfg.substeps as f64 / (frame_compute_ms * 1e-3),
         neighbour_passes,
         bound_ratio: (substep_wall_ms - passes.empty) / (neighbour_passes * (passes.query - passes.empty)),
@@ -305,43 +337,64 @@ fn measure(gpu: &Gpu, default: &SimConfig, plan: SolverPlan, size: u32, scratch:
     })
 }
 
-/// Frames 1 ..= `frames` through the overlapped loop of `render` (frame 0 alone when
-/// `frames` is 0), handing each to `writer` if given; wall ms until the last frame is
-/// read back (and, with a writer, written).
+/// What the frames of a measurement draw: nothing, or the colour pass and the render pass.
+#[derive(Clone, Copy)]
+struct Draw<'a> {
+    renderer: &'a ParticleRenderer,
+    colors: &'a ColorField,
+    binds: &'a [wgpu::BindGroup; 2],
+}
+
+/// Frames 1 ..= `frames` + 1 through the overlapped loop of `render` (one frame in flight),
+/// drawn and read back with `draw`, handed (after the first) to `writer` if given; wall ms
+/// per frame from the first frame's completion to the last's (and, with a writer, until
+/// its last file is written): `frames` intervals of the loop's steady state, each with one
+/// readback and one PNG. Without `draw` the substeps alone, their GPU ms per substep
+/// into `gpu_ms`. `frames` = 0: frame 0 alone (the warm-up), 0 ms.
 #[allow(clippy::too_many_arguments)]
-fn output_frames(
+fn loop_frames(
     gpu: &Gpu,
     sim: &mut Simulation,
     cfg: &SimConfig,
-    renderer: &ParticleRenderer,
-    colors: &ColorField,
-    binds: &[wgpu::BindGroup; 2],
+    draw: Option<Draw>,
     frames: u32,
     writer: Option<FrameWriter>,
     iterations: &mut Vec<u32>,
+    gpu_ms: &mut Vec<f64>,
 ) -> Result<f64, AppError> {
-    let mut out = OverlappedFrames::new(FrameLoop::new(gpu, cfg), renderer, binds);
-    let size = renderer.size();
-    let first = if frames == 0 { 0 } else { 1 };
-    let start = Instant::now();
-    for k in first..=frames + 1 {
-        let color_pass =
-            |s: &Simulation, encoder: &mut wgpu::CommandEncoder, k| colors.encode(encoder, s.current_set(), k);
-        let done =
-            if k <= frames.max(first) { out.advance(gpu, sim, k, color_pass) } else { out.flush(gpu, sim, color_pass) };
-        if let Some(frame) = done.map_err(frame_error)? {
-            if let Some(stats) = &frame.stats {
-                iterations.extend(stats.substeps.iter().map(|s| s.iterations));
+    let frame_loop = FrameLoop::new(gpu, cfg);
+    let mut out = match draw {
+        Some(d) => OverlappedFrames::new(frame_loop, d.renderer, d.binds),
+        None => OverlappedFrames::compute_only(frame_loop),
+    };
+    let color_pass = |s: &Simulation, encoder: &mut wgpu::CommandEncoder, k| {
+        if let Some(d) = draw {
+            d.colors.encode(encoder, s.current_set(), k);
+        }
+    };
+    let (first, last) = if frames == 0 { (0, 0) } else { (1, frames + 1) };
+    let mut start = None;
+    for k in first..=last + 1 {
+        let done = if k <= last { out.advance(gpu, sim, k, color_pass) } else { out.flush(gpu, sim, color_pass) };
+        let Some(frame) = done.map_err(frame_error)? else { continue };
+        if let Some(stats) = &frame.stats {
+            iterations.extend(stats.substeps.iter().map(|s| s.iterations));
+            if draw.is_none() {
+                gpu_ms.extend(stats.gpu_ms.map(|t| t / stats.substeps.len().max(1) as f64));
             }
-            if let Some(w) = &writer {
-                w.submit(frame.index, size, size, frame.rgba).map_err(AppError::Runtime)?;
-            }
+        }
+        if start.is_none() {
+            start = Some(Instant::now());
+        } else if let (Some(w), Some(d)) = (&writer, draw) {
+            // The frames after the first: one readback and one PNG per interval.
+            let size = d.renderer.size();
+            w.submit(frame.index, size, size, frame.rgba).map_err(AppError::Runtime)?;
         }
     }
     if let Some(w) = writer {
         w.finish().map_err(AppError::Runtime)?;
     }
-    Ok(ms_since(start))
+    Ok(if frames == 0 { 0.0 } else { start.map_or(0.0, ms_since) / frames as f64 })
 }
 
 fn ms_since(start: Instant) -> f64 {
@@ -398,6 +451,7 @@ const CSV_HEAD: &[&str] = &[
     "substeps_per_frame",
     "frame_substeps",
     "frames",
+    "rounds",
     "substep_samples",
     "profiles",
     "bounded",
@@ -435,6 +489,7 @@ fn csv_text(rows: &[SolverRow], adapter: &str, size: u32, timestamps: bool) -> S
             r.substeps_per_frame.to_string(),
             r.plan.frame_substeps.to_string(),
             r.plan.frames.to_string(),
+            r.plan.rounds.to_string(),
             r.plan.substeps.to_string(),
             r.plan.profiles.to_string(),
             r.plan.bounded.to_string(),
@@ -480,17 +535,18 @@ mod tests {
     #[test]
     fn plan_bounds_the_work_at_large_counts() {
         let small = plan(5_929, 5, 7);
-        assert_eq!((small.frame_substeps, small.frames, small.substeps, small.profiles), (5, 7, 7, 3));
+        assert_eq!((small.frame_substeps, small.frames, small.substeps, small.profiles), (5, 4, 7, 3));
         assert!(!small.bounded);
         // 10⁵ particles: the viscous limit makes 20 substeps per frame; 12 are measured.
         let large = plan(99_856, 20, 7);
-        assert_eq!((large.frame_substeps, large.frames, large.substeps, large.profiles), (12, 2, 7, 3));
+        assert_eq!((large.frame_substeps, large.frames, large.substeps, large.profiles), (12, 1, 7, 3));
         assert!(large.bounded);
         let huge = plan(1_000_000, 200, 7);
-        assert_eq!((huge.frame_substeps, huge.frames, huge.substeps, huge.profiles), (1, 2, 3, 1));
+        assert_eq!((huge.frame_substeps, huge.frames, huge.substeps, huge.profiles), (1, 1, 3, 1));
         assert!(huge.bounded);
         let quick = plan(256, 5, 2);
         assert_eq!((quick.frame_substeps, quick.frames, quick.substeps, quick.profiles), (5, 2, 2, 2));
+        assert_eq!((small.rounds, large.rounds, huge.rounds, quick.rounds), (7, 1, 1, 2));
         assert!(!quick.bounded);
     }
 }

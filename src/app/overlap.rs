@@ -7,7 +7,8 @@
 //! is never read back, so it is never written (nor is the frame after it, already
 //! submitted, which started from its state). A frame that must be recomputed (its
 //! adaptive Jacobi cap may have cut a substep short) is submitted again, and so is the
-//! frame after it.
+//! frame after it. Without a renderer (`compute_only`, the bench's frames without
+//! output) the same loop runs the substeps alone and reads back no pixels.
 
 use crate::app::frame_loop::{Completion, FrameError, FrameLoop};
 use crate::gpu::Gpu;
@@ -19,7 +20,7 @@ use crate::sim::{FrameStats, Simulation};
 #[derive(Debug)]
 pub struct CompletedFrame {
     pub index: u32,
-    /// RGBA8, top row first, `size * size * 4` bytes.
+    /// RGBA8, top row first, `size * size * 4` bytes (empty without a renderer).
     pub rgba: Vec<u8>,
     /// `None` for frame 0 (no substeps).
     pub stats: Option<FrameStats>,
@@ -37,15 +38,20 @@ struct InFlight {
 /// Drives a `FrameLoop` with a renderer so that one frame is always in flight.
 pub struct OverlappedFrames<'a> {
     frames: FrameLoop,
-    renderer: &'a ParticleRenderer,
-    /// The renderer's bind groups of both particle sets.
-    binds: &'a [wgpu::BindGroup; 2],
+    /// The renderer and its bind groups of both particle sets (`None`: no draw, no pixels).
+    output: Option<(&'a ParticleRenderer, &'a [wgpu::BindGroup; 2])>,
     in_flight: Option<InFlight>,
 }
 
 impl<'a> OverlappedFrames<'a> {
     pub fn new(frames: FrameLoop, renderer: &'a ParticleRenderer, binds: &'a [wgpu::BindGroup; 2]) -> Self {
-        OverlappedFrames { frames, renderer, binds, in_flight: None }
+        OverlappedFrames { frames, output: Some((renderer, binds)), in_flight: None }
+    }
+
+    /// The loop without output: each frame's substeps (and the caller's `extra`), its
+    /// statistics and health check, one frame in flight; `CompletedFrame::rgba` is empty.
+    pub fn compute_only(frames: FrameLoop) -> Self {
+        OverlappedFrames { frames, output: None, in_flight: None }
     }
 
     /// The frame loop (substep count, GPU faults).
@@ -102,10 +108,12 @@ impl<'a> OverlappedFrames<'a> {
         index: u32,
         extra: &impl Fn(&Simulation, &mut wgpu::CommandEncoder, u32),
     ) -> Result<wgpu::SubmissionIndex, FrameError> {
-        let (renderer, binds) = (self.renderer, self.binds);
+        let output = self.output;
         let draw = |s: &Simulation, encoder: &mut wgpu::CommandEncoder| {
             extra(s, encoder, index);
-            renderer.encode_to(encoder, &binds[s.current_set()], s.count(), slot_of(index));
+            if let Some((renderer, binds)) = output {
+                renderer.encode_to(encoder, &binds[s.current_set()], s.count(), slot_of(index));
+            }
         };
         self.frames.submit(gpu, sim, index, draw)
     }
@@ -133,10 +141,12 @@ impl<'a> OverlappedFrames<'a> {
     }
 
     fn read_back(&self, gpu: &Gpu, f: InFlight, stats: Option<FrameStats>) -> Result<CompletedFrame, FrameError> {
-        let rgba = self
-            .renderer
-            .try_read_slot(gpu, f.slot, Some(f.submission.clone()))
-            .map_err(|e| self.frames.gpu_error(e))?;
+        let rgba = match self.output {
+            Some((renderer, _)) => {
+                renderer.try_read_slot(gpu, f.slot, Some(f.submission.clone())).map_err(|e| self.frames.gpu_error(e))?
+            }
+            None => Vec::new(),
+        };
         Ok(CompletedFrame { index: f.index, rgba, stats, submission: f.submission })
     }
 }
