@@ -137,7 +137,7 @@ struct ValidateArgs {
     /// Also write a PNG of every sample at SIZE×SIZE pixels.
     #[arg(long, value_name = "SIZE")]
     frames: Option<u32>,
-    /// Read parameters from a scene file (TOML, or a run.json); flags given here win.
+    /// Read parameters from a scene file (TOML, or a validate.json or run.json); flags given here win.
     #[arg(long, value_name = "FILE")]
     scene: Option<PathBuf>,
     #[command(flatten)]
@@ -398,6 +398,7 @@ fn main() -> ExitCode {
             gpu: a.gpu.options(),
             quiet: a.quiet,
             frames: a.frames,
+            arguments,
         })
         .map(|_| ()),
     };

@@ -1,5 +1,5 @@
 //! Scene files end to end: a run.json fed back with `--scene` reproduces the run's frames
-//! byte for byte; the command line overrides the file; unknown keys, wrong types and
+//! byte for byte, a validate.json its metrics; the command line overrides the file; unknown keys, wrong types and
 //! refused values are errors naming the key and the line (exit code 2, nothing written);
 //! assets/scenes/taylor_green.toml names every flag of `render` and `validate` and runs.
 
@@ -63,6 +63,40 @@ fn run_json_as_a_scene_reproduces_the_frames() {
     let (fa, fb) = (frames(a.path()), frames(b.path()));
     assert_eq!(fa.len(), 3);
     assert!(fa == fb, "the frames of the run and of its run.json as a scene differ");
+}
+
+#[test]
+fn validate_json_as_a_scene_reproduces_the_metrics() {
+    let a = Scratch::new("scene-validate-a");
+    let b = Scratch::new("scene-validate-b");
+    let args = [
+        "validate",
+        "--particles",
+        "256",
+        "--duration",
+        "0.2",
+        "--viscosity",
+        "0.05",
+        "--dt",
+        "0.01",
+        "--out",
+        a.arg(),
+    ];
+    let out = run(&[&args[..], &["-q"]].concat());
+    assert!(out.status.success(), "{}", stderr(&out));
+    let json_a = a.path().join("validate.json");
+    let out = run(&["validate", "--scene", json_a.to_str().unwrap(), "--out", b.arg(), "-q"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let (ja, jb) = (read_json(&json_a), read_json(&b.path().join("validate.json")));
+    assert_eq!(ja["arguments"], jb["arguments"]);
+    assert_eq!(ja["arguments"]["viscosity"], "0.05");
+    assert_eq!(ja["arguments"]["duration"], "0.2");
+    assert!(ja["arguments"].get("out").is_none(), "the output folder is not part of the scene");
+    assert_eq!(ja["parameters"], jb["parameters"]);
+    let metrics = |dir: &Scratch| std::fs::read_to_string(dir.path().join("metrics.csv")).unwrap();
+    let (ma, mb) = (metrics(&a), metrics(&b));
+    assert!(ma.lines().count() > 2, "{ma}");
+    assert_eq!(ma, mb, "the metrics of the run and of its validate.json as a scene differ");
 }
 
 #[test]

@@ -33,6 +33,9 @@ pub struct ValidateOptions {
     pub quiet: bool,
     /// Also write a PNG per sample, at this size.
     pub frames: Option<u32>,
+    /// The command line's arguments for validate.json (`scene::file::effective_arguments`):
+    /// `validate --scene validate.json` repeats the run.
+    pub arguments: serde_json::Map<String, serde_json::Value>,
 }
 
 /// One row of metrics.csv: the state after a frame's substeps.
@@ -181,6 +184,8 @@ struct ValidateRecord<'a> {
     adapter: String,
     parameters: &'a SimConfig,
     duration: f64,
+    /// As given or defaulted, by long flag name (as run.json's): a scene file of this run.
+    arguments: &'a serde_json::Map<String, serde_json::Value>,
     summary: Option<&'a ValidationSummary>,
     error: Option<String>,
 }
@@ -234,6 +239,7 @@ pub fn run(opts: &ValidateOptions) -> Result<ValidateOutcome, AppError> {
         adapter: gpu.adapter_description(),
         parameters: &cfg,
         duration: opts.duration,
+        arguments: &opts.arguments,
         summary: None,
         error: None,
     };
