@@ -4,7 +4,9 @@
 //! writes status "failed"; SIGINT/SIGTERM mid-run finish the frame in flight, exit 130
 //! and leave whole frames and status "interrupted"; a write fault (a folder in the way of
 //! a frame, the run folder removed) stops the run with the path and the OS error; a lost
-//! device is an error, not a panic. The soak (10⁵ substeps, `#[ignore]`) is run with
+//! device is an error, not a panic. `validate` likewise: a blow-up stops it at the failed
+//! frame with the rows before it kept and validate.json's `blow_up`, SIGINT with the rows
+//! so far and status "interrupted". The soak (10⁵ substeps, `#[ignore]`) is run with
 //!
 //! ```text
 //! cargo test --release --test reliability -- --ignored --nocapture soak
@@ -319,6 +321,69 @@ fn sigint_finishes_the_frame_writes_interrupted_and_exits_130() {
 #[test]
 fn sigterm_is_an_interruption_too() {
     interrupt_mid_run("sigterm", "-TERM");
+}
+
+#[test]
+fn validate_stops_at_a_blow_up_with_the_rows_before_it() {
+    let dir = Scratch::new("validate-blowup");
+    let args = [
+        "validate",
+        "--particles",
+        "400",
+        "--substeps",
+        "1",
+        "--dt",
+        "0.6",
+        "--unsafe-dt",
+        "--duration",
+        "24",
+        "--out",
+        dir.arg(),
+        "-q",
+    ];
+    let o = run(&args);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("the simulation blew up at frame "), "{err}");
+    let j: Value = serde_json::from_str(&std::fs::read_to_string(dir.path().join("validate.json")).unwrap()).unwrap();
+    assert_eq!(j["status"], "failed", "{j:#}");
+    let frame = j["blow_up"]["frame"].as_u64().unwrap();
+    assert!((1..40).contains(&frame), "{j:#}");
+    let csv = std::fs::read_to_string(dir.path().join("metrics.csv")).unwrap();
+    // The header, t = 0 and frames 1 … frame − 1: the failed frame is not sampled.
+    assert_eq!(csv.lines().count() as u64, 1 + frame, "{csv}");
+    assert!(csv.lines().skip(1).all(|l| l.split(',').all(|v| v.parse::<f64>().unwrap().is_finite())), "{csv}");
+}
+
+#[cfg(unix)]
+#[test]
+fn sigint_stops_validate_with_the_rows_so_far_and_exits_130() {
+    let dir = Scratch::new("validate-sigint");
+    let child = iisph()
+        .args(["validate", "--particles", "400", "--duration", "100000", "--out", dir.arg(), "-q"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("cannot start iisph");
+    // validate.json says "running" once the sampling starts; let it sample a while.
+    let json = dir.path().join("validate.json");
+    let start = Instant::now();
+    while !json.exists() {
+        assert!(start.elapsed() < Duration::from_secs(120), "{} never appeared", json.display());
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    std::thread::sleep(Duration::from_millis(1500));
+    let status = Command::new("kill").args(["-INT", &child.id().to_string()]).status().expect("kill");
+    assert!(status.success());
+    let out = wait(child);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(130), "{err}");
+    assert!(err.contains("interrupted after the sample at t = "), "{err}");
+    assert!(!err.contains("error: ") && !err.contains("panicked"), "{err}");
+    let j: Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(j["status"], "interrupted", "{j:#}");
+    let csv = std::fs::read_to_string(dir.path().join("metrics.csv")).unwrap();
+    assert!(csv.lines().count() >= 3, "t = 0 and at least one frame were sampled: {csv}");
 }
 
 // ---- I/O faults ----

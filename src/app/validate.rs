@@ -1,6 +1,8 @@
 //! `iisph validate`: the Taylor–Green vortex run without frames (unless asked), sampled
 //! after every frame's substeps against the analytic solution (Eq. 34–35), written to
-//! `metrics.csv` (+ `validate.json` with the parameters and the summary).
+//! `metrics.csv` (+ `validate.json` with the parameters and the summary). Every frame
+//! passes `render`'s health check (src/sim/health.rs) before it is sampled; a blow-up, a
+//! failure or Ctrl-C keeps the rows sampled before it, and validate.json says which.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -10,13 +12,14 @@ use anyhow::Context;
 use serde::Serialize;
 
 use crate::analysis::error::{decay_rate, velocity_errors, VelocityErrors};
-use crate::app::AppError;
+use crate::app::{signals, AppError};
 use crate::config::{SimConfig, SimInput};
 use crate::gpu::{Gpu, GpuOptions};
 use crate::output::run::{check_out_dir, prepare_out_dir, write_json_atomic};
 use crate::output::FrameWriter;
 use crate::render::particles::{ParticleRenderer, RenderSettings};
 use crate::scene::initial::taylor_green_state;
+use crate::sim::health::{check_frame, density_error_limit, BlowUp};
 use crate::sim::{Simulation, SubstepStat};
 
 /// The columns of metrics.csv, in order.
@@ -133,8 +136,21 @@ pub fn sample_into(
 ) -> anyhow::Result<()> {
     let (x, v) = taylor_green_state(cfg);
     let mut sim = Simulation::new(gpu, cfg, &x, &v);
+    let limit = density_error_limit(cfg.tolerance);
+    let mut substeps_done = 0u64;
     for k in 0..=frames {
-        let stats = if k > 0 { sim.run_frame(gpu)?.substeps } else { Vec::new() };
+        if k > 0 && signals::requested() {
+            return Err(anyhow::Error::new(Interrupted { t: (k - 1) as f64 * cfg.frame_dt }));
+        }
+        let stats = if k > 0 {
+            let frame = sim.run_frame(gpu)?;
+            check_frame(k, substeps_done + 1, cfg.dt, cfg.count, limit, &frame.substeps, &frame.health)
+                .map_err(anyhow::Error::new)?;
+            substeps_done += frame.substeps.len() as u64;
+            frame.substeps
+        } else {
+            Vec::new()
+        };
         let t = k as f64 * cfg.frame_dt;
         let state = sim.read_state(gpu);
         let row = MetricsRow::new(t, velocity_errors(&state.pos, &state.vel, t, cfg.nu), &stats);
@@ -146,6 +162,20 @@ pub fn sample_into(
     }
     Ok(())
 }
+
+/// A signal (Ctrl-C) stopped the sampling after the sample at `t`.
+#[derive(Debug)]
+pub struct Interrupted {
+    pub t: f64,
+}
+
+impl std::fmt::Display for Interrupted {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "interrupted after the sample at t = {:.4}", self.t)
+    }
+}
+
+impl std::error::Error for Interrupted {}
 
 /// metrics.csv text.
 pub fn metrics_csv(rows: &[MetricsRow]) -> String {
@@ -188,6 +218,8 @@ struct ValidateRecord<'a> {
     arguments: &'a serde_json::Map<String, serde_json::Value>,
     summary: Option<&'a ValidationSummary>,
     error: Option<String>,
+    /// Where the health check failed, as run.json's.
+    blow_up: Option<BlowUp>,
 }
 
 pub fn run(opts: &ValidateOptions) -> Result<ValidateOutcome, AppError> {
@@ -199,6 +231,12 @@ pub fn run(opts: &ValidateOptions) -> Result<ValidateOutcome, AppError> {
         return Err(AppError::Usage("--frames SIZE must be ≥ 1 pixel".into()));
     }
     check_out_dir(&opts.out, opts.force).map_err(AppError::Usage)?;
+    // From here on Ctrl-C only sets a flag: the sampling stops after the frame it is in,
+    // keeping the rows so far (as `render` keeps its frames).
+    if let Err(e) = signals::install() {
+        log::warn!("{e}; Ctrl-C will stop the run without writing validate.json's status");
+    }
+    signals::reset();
     let gpu = Gpu::new(&opts.gpu).map_err(|e| AppError::Usage(e.to_string()))?;
     if let Some(size) = opts.frames {
         if size > gpu.limits.max_texture_dimension_2d {
@@ -242,6 +280,7 @@ pub fn run(opts: &ValidateOptions) -> Result<ValidateOutcome, AppError> {
         arguments: &opts.arguments,
         summary: None,
         error: None,
+        blow_up: None,
     };
     write_json_atomic(&json, &record)?;
     let started = Instant::now();
@@ -251,8 +290,14 @@ pub fn run(opts: &ValidateOptions) -> Result<ValidateOutcome, AppError> {
     let csv = opts.out.join("metrics.csv");
     write_text_atomic(&csv, &metrics_csv(&rows))?;
     if let Err(e) = result {
+        if let Some(stop) = e.downcast_ref::<Interrupted>() {
+            record.status = "interrupted";
+            let _ = write_json_atomic(&json, &record);
+            return Err(AppError::Interrupted(format!("{stop}: the metrics up to it are in {}", csv.display())));
+        }
         record.status = "failed";
         record.error = Some(format!("{e:#}"));
+        record.blow_up = e.downcast_ref::<BlowUp>().cloned();
         let _ = write_json_atomic(&json, &record);
         return Err(AppError::Runtime(e.context(format!("metrics up to the failure are in {}", csv.display()))));
     }
