@@ -62,6 +62,10 @@ fn bench_quick_writes_csv_and_json_with_positive_finite_numbers() {
     let json: serde_json::Value =
         serde_json::from_slice(&std::fs::read(dir.path().join("solver.json")).unwrap()).unwrap();
     assert_eq!(json["mode"], "solver");
+    // The default (auto) times passes by the wall clock on a CPU adapter such as lavapipe.
+    if json["adapter"].as_str().unwrap().contains("Cpu") {
+        assert_eq!(json["pass_timing"], "wall-per-pass");
+    }
     assert!(json["adapter"].as_str().is_some_and(|a| !a.is_empty()));
     assert_eq!(json["quick"], true);
     let rows = json["rows"].as_array().unwrap();
@@ -79,6 +83,30 @@ fn bench_quick_writes_csv_and_json_with_positive_finite_numbers() {
         std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
     names.sort();
     assert_eq!(names, ["solver.csv", "solver.json"]);
+}
+
+#[test]
+fn bench_pass_timing_by_timestamps_writes_finite_pass_times() {
+    let dir = Scratch::new("bench-timestamps");
+    let out = run(&["bench", "--quick", "--particles", "256", "--pass-timing", "timestamps", "--out", dir.arg(), "-q"]);
+    let json: serde_json::Value = match out.status.code() {
+        Some(0) => serde_json::from_slice(&std::fs::read(dir.path().join("solver.json")).unwrap()).unwrap(),
+        // An adapter without timestamp queries refuses, saying so, before measuring.
+        Some(2) if stderr(&out).contains("has no timestamp queries") => return,
+        _ => panic!("{}", stderr(&out)),
+    };
+    assert_eq!(json["pass_timing"], "gpu-timestamps");
+    let row = &json["rows"][0];
+    for (name, t) in row["passes"].as_object().unwrap() {
+        let t = t.as_f64().unwrap_or_else(|| panic!("{name} = {t}"));
+        assert!(t.is_finite() && t >= 0.0, "{name} = {t}");
+    }
+    let bound = row["bound_ratio"].as_f64().unwrap();
+    assert!(bound.is_finite() && bound > 0.0, "bound_ratio = {bound}");
+    let csv = std::fs::read_to_string(dir.path().join("solver.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let k = header.iter().position(|h| *h == "pass_timing").unwrap();
+    assert_eq!(csv.lines().nth(1).unwrap().split(',').nth(k), Some("gpu-timestamps"), "{csv}");
 }
 
 #[test]

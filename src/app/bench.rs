@@ -40,10 +40,40 @@ pub struct BenchOptions {
     pub quick: bool,
     /// Frame size of the solver mode's frames, pixels.
     pub size: u32,
+    /// How the solver mode's pass-by-pass profile is timed.
+    pub pass_timing: PassTiming,
     /// Folder of the CSV and JSON files.
     pub out: PathBuf,
     pub gpu: GpuOptions,
     pub quiet: bool,
+}
+
+/// How the solver mode times its passes one by one.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum PassTiming {
+    /// Timestamps on a GPU, the wall clock on a CPU adapter (lavapipe misplaces work
+    /// between the timestamps of one submission) or without timestamp queries.
+    Auto,
+    /// Each pass submitted alone and waited for, by the wall clock.
+    Wall,
+    /// Timestamp queries around each pass, all passes in one submission.
+    Timestamps,
+}
+
+impl PassTiming {
+    /// `Auto` resolved for `gpu`; `Timestamps` where the adapter has no timestamp
+    /// queries is an error.
+    pub fn resolve(self, gpu: &Gpu) -> Result<PassTiming, String> {
+        let has = gpu.device.features().contains(wgpu::Features::TIMESTAMP_QUERY);
+        match self {
+            PassTiming::Auto if has && gpu.info.device_type != wgpu::DeviceType::Cpu => Ok(PassTiming::Timestamps),
+            PassTiming::Auto => Ok(PassTiming::Wall),
+            PassTiming::Timestamps if !has => {
+                Err(format!("--pass-timing timestamps: {} has no timestamp queries", gpu.adapter_description()))
+            }
+            t => Ok(t),
+        }
+    }
 }
 
 /// The default particle counts of the neighbour mode: 10³ … 10⁶.

@@ -17,7 +17,7 @@ use std::time::Instant;
 
 use anyhow::Context;
 
-use crate::app::bench::{median, BenchOptions, Timer};
+use crate::app::bench::{median, BenchOptions, PassTiming, Timer};
 use crate::app::frame_loop::{FrameError, FrameLoop};
 use crate::app::overlap::OverlappedFrames;
 use crate::app::render::{build_gpu_state, GpuState};
@@ -161,15 +161,25 @@ pub fn run(
 ) -> Result<(Vec<SolverRow>, (PathBuf, PathBuf)), AppError> {
     let size = if opts.quick { opts.size.min(QUICK_MAX_SIZE) } else { opts.size };
     let timestamps = gpu.device.features().contains(wgpu::Features::TIMESTAMP_QUERY);
+    let pass_timing = opts.pass_timing.resolve(gpu).map_err(AppError::Usage)?;
     let mut notes = Vec::new();
     if !timestamps {
         notes.push("this adapter has no timestamp queries: there is no GPU time per substep".to_string());
     }
+    let how = match pass_timing {
+        PassTiming::Timestamps => {
+            "each pass between timestamp queries, all in one submission (the bound: GPU ms per substep of the \
+             frames over the neighbour passes' GPU ms)"
+        }
+        _ => {
+            "each pass submitted alone and timed by the wall clock (timestamps between the passes of one \
+             submission misplace work on lavapipe; the bound subtracts an empty pass from each time)"
+        }
+    };
     notes.push(format!(
         "frames are {size}² px; the per-pass profile runs one substep of the default settings without its \
-         remeshing (every remesh_interval substeps), each pass submitted alone and timed by the wall clock \
-         (timestamps between the passes of one submission misplace work on lavapipe); the no-op dispatch is one \
-         of {NOOP_DISPATCHES} zero-workgroup indirect dispatches in one pass, less an empty pass"
+         remeshing (every remesh_interval substeps), {how}; the no-op dispatch is one of {NOOP_DISPATCHES} \
+         zero-workgroup indirect dispatches in one pass, less an empty pass"
     ));
     for note in &notes {
         say(&format!("note: {note}"));
@@ -207,7 +217,7 @@ pub fn run(
             notes.push(note);
         }
         let scratch = opts.out.join(format!(".frames-{}", cfg.count));
-        let row = measure(gpu, cfg, plan, size, &scratch);
+        let row = measure(gpu, cfg, plan, size, pass_timing, &scratch);
         let _ = std::fs::remove_dir_all(&scratch);
         let row = row?;
         say(&format!(
@@ -228,16 +238,16 @@ pub fn run(
         ));
         rows.push(row);
     }
-    say_passes(&rows, say);
+    say_passes(&rows, pass_timing, say);
     let adapter = gpu.adapter_description();
     let csv = opts.out.join("solver.csv");
-    write_atomic(&csv, &csv_text(&rows, &adapter, size, timestamps))?;
+    write_atomic(&csv, &csv_text(&rows, &adapter, size, timestamps, pass_timing))?;
     let report = Report {
         mode: "solver",
         adapter,
         backend: format!("{:?}", gpu.info.backend).to_lowercase(),
         timing: if timestamps { "gpu-timestamps" } else { "none" },
-        pass_timing: "wall-per-pass",
+        pass_timing: pass_timing_name(pass_timing),
         quick: opts.quick,
         repeats,
         size,
@@ -258,7 +268,14 @@ fn frame_error(e: FrameError) -> AppError {
 
 /// All measurements at one count, on a fresh simulation (the profile last: it advances
 /// the particles behind the `Simulation`'s back).
-fn measure(gpu: &Gpu, default: &SimConfig, plan: SolverPlan, size: u32, scratch: &Path) -> Result<SolverRow, AppError> {
+fn measure(
+    gpu: &Gpu,
+    default: &SimConfig,
+    plan: SolverPlan,
+    size: u32,
+    pass_timing: PassTiming,
+    scratch: &Path,
+) -> Result<SolverRow, AppError> {
     let cfg = &bench_config(default, &plan)?;
     let GpuState { mut sim, renderer, colors, binds } =
         build_gpu_state(gpu, cfg, size, ColorChoice::default(), false).map_err(AppError::Usage)?;
@@ -305,7 +322,10 @@ fn measure(gpu: &Gpu, default: &SimConfig, plan: SolverPlan, size: u32, scratch:
     let [frame_compute_ms, frame_render_ms, frame_png_ms] = ms.map(median);
 
     let profiler = SolverPasses::new(gpu, &sim);
-    let mut timer = Timer::wall(profiler.pass_count());
+    let mut timer = match pass_timing {
+        PassTiming::Timestamps => Timer::with_capacity(gpu, profiler.pass_count()),
+        _ => Timer::wall(profiler.pass_count()),
+    };
     let passes = profiler.profile(gpu, &sim, &mut timer, plan.profiles);
 
     let iterations = iterations.iter().map(|&i| i as f64).sum::<f64>() / iterations.len().max(1) as f64;
@@ -332,7 +352,10 @@ fn measure(gpu: &Gpu, default: &SimConfig, plan: SolverPlan, size: u32, scratch:
         png_ratios,
         particle_substeps_per_s: cfg.count as f64 * cfg.substeps as f64 / (frame_compute_ms * 1e-3),
         neighbour_passes,
-        bound_ratio: (substep_wall_ms - passes.empty) / (neighbour_passes * (passes.query - passes.empty)),
+        bound_ratio: match (timer.timestamps(), substep_gpu_ms) {
+            (true, Some(gpu_ms)) => gpu_ms / (neighbour_passes * passes.query),
+            _ => (substep_wall_ms - passes.empty) / (neighbour_passes * (passes.query - passes.empty)),
+        },
         passes,
     })
 }
@@ -426,8 +449,15 @@ fn pass_columns(p: &PassTimes) -> [(&'static str, &'static str, usize, usize, f6
 }
 
 /// The per-pass table.
-fn say_passes(rows: &[SolverRow], say: &dyn Fn(&str)) {
-    say("one substep pass by pass, wall ms of each pass submitted alone (accel/jacobi: a working iteration; noop: a converged one; empty: an empty pass)");
+fn say_passes(rows: &[SolverRow], pass_timing: PassTiming, say: &dyn Fn(&str)) {
+    let how = match pass_timing {
+        PassTiming::Timestamps => "GPU ms of each pass (timestamps)",
+        _ => "wall ms of each pass submitted alone",
+    };
+    say(&format!(
+        "one substep pass by pass, {how} (accel/jacobi: a working iteration; noop: a converged one; empty: an empty \
+         pass)"
+    ));
     let mut head = format!("{:>9}", "N");
     for (name, _, width, _, _) in pass_columns(&PassTimes::default()) {
         head += &format!(" {name:>width$}");
@@ -469,7 +499,7 @@ const CSV_HEAD: &[&str] = &[
     "noop_dispatch_ms",
     "empty_pass_ms",
 ];
-const CSV_TAIL: &[&str] = &["size", "timing", "adapter"];
+const CSV_TAIL: &[&str] = &["size", "timing", "pass_timing", "adapter"];
 
 /// The CSV columns, in order.
 pub fn csv_columns() -> Vec<&'static str> {
@@ -477,7 +507,15 @@ pub fn csv_columns() -> Vec<&'static str> {
     CSV_HEAD.iter().copied().chain(passes).chain(CSV_TAIL.iter().copied()).collect()
 }
 
-fn csv_text(rows: &[SolverRow], adapter: &str, size: u32, timestamps: bool) -> String {
+/// solver.json's `pass_timing` and the CSV column of that name.
+fn pass_timing_name(t: PassTiming) -> &'static str {
+    match t {
+        PassTiming::Timestamps => "gpu-timestamps",
+        _ => "wall-per-pass",
+    }
+}
+
+fn csv_text(rows: &[SolverRow], adapter: &str, size: u32, timestamps: bool, pass_timing: PassTiming) -> String {
     let mut text = csv_columns().join(",") + "\n";
     let num = |x: f64| if x.is_finite() { format!("{x:.6}") } else { String::new() };
     for r in rows {
@@ -514,6 +552,7 @@ fn csv_text(rows: &[SolverRow], adapter: &str, size: u32, timestamps: bool) -> S
         fields.extend(pass_columns(p).map(|c| num(c.4)));
         fields.push(size.to_string());
         fields.push(if timestamps { "gpu-timestamps" } else { "none" }.to_string());
+        fields.push(pass_timing_name(pass_timing).to_string());
         fields.push(format!("\"{}\"", adapter.replace('"', "'")));
         text.push_str(&(fields.join(",") + "\n"));
     }
