@@ -35,7 +35,7 @@ struct InFlight {
     submission: wgpu::SubmissionIndex,
 }
 
-/// Drives a `FrameLoop` with a renderer so that one frame is always in flight.
+/// Drives a `FrameLoop`, with a renderer or without, so that one frame is always in flight.
 pub struct OverlappedFrames<'a> {
     frames: FrameLoop,
     /// The renderer and its bind groups of both particle sets (`None`: no draw, no pixels).
