@@ -258,21 +258,21 @@ fn non_finite_state_is_caught_on_the_gpu() {
 
 // ---- interruption ----
 
-/// Starts a long run into `dir` and waits until frame `after` exists.
-fn start_long_run(dir: &Scratch, after: u32) -> Child {
-    let child = iisph()
-        .args(["render", "--particles", "400", "--frames", "100000", "--size", "64", "--out", dir.arg(), "-q"])
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("cannot start iisph");
-    let frame = dir.path().join(format!("frame_{after:05}.png"));
+/// Starts `iisph ARGS` and waits (at most two minutes) until `path` exists.
+fn spawn_until(args: &[&str], path: &Path) -> Child {
+    let child = iisph().args(args).stdout(Stdio::null()).stderr(Stdio::piped()).spawn().expect("cannot start iisph");
     let start = Instant::now();
-    while !frame.exists() {
-        assert!(start.elapsed() < Duration::from_secs(120), "{} never appeared", frame.display());
+    while !path.exists() {
+        assert!(start.elapsed() < Duration::from_secs(120), "{} never appeared", path.display());
         std::thread::sleep(Duration::from_millis(20));
     }
     child
+}
+
+/// Starts a long run into `dir` and waits until frame `after` exists.
+fn start_long_run(dir: &Scratch, after: u32) -> Child {
+    let args = ["render", "--particles", "400", "--frames", "100000", "--size", "64", "--out", dir.arg(), "-q"];
+    spawn_until(&args, &dir.path().join(format!("frame_{after:05}.png")))
 }
 
 /// Waits for `child` (at most two minutes), returning its output.
@@ -359,19 +359,10 @@ fn validate_stops_at_a_blow_up_with_the_rows_before_it() {
 #[test]
 fn sigint_stops_validate_with_the_rows_so_far_and_exits_130() {
     let dir = Scratch::new("validate-sigint");
-    let child = iisph()
-        .args(["validate", "--particles", "400", "--duration", "100000", "--out", dir.arg(), "-q"])
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("cannot start iisph");
     // validate.json says "running" once the sampling starts; let it sample a while.
     let json = dir.path().join("validate.json");
-    let start = Instant::now();
-    while !json.exists() {
-        assert!(start.elapsed() < Duration::from_secs(120), "{} never appeared", json.display());
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    let child =
+        spawn_until(&["validate", "--particles", "400", "--duration", "100000", "--out", dir.arg(), "-q"], &json);
     std::thread::sleep(Duration::from_millis(1500));
     let status = Command::new("kill").args(["-INT", &child.id().to_string()]).status().expect("kill");
     assert!(status.success());

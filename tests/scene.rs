@@ -25,6 +25,23 @@ fn frames(dir: &Path) -> Vec<(String, Vec<u8>)> {
     out
 }
 
+/// Runs `args` (a command writing its record `record` into `a`), then the same command
+/// with that record as its scene into `b`; checks both succeed and record the same
+/// arguments (`--viscosity 0.05` among them, no `out`) and parameters; returns both records.
+fn run_and_rerun_as_scene(args: &[&str], record: &str, a: &Scratch, b: &Scratch) -> (Value, Value) {
+    let out = run(args);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let json_a = a.path().join(record);
+    let out = run(&[args[0], "--scene", json_a.to_str().unwrap(), "--out", b.arg(), "-q"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let (ja, jb) = (read_json(&json_a), read_json(&b.path().join(record)));
+    assert_eq!(ja["arguments"], jb["arguments"]);
+    assert_eq!(ja["arguments"]["viscosity"], "0.05");
+    assert!(ja["arguments"].get("out").is_none(), "the output folder is not part of the scene");
+    assert_eq!(ja["parameters"], jb["parameters"]);
+    (ja, jb)
+}
+
 #[test]
 fn run_json_as_a_scene_reproduces_the_frames() {
     let a = Scratch::new("scene-a");
@@ -49,16 +66,8 @@ fn run_json_as_a_scene_reproduces_the_frames() {
         a.arg(),
         "-q",
     ];
-    assert!(run(&args).status.success());
-    let json_a = a.path().join("run.json");
-    let out = run(&["render", "--scene", json_a.to_str().unwrap(), "--out", b.arg(), "-q"]);
-    assert!(out.status.success(), "{}", stderr(&out));
-    let (ja, jb) = (read_json(&json_a), read_json(&b.path().join("run.json")));
-    assert_eq!(ja["arguments"], jb["arguments"]);
-    assert_eq!(ja["arguments"]["viscosity"], "0.05");
+    let (ja, jb) = run_and_rerun_as_scene(&args, "run.json", &a, &b);
     assert_eq!(ja["arguments"]["color-by"], "pressure");
-    assert!(ja["arguments"].get("out").is_none(), "the output folder is not part of the scene");
-    assert_eq!(ja["parameters"], jb["parameters"]);
     assert_eq!(ja["render"], jb["render"]);
     let (fa, fb) = (frames(a.path()), frames(b.path()));
     assert_eq!(fa.len(), 3);
@@ -81,18 +90,10 @@ fn validate_json_as_a_scene_reproduces_the_metrics() {
         "0.01",
         "--out",
         a.arg(),
+        "-q",
     ];
-    let out = run(&[&args[..], &["-q"]].concat());
-    assert!(out.status.success(), "{}", stderr(&out));
-    let json_a = a.path().join("validate.json");
-    let out = run(&["validate", "--scene", json_a.to_str().unwrap(), "--out", b.arg(), "-q"]);
-    assert!(out.status.success(), "{}", stderr(&out));
-    let (ja, jb) = (read_json(&json_a), read_json(&b.path().join("validate.json")));
-    assert_eq!(ja["arguments"], jb["arguments"]);
-    assert_eq!(ja["arguments"]["viscosity"], "0.05");
+    let (ja, _) = run_and_rerun_as_scene(&args, "validate.json", &a, &b);
     assert_eq!(ja["arguments"]["duration"], "0.2");
-    assert!(ja["arguments"].get("out").is_none(), "the output folder is not part of the scene");
-    assert_eq!(ja["parameters"], jb["parameters"]);
     let metrics = |dir: &Scratch| std::fs::read_to_string(dir.path().join("metrics.csv")).unwrap();
     let (ma, mb) = (metrics(&a), metrics(&b));
     assert!(ma.lines().count() > 2, "{ma}");
