@@ -5,8 +5,9 @@
 //! `Rgba8Unorm` holding sRGB-encoded colours, which the shaders write as they are.
 
 struct Params {
-    // World units per box side (the periodic box is [0, L]²).
-    box_size: f32,
+    // World → NDC: ndc = world * ndc_scale + ndc_offset maps the periodic box [0, L]² onto
+    // the frame, which lies inside the target texture with a margin (src/render/target.rs).
+    ndc_scale: f32,
     // Disc radius in world units (already clamped to a visible minimum by the host).
     radius: f32,
     // Speeds mapped to the colour map's ends; outside is clamped.
@@ -14,7 +15,7 @@ struct Params {
     speed_hi: f32,
     // 0: colour = |vel| on [speed_lo, speed_hi] through `colormap`; 1: colour = colors[i].
     mode: u32,
-    _pad0: u32,
+    ndc_offset: f32,
     _pad1: u32,
     _pad2: u32,
 }
@@ -54,8 +55,9 @@ fn vs_main(@builtin(vertex_index) index: u32) -> VsOut {
         vertex == 0u,
     );
     let world = pos[particle] + corner * params.radius;
-    // x/L·2−1, y up: y = 0 is the bottom edge of the image.
-    let ndc = world / params.box_size * 2.0 - vec2<f32>(1.0);
+    // y up: y = 0 is the bottom edge of the frame. Every corner lies inside the clip
+    // volume (the margin), which keeps lavapipe's draw off its clipping path.
+    let ndc = world * params.ndc_scale + vec2<f32>(params.ndc_offset);
 
     var color: vec4<f32>;
     if (params.mode == 1u) {

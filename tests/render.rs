@@ -203,6 +203,27 @@ fn corner_discs(scene: &[P]) -> Vec<([f32; 2], [u8; 3])> {
     scene.iter().zip(want).map(|(p, w)| (p.pos, w)).collect()
 }
 
+/// Discs centred on the box's edges and corners: the frame shows the part inside the box
+/// (the texture's margin, drawn into but not read back, holds the rest).
+#[test]
+fn discs_on_the_edges_are_cut_by_the_frame() {
+    let gpu = default_gpu();
+    let scene = [p(0.0, 0.0, 0.0, 0.0), p(L, 0.5 * L, 1.0, 0.0), p(0.5 * L, L, 0.0, 0.5), p(L, L, 0.25, 0.0)];
+    let want = [VIRIDIS_0, VIRIDIS_1, VIRIDIS_05, VIRIDIS_025];
+    let discs: Vec<_> = scene.iter().zip(want).map(|(p, w)| (p.pos, w)).collect();
+    for size in [64, 101] {
+        let s = settings(size, L / 6.0);
+        let frame = render(&gpu, s, &scene);
+        let inside = check_discs(&frame, &s, &discs, 0);
+        // A quarter disc in two corners, half discs on two edges: ≈ 1.5 discs of radius
+        // size / 12 px.
+        let expected = 1.5 * std::f32::consts::PI * (size as f32 / 12.0).powi(2);
+        assert!(inside as f32 > 0.6 * expected, "{size}²: {inside} pixels inside discs, expected ≈ {expected:.0}");
+        assert_pixel(&frame, size, 0, size - 1, VIRIDIS_0, 0); // bottom left
+        assert_pixel(&frame, size, size - 1, 0, VIRIDIS_025, 0); // top right
+    }
+}
+
 #[test]
 fn odd_sizes_read_back_without_row_shear() {
     let gpu = default_gpu();

@@ -50,12 +50,45 @@ impl Default for RenderSettings {
 #[repr(C)]
 #[derive(Clone, Copy, Pod, Zeroable)]
 struct Params {
-    box_size: f32,
+    ndc_scale: f32,
     radius: f32,
     speed_lo: f32,
     speed_hi: f32,
     mode: u32,
-    _pad: [u32; 3],
+    ndc_offset: f32,
+    _pad: [u32; 2],
+}
+
+/// Where discs land: their radius in world units, and world → NDC of a target texture
+/// whose frame (the box) lies `margin` pixels in from each side.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct FrameMapping {
+    radius: f32,
+    margin: u32,
+    /// ndc = world · ndc_scale + ndc_offset (both axes; y up).
+    ndc_scale: f32,
+    ndc_offset: f32,
+}
+
+impl FrameMapping {
+    /// The margin is what keeps every vertex inside the clip volume: a disc's triangle
+    /// reaches 2 radii from its centre, which lies in the box, so 2 radii in pixels and one
+    /// for rounding; less where a texture of `max_side` leaves no room (then the discs at
+    /// the edges are clipped: the same pixels, drawn more slowly on lavapipe).
+    fn new(settings: &RenderSettings, max_side: u32) -> Self {
+        let px_per_unit = settings.size as f32 / settings.box_size;
+        let radius = 0.5 * settings.disc_diameter.max(MIN_DIAMETER_PX / px_per_unit);
+        let reach = (2.0 * radius * px_per_unit).ceil() as u32 + 1;
+        let margin = reach.min(max_side.saturating_sub(settings.size) / 2);
+        let (frame, side) = (settings.size as f32, (settings.size + 2 * margin) as f32);
+        // Window x = (ndc + 1) · side / 2 = world · px_per_unit + margin.
+        FrameMapping { radius, margin, ndc_scale: 2.0 * px_per_unit / side, ndc_offset: (side - frame) / side - 1.0 }
+    }
+
+    #[cfg(test)]
+    fn ndc(&self, world: f32) -> f32 {
+        world * self.ndc_scale + self.ndc_offset
+    }
 }
 
 /// Draws particle buffers into its own off-screen target and reads the frame back.
@@ -79,16 +112,16 @@ impl ParticleRenderer {
     pub fn new(gpu: &Gpu, settings: RenderSettings) -> Self {
         assert!(settings.box_size > 0.0, "render box size must be positive, got {}", settings.box_size);
         let device = &gpu.device;
-        let target = RenderTarget::new(device, &gpu.limits, settings.size);
-
-        let min_diameter = MIN_DIAMETER_PX * settings.box_size / settings.size as f32;
+        let m = FrameMapping::new(&settings, gpu.limits.max_texture_dimension_2d);
+        let target = RenderTarget::new(device, &gpu.limits, settings.size, m.margin);
         let params = Params {
-            box_size: settings.box_size,
-            radius: 0.5 * settings.disc_diameter.max(min_diameter),
+            ndc_scale: m.ndc_scale,
+            radius: m.radius,
             speed_lo: settings.speed_range[0],
             speed_hi: settings.speed_range[1],
             mode: 0,
-            _pad: [0; 3],
+            ndc_offset: m.ndc_offset,
+            _pad: [0; 2],
         };
         let params_buffer = uniform_buffer(device, bytemuck::bytes_of(&params));
         let viridis = uniform_buffer(device, &colormap::uniform_bytes(Colormap::Viridis));
@@ -265,4 +298,51 @@ fn uniform_buffer(device: &wgpu::Device, contents: &[u8]) -> wgpu::Buffer {
         contents,
         usage: wgpu::BufferUsages::UNIFORM,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const L: f32 = std::f32::consts::TAU;
+
+    fn settings(size: u32, disc_diameter: f32) -> RenderSettings {
+        RenderSettings { size, box_size: L, disc_diameter, speed_range: [0.0, 1.0] }
+    }
+
+    /// The NDC of the three corners of a disc centred at `c` (as `vs_main` places them).
+    fn corners(m: &FrameMapping, c: [f32; 2]) -> [[f32; 2]; 3] {
+        let s3 = 1.7320509f32;
+        [[0.0, 2.0], [-s3, -1.0], [s3, -1.0]].map(|k| [m.ndc(c[0] + k[0] * m.radius), m.ndc(c[1] + k[1] * m.radius)])
+    }
+
+    #[test]
+    fn every_corner_of_a_disc_in_the_box_is_inside_the_clip_volume() {
+        for (size, diameter) in [(1024, L / 77.0), (1024, L / 1000.0), (64, L / 110.0), (256, L / 39.0), (7, L / 3.0)] {
+            let m = FrameMapping::new(&settings(size, diameter), 16384);
+            for c in [[0.0, 0.0], [L, L], [0.0, L], [L, 0.0], [0.5 * L, L], [L * (1.0 - f32::EPSILON), 0.0]] {
+                for k in corners(&m, c) {
+                    assert!(k.iter().all(|v| v.abs() < 1.0), "{size}² px, diameter {diameter}, centre {c:?}: {k:?}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_box_maps_onto_the_frame_inside_its_margin() {
+        let m = FrameMapping::new(&settings(1024, L / 77.0), 16384);
+        // Disc radius 6.65 px: corners 13.3 px out, so a margin of 15 px.
+        assert_eq!(m.margin, 15);
+        let side = 1024.0 + 2.0 * 15.0;
+        let window = |world: f32| (m.ndc(world) + 1.0) * side / 2.0;
+        assert!((window(0.0) - 15.0).abs() < 1e-3 && (window(L) - 1039.0).abs() < 1e-3);
+    }
+
+    #[test]
+    fn the_margin_shrinks_to_fit_the_largest_texture() {
+        assert_eq!(FrameMapping::new(&settings(16384, L / 100.0), 16384).margin, 0);
+        assert_eq!(FrameMapping::new(&settings(16380, L / 100.0), 16384).margin, 2);
+        let m = FrameMapping::new(&settings(16384, L / 100.0), 16384);
+        assert!((m.ndc(0.0) + 1.0).abs() < 1e-6 && (m.ndc(L) - 1.0).abs() < 1e-6);
+    }
 }

@@ -1,10 +1,13 @@
 //! The render target: an `Rgba8Unorm` texture holding sRGB-encoded colours (the shaders
 //! write the colour map's sRGB values as they are; an `Rgba8UnormSrgb` target would
-//! convert every pixel from linear light, which lavapipe does in the fragment stage), two
-//! staging buffers whose rows are
-//! padded to `COPY_BYTES_PER_ROW_ALIGNMENT` (double-buffered, so frame k can be read back
-//! while frame k+1 is drawn and copied into the other), the texture→buffer copy, and the
-//! readback that strips the padding (top row first). Everything is allocated once.
+//! convert every pixel from linear light, which lavapipe does in the fragment stage), with
+//! a margin of pixels around the frame that is drawn into but never read (so that no disc's
+//! triangle reaches outside the clip volume: lavapipe sends a draw with clipped vertices
+//! down a much slower path), two staging buffers whose rows are padded to
+//! `COPY_BYTES_PER_ROW_ALIGNMENT` (double-buffered, so frame k can be read back while
+//! frame k+1 is drawn and copied into the other), the copy of the frame (the texture less
+//! its margin) into them, and the readback that strips the padding (top row first).
+//! Everything is allocated once.
 
 /// The texture format frames are rendered in (bytes are the sRGB-encoded colours).
 pub const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
@@ -14,9 +17,11 @@ const BYTES_PER_PIXEL: u32 = 4;
 /// Staging buffers of a target: frame k is copied into slot k mod 2.
 pub const STAGING_SLOTS: usize = 2;
 
-/// A square off-screen colour target of `size`² pixels and its readback buffers.
+/// A square off-screen frame of `size`² pixels inside a texture of (`size` + 2 `margin`)²,
+/// and its readback buffers.
 pub struct RenderTarget {
     size: u32,
+    margin: u32,
     padded_row: u32,
     texture: wgpu::Texture,
     view: wgpu::TextureView,
@@ -24,15 +29,18 @@ pub struct RenderTarget {
 }
 
 impl RenderTarget {
-    /// Allocates the texture and the padded staging buffers. Panics if `size` is 0, above
-    /// the device's `max_texture_dimension_2d`, or if the staging buffer would exceed its
+    /// Allocates the texture (the frame and `margin` pixels on each side) and the padded
+    /// staging buffers. Panics if `size` is 0, if the texture is larger than the device's
+    /// `max_texture_dimension_2d`, or if the staging buffer would exceed its
     /// `max_buffer_size`.
-    pub fn new(device: &wgpu::Device, limits: &wgpu::Limits, size: u32) -> Self {
+    pub fn new(device: &wgpu::Device, limits: &wgpu::Limits, size: u32, margin: u32) -> Self {
         let max = limits.max_texture_dimension_2d;
         assert!(
             size >= 1 && size <= max,
             "frame size {size} px is outside 1..={max} (the device's max_texture_dimension_2d)"
         );
+        let side = size + 2 * margin;
+        assert!(side <= max, "a {size}² frame with a margin of {margin} px needs a {side}² texture, above {max}");
         let padded_row = padded_bytes_per_row(size);
         let staging_bytes = u64::from(padded_row) * u64::from(size);
         assert!(
@@ -42,7 +50,7 @@ impl RenderTarget {
         );
         let texture = device.create_texture(&wgpu::TextureDescriptor {
             label: Some("render target"),
-            size: wgpu::Extent3d { width: size, height: size, depth_or_array_layers: 1 },
+            size: wgpu::Extent3d { width: side, height: side, depth_or_array_layers: 1 },
             mip_level_count: 1,
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
@@ -59,12 +67,17 @@ impl RenderTarget {
                 mapped_at_creation: false,
             })
         });
-        RenderTarget { size, padded_row, texture, view, staging }
+        RenderTarget { size, margin, padded_row, texture, view, staging }
     }
 
-    /// Width and height in pixels.
+    /// Width and height of the frame in pixels.
     pub fn size(&self) -> u32 {
         self.size
+    }
+
+    /// Pixels of texture on each side of the frame.
+    pub fn margin(&self) -> u32 {
+        self.margin
     }
 
     /// The view render passes draw into.
@@ -72,18 +85,19 @@ impl RenderTarget {
         &self.view
     }
 
-    /// Records the copy of the whole texture into staging slot 0.
+    /// Records the copy of the frame into staging slot 0.
     pub fn encode_copy(&self, encoder: &mut wgpu::CommandEncoder) {
         self.encode_copy_to(encoder, 0);
     }
 
-    /// Records the copy of the whole texture into staging slot `slot` (0 or 1).
+    /// Records the copy of the frame (the texture less its margin) into staging slot `slot`
+    /// (0 or 1).
     pub fn encode_copy_to(&self, encoder: &mut wgpu::CommandEncoder, slot: usize) {
         encoder.copy_texture_to_buffer(
             wgpu::TexelCopyTextureInfo {
                 texture: &self.texture,
                 mip_level: 0,
-                origin: wgpu::Origin3d::ZERO,
+                origin: wgpu::Origin3d { x: self.margin, y: self.margin, z: 0 },
                 aspect: wgpu::TextureAspect::All,
             },
             wgpu::TexelCopyBufferInfo {
