@@ -25,8 +25,12 @@ struct Stat {
 @group(0) @binding(3) var<storage, read_write> cell_range: array<vec2<u32>>;
 @group(0) @binding(4) var<storage, read_write> rho: array<f32>;
 @group(0) @binding(5) var<storage, read_write> v_star: array<vec2<f32>>;
-@group(0) @binding(6) var<storage, read_write> s: array<f32>;
-@group(0) @binding(7) var<storage, read_write> a_ii: array<f32>;
+// (s_i, a_ii, ρ_i², 0) of particle i: what the Jacobi update reads of it, in one load.
+@group(0) @binding(6) var<storage, read_write> sd: array<vec4<f32>>;
+// q_i = p_i/ρ_i², written with every p_i of the solve: the a^p pass reads one value of
+// each neighbour instead of p_j and ρ_j (on lavapipe a load at a per-lane index costs far
+// more than the division it replaces).
+@group(0) @binding(7) var<storage, read_write> q: array<f32>;
 @group(0) @binding(8) var<storage, read_write> p: array<f32>;
 @group(0) @binding(9) var<storage, read_write> a_p: array<vec2<f32>>;
 // |ρ_err,i| of the last Jacobi iteration (Eq. 30), summed by `finalize` for Eq. 31. The
@@ -189,7 +193,9 @@ fn predict(@builtin(global_invocation_id) gid: vec3<u32>) {
     // p⁰ = f·p(t − Δt): f = 0 is Algorithm 1, line 4; Ihmsen et al. 2014 (the IISPH
     // paper, [6]) start from f = 0.5 of the last substep's pressure, which the neighbour
     // search carried along with its particle (only then: from p⁰ = 0 it does not).
-    p[i] = params.warm_start * p[i];
+    let p0 = params.warm_start * p[i];
+    p[i] = p0;
+    q[i] = p0 / (rhoi * rhoi);
 }
 
 // Adds j's term of the viscous acceleration a_i (x_ij = min_image(x_i − x_j)).
@@ -243,9 +249,9 @@ fn source(@builtin(global_invocation_id) gid: vec3<u32>) {
     let m = params.mass;
     let rhoi = rho[i];
     let si = params.rho0 - rhoi - params.dt * m * div;
-    s[i] = si;
     d *= m;
-    a_ii[i] = -params.dt * params.dt * (dot(d, d) + m * m * g) / (rhoi * rhoi);
+    let rho2 = rhoi * rhoi;
+    sd[i] = vec4<f32>(si, -params.dt * params.dt * (dot(d, d) + m * m * g) / rho2, rho2, 0.0);
 }
 
 // Adds to sums = (Σ (v*_i − v*_j)·∇W_ij, Σ ∇W_ij, Σ |∇W_ij|²).
@@ -287,7 +293,7 @@ fn workgroup_reduce(t: u32, value: vec2<f32>) -> vec2<f32> {
 fn sum_source(t: u32) -> f32 {
     var acc = 0.0;
     for (var i = t; i < params.n; i += SWG) {
-        acc += s[i];
+        acc += sd[i].x;
     }
     return workgroup_reduce(t, vec2<f32>(acc, 0.0)).x;
 }
@@ -336,7 +342,7 @@ fn solver_begin(@builtin(local_invocation_id) lid: vec3<u32>) {
 fn center_source(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
     if (i < params.n) {
-        s[i] = s[i] - state.s_mean;
+        sd[i].x = sd[i].x - state.s_mean;
     }
 }
 
@@ -352,8 +358,7 @@ fn pressure_accel(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     let xi = pos[i];
-    let rhoi = rho[i];
-    let pi_term = p[i] / (rhoi * rhoi);
+    let pi_term = q[i];
     let h2 = params.support * params.support;
     var a = vec2<f32>(0.0);
     let list = list_of(i);
@@ -375,8 +380,7 @@ fn pressure_accel(@builtin(global_invocation_id) gid: vec3<u32>) {
 fn add_accel(a: ptr<function, vec2<f32>>, xi: vec2<f32>, pi_term: f32, j: u32, xij: vec2<f32>, h2: f32) {
     let r2 = dot(xij, xij);
     if (r2 < h2) {
-        let rhoj = rho[j];
-        *a -= (pi_term + p[j] / (rhoj * rhoj)) * grad_w(xij, sqrt(r2));
+        *a -= (pi_term + q[j]) * grad_w(xij, sqrt(r2));
     }
 }
 
@@ -429,10 +433,13 @@ fn jacobi_first(@builtin(global_invocation_id) gid: vec3<u32>) {
 
 // The update of Eq. 28 of particle i given (Ap)_i = ap, and its |ρ_err,i| (Eq. 30).
 fn relax(i: u32, ap: f32) {
-    let si = s[i];
-    let aii = a_ii[i];
+    let d = sd[i];
+    let si = d.x;
+    let aii = d.y;
     if (abs(aii) > 1e-30) {
-        p[i] = p[i] + params.omega * (si - ap) / aii;
+        let pi = p[i] + params.omega * (si - ap) / aii;
+        p[i] = pi;
+        q[i] = pi / d.z;
     }
     err_abs[i] = abs(ap - si) / params.rho0;
 }

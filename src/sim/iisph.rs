@@ -7,7 +7,10 @@
 //! on the GPU (the particle passes have no barrier: lavapipe runs a shader with one as a
 //! fibre per 8 lanes throughout).
 //! From p⁰ = 0 the first iteration has a^p = (Ap)_i = 0 exactly and needs no neighbours
-//! (`Stage::JacobiFirst`).
+//! (`Stage::JacobiFirst`). Every pass that sets p_i also stores q_i = p_i/ρ_i², so that
+//! a^p reads one value per neighbour instead of p_j and ρ_j (a load at a per-lane index is
+//! what a neighbour pass spends most of its time on under lavapipe); the Jacobi update
+//! reads s_i, a_ii and ρ_i² in one load. The same divisions as before: the same bits.
 //! Up to `max_iterations` iterations are recorded (frames record an adaptive cap and are
 //! recomputed if it may have cut the loop short: src/sim/frame_start.rs); once the stop
 //! criterion holds, `finalize` zeroes the loop's indirect workgroup count, and each later
@@ -160,8 +163,8 @@ impl IisphSolver {
                             3 => cell_range,
                             4 => &pb.rho,
                             5 => &pb.v_star,
-                            6 => &pb.s,
-                            7 => &pb.a_ii,
+                            6 => &pb.sd,
+                            7 => &pb.q,
                             8 => &cur.p,
                             9 => &pb.a_p,
                             10 => &err_abs,
@@ -187,11 +190,11 @@ impl IisphSolver {
         };
         IisphSolver {
             density: make("density", &[0, 1, 3, 4, 20]),
-            predict: make("predict", &[0, 1, 2, 3, 4, 5, 8, 20]),
-            source: make("source", &[0, 1, 3, 4, 5, 6, 7, 20]),
+            predict: make("predict", &[0, 1, 2, 3, 4, 5, 7, 8, 20]),
+            source: make("source", &[0, 1, 3, 4, 5, 6, 20]),
             begin: make("solver_begin", &[0, 6, 11, 12, 21]),
             center: make("center_source", &[0, 6, 11]),
-            accel: make("pressure_accel", &[0, 1, 3, 4, 8, 9, 11, 20, 21]),
+            accel: make("pressure_accel", &[0, 1, 3, 7, 9, 11, 20, 21]),
             jacobi: make("jacobi", &[0, 1, 3, 6, 7, 8, 9, 10, 20]),
             jacobi_first: make("jacobi_first", &[0, 6, 7, 8, 10]),
             finalize: make("finalize", &[0, 10, 11, 12, 13]),

@@ -22,10 +22,10 @@ pub struct ParticleBuffers {
     pub rho: wgpu::Buffer,
     /// v*_i = v_i + Δt a_i^nonp.
     pub v_star: wgpu::Buffer,
-    /// s_i = ρ0 − ρ*_i (Eq. 27).
-    pub s: wgpu::Buffer,
-    /// a_ii (Eq. 29).
-    pub a_ii: wgpu::Buffer,
+    /// (s_i, a_ii, ρ_i², 0): s_i = ρ0 − ρ*_i (Eq. 27), a_ii (Eq. 29), and ρ_i² for q_i.
+    pub sd: wgpu::Buffer,
+    /// q_i = p_i/ρ_i², kept with p_i during the solve (what a^p, Eq. 24, reads).
+    pub q: wgpu::Buffer,
     /// a^p_i (Eq. 24).
     pub a_p: wgpu::Buffer,
 }
@@ -51,8 +51,8 @@ impl ParticleBuffers {
             sets: [set0, set1],
             rho: storage(device, "rho", 4 * n),
             v_star: storage(device, "v_star", 8 * n),
-            s: storage(device, "s", 4 * n),
-            a_ii: storage(device, "a_ii", 4 * n),
+            sd: storage(device, "s, a_ii, rho^2", 16 * n),
+            q: storage(device, "p/rho^2", 4 * n),
             a_p: storage(device, "a_p", 8 * n),
         }
     }

@@ -348,14 +348,17 @@ impl Simulation {
     /// A per-particle scalar field of the last substep (ρ, s, a_ii, p), by original id.
     pub fn read_scalar(&self, gpu: &Gpu, field: Field) -> Vec<f32> {
         let b = &self.particles;
-        let buffer = match field {
-            Field::Density => &b.rho,
-            Field::Source => &b.s,
-            Field::Diagonal => &b.a_ii,
-            Field::Pressure => &b.sets[self.current_set()].p,
+        // The buffer, and the field's component and count of f32 per particle in it.
+        let (buffer, k, stride) = match field {
+            Field::Density => (&b.rho, 0, 1),
+            Field::Source => (&b.sd, 0, 4),
+            Field::Diagonal => (&b.sd, 1, 4),
+            Field::Pressure => (&b.sets[self.current_set()].p, 0, 1),
         };
         let n = self.count() as usize;
-        let values: Vec<f32> = bytemuck::cast_slice(&read_buffer(&gpu.device, &gpu.queue, buffer)[..4 * n]).to_vec();
+        let bytes = read_buffer(&gpu.device, &gpu.queue, buffer);
+        let all: &[f32] = bytemuck::cast_slice(&bytes[..4 * stride * n]);
+        let values: Vec<f32> = all.iter().skip(k).step_by(stride).copied().collect();
         let mut out = vec![0.0; n];
         for (slot, id) in self.read_ids(gpu).into_iter().enumerate() {
             out[id as usize] = values[slot];
