@@ -75,11 +75,6 @@ impl RenderTarget {
         self.size
     }
 
-    /// Pixels of texture on each side of the frame.
-    pub fn margin(&self) -> u32 {
-        self.margin
-    }
-
     /// The view render passes draw into.
     pub fn view(&self) -> &wgpu::TextureView {
         &self.view
