@@ -27,7 +27,8 @@ const MODE_VORTICITY: u32 = 3u;
 @group(0) @binding(7) var<storage, read_write> range: array<f32>;  // [lo, hi]
 @group(0) @binding(8) var<uniform> fp: FieldParams;
 @group(0) @binding(9) var<uniform> colormap: Colormap;             // colormap.wgsl
-@group(0) @binding(10) var<storage, read_write> colors: array<vec4<f32>>; // what the discs are drawn in
+// What the discs are drawn in: sRGB-encoded RGBA8 (pack4x8unorm).
+@group(0) @binding(10) var<storage, read_write> colors: array<u32>;
 
 // ρ_i = Σ_j m W_ij over the drawn positions (itself included).
 @compute @workgroup_size(WG)
@@ -108,7 +109,7 @@ fn color_fixed(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     let f = scalar_of(i);
     field[i] = f;
-    colors[i] = disc_color(f, fp.lo, fp.hi);
+    colors[i] = pack4x8unorm(disc_color(f, fp.lo, fp.hi));
 }
 
 fn is_finite(x: f32) -> bool {
@@ -163,5 +164,5 @@ fn color_rgba(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (i >= params.n) {
         return;
     }
-    colors[i] = disc_color(field[i], range[0], range[1]);
+    colors[i] = pack4x8unorm(disc_color(field[i], range[0], range[1]));
 }

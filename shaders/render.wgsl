@@ -26,15 +26,20 @@ const SQRT_3: f32 = 1.7320509;
 @group(0) @binding(0) var<uniform> params: Params;
 @group(0) @binding(1) var<storage, read> pos: array<vec2<f32>>;
 @group(0) @binding(2) var<storage, read> vel: array<vec2<f32>>;
-// Linear RGBA per particle slot, computed once per particle by the colour pass
-// (color_field.wgsl `color_rgba`): the vertex stage then does no colour work.
-@group(0) @binding(3) var<storage, read> colors: array<vec4<f32>>;
+// The sRGB-encoded RGBA8 of each particle slot (pack4x8unorm), computed once per particle
+// by the colour pass (color_field.wgsl `color_rgba`): the vertex stage then does no colour
+// work but one scalar load (on lavapipe a vec4 load costs about 2.6 scalar ones) and the
+// unpack; the target stores the same bytes.
+@group(0) @binding(3) var<storage, read> colors: array<u32>;
 @group(0) @binding(4) var<uniform> colormap: Colormap;
 
 struct VsOut {
     @builtin(position) clip: vec4<f32>,
     // Position inside the triangle, in units of the radius: the disc is |local| <= 1.
-    @location(0) local: vec2<f32>,
+    // Linear, not perspective-correct: w = 1, so both give the same values, but
+    // llvmpipe would divide by w at every fragment (−20 % of the draw's instructions
+    // at 1521 discs in a 1024² frame).
+    @location(0) @interpolate(linear) local: vec2<f32>,
     @location(1) @interpolate(flat) color: vec4<f32>,
 }
 
@@ -61,7 +66,7 @@ fn vs_main(@builtin(vertex_index) index: u32) -> VsOut {
 
     var color: vec4<f32>;
     if (params.mode == 1u) {
-        color = colors[particle];
+        color = unpack4x8unorm(colors[particle]);
     } else {
         color = disc_color(length(vel[particle]), params.speed_lo, params.speed_hi);
     }

@@ -57,7 +57,8 @@ pub struct ColorField {
     pub field: wgpu::Buffer,
     /// [lo, hi], mapped onto the colour map.
     pub range: wgpu::Buffer,
-    /// Linear RGBA per slot: what the renderer draws each disc in.
+    /// The sRGB-encoded RGBA8 per slot (`u32`, pack4x8unorm): what the renderer draws each
+    /// disc in.
     pub colors: wgpu::Buffer,
     /// By frame parity.
     staging: [wgpu::Buffer; 2],
@@ -79,7 +80,7 @@ impl ColorField {
             ColorRange::Fixed(lo, hi) => (lo, hi),
         };
         let range = crate::gpu::util::storage_init(device, "color range", bytemuck::cast_slice(&[lo, hi]));
-        let colors = storage(device, "disc colours", 16 * n as u64);
+        let colors = storage(device, "disc colours", 4 * n as u64);
         let staging = [0, 1].map(|_| {
             device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("color range staging"),

@@ -205,7 +205,7 @@ impl ParticleRenderer {
         self.bind_all(gpu, &self.uniform, [pos, vel, &self.unused])
     }
 
-    /// A bind group that draws particle i in `colors[i]` (`array<vec4<f32>>`, sRGB-encoded RGBA,
+    /// A bind group that draws particle i in `colors[i]` (`array<u32>`, sRGB-encoded RGBA8,
     /// written on the GPU by `field::ColorField`); `settings.speed_range` is not used.
     pub fn bind_field(
         &self,
