@@ -50,6 +50,10 @@ enum Command {
     /// substep pass by pass (timestamps) and the ratio to one bare neighbour pass; writes
     /// DIR/solver.csv and DIR/solver.json. The work per count is bounded at large counts.
     ///
+    /// `--frame-output`: for each particle count, the median wall ms of a frame's draw
+    /// (colour pass, render pass, copy), of its readback and of its PNG encoding on one
+    /// thread, and the PNG's bytes; writes DIR/output.csv.
+    ///
     /// `--neighbors`: for each particle count and each neighbour search × sort, the median
     /// GPU milliseconds of one build (keys, sort, cell ranges), of the gather into sorted
     /// order and of one solver-like query pass; writes DIR/neighbors.csv.
@@ -97,8 +101,12 @@ struct BenchArgs {
     /// Time the neighbour searches (grid, hash) with each sort (bitonic, radix).
     #[arg(long)]
     neighbors: bool,
-    /// Particle counts, comma-separated, each rounded to its n×n lattice [default: solver
-    /// 1500,6000,12000,100000,1000000; --neighbors 1000,10000,100000,1000000; --quick 256,576].
+    /// Time a frame's output part by part: the draw, the readback and the PNG encoding.
+    #[arg(long)]
+    frame_output: bool,
+    /// Particle counts, comma-separated, each rounded to its n×n lattice [default: solver and
+    /// --frame-output 1500,6000,12000,100000,1000000; --neighbors 1000,10000,100000,1000000;
+    /// --quick 256,576].
     #[arg(long, visible_alias = "sizes", value_delimiter = ',', value_name = "N,N,…")]
     particles: Option<Vec<u32>>,
     /// Timed runs of each measurement after warm-up; the median is reported (the solver
@@ -108,7 +116,7 @@ struct BenchArgs {
     /// Tiny counts (256, 576), at most 2 repeats, frames of at most 64² px (for tests).
     #[arg(long)]
     quick: bool,
-    /// Frame size of the solver mode's frames, pixels (as `render --size`).
+    /// Frame size of the solver mode's and --frame-output's frames, pixels (as `render --size`).
     #[arg(long, default_value_t = 1024)]
     size: u32,
     /// How the solver mode's pass-by-pass profile is timed: auto = timestamps on a GPU, the
@@ -376,6 +384,7 @@ fn main() -> ExitCode {
         Command::Bench(a) => app::bench::run(&app::bench::BenchOptions {
             solver: a.solver,
             neighbors: a.neighbors,
+            frame_output: a.frame_output,
             particles: a.particles,
             repeats: a.repeats,
             quick: a.quick,

@@ -1,7 +1,8 @@
 //! `iisph bench` solver mode end to end (`--quick`): solver.csv and solver.json exist, have
 //! the documented columns and one row per count, every measured number is positive and
 //! finite, no scratch frames are left behind, and counts beyond the adapter's limits are
-//! refused before anything is measured. No timing is asserted.
+//! refused before anything is measured; `--frame-output` writes output.csv alone, one row
+//! per count. No timing is asserted.
 
 mod common;
 
@@ -29,6 +30,7 @@ fn bench_quick_writes_csv_and_json_with_positive_finite_numbers() {
         "frame_render_ms",
         "frame_png_ms",
         "png_ratio",
+        "output_ratio",
         "particle_substeps_per_s",
         "neighbour_passes",
         "query_ms",
@@ -107,6 +109,37 @@ fn bench_pass_timing_by_timestamps_writes_finite_pass_times() {
     let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
     let k = header.iter().position(|h| *h == "pass_timing").unwrap();
     assert_eq!(csv.lines().nth(1).unwrap().split(',').nth(k), Some("gpu-timestamps"), "{csv}");
+}
+
+#[test]
+fn bench_frame_output_quick_writes_one_row_per_count_with_positive_parts() {
+    let dir = Scratch::new("bench-output");
+    let out = run(&["bench", "--frame-output", "--quick", "--size", "48", "--out", dir.arg()]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("frame output part by part at 48² px"), "{stdout}");
+    assert!(!stdout.contains("one substep pass by pass"), "the solver mode runs only when asked: {stdout}");
+    assert!(!dir.path().join("solver.csv").exists());
+
+    let csv = std::fs::read_to_string(dir.path().join("output.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    let header: Vec<&str> = lines[0].split(',').collect();
+    assert_eq!(header, iisph::app::bench_output::CSV_COLUMNS, "{}", lines[0]);
+    assert_eq!(lines.len(), 3, "one row per quick count:\n{csv}");
+    for (line, particles) in lines[1..].iter().zip(["256", "576"]) {
+        let fields: Vec<&str> = line.splitn(header.len(), ',').collect();
+        let col = |name: &str| fields[header.iter().position(|h| *h == name).unwrap()];
+        assert_eq!(col("particles"), particles, "{line}");
+        assert_eq!(col("size"), "48", "{line}");
+        for name in ["draw_ms", "readback_ms", "png_ms"] {
+            let x: f64 = col(name).parse().unwrap_or_else(|e| panic!("{name} = {:?}: {e}", col(name)));
+            assert!(x.is_finite() && x > 0.0, "{name} = {x} in {line}");
+        }
+        // A 48² RGBA frame: more than the PNG signature and chunks, less than raw pixels.
+        let bytes: usize = col("png_bytes").parse().unwrap();
+        assert!((100..48 * 48 * 4).contains(&bytes), "png_bytes = {bytes} in {line}");
+        assert!(col("adapter").starts_with('"') && col("adapter").len() > 2, "{line}");
+    }
 }
 
 #[test]

@@ -1,6 +1,7 @@
 //! `iisph bench`: measurements, one mode per flag, each printing a table and writing its
 //! files into the output folder. Modes: the solver (the default, src/app/bench_solver.rs:
-//! substeps, passes, frames, per particle count) and `--neighbors` (every neighbour
+//! substeps, passes, frames, per particle count), `--frame-output` (a frame's draw,
+//! readback and PNG encoding one by one, src/app/bench_output.rs) and `--neighbors` (every neighbour
 //! search × sort: the GPU milliseconds of one build — keys, sort, cell ranges —, of the
 //! gather into sorted order, and of one solver-like query pass, for a list of particle
 //! counts). Neighbour times are
@@ -31,6 +32,8 @@ pub struct BenchOptions {
     pub solver: bool,
     /// Run the neighbour-search mode.
     pub neighbors: bool,
+    /// Run the frame-output mode (draw, readback, PNG one by one).
+    pub frame_output: bool,
     /// Requested particle counts (each rounded to its n×n lattice); `None`: each mode's
     /// default list (`--quick`: a short one).
     pub particles: Option<Vec<u32>>,
@@ -111,6 +114,7 @@ pub struct NeighborRow {
 pub struct BenchOutcome {
     pub neighbors: Vec<NeighborRow>,
     pub solver: Vec<crate::app::bench_solver::SolverRow>,
+    pub output: Vec<crate::app::bench_output::OutputRow>,
     pub csv: Vec<PathBuf>,
     pub json: Vec<PathBuf>,
 }
@@ -138,17 +142,19 @@ pub fn run(opts: &BenchOptions) -> Result<BenchOutcome, AppError> {
             })
             .collect()
     };
-    let solver = opts.solver || !opts.neighbors;
+    let solver = opts.solver || !(opts.neighbors || opts.frame_output);
     let solver_configs = if solver { configs(counts(&DEFAULT_SOLVER_PARTICLES))? } else { Vec::new() };
+    let output_configs = if opts.frame_output { configs(counts(&DEFAULT_SOLVER_PARTICLES))? } else { Vec::new() };
     let neighbor_configs = if opts.neighbors { configs(counts(&DEFAULT_SIZES))? } else { Vec::new() };
-    if solver && opts.size == 0 {
+    let frames = solver || opts.frame_output;
+    if frames && opts.size == 0 {
         return Err(AppError::Usage("--size must be ≥ 1 pixel".into()));
     }
     let gpu = Gpu::new(&opts.gpu).map_err(|e| AppError::Usage(e.to_string()))?;
-    for cfg in solver_configs.iter().chain(&neighbor_configs) {
+    for cfg in solver_configs.iter().chain(&output_configs).chain(&neighbor_configs) {
         crate::app::frame_loop::check_particles(cfg, &gpu.limits).map_err(AppError::Usage)?;
     }
-    if solver {
+    if frames {
         crate::app::render::check_frame_size(opts.size, &gpu.limits).map_err(AppError::Usage)?;
     }
     std::fs::create_dir_all(&opts.out)
@@ -160,12 +166,24 @@ pub fn run(opts: &BenchOptions) -> Result<BenchOutcome, AppError> {
         }
     };
     say(&format!("adapter: {}", gpu.adapter_description()));
-    let mut outcome = BenchOutcome { neighbors: Vec::new(), solver: Vec::new(), csv: Vec::new(), json: Vec::new() };
+    let mut outcome = BenchOutcome {
+        neighbors: Vec::new(),
+        solver: Vec::new(),
+        output: Vec::new(),
+        csv: Vec::new(),
+        json: Vec::new(),
+    };
     if solver {
         let (rows, files) = crate::app::bench_solver::run(&gpu, &solver_configs, repeats, opts, &say)?;
         outcome.solver = rows;
         outcome.csv.push(files.0);
         outcome.json.push(files.1);
+    }
+    if opts.frame_output {
+        let size = if opts.quick { opts.size.min(crate::app::bench_solver::QUICK_MAX_SIZE) } else { opts.size };
+        let (rows, path) = crate::app::bench_output::run(&gpu, &output_configs, size, repeats, &opts.out, &say)?;
+        outcome.output = rows;
+        outcome.csv.push(path);
     }
     if opts.neighbors {
         say(&format!("neighbour search, median of {repeats} runs, ms"));

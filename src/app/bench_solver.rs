@@ -4,7 +4,8 @@
 //! the ms per frame of `substeps` substeps alone, with the render pass and readback, and
 //! with PNG encoding too (the `render` command's overlapped loop, src/app/overlap.rs, into
 //! a scratch folder that is removed), in short rounds of the three taking turns, with the
-//! +PNG ratio per round (the machine's speed drifts); the average Jacobi iterations per substep; the
+//! ratios +PNG / frame and +PNG / +render per round (the machine's speed drifts); the
+//! average Jacobi iterations per substep; the
 //! particle-substeps per second; the GPU time per substep from timestamp queries where
 //! the adapter has them; and one substep run pass by pass, each pass submitted alone
 //! and timed by the wall clock (src/app/solver_passes.rs), with the issue's bound "a
@@ -120,6 +121,10 @@ pub struct SolverRow {
     pub png_ratio: f64,
     /// Each round's +PNG / frame.
     pub png_ratios: Vec<f64>,
+    /// The median over the rounds of each round's +PNG / +render: what the PNG encoding
+    /// and writing add to frames that are drawn and read back anyway (the readback and the
+    /// PNGs overlap the next frame's substeps; the draw does not, see `bench --frame-output`).
+    pub output_ratio: f64,
     /// particles × frame substeps / frame_compute_ms.
     pub particle_substeps_per_s: f64,
     /// Neighbour passes per substep: density, v*, s_i/a_ii, 2 per working Jacobi
@@ -186,10 +191,11 @@ pub fn run(
     }
     say(&format!(
         "solver, median of up to {repeats} runs (frames: of up to {repeats} rounds of the three measurements \
-         taking turns; ratio: the median of the rounds' ratios), ms (wall; GPU: timestamps)"
+         taking turns; ratio: +PNG / frame, PNG/r: +PNG / +render, each the median of the rounds' ratios), ms \
+         (wall; GPU: timestamps)"
     ));
     say(&format!(
-        "{:>9} {:>9} {:>9} {:>6} {:>6} {:>9} {:>9} {:>9} {:>6} {:>11} {:>7} {:>8} {:>6}",
+        "{:>9} {:>9} {:>9} {:>6} {:>6} {:>9} {:>9} {:>9} {:>6} {:>6} {:>11} {:>7} {:>8} {:>6}",
         "N",
         "substep",
         "GPU",
@@ -199,6 +205,7 @@ pub fn run(
         "+render",
         "+PNG",
         "ratio",
+        "PNG/r",
         "part-sub/s",
         "nbr",
         "query",
@@ -221,7 +228,7 @@ pub fn run(
         let _ = std::fs::remove_dir_all(&scratch);
         let row = row?;
         say(&format!(
-            "{:>9} {:>9.3} {:>9} {:>6.2} {:>6} {:>9.2} {:>9.2} {:>9.2} {:>6.2} {:>11.3e} {:>7.2} {:>8.3} {:>6.2}",
+            "{:>9} {:>9.3} {:>9} {:>6.2} {:>6} {:>9.2} {:>9.2} {:>9.2} {:>6.2} {:>6.2} {:>11.3e} {:>7.2} {:>8.3} {:>6.2}",
             row.particles,
             row.substep_wall_ms,
             row.substep_gpu_ms.map(|t| format!("{t:.3}")).unwrap_or_else(|| "—".into()),
@@ -231,6 +238,7 @@ pub fn run(
             row.frame_render_ms,
             row.frame_png_ms,
             row.png_ratio,
+            row.output_ratio,
             row.particle_substeps_per_s,
             row.neighbour_passes,
             row.passes.query,
@@ -319,6 +327,7 @@ fn measure(
         }
     }
     let png_ratios: Vec<f64> = ms[2].iter().zip(&ms[0]).map(|(png, compute)| png / compute).collect();
+    let output_ratio = median(ms[2].iter().zip(&ms[1]).map(|(png, render)| png / render).collect());
     let [frame_compute_ms, frame_render_ms, frame_png_ms] = ms.map(median);
 
     let profiler = SolverPasses::new(gpu, &sim);
@@ -350,6 +359,7 @@ fn measure(
         frame_png_ms,
         png_ratio: median(png_ratios.clone()),
         png_ratios,
+        output_ratio,
         particle_substeps_per_s: cfg.count as f64 * cfg.substeps as f64 / (frame_compute_ms * 1e-3),
         neighbour_passes,
         bound_ratio: match (timer.timestamps(), substep_gpu_ms) {
@@ -492,6 +502,7 @@ const CSV_HEAD: &[&str] = &[
     "frame_render_ms",
     "frame_png_ms",
     "png_ratio",
+    "output_ratio",
     "particle_substeps_per_s",
     "neighbour_passes",
     "query_ms",
@@ -540,6 +551,7 @@ fn csv_text(rows: &[SolverRow], adapter: &str, size: u32, timestamps: bool, pass
             r.frame_render_ms,
             r.frame_png_ms,
             r.png_ratio,
+            r.output_ratio,
             r.particle_substeps_per_s,
             r.neighbour_passes,
             p.query,

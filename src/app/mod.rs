@@ -1,6 +1,7 @@
 //! The subcommands behind the CLI, as library functions: arguments in, a result or an
 //! `AppError` (whose kind decides the exit code) out.
 pub mod bench;
+pub mod bench_output;
 pub mod bench_solver;
 pub mod figures;
 pub mod frame_loop;

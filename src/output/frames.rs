@@ -169,9 +169,7 @@ fn write_frame(dir: &Path, job: &Job) -> anyhow::Result<()> {
     let name = path.file_name().expect("frame path has a file name").to_string_lossy();
     let tmp = dir.join(format!(".{name}.tmp"));
 
-    let mut png = Vec::with_capacity(job.rgba.len() / 8);
-    PngEncoder::new_with_quality(&mut png, CompressionType::Fast, FilterType::Adaptive)
-        .write_image(&job.rgba, job.width, job.height, ExtendedColorType::Rgba8)
+    let png = encode_png(&job.rgba, job.width, job.height)
         .with_context(|| format!("cannot encode frame {} as PNG", path.display()))?;
 
     let written = fs::write(&tmp, &png)
@@ -183,6 +181,25 @@ fn write_frame(dir: &Path, job: &Job) -> anyhow::Result<()> {
         remove_quietly(&tmp);
     }
     written
+}
+
+/// A frame's PNG file in memory (RGBA8, `width` × `height`, top row first), as the workers
+/// write it: fdeflate's fast compression with the adaptive filter (the smallest files of
+/// png's filters, ≈ 1.5–2 times the encoding time of `Up` alone). A buffer that is not
+/// `width * height * 4` bytes is an error.
+pub fn encode_png(rgba: &[u8], width: u32, height: u32) -> anyhow::Result<Vec<u8>> {
+    let expected = u64::from(width) * u64::from(height) * 4;
+    if width == 0 || height == 0 || rgba.len() as u64 != expected {
+        bail!("{} bytes of RGBA8 do not make a {width}×{height} image ({expected} bytes)", rgba.len());
+    }
+    let mut png = Vec::with_capacity(rgba.len() / 8);
+    PngEncoder::new_with_quality(&mut png, CompressionType::Fast, FilterType::Adaptive).write_image(
+        rgba,
+        width,
+        height,
+        ExtendedColorType::Rgba8,
+    )?;
+    Ok(png)
 }
 
 /// Removes a temporary file if it exists; a failure here changes nothing for the caller.
@@ -197,4 +214,25 @@ fn remove_quietly(path: &Path) {
 /// Locks a mutex, ignoring poisoning (a panicking worker leaves consistent data behind).
 fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
     m.lock().unwrap_or_else(|p| p.into_inner())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn encode_png_decodes_to_the_same_pixels() {
+        let (w, h) = (5u32, 3u32);
+        let rgba: Vec<u8> = (0..w * h * 4).map(|k| (k * 37 % 251) as u8).collect();
+        let png = encode_png(&rgba, w, h).unwrap();
+        assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+        let back = image::load_from_memory_with_format(&png, image::ImageFormat::Png).unwrap().into_rgba8();
+        assert_eq!(back.dimensions(), (w, h));
+        assert_eq!(back.into_raw(), rgba);
+    }
+
+    #[test]
+    fn encode_png_refuses_a_buffer_of_the_wrong_size() {
+        assert!(encode_png(&[0; 15], 2, 2).is_err());
+    }
 }
