@@ -1,9 +1,11 @@
 //! The GPU's reductions over all particles against the same sums on the CPU, from the
 //! fields read back: the health row of a substep (counts, momentum, kinetic energy, top
 //! speed; src/sim/health.rs) and the box mean of s_i (`solver_begin`). One workgroup
-//! makes each of them, every invocation taking every WG-th particle; 1600 particles are
+//! makes each of them, every invocation taking every SWG-th particle; 1600 particles are
 //! not a multiple of the workgroup, so a reduction that skipped or repeated particles
-//! would show.
+//! would show. 577 600 particles are more than 8 invocations can visit under llvmpipe's
+//! loop limit (65 535 iterations per invocation: 524 280 particles), so a reduction
+//! whose workgroup did not grow with the count would miss the last ones.
 
 mod common;
 
@@ -17,12 +19,31 @@ fn floats(bytes: &[u8], n: usize) -> Vec<f32> {
 
 #[test]
 fn health_row_and_source_mean_match_the_cpu_sums() {
-    let gpu = common::gpu();
-    let (cfg, mut sim) = common::taylor_green(SimInput { particles: 1600, ..Default::default() });
-    let n = cfg.count as usize;
+    let n = check_reductions(SimInput { particles: 1600, ..Default::default() }, 2);
     assert_eq!(n % iisph::sim::WORKGROUP as usize, 64, "the count should not be a multiple of the workgroup");
-    sim.run_frame(gpu).unwrap();
-    let stats = sim.run_frame(gpu).unwrap();
+}
+
+#[test]
+fn reductions_cover_every_particle_beyond_llvmpipes_loop_limit() {
+    // One frame of one substep (of the stable Δt that the default frame would be cut
+    // into) with few Jacobi iterations (a first frame records them all).
+    let stable = iisph::config::SimConfig::new(&SimInput { particles: 577_600, ..Default::default() }).unwrap();
+    let input =
+        SimInput { particles: 577_600, dt: Some(stable.dt), substeps: 1, max_iterations: 3, ..Default::default() };
+    let n = check_reductions(input, 1);
+    assert!(n as u32 > 8 * iisph::gpu::shader::LLVMPIPE_LOOP_LIMIT, "{n} particles");
+}
+
+/// Runs `frames` frames of `input` and checks the last substep's health row and source
+/// mean against the CPU's sums; returns the particle count.
+fn check_reductions(input: SimInput, frames: u32) -> usize {
+    let gpu = common::gpu();
+    let (cfg, mut sim) = common::taylor_green(input);
+    let n = cfg.count as usize;
+    let mut stats = sim.run_frame(gpu).unwrap();
+    for _ in 1..frames {
+        stats = sim.run_frame(gpu).unwrap();
+    }
 
     // The state the frame's last substep left, in slot order (the order the GPU sums in).
     let (pos, vel) = sim.current_buffers();
@@ -58,4 +79,5 @@ fn health_row_and_source_mean_match_the_cpu_sums() {
     eprintln!("source mean: GPU {gpu_mean:.7e}, CPU {mean:.7e} (mean |s_i| {size:.3e})");
     assert!(size > 0.0);
     assert!((gpu_mean - mean).abs() <= 1e-5 * size, "source mean {gpu_mean} vs {mean}");
+    n
 }

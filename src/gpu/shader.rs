@@ -10,28 +10,55 @@ pub const COMMON: &str = include_str!("../../shaders/common.wgsl");
 /// color_field.wgsl), which declare its `colormap` uniform.
 pub const COLORMAP: &str = include_str!("../../shaders/colormap.wgsl");
 
-/// Invocations of the one-workgroup reductions over all particles (`SWG` in the shaders):
-/// 8 on a CPU adapter, one SIMD slice of lavapipe, which runs a larger workgroup with
-/// barriers as one fibre per slice (with 256 these passes cost ≈ 0.45 ms more per substep
-/// at 6000 particles); 256 on a GPU, whose lone workgroup would otherwise make 32 times
-/// the sequential loads. The sums' order follows it, so it is part of what an adapter's
-/// results depend on.
-pub fn reduction_workgroup(device: &wgpu::Device) -> u32 {
+/// The most loop iterations llvmpipe (lavapipe's compiler, Mesa 22.3 here) runs in one
+/// invocation: its shaders end every loop once the invocation has run this many
+/// iterations of its loops in all, silently (measured: one loop of 100 000 iterations,
+/// ten of 10 000, or two of 50 000 each count to 65 535, 65 523 and 65 534).
+pub const LLVMPIPE_LOOP_LIMIT: u32 = 65_535;
+
+/// The most particles one invocation of a one-workgroup reduction visits on a CPU
+/// adapter: half of `LLVMPIPE_LOOP_LIMIT`, which leaves room for the reduction's tree
+/// and the shader's other short loops.
+pub const REDUCTION_PARTICLES_PER_INVOCATION: u32 = 32_768;
+const _: () = assert!(2 * REDUCTION_PARTICLES_PER_INVOCATION <= LLVMPIPE_LOOP_LIMIT + 1);
+
+/// Invocations of the one-workgroup reductions over all `n` particles (`SWG` in the
+/// shaders). On a CPU adapter 8, one SIMD slice of lavapipe, which runs a larger
+/// workgroup with barriers as one fibre per slice (with 256 these passes cost ≈ 0.45 ms
+/// more per substep at 6000 particles) — or, above 8 × 32 768 = 262 144 particles, the
+/// power of two (≤ 256) that keeps each invocation within
+/// `REDUCTION_PARTICLES_PER_INVOCATION` (else llvmpipe's loop limit would cut the sums
+/// short: at 10⁶ particles, 8 invocations summed only the first 524 280). On a GPU 256,
+/// whose lone workgroup would otherwise make 32 times the sequential loads. The sums'
+/// order follows it, so it is part of what an adapter's results depend on.
+pub fn reduction_workgroup(device: &wgpu::Device, n: u32) -> u32 {
     if device.adapter_info().device_type == wgpu::DeviceType::Cpu {
-        8
+        reduction_workgroup_on_cpu(n)
     } else {
         256
     }
 }
 
-/// Compiles `common.wgsl` + `body` into a shader module.
-pub fn module_with_common(device: &wgpu::Device, label: &str, body: &str) -> wgpu::ShaderModule {
-    let swg = reduction_workgroup(device);
+/// `reduction_workgroup` on a CPU adapter.
+pub fn reduction_workgroup_on_cpu(n: u32) -> u32 {
+    n.div_ceil(REDUCTION_PARTICLES_PER_INVOCATION).next_power_of_two().clamp(8, 256)
+}
+
+/// Compiles `common.wgsl` + `body` into a shader module whose one-workgroup reductions
+/// (if any) cover `n` particles.
+pub fn module_for(device: &wgpu::Device, label: &str, body: &str, n: u32) -> wgpu::ShaderModule {
+    let swg = reduction_workgroup(device, n);
     let source = format!("const SWG: u32 = {swg}u;\n{COMMON}\n{body}");
     device.create_shader_module(wgpu::ShaderModuleDescriptor {
         label: Some(label),
         source: wgpu::ShaderSource::Wgsl(source.into()),
     })
+}
+
+/// Compiles `common.wgsl` + `body` into a shader module without reductions over all
+/// particles (its `SWG` is that of a small count).
+pub fn module_with_common(device: &wgpu::Device, label: &str, body: &str) -> wgpu::ShaderModule {
+    module_for(device, label, body, 0)
 }
 
 /// Compiles a standalone WGSL source.
@@ -40,4 +67,25 @@ pub fn module(device: &wgpu::Device, label: &str, source: &str) -> wgpu::ShaderM
         label: Some(label),
         source: wgpu::ShaderSource::Wgsl(source.into()),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reductions_grow_past_the_loop_limit_and_stay_within_a_workgroup() {
+        assert_eq!(reduction_workgroup_on_cpu(0), 8);
+        assert_eq!(reduction_workgroup_on_cpu(6_000), 8);
+        assert_eq!(reduction_workgroup_on_cpu(8 * REDUCTION_PARTICLES_PER_INVOCATION), 8);
+        assert_eq!(reduction_workgroup_on_cpu(8 * REDUCTION_PARTICLES_PER_INVOCATION + 1), 16);
+        assert_eq!(reduction_workgroup_on_cpu(1_000_000), 32);
+        // The largest count a device may hold (`frame_loop::max_particles`: 2²³).
+        assert_eq!(reduction_workgroup_on_cpu(1 << 23), 256);
+        for n in [1, 262_145, 577_600, 1_000_000, 3_000_000, 1 << 23] {
+            let swg = reduction_workgroup_on_cpu(n);
+            assert!(swg.is_power_of_two() && swg <= 256);
+            assert!(n.div_ceil(swg) <= REDUCTION_PARTICLES_PER_INVOCATION, "{n} particles, {swg} invocations");
+        }
+    }
 }

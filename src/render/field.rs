@@ -10,7 +10,7 @@
 use bytemuck::{Pod, Zeroable};
 use wgpu::util::DeviceExt;
 
-use crate::gpu::shader::{self, module_with_common};
+use crate::gpu::shader;
 use crate::gpu::util::{bind_group, compute_pipeline, storage, try_map_and_read_after};
 use crate::gpu::Gpu;
 use crate::render::color::{ColorBy, ColorChoice, ColorRange};
@@ -70,7 +70,7 @@ impl ColorField {
     pub fn new(gpu: &Gpu, sim: &Simulation, choice: ColorChoice, with_density: bool) -> ColorField {
         let device = &gpu.device;
         let n = sim.count();
-        let module = module_with_common(device, "color_field.wgsl", &format!("{}\n{SHADER}", shader::COLORMAP));
+        let module = shader::module_for(device, "color_field.wgsl", &format!("{}\n{SHADER}", shader::COLORMAP), n);
         let density = compute_pipeline(device, &module, "color_density");
         let rho = storage(device, "color rho", 4 * n as u64);
         let field = storage(device, "color field", 4 * n as u64);

@@ -7,7 +7,7 @@
 
 use std::fmt;
 
-use crate::gpu::shader::module_with_common;
+use crate::gpu::shader::module_for;
 use crate::gpu::util::{bind_group, compute_pipeline, storage};
 use crate::sim::particles::ParticleBuffers;
 use crate::sim::step::SubstepStat;
@@ -223,9 +223,15 @@ pub struct HealthCheck {
 }
 
 impl HealthCheck {
-    /// `slots`: substeps per frame (rows kept between two `reset`s).
-    pub fn new(device: &wgpu::Device, params: &wgpu::Buffer, particles: &ParticleBuffers, slots: u32) -> HealthCheck {
-        let module = module_with_common(device, "health.wgsl", include_str!("../../shaders/health.wgsl"));
+    /// `slots`: substeps per frame (rows kept between two `reset`s); `n`: the particles.
+    pub fn new(
+        device: &wgpu::Device,
+        params: &wgpu::Buffer,
+        particles: &ParticleBuffers,
+        n: u32,
+        slots: u32,
+    ) -> HealthCheck {
+        let module = module_for(device, "health.wgsl", include_str!("../../shaders/health.wgsl"), n);
         let rows = storage(device, "health rows", HEALTH_BYTES * slots.max(1) as u64);
         let counter = storage(device, "health counter", 16);
         let staging = [0, 1].map(|_| {

@@ -102,7 +102,7 @@ impl Simulation {
         let search = NeighborSearch::new(device, &params, &params_buffer, &particles, cfg.sort);
         let stat_slots = cfg.substeps;
         let solver = IisphSolver::new(device, &params, &params_buffer, &particles, &search.cell_range, stat_slots, cfg);
-        let health = HealthCheck::new(device, &params_buffer, &particles, stat_slots);
+        let health = HealthCheck::new(device, &params_buffer, &particles, params.n, stat_slots);
         let stats_staging = [0, 1].map(|_| {
             device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("stats staging"),
