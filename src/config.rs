@@ -162,7 +162,7 @@ pub struct SimConfig {
     pub remesh_interval: u32,
     /// Neighbour search: dense grid or compact hash (paper §7).
     pub neighbors: NeighborMethod,
-    /// Sort of (cell key, index) pairs: bitonic (paper §7.3) or LSD radix.
+    /// Sort of (cell key, index) pairs: bitonic (paper §7.3), LSD radix or counting.
     pub sort: SortMethod,
 }
 

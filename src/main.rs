@@ -98,7 +98,7 @@ struct BenchArgs {
     /// Measure the solver (the default mode when no mode flag is given).
     #[arg(long)]
     solver: bool,
-    /// Time the neighbour searches (grid, hash) with each sort (bitonic, radix).
+    /// Time the neighbour searches (grid, hash) with each sort (bitonic, radix, counting).
     #[arg(long)]
     neighbors: bool,
     /// Time a frame's output part by part: the draw, the readback and the PNG encoding.
@@ -220,8 +220,9 @@ struct SimArgs {
     /// agrees to f32 rounding (the neighbours are summed in another order).
     #[arg(long, value_enum, default_value_t = NeighborMethod::DEFAULT)]
     neighbors: NeighborMethod,
-    /// Sort of the (cell, particle) pairs: `bitonic` (paper §7.3) or `radix` (LSD, 6-bit digits,
-    /// 4-bit on GL; stable). Both give the same order. `iisph bench --neighbors` measures them.
+    /// Sort of the (cell, particle) pairs: `bitonic` (paper §7.3), `radix` (LSD, 6-bit digits,
+    /// 4-bit on GL; stable) or `counting` (by cell, then by index within each cell). All give
+    /// the same order, so the same bits. `iisph bench --neighbors` measures them.
     #[arg(long, value_enum, default_value_t = SortMethod::DEFAULT)]
     sort: SortMethod,
 }

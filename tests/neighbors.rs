@@ -1,6 +1,6 @@
 //! The neighbour search of a `Simulation` (keys, sort, cell ranges, reorder, 3×3-cell
 //! query) against a brute-force O(N²) search with periodic minimum-image distances, for
-//! every search (dense grid, compact hash) × sort (bitonic, radix). tests/search.rs holds
+//! every search (dense grid, compact hash) × sort (bitonic, radix, counting). tests/search.rs holds
 //! the standalone cases (any N, tiny hash tables, unbounded coordinates) and the sorts.
 mod common;
 

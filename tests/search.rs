@@ -1,4 +1,4 @@
-//! The neighbour searches (dense grid, compact hash) and sorts (bitonic, radix) against
+//! The neighbour searches (dense grid, compact hash) and sorts (bitonic, radix, counting) against
 //! CPU oracles: each sort equals a CPU sort of the same pairs; for every search × sort the
 //! sorted keys are the CPU's keys and the neighbour sets equal a brute-force search —
 //! random particles, forced hash collisions (tiny tables), N not a power of two, N = 1,
@@ -45,6 +45,9 @@ fn both_sorts_equal_a_cpu_sort_for_any_length_and_key_range() {
             for (b, &bound) in bounds.iter().enumerate() {
                 if n > 5000 && b < 2 {
                     continue; // keep the big case to three key ranges
+                }
+                if method == SortMethod::Counting && bound > iisph::sim::counting::MAX_KEYS {
+                    continue; // a counting sort is for cell and slot keys (< n + 1)
                 }
                 check_sort(method, &random_pairs(n, bound, (k * 10 + b) as u64), bound);
             }
@@ -339,10 +342,13 @@ fn every_search_and_sort_gives_the_same_physics() {
         eprintln!("{neighbors:?} + {sort:?} vs grid + bitonic: max |Δx| = {d:.3e}, iterations {it:?}");
         assert!(d < SAME_PHYSICS, "{neighbors:?} + {sort:?}: positions differ by {d} after 20 substeps");
     }
-    // The two sorts give the same order, so the same search gives identical bits.
-    for pair in runs.chunks(2) {
-        assert_eq!(pair[0].3, pair[1].3, "{:?}: bitonic and radix runs differ", pair[0].0);
-        assert_eq!(pair[0].4, pair[1].4);
+    // The sorts give the same order, so the same search gives identical bits.
+    for same_search in runs.chunks(SortMethod::ALL.len()) {
+        let first = &same_search[0];
+        for other in &same_search[1..] {
+            assert_eq!(first.3, other.3, "{:?}: {:?} and {:?} runs differ", first.0, first.1, other.1);
+            assert_eq!(first.4, other.4);
+        }
     }
 }
 
@@ -400,8 +406,8 @@ fn bench_neighbors_writes_one_csv_row_per_method() {
     let csv = std::fs::read_to_string(dir.join("neighbors.csv")).unwrap();
     let lines: Vec<&str> = csv.lines().collect();
     assert!(lines[0].starts_with("particles,search,sort,build_ms,reorder_ms,query_ms"), "{}", lines[0]);
-    assert_eq!(lines.len(), 1 + 2 * 4, "{csv}");
-    for method in ["grid,bitonic", "grid,radix", "hash,bitonic", "hash,radix"] {
+    assert_eq!(lines.len(), 1 + 2 * 6, "{csv}");
+    for method in ["grid,bitonic", "grid,radix", "grid,counting", "hash,bitonic", "hash,radix", "hash,counting"] {
         assert!(lines.iter().any(|l| l.starts_with(&format!("100,{method},"))), "{method} missing:\n{csv}");
         assert!(lines.iter().any(|l| l.starts_with(&format!("289,{method},"))), "{method} missing:\n{csv}");
     }

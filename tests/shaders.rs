@@ -12,6 +12,7 @@ const SHADERS: &[(&str, &str, bool, bool)] = &[
     ("neighbors.wgsl", include_str!("../shaders/neighbors.wgsl"), true, false),
     ("sort.wgsl", include_str!("../shaders/sort.wgsl"), true, false),
     ("radix.wgsl", include_str!("../shaders/radix.wgsl"), true, false),
+    ("counting.wgsl", include_str!("../shaders/counting.wgsl"), true, false),
     ("health.wgsl", include_str!("../shaders/health.wgsl"), true, false),
     ("neighbor_query.wgsl", include_str!("../shaders/neighbor_query.wgsl"), true, false),
     ("color_field.wgsl", include_str!("../shaders/color_field.wgsl"), true, true),

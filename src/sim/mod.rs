@@ -5,6 +5,7 @@
 //! non-finite counts, momentum); `particles` owns the buffers, `params` the
 //! uniform block, `frame_start` the adaptive Jacobi cap of frames and the snapshots that
 //! let a frame be recomputed, and `step` the `Simulation` that encodes substeps.
+pub mod counting;
 pub mod frame_start;
 pub mod health;
 pub mod iisph;

@@ -1,6 +1,7 @@
 //! The sorts of the neighbour search's (key, index) pairs, chosen by `SortMethod`:
-//! the bitonic sort of paper §7.3 (here) and the LSD radix sort (src/sim/radix.rs), behind
-//! one `PairSort`; both give the (key, index) order, so runs are deterministic.
+//! the bitonic sort of paper §7.3 (here), the LSD radix sort (src/sim/radix.rs) and the
+//! counting sort (src/sim/counting.rs), behind one `PairSort`; all give the (key, index)
+//! order, so runs are deterministic and the same whichever sorts.
 //!
 //! Bitonic sort (Algorithm 2, Batcher 1968), for any N padded to a power of two with
 //! (u32::MAX, u32::MAX) pairs that sort last: one pass sorts 512-pair blocks in workgroup
@@ -12,6 +13,7 @@
 use crate::gpu::shader::module_with_common;
 use crate::gpu::util::{compute_pipeline, read_buffer, storage_init};
 use crate::gpu::Gpu;
+use crate::sim::counting::CountingSort;
 use crate::sim::params::{padded_len, SimParams};
 use crate::sim::radix::RadixSort;
 use crate::sim::workgroups;
@@ -24,18 +26,22 @@ pub enum SortMethod {
     Bitonic,
     /// LSD radix sort, 6-bit digits (4 on GL), stable: ⌈key bits / 6⌉ passes over exactly n pairs.
     Radix,
+    /// Counting sort by key (keys < a bound of the order of n), each pair then placed by
+    /// its index among its key's run (src/sim/counting.rs).
+    Counting,
 }
 
 impl SortMethod {
     /// The default of `--sort`: the faster of the two in `iisph bench --neighbors` (README,
     /// "Neighbour search").
-    pub const DEFAULT: SortMethod = SortMethod::Radix;
-    pub const ALL: [SortMethod; 2] = [SortMethod::Bitonic, SortMethod::Radix];
+    pub const DEFAULT: SortMethod = SortMethod::Counting;
+    pub const ALL: [SortMethod; 3] = [SortMethod::Bitonic, SortMethod::Radix, SortMethod::Counting];
 
     pub fn name(self) -> &'static str {
         match self {
             SortMethod::Bitonic => "bitonic",
             SortMethod::Radix => "radix",
+            SortMethod::Counting => "counting",
         }
     }
 
@@ -43,7 +49,7 @@ impl SortMethod {
     pub fn buffer_len(self, n: u32) -> u32 {
         match self {
             SortMethod::Bitonic => padded_len(n),
-            SortMethod::Radix => n.max(1),
+            SortMethod::Radix | SortMethod::Counting => n.max(1),
         }
     }
 }
@@ -52,6 +58,7 @@ impl SortMethod {
 pub enum PairSort {
     Bitonic(BitonicSort),
     Radix(RadixSort),
+    Counting(CountingSort),
 }
 
 impl PairSort {
@@ -68,6 +75,7 @@ impl PairSort {
         match method {
             SortMethod::Bitonic => PairSort::Bitonic(BitonicSort::new(device, params, pairs, p.n_padded)),
             SortMethod::Radix => PairSort::Radix(RadixSort::new(device, params, pairs, p.n, key_bound)),
+            SortMethod::Counting => PairSort::Counting(CountingSort::new(device, pairs, p.n, key_bound)),
         }
     }
 
@@ -76,6 +84,7 @@ impl PairSort {
         match self {
             PairSort::Bitonic(_) => pairs,
             PairSort::Radix(r) => r.input(pairs),
+            PairSort::Counting(c) => c.input(),
         }
     }
 
@@ -83,6 +92,7 @@ impl PairSort {
         match self {
             PairSort::Bitonic(s) => s.encode(pass),
             PairSort::Radix(s) => s.encode(pass),
+            PairSort::Counting(s) => s.encode(pass),
         }
     }
 
@@ -91,6 +101,7 @@ impl PairSort {
         match self {
             PairSort::Bitonic(s) => s.dispatches(),
             PairSort::Radix(s) => s.dispatches(),
+            PairSort::Counting(s) => s.dispatches(),
         }
     }
 }
