@@ -1,12 +1,12 @@
 //! `iisph bench`: measurements, one mode per flag, each printing a table and writing its
 //! files into the output folder. Modes: the solver (the default, src/app/bench_solver.rs:
 //! substeps, passes, frames, per particle count), `--frame-output` (a frame's draw,
-//! readback and PNG encoding one by one, src/app/bench_output.rs) and `--neighbors` (every neighbour
-//! search × sort: the GPU milliseconds of one build — keys, sort, cell ranges —, of the
-//! gather into sorted order, and of one solver-like query pass, for a list of particle
-//! counts). Neighbour times are
-//! GPU timestamps around each compute pass where the adapter has them, otherwise the wall
-//! time of the pass submitted alone; each is the median of `repeats` runs after two
+//! readback and PNG encoding one by one, src/app/bench_output.rs) and `--neighbors`
+//! (every neighbour search × sort: the GPU milliseconds of one build — keys, sort, cell
+//! ranges —, of the gather into sorted order, and of one solver-like query pass, for a
+//! list of particle counts). Neighbour times are GPU timestamps around each compute pass
+//! where the adapter has them, otherwise the wall time of the pass submitted alone;
+//! each is the median of `repeats` runs after two
 //! warm-up builds, in the steady state of a simulation (the particles already in the
 //! previous build's order), with the combinations taking turns run by run.
 
