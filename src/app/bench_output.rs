@@ -13,7 +13,7 @@ use std::time::Instant;
 
 use anyhow::Context;
 
-use crate::app::bench::median;
+use crate::app::bench::{median, write_atomic};
 use crate::app::render::{build_gpu_state, GpuState};
 use crate::app::AppError;
 use crate::config::SimConfig;
@@ -136,9 +136,5 @@ fn write_csv(path: &Path, rows: &[OutputRow], adapter: &str, repeats: u32) -> Re
             adapter.replace('"', "'")
         ));
     }
-    let tmp = path.with_extension("csv.tmp");
-    std::fs::write(&tmp, text)
-        .and_then(|_| std::fs::rename(&tmp, path))
-        .with_context(|| format!("cannot write {}", path.display()))
-        .map_err(AppError::Runtime)
+    write_atomic(path, &text)
 }

@@ -18,7 +18,7 @@ use std::time::Instant;
 
 use anyhow::Context;
 
-use crate::app::bench::{median, BenchOptions, PassTiming, Timer};
+use crate::app::bench::{median, write_atomic, BenchOptions, PassTiming, Timer};
 use crate::app::frame_loop::{FrameError, FrameLoop};
 use crate::app::overlap::OverlappedFrames;
 use crate::app::render::{build_gpu_state, GpuState};
@@ -569,14 +569,6 @@ fn csv_text(rows: &[SolverRow], adapter: &str, size: u32, timestamps: bool, pass
         text.push_str(&(fields.join(",") + "\n"));
     }
     text
-}
-
-fn write_atomic(path: &Path, text: &str) -> Result<(), AppError> {
-    let tmp = path.with_extension("tmp");
-    std::fs::write(&tmp, text)
-        .and_then(|_| std::fs::rename(&tmp, path))
-        .with_context(|| format!("cannot write {}", path.display()))
-        .map_err(AppError::Runtime)
 }
 
 #[cfg(test)]
