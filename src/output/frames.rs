@@ -83,13 +83,7 @@ impl FrameWriter {
         if let Some(e) = self.shared.first_error() {
             bail!("{e}");
         }
-        let expected = u64::from(width) * u64::from(height) * 4;
-        if width == 0 || height == 0 || rgba.len() as u64 != expected {
-            bail!(
-                "frame {index}: {} bytes of RGBA8 do not make a {width}×{height} image ({expected} bytes)",
-                rgba.len()
-            );
-        }
+        check_rgba(&rgba, width, height).map_err(|e| anyhow!("frame {index}: {e}"))?;
         let sender = self.sender.as_ref().expect("FrameWriter used after finish");
         sender.send(Job { index, width, height, rgba }).map_err(|_| {
             self.shared
@@ -188,10 +182,7 @@ fn write_frame(dir: &Path, job: &Job) -> anyhow::Result<()> {
 /// png's filters, ≈ 1.5–2 times the encoding time of `Up` alone). A buffer that is not
 /// `width * height * 4` bytes is an error.
 pub fn encode_png(rgba: &[u8], width: u32, height: u32) -> anyhow::Result<Vec<u8>> {
-    let expected = u64::from(width) * u64::from(height) * 4;
-    if width == 0 || height == 0 || rgba.len() as u64 != expected {
-        bail!("{} bytes of RGBA8 do not make a {width}×{height} image ({expected} bytes)", rgba.len());
-    }
+    check_rgba(rgba, width, height)?;
     let mut png = Vec::with_capacity(rgba.len() / 8);
     PngEncoder::new_with_quality(&mut png, CompressionType::Fast, FilterType::Adaptive).write_image(
         rgba,
@@ -200,6 +191,15 @@ pub fn encode_png(rgba: &[u8], width: u32, height: u32) -> anyhow::Result<Vec<u8
         ExtendedColorType::Rgba8,
     )?;
     Ok(png)
+}
+
+/// An error unless `rgba` holds `width * height * 4` bytes of a non-empty image.
+fn check_rgba(rgba: &[u8], width: u32, height: u32) -> anyhow::Result<()> {
+    let expected = u64::from(width) * u64::from(height) * 4;
+    if width == 0 || height == 0 || rgba.len() as u64 != expected {
+        bail!("{} bytes of RGBA8 do not make a {width}×{height} image ({expected} bytes)", rgba.len());
+    }
+    Ok(())
 }
 
 /// Removes a temporary file if it exists; a failure here changes nothing for the caller.
