@@ -1,6 +1,6 @@
 // color_field.wgsl — the scalar each disc is coloured by, per particle slot of the drawn
-// set, its range, and the disc's colour (src/render/field.rs). Prepended with common.wgsl
-// and colormap.wgsl. Runs after a
+// set, its range, and the disc's colour (src/render/field.rs). Prepended with common.wgsl,
+// query.wgsl and colormap.wgsl. Runs after a
 // frame's substeps, on the frame's final positions, with the neighbour table of the last
 // substep's search: a particle has moved by |v|·Δt since, so a neighbour within the
 // support could be missed only at r > cell − |v|Δt ≥ support − |v|Δt, where W and ∇W are
@@ -38,17 +38,21 @@ fn color_density(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     let xi = pos[i];
-    let cells = neighbour_cells(cell_of(xi));
+    let c = cell_of(xi);
+    let slots = query_slots(c);
     let h2 = params.support * params.support;
     var sum = 0.0;
-    for (var c = 0u; c < 9u; c++) {
-        let r = cell_range[cells[c]];
-        for (var j = r.x; j < r.y; j++) {
+    for (var r = 0u; r < query_runs(); r++) {
+        var run = query_run(c, slots, r);
+        while (run.left > 0u) {
+            let j = run.j;
+            // min_image, not run_image: the positions moved since the table was built.
             let xij = min_image(xi - pos[j]);
             let r2 = dot(xij, xij);
             if (r2 < h2) {
                 sum += kernel_w(sqrt(r2));
             }
+            run_next(&run);
         }
     }
     rho[i] = params.mass * sum;
@@ -59,12 +63,15 @@ fn color_density(@builtin(global_invocation_id) gid: vec3<u32>) {
 fn vorticity(i: u32) -> f32 {
     let xi = pos[i];
     let vi = vel[i];
-    let cells = neighbour_cells(cell_of(xi));
+    let c = cell_of(xi);
+    let slots = query_slots(c);
     let h2 = params.support * params.support;
     var w = 0.0;
-    for (var c = 0u; c < 9u; c++) {
-        let r = cell_range[cells[c]];
-        for (var j = r.x; j < r.y; j++) {
+    for (var r = 0u; r < query_runs(); r++) {
+        var run = query_run(c, slots, r);
+        while (run.left > 0u) {
+            let j = run.j;
+            // min_image, not run_image: the positions moved since the table was built.
             let xij = min_image(xi - pos[j]);
             let r2 = dot(xij, xij);
             if (r2 < h2 && j != i) {
@@ -72,6 +79,7 @@ fn vorticity(i: u32) -> f32 {
                 let dv = vel[j] - vi;
                 w += params.mass / rho[j] * (g.x * dv.y - g.y * dv.x);
             }
+            run_next(&run);
         }
     }
     return w;

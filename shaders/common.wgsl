@@ -1,7 +1,8 @@
 // common.wgsl — prepended to every simulation shader (see src/gpu/shader.rs):
 // the parameter block, the 2D cubic-spline kernel (twin of src/kernel.rs), the periodic
-// minimum image, and the neighbour search's cell keys and 3×3 cell neighbourhood, for
-// both the dense grid and the compact hash (paper §7.1–7.2; src/sim/neighbors.rs).
+// minimum image, and the neighbour search's cell keys and hash slots, for both the dense
+// grid and the compact hash (paper §7.1–7.2; src/sim/neighbors.rs; the query's walk:
+// query.wgsl).
 
 struct Params {
     n: u32,              // particle count
@@ -132,11 +133,10 @@ fn table_len() -> u32 {
     return params.grid_n * params.grid_n;
 }
 
-// The 9 entries of cell_range around cell c that a query visits.
+// The 9 hash slots around cell c that a query visits (query.wgsl; the grid's query takes
+// its 3×3 cells as three rows instead).
 //
-// Grid: the 9 cells, wrapped periodically (grid_n ≥ 3, so they are distinct).
-//
-// Hash: the slots of the 9 cells (wrapped first when periodic, so a cell and its periodic
+// The slots of the 9 cells (wrapped first when periodic, so a cell and its periodic
 // image are one cell). Two of the 9 may hash to one slot; such a repeat is replaced by
 // slot m, which is always empty, so every slot — and so every particle — is visited at
 // most once. A visited slot may also hold particles of far cells that collide in the
@@ -144,17 +144,8 @@ fn table_len() -> u32 {
 // so any particle within the support of x_i lies in one of the 9 cells around x_i's cell,
 // and a particle the test accepts is therefore a true neighbour whatever slot it came
 // through. Every true neighbour is found, since its cell's slot is among the 9.
-fn neighbour_cells(c: vec2<u32>) -> array<u32, 9> {
+fn hash_slots(c: vec2<u32>) -> array<u32, 9> {
     var cells: array<u32, 9>;
-    if (!search_hash()) {
-        let g = params.grid_n;
-        for (var k = 0u; k < 9u; k++) {
-            let cx = (c.x + g + (k % 3u) - 1u) % g;
-            let cy = (c.y + g + (k / 3u) - 1u) % g;
-            cells[k] = cy * g + cx;
-        }
-        return cells;
-    }
     let ci = bitcast<vec2<i32>>(c);
     let g = i32(params.grid_n);
     let periodic = search_periodic();

@@ -1,6 +1,6 @@
 // iisph.wgsl — one IISPH substep (paper §5–6, Algorithm 1) on particles already sorted by
-// cell (after common.wgsl). Neighbours of i: every j in the 3×3 cells with periodic
-// minimum-image distance r < support; x_ij = x_i − x_j, ∇W_ij = ∇_i W(x_ij).
+// cell (after common.wgsl and query.wgsl). Neighbours of i: every j in the 3×3 cells with
+// periodic minimum-image distance r < support; x_ij = x_i − x_j, ∇W_ij = ∇_i W(x_ij).
 
 struct SolverState {
     iterations: u32, // Jacobi iterations done in this substep
@@ -90,37 +90,37 @@ fn list_of(i: u32) -> vec2<u32> {
     return vec2<u32>(0u, NB_END);
 }
 
-// The particles of the 3×3 cells around x_i (the caller tests r_ij < support).
+// The candidates of the query around x_i (query.wgsl; the caller tests r_ij < support).
 struct Cells {
-    c: u32,   // current cell of the 3×3
-    j: u32,   // next particle of that cell
-    end: u32, // end of that cell
-    cells: array<u32, 9>,
+    c: vec2<u32>,  // x_i's cell
+    r: u32,        // current run
+    run: Run,
+    slots: array<u32, 9>,
 }
 
 fn cells_around(xi: vec2<f32>) -> Cells {
     var it: Cells;
-    it.cells = neighbour_cells(cell_of(xi));
-    let range = cell_range[it.cells[0]];
-    it.c = 0u;
-    it.j = range.x;
-    it.end = range.y;
+    it.c = cell_of(xi);
+    it.slots = query_slots(it.c);
+    it.r = 0u;
+    it.run = query_run(it.c, it.slots, 0u);
     return it;
 }
 
 // The next candidate j, or NB_END.
 fn next_in_cells(it: ptr<function, Cells>) -> u32 {
-    while ((*it).j >= (*it).end) {
-        (*it).c += 1u;
-        if ((*it).c >= 9u) {
+    while ((*it).run.left == 0u) {
+        (*it).r += 1u;
+        if ((*it).r >= query_runs()) {
             return NB_END;
         }
-        let range = cell_range[(*it).cells[(*it).c]];
-        (*it).j = range.x;
-        (*it).end = range.y;
+        (*it).run = query_run((*it).c, (*it).slots, (*it).r);
     }
-    let j = (*it).j;
-    (*it).j += 1u;
+    let j = (*it).run.j;
+    // Through a local: naga 30's SPIR-V writer fails on `&(*it).run` as an argument.
+    var run = (*it).run;
+    run_next(&run);
+    (*it).run = run;
     return j;
 }
 
@@ -139,15 +139,17 @@ fn density(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     let xi = pos[i];
-    let cells = neighbour_cells(cell_of(xi));
+    let c = cell_of(xi);
+    let slots = query_slots(c);
     let h2 = params.support * params.support;
     let row = i * params.nb_row;
     var sum = 0.0;
     var count = 0u;
-    for (var c = 0u; c < 9u; c++) {
-        let range = cell_range[cells[c]];
-        for (var j = range.x; j < range.y; j++) {
-            let xij = min_image(xi - pos[j]);
+    for (var r = 0u; r < query_runs(); r++) {
+        var run = query_run(c, slots, r);
+        while (run.left > 0u) {
+            let j = run.j;
+            let xij = run_image(run, xi - pos[j]);
             let r2 = dot(xij, xij);
             if (r2 < h2) {
                 sum += kernel_w(sqrt(r2));
@@ -156,6 +158,7 @@ fn density(@builtin(global_invocation_id) gid: vec3<u32>) {
                 }
                 count += 1u;
             }
+            run_next(&run);
         }
     }
     rho[i] = params.mass * sum;
@@ -559,18 +562,21 @@ fn remesh(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     let xk = (vec2<f32>(f32(k % remedy.n_side), f32(k / remedy.n_side)) + 0.5) * remedy.dx;
-    let cells = neighbour_cells(cell_of(xk));
+    let c = cell_of(xk);
+    let slots = query_slots(c);
     var wsum = 0.0;
     var vsum = vec2<f32>(0.0);
     var psum = 0.0;
-    for (var c = 0u; c < 9u; c++) {
-        let range = cell_range[cells[c]];
-        for (var j = range.x; j < range.y; j++) {
+    for (var r = 0u; r < query_runs(); r++) {
+        var run = query_run(c, slots, r);
+        while (run.left > 0u) {
+            let j = run.j;
             let q = min_image(xk - pos[j]) / remedy.dx;
             let w = m4prime(q.x) * m4prime(q.y);
             wsum += w;
             vsum += w * vel[j];
             psum += w * p[j];
+            run_next(&run);
         }
     }
     let ok = abs(wsum) > 1e-6;

@@ -1,5 +1,7 @@
 // neighbor_query.wgsl — writes each particle's neighbour list using exactly the query of
-// the solver passes (3×3 cells, minimum image, r < support), for tests and diagnostics.
+// the solver's density pass (query.wgsl's runs and images, r < support), for tests and
+// diagnostics; and a bare query pass for benchmarks. Both run on the positions the
+// search was built from.
 
 @group(0) @binding(1) var<storage, read_write> pos: array<vec2<f32>>;
 @group(0) @binding(2) var<storage, read_write> cell_range: array<vec2<u32>>;
@@ -15,19 +17,22 @@ fn neighbour_lists(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     let stride = capacity.x + 1u;
     let xi = pos[i];
-    let cells = neighbour_cells(cell_of(xi));
+    let c = cell_of(xi);
+    let slots = query_slots(c);
     let h2 = params.support * params.support;
     var count = 0u;
-    for (var c = 0u; c < 9u; c++) {
-        let range = cell_range[cells[c]];
-        for (var j = range.x; j < range.y; j++) {
-            let xij = min_image(xi - pos[j]);
+    for (var r = 0u; r < query_runs(); r++) {
+        var run = query_run(c, slots, r);
+        while (run.left > 0u) {
+            let j = run.j;
+            let xij = run_image(run, xi - pos[j]);
             if (dot(xij, xij) < h2) {
                 if (count < capacity.x) {
                     lists[id[i] * stride + 1u + count] = id[j];
                 }
                 count++;
             }
+            run_next(&run);
         }
     }
     lists[id[i] * stride] = count;
@@ -44,17 +49,20 @@ fn kernel_sum(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     let xi = pos[i];
-    let cells = neighbour_cells(cell_of(xi));
+    let c = cell_of(xi);
+    let slots = query_slots(c);
     let h2 = params.support * params.support;
     var sum = 0.0;
-    for (var c = 0u; c < 9u; c++) {
-        let range = cell_range[cells[c]];
-        for (var j = range.x; j < range.y; j++) {
-            let xij = min_image(xi - pos[j]);
+    for (var r = 0u; r < query_runs(); r++) {
+        var run = query_run(c, slots, r);
+        while (run.left > 0u) {
+            let j = run.j;
+            let xij = run_image(run, xi - pos[j]);
             let r2 = dot(xij, xij);
             if (r2 < h2) {
                 sum += kernel_w(sqrt(r2));
             }
+            run_next(&run);
         }
     }
     sums[i] = sum;

@@ -1,7 +1,7 @@
 // neighbors.wgsl — neighbour search (after common.wgsl; see src/sim/neighbors.rs): a key
 // per particle (dense-grid cell index or compact-hash slot, `cell_key` in common.wgsl),
-// the [start, end) table over the sorted (key, index) pairs, and the reordering of the
-// particle data (x, v, id, p) into sorted order.
+// the [start, end) table of every key over the sorted (key, index) pairs, and the
+// reordering of the particle data (x, v, id, p) into sorted order.
 
 @group(0) @binding(1) var<storage, read_write> pairs: array<vec2<u32>>;      // (key, particle index)
 @group(0) @binding(2) var<storage, read_write> cell_range: array<vec2<u32>>; // [start, end) per key
@@ -14,34 +14,49 @@
 @group(0) @binding(9) var<storage, read_write> p_src: array<f32>;
 @group(0) @binding(10) var<storage, read_write> p: array<f32>;
 
-// (key, i) for particle i, into the sort's input, and the emptied cell_range (one
-// dispatch over max(n, table entries): the two are independent). The bitonic sort's
-// padding beyond n (u32::MAX pairs, which sort last and so stay in place) was written
-// once at creation.
+// (key, i) for particle i, into the sort's input. The bitonic sort's padding beyond n
+// (u32::MAX pairs, which sort last and so stay in place) was written once at creation.
 @compute @workgroup_size(WG)
 fn cell_keys(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
-    if (i < table_len()) {
-        cell_range[i] = vec2<u32>(0u, 0u);
-    }
     if (i < params.n) {
         pairs[i] = vec2<u32>(cell_key(cell_of(pos_src[i])), i);
     }
 }
 
-// Each run of equal keys in the sorted pairs writes its own start and end.
+// The first sorted place whose key is ≥ k (n if none): at most ⌈log₂(n + 1)⌉ steps.
+fn lower_bound(k: u32) -> u32 {
+    var lo = 0u;
+    var hi = params.n;
+    while (lo < hi) {
+        let mid = (lo + hi) / 2u;
+        if (pairs[mid].x < k) {
+            lo = mid + 1u;
+        } else {
+            hi = mid;
+        }
+    }
+    return lo;
+}
+
+// [start, end) of every key's run in the sorted pairs, one invocation per key: an empty
+// key's run is empty at the place it would be, so that a query can take consecutive
+// keys (a grid row's three cells) as one range (query.wgsl). Invocation k writes the
+// start of k and the end of k − 1; every entry is written, so the table needs no clearing.
 @compute @workgroup_size(WG)
 fn cell_ranges(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let s = gid.x;
-    if (s >= params.n) {
+    let k = gid.x;
+    let len = table_len();
+    if (k >= len) {
         return;
     }
-    let key = pairs[s].x;
-    if (s == 0u || pairs[s - 1u].x != key) {
-        cell_range[key].x = s;
+    let start = lower_bound(k);
+    cell_range[k].x = start;
+    if (k > 0u) {
+        cell_range[k - 1u].y = start;
     }
-    if (s == params.n - 1u || pairs[s + 1u].x != key) {
-        cell_range[key].y = s + 1u;
+    if (k == len - 1u) {
+        cell_range[k].y = params.n;
     }
 }
 

@@ -1,26 +1,27 @@
 //! Every WGSL file in shaders/ compiles and validates on the test adapter (with the
-//! preludes the program prepends: common.wgsl to simulation shaders, colormap.wgsl to the
-//! ones that colour discs, the digit width to radix.wgsl), and every compute entry point
-//! builds a pipeline.
+//! preludes the program prepends: common.wgsl to simulation shaders, query.wgsl to the ones
+//! that walk the neighbour cells, colormap.wgsl to the ones that colour discs, the digit
+//! width to radix.wgsl), and every compute entry point builds a pipeline.
 mod common;
 
-use iisph::gpu::shader::{module, module_with_common, COLORMAP};
+use iisph::gpu::shader::{module, module_with_common, COLORMAP, QUERY};
 
-/// (file, source, needs the common prelude, needs the colour-map prelude)
-const SHADERS: &[(&str, &str, bool, bool)] = &[
-    ("iisph.wgsl", include_str!("../shaders/iisph.wgsl"), true, false),
-    ("neighbors.wgsl", include_str!("../shaders/neighbors.wgsl"), true, false),
-    ("sort.wgsl", include_str!("../shaders/sort.wgsl"), true, false),
-    ("radix.wgsl", include_str!("../shaders/radix.wgsl"), true, false),
-    ("counting.wgsl", include_str!("../shaders/counting.wgsl"), true, false),
-    ("health.wgsl", include_str!("../shaders/health.wgsl"), true, false),
-    ("neighbor_query.wgsl", include_str!("../shaders/neighbor_query.wgsl"), true, false),
-    ("color_field.wgsl", include_str!("../shaders/color_field.wgsl"), true, true),
-    ("render.wgsl", include_str!("../shaders/render.wgsl"), false, true),
+/// (file, source, needs the common prelude, needs the query prelude, needs the colour-map
+/// prelude)
+const SHADERS: &[(&str, &str, bool, bool, bool)] = &[
+    ("iisph.wgsl", include_str!("../shaders/iisph.wgsl"), true, true, false),
+    ("neighbors.wgsl", include_str!("../shaders/neighbors.wgsl"), true, false, false),
+    ("sort.wgsl", include_str!("../shaders/sort.wgsl"), true, false, false),
+    ("radix.wgsl", include_str!("../shaders/radix.wgsl"), true, false, false),
+    ("counting.wgsl", include_str!("../shaders/counting.wgsl"), true, false, false),
+    ("health.wgsl", include_str!("../shaders/health.wgsl"), true, false, false),
+    ("neighbor_query.wgsl", include_str!("../shaders/neighbor_query.wgsl"), true, true, false),
+    ("color_field.wgsl", include_str!("../shaders/color_field.wgsl"), true, true, true),
+    ("render.wgsl", include_str!("../shaders/render.wgsl"), false, false, true),
 ];
 
 /// The preludes, which are compiled only as part of the files above.
-const PRELUDES: [&str; 2] = ["common.wgsl", "colormap.wgsl"];
+const PRELUDES: [&str; 3] = ["common.wgsl", "query.wgsl", "colormap.wgsl"];
 
 #[test]
 fn every_shader_module_compiles_and_every_compute_entry_point_builds() {
@@ -33,9 +34,10 @@ fn every_shader_module_compiles_and_every_compute_entry_point_builds() {
     for name in &listed {
         assert!(SHADERS.iter().any(|(n, ..)| n == name), "shaders/{name} is not covered by this test");
     }
-    for (name, source, common, colormap) in SHADERS {
+    for (name, source, common, query, colormap) in SHADERS {
         let scope = gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let source = if *colormap { format!("{COLORMAP}\n{source}") } else { source.to_string() };
+        let source = if *query { format!("{QUERY}\n{source}") } else { source };
         // radix.wgsl is given its digit width.
         let bits = iisph::sim::radix::digit_bits(gpu.device.adapter_info().backend);
         let source = if *name == "radix.wgsl" { iisph::sim::radix::source(bits) } else { source };

@@ -1,10 +1,15 @@
 //! WGSL loading: every compute module is `shaders/common.wgsl` (parameters, kernel,
-//! periodic minimum image, neighbour cells) followed by its own file, so the kernels
-//! and the parameter block exist once; the shaders that colour discs also get
-//! `shaders/colormap.wgsl`.
+//! periodic minimum image, cell keys and hash slots) followed by its own file, so the
+//! kernels and the parameter block exist once; the shaders that walk the neighbour
+//! cells also get `shaders/query.wgsl`, those that colour discs `shaders/colormap.wgsl`.
 
 /// The shared prelude of every simulation shader.
 pub const COMMON: &str = include_str!("../../shaders/common.wgsl");
+
+/// The neighbour query's walk over the cells (or hash slots) around a particle,
+/// prepended to the shaders that declare the search's `cell_range` (iisph.wgsl,
+/// neighbor_query.wgsl, color_field.wgsl).
+pub const QUERY: &str = include_str!("../../shaders/query.wgsl");
 
 /// The colour map lookup, prepended to the shaders that colour discs (render.wgsl,
 /// color_field.wgsl), which declare its `colormap` uniform.

@@ -1,7 +1,8 @@
 //! Neighbour search on the GPU (paper §7), in two flavours behind one `NeighborSearch`:
 //!
 //! - **grid**: a dense uniform grid over the periodic box; key = row-major cell index;
-//!   `cell_range` has one entry per cell (grid_n²).
+//!   `cell_range` has one entry per cell (grid_n²), so the three cells of a row are
+//!   consecutive keys and one range of the sorted order.
 //! - **hash**: compact hashing (§7.1–7.2, after Ihmsen et al. 2011): key = hash slot
 //!   c = ((⌊x/d⌋·p1) xor (⌊y/d⌋·p2)) mod m, p1 = 73856093, p2 = 19349663, with a table of
 //!   m = N slots allocated up front (§7.2); the cell coordinates may be any i32, so the
@@ -11,14 +12,16 @@
 //!   and the table entry of a slot holds its run's [start, end) directly (the handle and
 //!   the compact-list entry of Fig. 1 folded into one, which saves an indirection on every
 //!   cell visit). `cell_range` has m + 1 entries; the last is always empty and is what the
-//!   query visits for a slot repeated among its 9 cells (common.wgsl, `neighbour_cells`).
+//!   query visits for a slot repeated among its 9 cells (common.wgsl, `hash_slots`).
 //!
-//! One build: cell key per particle → sort of (key, index) pairs (`SortMethod`: bitonic or
-//! radix, both in (key, index) order) → clear the table → [start, end) of each key's run →
-//! gather the particle data into sorted order. The cell size d is ≥ the support radius
-//! (L / ⌊L / support⌋ in the periodic box; the support itself when unbounded), so the 3×3
-//! cells around a particle hold all its neighbours. Queries: `neighbour_cells` and
-//! `min_image` in common.wgsl, used unchanged by every solver pass.
+//! One build: cell key per particle → sort of (key, index) pairs (`SortMethod`: bitonic,
+//! radix or counting, all in (key, index) order) → [start, end) of every key's run, an
+//! empty key's run empty where it would be (a binary search per key: every entry is
+//! written, no clearing) → gather the particle data into sorted order. The cell size d is
+//! ≥ the support radius (L / ⌊L / support⌋ in the periodic box; the support itself when
+//! unbounded), so the 3×3 cells around a particle hold all its neighbours. Queries:
+//! shaders/query.wgsl (the grid's 3×3 cells as three row ranges, the hash's 9 slots),
+//! used by every pass that walks the cells.
 
 use crate::gpu::shader::module_with_common;
 use crate::gpu::util::{bind_group, compute_pipeline, storage, storage_init};
@@ -92,7 +95,7 @@ pub struct NeighborSearch {
     sort: PairSort,
     method: NeighborMethod,
     sort_method: SortMethod,
-    /// The keys and the emptied cell ranges, in one dispatch.
+    /// The keys.
     keys: wgpu::ComputePipeline,
     ranges: wgpu::ComputePipeline,
     reorder: wgpu::ComputePipeline,
@@ -136,9 +139,8 @@ impl NeighborSearch {
         let reorder_p = compute_pipeline(device, &module, "reorder_pressure");
         let sets = &particles.sets;
         let unsorted = pair_sort.input(&pairs);
-        let keys_bind = [0, 1].map(|b| {
-            bind_group(device, &keys, "cell_keys", &[(0, params), (1, unsorted), (2, &cell_range), (3, &sets[b].pos)])
-        });
+        let keys_bind =
+            [0, 1].map(|b| bind_group(device, &keys, "cell_keys", &[(0, params), (1, unsorted), (3, &sets[b].pos)]));
         let reorder_bind = [0, 1].map(|b| {
             let (src, dst) = (&sets[b], &sets[1 - b]);
             bind_group(
@@ -194,11 +196,11 @@ impl NeighborSearch {
     pub fn encode_build(&self, pass: &mut wgpu::ComputePass<'_>, b: usize) {
         pass.set_pipeline(&self.keys);
         pass.set_bind_group(0, &self.keys_bind[b], &[]);
-        pass.dispatch_workgroups(workgroups(self.n.max(self.table_len)), 1, 1);
+        pass.dispatch_workgroups(workgroups(self.n), 1, 1);
         self.sort.encode(pass);
         pass.set_pipeline(&self.ranges);
         pass.set_bind_group(0, &self.ranges_bind, &[]);
-        pass.dispatch_workgroups(workgroups(self.n), 1, 1);
+        pass.dispatch_workgroups(workgroups(self.table_len), 1, 1);
     }
 
     /// Gathers set b into sorted order in set 1 − b (after `encode_build`).

@@ -1,11 +1,11 @@
 //! Neighbour queries outside the solver: lists read back from the GPU, computed with the
-//! solver's own query (shaders/neighbor_query.wgsl: `neighbour_cells`, `min_image`,
+//! solver's own query (shaders/neighbor_query.wgsl: query.wgsl's runs and images,
 //! r < support), which the tests compare with a brute-force search — on a `Simulation`
 //! (`neighbour_lists`) or on any particle set with any search parameters, unbounded
 //! included (`search_once`); and `KernelSumPass`, one solver-like query pass for
 //! `iisph bench`. Not used by the solver itself.
 
-use crate::gpu::shader::module_with_common;
+use crate::gpu::shader::{module_with_common, QUERY};
 use crate::gpu::util::{bind_group, compute_pipeline, read_buffer, storage};
 use crate::gpu::Gpu;
 use crate::kernel;
@@ -86,7 +86,7 @@ fn query_lists(
     capacity: u32,
 ) -> Vec<Vec<u32>> {
     let device = &gpu.device;
-    let module = module_with_common(device, "neighbor_query.wgsl", include_str!("../../shaders/neighbor_query.wgsl"));
+    let module = query_module(device);
     let pipeline = compute_pipeline(device, &module, "neighbour_lists");
     let lists = storage(device, "neighbour lists", 4 * (capacity as u64 + 1) * n as u64);
     let cap = wgpu::util::DeviceExt::create_buffer_init(
@@ -146,8 +146,7 @@ impl KernelSumPass {
         particles: &ParticleBuffers,
         cell_range: &wgpu::Buffer,
     ) -> KernelSumPass {
-        let module =
-            module_with_common(device, "neighbor_query.wgsl", include_str!("../../shaders/neighbor_query.wgsl"));
+        let module = query_module(device);
         let pipeline = compute_pipeline(device, &module, "kernel_sum");
         let sums = storage(device, "kernel sums", 4 * n as u64);
         let bind = [0, 1].map(|k| {
@@ -167,4 +166,10 @@ impl KernelSumPass {
         pass.set_bind_group(0, &self.bind[set], &[]);
         pass.dispatch_workgroups(workgroups(self.n), 1, 1);
     }
+}
+
+/// neighbor_query.wgsl after query.wgsl.
+fn query_module(device: &wgpu::Device) -> wgpu::ShaderModule {
+    let body = format!("{QUERY}\n{}", include_str!("../../shaders/neighbor_query.wgsl"));
+    module_with_common(device, "neighbor_query.wgsl", &body)
 }

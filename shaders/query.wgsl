@@ -1,0 +1,103 @@
+// query.wgsl — the candidates of a neighbour query (paper §7.1–7.2), prepended after
+// common.wgsl to the shaders that declare `cell_range` (src/gpu/shader.rs, `QUERY`): the
+// particles of the 3×3 cells (grid) or of their 9 hash slots around x_i's cell, in that
+// order and, within a cell, in sorted order — the order of the neighbour lists and so of
+// every sum over neighbours.
+//
+// `cell_range` holds [start, end) of every key's run in the sorted pairs, an empty key's
+// run empty at the place it would be (neighbors.wgsl `cell_ranges`). So on the grid the
+// three cells of a row, consecutive keys, are one range of the sorted order: a query
+// walks 3 runs (one loop each) instead of 9 cells. A row that crosses the periodic edge
+// (x_i in the first or last column) is two ranges, walked as one run that jumps once.
+//
+// Grid runs also carry the periodic image of the cells they visit: x_i − x_j − shift is
+// the pair's minimum image, with no division (min_image's d/L and round). The shift is
+// the one through which the cell is adjacent to x_i's cell; where |x_i − x_j − shift| <
+// support ≤ L/3, that image is the minimum one and min_image returns the same bits, and
+// where it is not, min_image's distance too is ≥ the support. It holds for positions that
+// are the ones the table was built from (`density`, `neighbour_lists`, `kernel_sum`);
+// passes on positions that moved since (the colour field) take `min_image` per candidate.
+
+const NO_WRAP: u32 = 0xffffffffu;
+
+// `left` candidates from sorted slot `j`; at slot `wrap_at` the run continues at
+// `wrap_to` with the image `shift2` (NO_WRAP: it does not).
+struct Run {
+    j: u32,
+    left: u32,
+    wrap_at: u32,
+    wrap_to: u32,
+    shift: vec2<f32>,
+    shift2: vec2<f32>,
+}
+
+// Runs of a query: the 3 rows of the grid, or the 9 hash slots.
+fn query_runs() -> u32 {
+    return select(3u, 9u, search_hash());
+}
+
+// What `query_run` needs besides the cell: the 9 slots (hash; unused on the grid).
+fn query_slots(c: vec2<u32>) -> array<u32, 9> {
+    var slots: array<u32, 9>;
+    if (search_hash()) {
+        slots = hash_slots(c);
+    }
+    return slots;
+}
+
+// Run r < query_runs() of the query around cell c (`slots` = query_slots(c)).
+fn query_run(c: vec2<u32>, slots: array<u32, 9>, r: u32) -> Run {
+    var run: Run;
+    run.wrap_at = NO_WRAP;
+    run.wrap_to = 0u;
+    run.shift = vec2<f32>(0.0);
+    run.shift2 = vec2<f32>(0.0);
+    if (search_hash()) {
+        let range = cell_range[slots[r]];
+        run.j = range.x;
+        run.left = range.y - range.x;
+        return run;
+    }
+    let g = params.grid_n;
+    let box = params.box_size;
+    let base = ((c.y + g + r - 1u) % g) * g;
+    let left = (c.x + g - 1u) % g;
+    let right = (c.x + 1u) % g;
+    run.j = cell_range[base + left].x;
+    let stop = cell_range[base + right].y;
+    run.left = stop - run.j;
+    // Row c.y + r − 1 below the first or above the last: its image is a box lower/higher.
+    let sy = select(select(0.0, box, c.y + r == g + 1u), -box, c.y + r == 0u);
+    run.shift = vec2<f32>(select(0.0, -box, c.x == 0u), sy);
+    run.shift2 = vec2<f32>(select(0.0, box, c.x == g - 1u), sy);
+    if (left > right) {
+        // Cells left … g − 1, then 0 … right.
+        run.wrap_at = cell_range[base + g - 1u].y;
+        run.wrap_to = cell_range[base].x;
+        run.left = (run.wrap_at - run.j) + (stop - run.wrap_to);
+        if (run.j == run.wrap_at) {
+            run.j = run.wrap_to;
+            run.shift = run.shift2;
+        }
+    }
+    return run;
+}
+
+// Past the candidate run.j.
+fn run_next(run: ptr<function, Run>) {
+    (*run).left -= 1u;
+    (*run).j += 1u;
+    if ((*run).j == (*run).wrap_at) {
+        (*run).j = (*run).wrap_to;
+        (*run).shift = (*run).shift2;
+    }
+}
+
+// The minimum image of d = x_i − x_j for the run's candidate j (positions the table was
+// built from; see above).
+fn run_image(run: Run, d: vec2<f32>) -> vec2<f32> {
+    if (search_hash()) {
+        return min_image(d);
+    }
+    return d - run.shift;
+}
