@@ -4,7 +4,9 @@
 // block sums in one invocation), scatter each pair into its key's run (atomics: in any
 // order within the run), then place each pair at its run's start plus the number of the
 // run's pairs with a smaller index — the (key, index) order of the other sorts,
-// deterministic. No workgroup barriers (on lavapipe a barrier runs the shader as one
+// deterministic. In the neighbour search the prefix sums also give the search's table of
+// [start, end) for every key (an empty key's run empty where it would be), so the sort
+// writes it and the search needs no pass of its own for it. No workgroup barriers (on lavapipe a barrier runs the shader as one
 // fibre per SIMD slice), and no invocation loops over more than one run or block.
 
 struct Sizes {
@@ -12,6 +14,10 @@ struct Sizes {
     keys: u32,   // K, the key bound
     blocks: u32, // ⌈K / block⌉
     block: u32,  // keys per block of the prefix sum: blocks ≤ 32 768
+    table: u32,  // 1: write `table` (the neighbour search's cell_range), 0: not bound for it
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
 }
 
 @group(0) @binding(1) var<storage, read_write> src: array<vec2<u32>>;       // (key, index), unsorted
@@ -22,6 +28,7 @@ struct Sizes {
 @group(0) @binding(6) var<uniform> sizes: Sizes;
 @group(0) @binding(7) var<storage, read_write> run_start: array<u32>;       // per key
 @group(0) @binding(8) var<storage, read_write> scattered: array<vec2<u32>>; // grouped by key
+@group(0) @binding(9) var<storage, read_write> table: array<vec2<u32>>;     // per key: [start, end)
 
 @compute @workgroup_size(WG)
 fn count_keys(@builtin(global_invocation_id) gid: vec3<u32>) {
@@ -58,8 +65,8 @@ fn scan_blocks() {
     }
 }
 
-// run_start[k] = cursor[k] = where key k's run starts; the counts are reset for the
-// next sort.
+// run_start[k] = cursor[k] = where key k's run starts (and, if asked, table[k] = the
+// run's [start, end)); the counts are reset for the next sort.
 @compute @workgroup_size(WG)
 fn run_starts(@builtin(global_invocation_id) gid: vec3<u32>) {
     let b = gid.x;
@@ -71,7 +78,11 @@ fn run_starts(@builtin(global_invocation_id) gid: vec3<u32>) {
     for (var k = b * sizes.block; k < end; k++) {
         run_start[k] = s;
         atomicStore(&cursor[k], s);
-        s += atomicExchange(&count[k], 0u);
+        let c = atomicExchange(&count[k], 0u);
+        if (sizes.table != 0u) {
+            table[k] = vec2<u32>(s, s + c);
+        }
+        s += c;
     }
 }
 

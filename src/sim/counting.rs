@@ -4,7 +4,8 @@
 //! run (atomics: any order within a run), then place each pair at its run's start plus
 //! the number of the run's pairs with a smaller index. That is the (key, index) order of
 //! the bitonic and radix sorts, deterministically, in six dispatches whatever the key
-//! bits, none with a workgroup barrier. Each pair's placement loops over its own run, so
+//! bits, none with a workgroup barrier. Given the neighbour search's table, the sort also
+//! writes [start, end) of every key into it from its prefix sums. Each pair's placement loops over its own run, so
 //! a run must stay below llvmpipe's loop limit (65 535 pairs in one cell or slot: beyond
 //! it, so do the cell walks of the solver's passes).
 
@@ -32,7 +33,7 @@ const PASSES: [(&str, &[u32]); 6] = [
     ("count_keys", &[1, 3, 6]),
     ("sum_blocks", &[3, 5, 6]),
     ("scan_blocks", &[5, 6]),
-    ("run_starts", &[3, 4, 5, 6, 7]),
+    ("run_starts", &[3, 4, 5, 6, 7, 9]),
     ("scatter", &[1, 4, 6, 8]),
     ("rank_runs", &[2, 4, 6, 7, 8]),
 ];
@@ -44,13 +45,20 @@ pub struct CountingSort {
     groups: [u32; 6],
     /// The unsorted pairs (the sort's input).
     input: wgpu::Buffer,
-    _buffers: [wgpu::Buffer; 6],
+    _buffers: [wgpu::Buffer; 7],
 }
 
 impl CountingSort {
     /// A sort of `n` pairs with keys < `key_bound` (≤ `MAX_KEYS`) into `pairs` (at least
-    /// n long).
-    pub fn new(device: &wgpu::Device, pairs: &wgpu::Buffer, n: u32, key_bound: u32) -> CountingSort {
+    /// n long); with `table` (≥ `key_bound` entries of [start, end)), each sort also
+    /// writes every key's run into it, an empty key's run empty where it would be.
+    pub fn new(
+        device: &wgpu::Device,
+        pairs: &wgpu::Buffer,
+        n: u32,
+        key_bound: u32,
+        table: Option<&wgpu::Buffer>,
+    ) -> CountingSort {
         assert!(key_bound <= MAX_KEYS, "a counting sort of keys < {key_bound}: at most {MAX_KEYS} keys");
         let keys = key_bound.max(1);
         let block = block_len(keys);
@@ -63,11 +71,13 @@ impl CountingSort {
         let block_sum = storage(device, "counting block sums", 4 * u64::from(blocks));
         let run_start = storage(device, "counting run starts", 4 * u64::from(keys));
         let scattered = storage(device, "counting scattered", 8 * u64::from(n));
+        // Bound in place of a table where none is given (never written: `sizes.table` = 0).
+        let no_table = storage(device, "counting no table", 8);
         let sizes = wgpu::util::DeviceExt::create_buffer_init(
             device,
             &wgpu::util::BufferInitDescriptor {
                 label: Some("counting sizes"),
-                contents: bytemuck::cast_slice(&[n, keys, blocks, block]),
+                contents: bytemuck::cast_slice(&[n, keys, blocks, block, u32::from(table.is_some()), 0, 0, 0]),
                 usage: wgpu::BufferUsages::UNIFORM,
             },
         );
@@ -79,7 +89,8 @@ impl CountingSort {
             5 => &block_sum,
             6 => &sizes,
             7 => &run_start,
-            _ => &scattered,
+            8 => &scattered,
+            _ => table.unwrap_or(&no_table),
         };
         let pipelines: Vec<wgpu::ComputePipeline> =
             PASSES.iter().map(|(entry, _)| compute_pipeline(device, &module, entry)).collect();
@@ -97,7 +108,7 @@ impl CountingSort {
             binds,
             groups: [items, block_items, 1, block_items, items, items],
             input,
-            _buffers: [count, cursor, block_sum, run_start, scattered, sizes],
+            _buffers: [count, cursor, block_sum, run_start, scattered, sizes, no_table],
         }
     }
 

@@ -16,8 +16,9 @@
 //!
 //! One build: cell key per particle → sort of (key, index) pairs (`SortMethod`: bitonic,
 //! radix or counting, all in (key, index) order) → [start, end) of every key's run, an
-//! empty key's run empty where it would be (a binary search per key: every entry is
-//! written, no clearing) → gather the particle data into sorted order. The cell size d is
+//! empty key's run empty where it would be (every entry written, no clearing: by the
+//! counting sort from its prefix sums, else a binary search per key) → gather the
+//! particle data into sorted order. The cell size d is
 //! ≥ the support radius (L / ⌊L / support⌋ in the periodic box; the support itself when
 //! unbounded), so the 3×3 cells around a particle hold all its neighbours. Queries:
 //! shaders/query.wgsl (the grid's 3×3 cells as three row ranges, the hash's 9 slots),
@@ -132,7 +133,7 @@ impl NeighborSearch {
         let key_bound = if hash { p.hash_size } else { p.grid_n * p.grid_n };
         let pairs = storage_init(device, "pairs", &vec![0xff; 8 * sort.buffer_len(p.n) as usize]);
         let cell_range = storage(device, "cell_range", 8 * table_len as u64);
-        let pair_sort = PairSort::new(device, sort, params, &pairs, p, key_bound);
+        let pair_sort = PairSort::new(device, sort, params, &pairs, p, key_bound, Some(&cell_range));
         let keys = compute_pipeline(device, &module, "cell_keys");
         let ranges = compute_pipeline(device, &module, "cell_ranges");
         let reorder = compute_pipeline(device, &module, "reorder");
@@ -198,9 +199,11 @@ impl NeighborSearch {
         pass.set_bind_group(0, &self.keys_bind[b], &[]);
         pass.dispatch_workgroups(workgroups(self.n), 1, 1);
         self.sort.encode(pass);
-        pass.set_pipeline(&self.ranges);
-        pass.set_bind_group(0, &self.ranges_bind, &[]);
-        pass.dispatch_workgroups(workgroups(self.table_len), 1, 1);
+        if !self.sort.writes_table() {
+            pass.set_pipeline(&self.ranges);
+            pass.set_bind_group(0, &self.ranges_bind, &[]);
+            pass.dispatch_workgroups(workgroups(self.table_len), 1, 1);
+        }
     }
 
     /// Gathers set b into sorted order in set 1 − b (after `encode_build`).
@@ -230,7 +233,7 @@ impl NeighborSearch {
 
     /// Dispatches per build and reorder (for reports).
     pub fn dispatches(&self) -> usize {
-        3 + usize::from(self.carry_pressure) + self.sort.dispatches()
+        2 + usize::from(!self.sort.writes_table()) + usize::from(self.carry_pressure) + self.sort.dispatches()
     }
 }
 

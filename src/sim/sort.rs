@@ -64,6 +64,8 @@ pub enum PairSort {
 impl PairSort {
     /// A sort of the first `p.n` pairs of `pairs` (at least `method.buffer_len(p.n)` long,
     /// initialised to `u32::MAX` bytes so the bitonic padding is in place), keys < `key_bound`.
+    /// `table`: the neighbour search's [start, end) per key, which the counting sort fills
+    /// as it sorts (`writes_table`); the other sorts leave it to the search.
     pub fn new(
         device: &wgpu::Device,
         method: SortMethod,
@@ -71,12 +73,18 @@ impl PairSort {
         pairs: &wgpu::Buffer,
         p: &SimParams,
         key_bound: u32,
+        table: Option<&wgpu::Buffer>,
     ) -> PairSort {
         match method {
             SortMethod::Bitonic => PairSort::Bitonic(BitonicSort::new(device, params, pairs, p.n_padded)),
             SortMethod::Radix => PairSort::Radix(RadixSort::new(device, params, pairs, p.n, key_bound)),
-            SortMethod::Counting => PairSort::Counting(CountingSort::new(device, pairs, p.n, key_bound)),
+            SortMethod::Counting => PairSort::Counting(CountingSort::new(device, pairs, p.n, key_bound, table)),
         }
+    }
+
+    /// Whether each sort also writes the `table` it was given (every key's [start, end)).
+    pub fn writes_table(&self) -> bool {
+        matches!(self, PairSort::Counting(_))
     }
 
     /// Where the unsorted pairs (the first n) must be written; the sorted ones end in `pairs`.
@@ -124,7 +132,7 @@ pub fn sort_pairs(gpu: &Gpu, method: SortMethod, pairs: &[[u32; 2]], key_bound: 
     );
     let len = method.buffer_len(n) as usize;
     let buffer = storage_init(device, "pairs", &vec![0xff; 8 * len]);
-    let sort = PairSort::new(device, method, &params, &buffer, &p, key_bound);
+    let sort = PairSort::new(device, method, &params, &buffer, &p, key_bound, None);
     gpu.queue.write_buffer(sort.input(&buffer), 0, bytemuck::cast_slice(pairs));
     let mut encoder = device.create_command_encoder(&Default::default());
     {
