@@ -16,12 +16,25 @@
 
 // (key, i) for particle i, into the sort's input. The bitonic sort's padding beyond n
 // (u32::MAX pairs, which sort last and so stay in place) was written once at creation.
-@compute @workgroup_size(WG)
-fn cell_keys(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let i = gid.x;
+fn write_key(i: u32) {
     if (i < params.n) {
         pairs[i] = vec2<u32>(cell_key(cell_of(pos_src[i])), i);
     }
+}
+
+@compute @workgroup_size(WG)
+fn cell_keys(@builtin(global_invocation_id) gid: vec3<u32>) {
+    write_key(gid.x);
+}
+
+// The keys and the emptied table, in one dispatch over max(n, table entries) (the two are
+// independent): for `run_ranges`, which writes the non-empty runs only.
+@compute @workgroup_size(WG)
+fn cell_keys_clearing(@builtin(global_invocation_id) gid: vec3<u32>) {
+    if (gid.x < table_len()) {
+        cell_range[gid.x] = vec2<u32>(0u, 0u);
+    }
+    write_key(gid.x);
 }
 
 // The first sorted place whose key is ≥ k (n if none): at most ⌈log₂(n + 1)⌉ steps.
@@ -39,9 +52,9 @@ fn lower_bound(k: u32) -> u32 {
     return lo;
 }
 
-// [start, end) of every key's run in the sorted pairs, one invocation per key: an empty
-// key's run is empty at the place it would be, so that a query can take consecutive
-// keys (a grid row's three cells) as one range (query.wgsl). Invocation k writes the
+// The grid's table: [start, end) of every key's run in the sorted pairs, one invocation
+// per key, an empty key's run empty at the place it would be, so that a query can take a
+// row's three cells, consecutive keys, as one range (query.wgsl). Invocation k writes the
 // start of k and the end of k − 1; every entry is written, so the table needs no clearing.
 @compute @workgroup_size(WG)
 fn cell_ranges(@builtin(global_invocation_id) gid: vec3<u32>) {
@@ -57,6 +70,25 @@ fn cell_ranges(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     if (k == len - 1u) {
         cell_range[k].y = params.n;
+    }
+}
+
+// The hash's table (its query visits slots one by one, so empty slots need only be
+// empty): each run of equal keys in the sorted pairs writes its own start and end, into
+// the table `cell_keys_clearing` emptied — one invocation per pair instead of a binary
+// search for each of the m + 1 slots.
+@compute @workgroup_size(WG)
+fn run_ranges(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let s = gid.x;
+    if (s >= params.n) {
+        return;
+    }
+    let key = pairs[s].x;
+    if (s == 0u || pairs[s - 1u].x != key) {
+        cell_range[key].x = s;
+    }
+    if (s == params.n - 1u || pairs[s + 1u].x != key) {
+        cell_range[key].y = s + 1u;
     }
 }
 

@@ -15,10 +15,11 @@
 //!   query visits for a slot repeated among its 9 cells (common.wgsl, `hash_slots`).
 //!
 //! One build: cell key per particle → sort of (key, index) pairs (`SortMethod`: bitonic,
-//! radix or counting, all in (key, index) order) → [start, end) of every key's run, an
-//! empty key's run empty where it would be (every entry written, no clearing: by the
-//! counting sort from its prefix sums, else a binary search per key) → gather the
-//! particle data into sorted order. The cell size d is
+//! radix or counting, all in (key, index) order) → [start, end) of every key's run (by
+//! the counting sort from its prefix sums, every key; else on the grid a binary search
+//! per key, every key, an empty cell's run empty where it would be, so that a query
+//! takes a row's three cells as one range; on the hash the runs' bounds, into a table
+//! emptied with the keys) → gather the particle data into sorted order. The cell size d is
 //! ≥ the support radius (L / ⌊L / support⌋ in the periodic box; the support itself when
 //! unbounded), so the 3×3 cells around a particle hold all its neighbours. Queries:
 //! shaders/query.wgsl (the grid's 3×3 cells as three row ranges, the hash's 9 slots),
@@ -86,6 +87,18 @@ pub fn table_len(p: &SimParams) -> u32 {
     }
 }
 
+/// Who writes the search's table of [start, end) per key each build.
+#[derive(Clone, Copy, PartialEq)]
+enum TableFill {
+    /// The sort (counting: every key, from its prefix sums).
+    Sort,
+    /// `cell_ranges`: a binary search per key, so every key has its place (the grid).
+    Search,
+    /// `cell_keys_clearing` empties it and `run_ranges` writes the non-empty runs (the
+    /// hash after the bitonic or radix sort: its query needs only empty slots empty).
+    Runs,
+}
+
 pub struct NeighborSearch {
     /// (key, particle index) in sorted order, the first n used (bitonic: n_padded long,
     /// the padding (u32::MAX, u32::MAX) written once at creation).
@@ -96,9 +109,12 @@ pub struct NeighborSearch {
     sort: PairSort,
     method: NeighborMethod,
     sort_method: SortMethod,
-    /// The keys.
+    /// The keys (and, for `TableFill::Runs`, the emptied table).
     keys: wgpu::ComputePipeline,
-    ranges: wgpu::ComputePipeline,
+    /// Invocations of the keys' pass.
+    keys_items: u32,
+    /// The table's own pass and its invocations, unless the sort writes the table.
+    ranges: Option<(wgpu::ComputePipeline, wgpu::BindGroup, u32)>,
     reorder: wgpu::ComputePipeline,
     /// The pressure's gather (its own pass: WebGPU's 8 storage buffers per stage).
     reorder_p: wgpu::ComputePipeline,
@@ -106,7 +122,6 @@ pub struct NeighborSearch {
     keys_bind: [wgpu::BindGroup; 2],
     reorder_bind: [wgpu::BindGroup; 2],
     reorder_p_bind: [wgpu::BindGroup; 2],
-    ranges_bind: wgpu::BindGroup,
     n: u32,
     table_len: u32,
     /// Whether the pressure moves with its particle: only a warm start reads it
@@ -134,14 +149,40 @@ impl NeighborSearch {
         let pairs = storage_init(device, "pairs", &vec![0xff; 8 * sort.buffer_len(p.n) as usize]);
         let cell_range = storage(device, "cell_range", 8 * table_len as u64);
         let pair_sort = PairSort::new(device, sort, params, &pairs, p, key_bound, Some(&cell_range));
-        let keys = compute_pipeline(device, &module, "cell_keys");
-        let ranges = compute_pipeline(device, &module, "cell_ranges");
+        // Who writes the table: the counting sort every key; else on the grid a binary
+        // search per key (every key: its rows are walked as ranges), on the hash the runs'
+        // bounds into a table the keys' pass empties (its slots are walked one by one).
+        let fill = if pair_sort.writes_table() {
+            TableFill::Sort
+        } else if hash {
+            TableFill::Runs
+        } else {
+            TableFill::Search
+        };
+        let keys =
+            compute_pipeline(device, &module, if fill == TableFill::Runs { "cell_keys_clearing" } else { "cell_keys" });
+        let keys_items = if fill == TableFill::Runs { p.n.max(table_len) } else { p.n };
+        let ranges = match fill {
+            TableFill::Sort => None,
+            TableFill::Search => Some(("cell_ranges", table_len)),
+            TableFill::Runs => Some(("run_ranges", p.n)),
+        }
+        .map(|(entry, items)| {
+            let pipeline = compute_pipeline(device, &module, entry);
+            let bind = bind_group(device, &pipeline, entry, &[(0, params), (1, &pairs), (2, &cell_range)]);
+            (pipeline, bind, items)
+        });
         let reorder = compute_pipeline(device, &module, "reorder");
         let reorder_p = compute_pipeline(device, &module, "reorder_pressure");
         let sets = &particles.sets;
         let unsorted = pair_sort.input(&pairs);
-        let keys_bind =
-            [0, 1].map(|b| bind_group(device, &keys, "cell_keys", &[(0, params), (1, unsorted), (3, &sets[b].pos)]));
+        let keys_bind = [0, 1].map(|b| {
+            let mut entries = vec![(0, params), (1, unsorted), (3, &sets[b].pos)];
+            if fill == TableFill::Runs {
+                entries.push((2, &cell_range));
+            }
+            bind_group(device, &keys, "cell_keys", &entries)
+        });
         let reorder_bind = [0, 1].map(|b| {
             let (src, dst) = (&sets[b], &sets[1 - b]);
             bind_group(
@@ -164,7 +205,6 @@ impl NeighborSearch {
             let (src, dst) = (&sets[b], &sets[1 - b]);
             bind_group(device, &reorder_p, "reorder_pressure", &[(0, params), (1, &pairs), (9, &src.p), (10, &dst.p)])
         });
-        let ranges_bind = bind_group(device, &ranges, "cell_ranges", &[(0, params), (1, &pairs), (2, &cell_range)]);
         NeighborSearch {
             pairs,
             cell_range,
@@ -172,13 +212,13 @@ impl NeighborSearch {
             method,
             sort_method: sort,
             keys,
+            keys_items,
             ranges,
             reorder,
             reorder_p,
             keys_bind,
             reorder_bind,
             reorder_p_bind,
-            ranges_bind,
             n: p.n,
             table_len,
             carry_pressure: p.warm_start != 0.0,
@@ -197,12 +237,12 @@ impl NeighborSearch {
     pub fn encode_build(&self, pass: &mut wgpu::ComputePass<'_>, b: usize) {
         pass.set_pipeline(&self.keys);
         pass.set_bind_group(0, &self.keys_bind[b], &[]);
-        pass.dispatch_workgroups(workgroups(self.n), 1, 1);
+        pass.dispatch_workgroups(workgroups(self.keys_items), 1, 1);
         self.sort.encode(pass);
-        if !self.sort.writes_table() {
-            pass.set_pipeline(&self.ranges);
-            pass.set_bind_group(0, &self.ranges_bind, &[]);
-            pass.dispatch_workgroups(workgroups(self.table_len), 1, 1);
+        if let Some((pipeline, bind, items)) = &self.ranges {
+            pass.set_pipeline(pipeline);
+            pass.set_bind_group(0, bind, &[]);
+            pass.dispatch_workgroups(workgroups(*items), 1, 1);
         }
     }
 
@@ -233,7 +273,7 @@ impl NeighborSearch {
 
     /// Dispatches per build and reorder (for reports).
     pub fn dispatches(&self) -> usize {
-        2 + usize::from(!self.sort.writes_table()) + usize::from(self.carry_pressure) + self.sort.dispatches()
+        2 + usize::from(self.ranges.is_some()) + usize::from(self.carry_pressure) + self.sort.dispatches()
     }
 }
 
