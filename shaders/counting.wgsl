@@ -6,8 +6,9 @@
 // run's pairs with a smaller index — the (key, index) order of the other sorts,
 // deterministic. In the neighbour search the prefix sums also give the search's table of
 // [start, end) for every key (an empty key's run empty where it would be), so the sort
-// writes it and the search needs no pass of its own for it. No workgroup barriers (on lavapipe a barrier runs the shader as one
-// fibre per SIMD slice), and no invocation loops over more than one run or block.
+// writes it and the search needs no pass of its own for it. No workgroup barriers (on
+// lavapipe a barrier runs the shader as one fibre per SIMD slice), and no invocation
+// loops over more than one run or block.
 
 struct Sizes {
     n: u32,      // pairs

@@ -4,10 +4,11 @@
 // order and, within a cell, in sorted order — the order of the neighbour lists and so of
 // every sum over neighbours.
 //
-// `cell_range` holds [start, end) of every key's run in the sorted pairs, an empty key's
-// run empty at the place it would be (neighbors.wgsl `cell_ranges`). So on the grid the
-// three cells of a row, consecutive keys, are one range of the sorted order: a query
-// walks 3 runs (one loop each) instead of 9 cells. A row that crosses the periodic edge
+// On the grid `cell_range` holds [start, end) of every cell's run in the sorted pairs, an
+// empty cell's run empty at the place it would be (the counting sort's `run_starts`, or
+// neighbors.wgsl `cell_ranges`). So the three cells of a row, consecutive keys, are one
+// range of the sorted order: a query walks 3 runs (one loop each) instead of 9 cells.
+// (On the hash, whose slots are walked one by one, an empty slot need only be empty.) A row that crosses the periodic edge
 // (x_i in the first or last column) is two ranges, walked as one run that jumps once.
 //
 // Grid runs also carry the periodic image of the cells they visit: x_i − x_j − shift is

@@ -60,6 +60,12 @@ pub fn module_for(device: &wgpu::Device, label: &str, body: &str, n: u32) -> wgp
     })
 }
 
+/// `module_for` with `query.wgsl` before `body`: for the shaders that walk the
+/// neighbour cells.
+pub fn module_with_query(device: &wgpu::Device, label: &str, body: &str, n: u32) -> wgpu::ShaderModule {
+    module_for(device, label, &format!("{QUERY}\n{body}"), n)
+}
+
 /// Compiles `common.wgsl` + `body` into a shader module without reductions over all
 /// particles (its `SWG` is that of a small count).
 pub fn module_with_common(device: &wgpu::Device, label: &str, body: &str) -> wgpu::ShaderModule {

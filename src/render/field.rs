@@ -70,12 +70,8 @@ impl ColorField {
     pub fn new(gpu: &Gpu, sim: &Simulation, choice: ColorChoice, with_density: bool) -> ColorField {
         let device = &gpu.device;
         let n = sim.count();
-        let module = shader::module_for(
-            device,
-            "color_field.wgsl",
-            &format!("{}\n{}\n{SHADER}", shader::QUERY, shader::COLORMAP),
-            n,
-        );
+        let module =
+            shader::module_with_query(device, "color_field.wgsl", &format!("{}\n{SHADER}", shader::COLORMAP), n);
         let density = compute_pipeline(device, &module, "color_density");
         let rho = storage(device, "color rho", 4 * n as u64);
         let field = storage(device, "color field", 4 * n as u64);

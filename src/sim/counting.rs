@@ -5,9 +5,9 @@
 //! the number of the run's pairs with a smaller index. That is the (key, index) order of
 //! the bitonic and radix sorts, deterministically, in six dispatches whatever the key
 //! bits, none with a workgroup barrier. Given the neighbour search's table, the sort also
-//! writes [start, end) of every key into it from its prefix sums. Each pair's placement loops over its own run, so
-//! a run must stay below llvmpipe's loop limit (65 535 pairs in one cell or slot: beyond
-//! it, so do the cell walks of the solver's passes).
+//! writes [start, end) of every key into it from its prefix sums. Each pair's placement
+//! loops over its own run, so a run must stay below llvmpipe's loop limit (65 535 pairs in
+//! one cell or slot: beyond it, so do the cell walks of the solver's passes).
 
 use crate::gpu::shader::module_with_common;
 use crate::gpu::util::{bind_group, compute_pipeline, storage};

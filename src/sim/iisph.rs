@@ -18,7 +18,7 @@
 //! pass), so the rest cost almost nothing and no iteration needs a CPU round trip.
 
 use crate::config::{Remedy, SimConfig, SourceMean};
-use crate::gpu::shader::{module_for, QUERY};
+use crate::gpu::shader::module_with_query;
 use crate::gpu::util::{bind_group, compute_pipeline, storage};
 use crate::sim::params::SimParams;
 use crate::sim::particles::ParticleBuffers;
@@ -110,8 +110,7 @@ impl IisphSolver {
         stat_slots: u32,
         cfg: &SimConfig,
     ) -> IisphSolver {
-        let module =
-            module_for(device, "iisph.wgsl", &format!("{QUERY}\n{}", include_str!("../../shaders/iisph.wgsl")), p.n);
+        let module = module_with_query(device, "iisph.wgsl", include_str!("../../shaders/iisph.wgsl"), p.n);
         let err_abs = storage(device, "density errors", 4 * u64::from(p.n));
         let nbr = storage(device, "neighbour lists", 4 * u64::from(p.n) * u64::from(p.nb_row));
         let shift = storage(device, "shift", 16 * p.n as u64);

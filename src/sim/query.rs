@@ -5,7 +5,7 @@
 //! included (`search_once`); and `KernelSumPass`, one solver-like query pass for
 //! `iisph bench`. Not used by the solver itself.
 
-use crate::gpu::shader::{module_with_common, QUERY};
+use crate::gpu::shader::module_with_query;
 use crate::gpu::util::{bind_group, compute_pipeline, read_buffer, storage};
 use crate::gpu::Gpu;
 use crate::kernel;
@@ -168,8 +168,7 @@ impl KernelSumPass {
     }
 }
 
-/// neighbor_query.wgsl after query.wgsl.
+/// neighbor_query.wgsl (after common.wgsl and query.wgsl).
 fn query_module(device: &wgpu::Device) -> wgpu::ShaderModule {
-    let body = format!("{QUERY}\n{}", include_str!("../../shaders/neighbor_query.wgsl"));
-    module_with_common(device, "neighbor_query.wgsl", &body)
+    module_with_query(device, "neighbor_query.wgsl", include_str!("../../shaders/neighbor_query.wgsl"), 0)
 }
