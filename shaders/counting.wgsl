@@ -4,21 +4,17 @@
 // block sums in one invocation), scatter each pair into its key's run (atomics: in any
 // order within the run), then place each pair at its run's start plus the number of the
 // run's pairs with a smaller index — the (key, index) order of the other sorts,
-// deterministic. In the neighbour search the prefix sums also give the search's table of
-// [start, end) for every key (an empty key's run empty where it would be), so the sort
-// writes it and the search needs no pass of its own for it. No workgroup barriers (on
-// lavapipe a barrier runs the shader as one fibre per SIMD slice), and no invocation
-// loops over more than one run or block.
+// deterministic. The prefix sums give a table of every key's run [start, end) (an empty
+// key's run empty where it would be), which the placement reads; in the neighbour search
+// it is the search's own table, which then needs no pass of its own. No workgroup
+// barriers (on lavapipe a barrier runs the shader as one fibre per SIMD slice), and no
+// invocation loops over more than one run or block.
 
 struct Sizes {
     n: u32,      // pairs
     keys: u32,   // K, the key bound
     blocks: u32, // ⌈K / block⌉
     block: u32,  // keys per block of the prefix sum: blocks ≤ 32 768
-    table: u32,  // 1: write `table` (the neighbour search's cell_range), 0: not bound for it
-    _pad0: u32,
-    _pad1: u32,
-    _pad2: u32,
 }
 
 @group(0) @binding(1) var<storage, read_write> src: array<vec2<u32>>;       // (key, index), unsorted
@@ -27,9 +23,8 @@ struct Sizes {
 @group(0) @binding(4) var<storage, read_write> cursor: array<atomic<u32>>;  // per key: next free place
 @group(0) @binding(5) var<storage, read_write> block_sum: array<u32>;       // per block of keys
 @group(0) @binding(6) var<uniform> sizes: Sizes;
-@group(0) @binding(7) var<storage, read_write> run_start: array<u32>;       // per key
+@group(0) @binding(7) var<storage, read_write> table: array<vec2<u32>>;     // per key: its run's [start, end)
 @group(0) @binding(8) var<storage, read_write> scattered: array<vec2<u32>>; // grouped by key
-@group(0) @binding(9) var<storage, read_write> table: array<vec2<u32>>;     // per key: [start, end)
 
 @compute @workgroup_size(WG)
 fn count_keys(@builtin(global_invocation_id) gid: vec3<u32>) {
@@ -66,8 +61,8 @@ fn scan_blocks() {
     }
 }
 
-// run_start[k] = cursor[k] = where key k's run starts (and, if asked, table[k] = the
-// run's [start, end)); the counts are reset for the next sort.
+// table[k] = key k's run [start, end), cursor[k] = its start; the counts are reset for
+// the next sort.
 @compute @workgroup_size(WG)
 fn run_starts(@builtin(global_invocation_id) gid: vec3<u32>) {
     let b = gid.x;
@@ -77,17 +72,14 @@ fn run_starts(@builtin(global_invocation_id) gid: vec3<u32>) {
     let end = min((b + 1u) * sizes.block, sizes.keys);
     var s = block_sum[b];
     for (var k = b * sizes.block; k < end; k++) {
-        run_start[k] = s;
-        atomicStore(&cursor[k], s);
         let c = atomicExchange(&count[k], 0u);
-        if (sizes.table != 0u) {
-            table[k] = vec2<u32>(s, s + c);
-        }
+        table[k] = vec2<u32>(s, s + c);
+        atomicStore(&cursor[k], s);
         s += c;
     }
 }
 
-// Each pair into the next free place of its key's run; afterwards cursor[k] is the run's end.
+// Each pair into the next free place of its key's run.
 @compute @workgroup_size(WG)
 fn scatter(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
@@ -107,11 +99,10 @@ fn rank_runs(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     let pair = scattered[s];
-    let start = run_start[pair.x];
-    let end = atomicLoad(&cursor[pair.x]);
+    let run = table[pair.x];
     var rank = 0u;
-    for (var t = start; t < end; t++) {
+    for (var t = run.x; t < run.y; t++) {
         rank += u32(scattered[t].y < pair.y);
     }
-    dst[start + rank] = pair;
+    dst[run.x + rank] = pair;
 }

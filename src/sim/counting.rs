@@ -4,10 +4,11 @@
 //! run (atomics: any order within a run), then place each pair at its run's start plus
 //! the number of the run's pairs with a smaller index. That is the (key, index) order of
 //! the bitonic and radix sorts, deterministically, in six dispatches whatever the key
-//! bits, none with a workgroup barrier. Given the neighbour search's table, the sort also
-//! writes [start, end) of every key into it from its prefix sums. Each pair's placement
-//! loops over its own run, so a run must stay below llvmpipe's loop limit (65 535 pairs in
-//! one cell or slot: beyond it, so do the cell walks of the solver's passes).
+//! bits, none with a workgroup barrier. Its prefix sums give every key's run [start, end)
+//! (an empty key's run empty where it would be), in a table of its own or in the
+//! neighbour search's, given to it. Each pair's placement loops over its own run, so a
+//! run must stay below llvmpipe's loop limit (65 535 pairs in one cell or slot: beyond
+//! it, so do the cell walks of the solver's passes).
 
 use crate::gpu::shader::module_with_common;
 use crate::gpu::util::{bind_group, compute_pipeline, storage};
@@ -33,9 +34,9 @@ const PASSES: [(&str, &[u32]); 6] = [
     ("count_keys", &[1, 3, 6]),
     ("sum_blocks", &[3, 5, 6]),
     ("scan_blocks", &[5, 6]),
-    ("run_starts", &[3, 4, 5, 6, 7, 9]),
+    ("run_starts", &[3, 4, 5, 6, 7]),
     ("scatter", &[1, 4, 6, 8]),
-    ("rank_runs", &[2, 4, 6, 7, 8]),
+    ("rank_runs", &[2, 6, 7, 8]),
 ];
 
 pub struct CountingSort {
@@ -45,13 +46,16 @@ pub struct CountingSort {
     groups: [u32; 6],
     /// The unsorted pairs (the sort's input).
     input: wgpu::Buffer,
-    _buffers: [wgpu::Buffer; 7],
+    _buffers: [wgpu::Buffer; 5],
+    /// The runs' table when none was given.
+    _own_table: Option<wgpu::Buffer>,
 }
 
 impl CountingSort {
     /// A sort of `n` pairs with keys < `key_bound` (≤ `MAX_KEYS`) into `pairs` (at least
-    /// n long); with `table` (≥ `key_bound` entries of [start, end)), each sort also
-    /// writes every key's run into it, an empty key's run empty where it would be.
+    /// n long). Each sort writes every key's run [start, end) into `table` (≥ `key_bound`
+    /// entries; without one, into a table of its own), an empty key's run empty where it
+    /// would be.
     pub fn new(
         device: &wgpu::Device,
         pairs: &wgpu::Buffer,
@@ -69,15 +73,14 @@ impl CountingSort {
         let count = storage(device, "counting counts", 4 * u64::from(keys));
         let cursor = storage(device, "counting cursors", 4 * u64::from(keys));
         let block_sum = storage(device, "counting block sums", 4 * u64::from(blocks));
-        let run_start = storage(device, "counting run starts", 4 * u64::from(keys));
         let scattered = storage(device, "counting scattered", 8 * u64::from(n));
-        // Bound in place of a table where none is given (never written: `sizes.table` = 0).
-        let no_table = storage(device, "counting no table", 8);
+        let own_table = table.is_none().then(|| storage(device, "counting runs", 8 * u64::from(keys)));
+        let table = table.or(own_table.as_ref()).expect("a table");
         let sizes = wgpu::util::DeviceExt::create_buffer_init(
             device,
             &wgpu::util::BufferInitDescriptor {
                 label: Some("counting sizes"),
-                contents: bytemuck::cast_slice(&[n, keys, blocks, block, u32::from(table.is_some()), 0, 0, 0]),
+                contents: bytemuck::cast_slice(&[n, keys, blocks, block]),
                 usage: wgpu::BufferUsages::UNIFORM,
             },
         );
@@ -88,9 +91,8 @@ impl CountingSort {
             4 => &cursor,
             5 => &block_sum,
             6 => &sizes,
-            7 => &run_start,
-            8 => &scattered,
-            _ => table.unwrap_or(&no_table),
+            7 => table,
+            _ => &scattered,
         };
         let pipelines: Vec<wgpu::ComputePipeline> =
             PASSES.iter().map(|(entry, _)| compute_pipeline(device, &module, entry)).collect();
@@ -108,7 +110,8 @@ impl CountingSort {
             binds,
             groups: [items, block_items, 1, block_items, items, items],
             input,
-            _buffers: [count, cursor, block_sum, run_start, scattered, sizes, no_table],
+            _buffers: [count, cursor, block_sum, scattered, sizes],
+            _own_table: own_table,
         }
     }
 
