@@ -227,9 +227,34 @@ fn add_viscosity(
 @compute @workgroup_size(WG)
 fn source(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
+    if (i < params.n) {
+        sd[i] = source_terms(i);
+    }
+}
+
+// `source`, then the first Jacobi iteration from p⁰ = 0 (Algorithm 1, line 4; not under
+// a warm start, nor where the box mean of s_i is removed first): every p_j is 0, so a^p
+// (Eq. 24) and (Ap)_i (Eq. 26) are exactly 0 and the update of Eq. 28 needs no
+// neighbours — `relax(i, 0.0)`, bit for bit, but for |ρ_err,i| = |s_i|/ρ0 (Eq. 30), which
+// `finalize_first` takes from s_i. One dispatch instead of `jacobi_first`'s own.
+@compute @workgroup_size(WG)
+fn source_first(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.x;
     if (i >= params.n) {
         return;
     }
+    let d = source_terms(i);
+    sd[i] = d;
+    // `relax` with (Ap)_i = 0 (s_i − 0 = s_i); p_i is p⁰ = 0 · p(t − Δt) from `predict`.
+    if (abs(d.y) > 1e-30) {
+        let pi = p[i] + params.omega * d.x / d.y;
+        p[i] = pi;
+        q[i] = pi / d.z;
+    }
+}
+
+// (s_i, a_ii, ρ_i², 0) of particle i (see `source`).
+fn source_terms(i: u32) -> vec4<f32> {
     let xi = pos[i];
     let vi = v_star[i];
     let h2 = params.support * params.support;
@@ -254,7 +279,7 @@ fn source(@builtin(global_invocation_id) gid: vec3<u32>) {
     let si = params.rho0 - rhoi - params.dt * m * div;
     d *= m;
     let rho2 = rhoi * rhoi;
-    sd[i] = vec4<f32>(si, -params.dt * params.dt * (dot(d, d) + m * m * g) / rho2, rho2, 0.0);
+    return vec4<f32>(si, -params.dt * params.dt * (dot(d, d) + m * m * g) / rho2, rho2, 0.0);
 }
 
 // Adds to sums = (Σ (v*_i − v*_j)·∇W_ij, Σ ∇W_ij, Σ |∇W_ij|²).
@@ -312,20 +337,29 @@ fn reduce_errors(t: u32) -> vec2<f32> {
     return workgroup_reduce(t, acc);
 }
 
-// Resets the solver state for this substep, arms the indirect dispatch of the loop and
-// records the box mean of s_i.
+// Starts the substep's Jacobi loop (`begin_substep`) and records the box mean of s_i;
+// from p⁰ = 0 with the mean kept, `finalize_first` does both instead.
 @compute @workgroup_size(SWG)
 fn solver_begin(@builtin(local_invocation_id) lid: vec3<u32>) {
     let total = sum_source(lid.x);
-    // Only iteration 0 always works (its a^p pass may not run: `jacobi_first`); the
-    // others' finalize is armed by their a^p pass.
-    for (var l = lid.x; l < params.max_iterations; l += SWG) {
+    begin_substep(lid.x);
+    if (lid.x == 0u) {
+        state.s_mean = total / f32(params.n);
+    }
+}
+
+// Invocation t of a one-workgroup pass before the loop's first a^p pass or finalize:
+// resets the solver state for this substep (its row of `stats`, no iteration done) and
+// arms the indirect dispatch of the loop; disarms every iteration's finalize but
+// iteration 0's, which always works (its a^p pass may not run: `jacobi_first`,
+// `source_first`), the others' being armed by their a^p pass.
+fn begin_substep(t: u32) {
+    for (var l = t; l < params.max_iterations; l += SWG) {
         fin_indirect[l] = vec4<u32>(select(0u, 1u, l == 0u), 1u, 1u, 0u);
     }
-    if (lid.x != 0u) {
+    if (t != 0u) {
         return;
     }
-    state.s_mean = total / f32(params.n);
     state.iterations = 0u;
     state.converged = 0u;
     state.avg_err = 0.0;
@@ -425,7 +459,8 @@ fn add_ap(sum: ptr<function, f32>, xi: vec2<f32>, api: vec2<f32>, j: u32, xij: v
 // The first iteration from p⁰ = 0 (Algorithm 1, line 4; not under a warm start): every
 // p_j is 0, so a^p (Eq. 24) is exactly 0 and so is (Ap)_i (Eq. 26) — sums of zeros — and
 // the iteration needs no neighbours: the `jacobi` update with (Ap)_i = 0, bit for bit what
-// `pressure_accel` and `jacobi` give, for two neighbour passes fewer per substep.
+// `pressure_accel` and `jacobi` give, for two neighbour passes fewer per substep. Its own
+// dispatch only where `center_source` must change s_i first; else `source_first`.
 @compute @workgroup_size(WG)
 fn jacobi_first(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
@@ -447,23 +482,56 @@ fn relax(i: u32, ap: f32) {
     err_abs[i] = abs(ap - si) / params.rho0;
 }
 
-// Sums the particles' errors in a fixed order (deterministic), applies the stop
-// criterion (Algorithm 1, line 16; at least min_iterations, at most max_iterations) and,
-// once it holds, sets the indirect workgroup count of the remaining iterations to zero.
+// Sums the particles' errors in a fixed order (deterministic) and applies the stop
+// criterion (`conclude`).
 @compute @workgroup_size(SWG)
 fn finalize(@builtin(local_invocation_id) lid: vec3<u32>) {
     let total = reduce_errors(lid.x);
-    if (lid.x == 0u && state.converged == 0u) {
-        let avg = total.x / f32(params.n);
-        let l = state.iterations + 1u;
-        state.iterations = l;
-        state.avg_err = avg;
-        if ((l >= params.min_iterations && avg < params.tolerance) || l >= params.max_iterations) {
-            state.converged = 1u;
-            indirect[0] = 0u;
-        }
-        stats[state.slot] = Stat(l, avg, state.s_mean, total.y);
+    if (lid.x == 0u) {
+        conclude(total);
     }
+}
+
+// `solver_begin` and `finalize` of iteration 0 after `source_first`, which no pass that
+// reads the solver state precedes: |ρ_err,i| = |(Ap)_i − s_i|/ρ0 with (Ap)_i = 0
+// (Eq. 30), as `relax` gives it, and the box mean of s_i (`sum_source`), both from s_i in
+// one sweep in the order of `reduce_errors`.
+@compute @workgroup_size(SWG)
+fn finalize_first(@builtin(local_invocation_id) lid: vec3<u32>) {
+    let t = lid.x;
+    begin_substep(t);
+    var acc = vec2<f32>(0.0);
+    var s_sum = 0.0;
+    for (var i = t; i < params.n; i += SWG) {
+        let si = sd[i].x;
+        let e = abs(0.0 - si) / params.rho0;
+        acc = vec2<f32>(acc.x + e, max(acc.y, e));
+        s_sum += si;
+    }
+    let total = workgroup_reduce(t, acc);
+    let s_total = workgroup_reduce(t, vec2<f32>(s_sum, 0.0)).x;
+    if (t == 0u) {
+        state.s_mean = s_total / f32(params.n);
+        conclude(total);
+    }
+}
+
+// Eq. 31 from total = (Σ_i |ρ_err,i|, max_i |ρ_err,i|) and the stop criterion (Algorithm 1,
+// line 16; at least min_iterations, at most max_iterations); once it holds, the indirect
+// workgroup count of the remaining iterations is set to zero.
+fn conclude(total: vec2<f32>) {
+    if (state.converged != 0u) {
+        return;
+    }
+    let avg = total.x / f32(params.n);
+    let l = state.iterations + 1u;
+    state.iterations = l;
+    state.avg_err = avg;
+    if ((l >= params.min_iterations && avg < params.tolerance) || l >= params.max_iterations) {
+        state.converged = 1u;
+        indirect[0] = 0u;
+    }
+    stats[state.slot] = Stat(l, avg, state.s_mean, total.y);
 }
 
 // Particle shifting, computed on the cell-ordered start-of-substep positions (so the

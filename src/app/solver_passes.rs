@@ -27,17 +27,21 @@ pub struct PassTimes {
     pub reorder: f64,
     pub density: f64,
     pub predict: f64,
-    /// s_i, a_ii, p⁰ = 0.
+    /// s_i and a_ii; from p⁰ = 0 (the default) also the first Jacobi iteration's update,
+    /// which needs no neighbours (`Stage::SourceFirst`).
     pub source: f64,
-    /// One workgroup: box mean of s_i, indirect size.
+    /// One workgroup: starts the loop, takes the box mean of s_i (NaN in the default
+    /// configuration, where the first iteration's finalize does both).
     pub begin: f64,
-    /// The first iteration from p⁰ = 0: the update alone, no neighbours (NaN under a warm
-    /// start, whose first iteration is an ordinary one).
+    /// The first iteration from p⁰ = 0 as a pass of its own, the update alone (NaN unless
+    /// `--source-mean remove`: otherwise it is part of `source`, and under a warm start
+    /// the first iteration is an ordinary one).
     pub jacobi_first: f64,
     /// One Jacobi iteration that works: a^p, then the update (both indirect).
     pub accel: f64,
     pub jacobi: f64,
-    /// The one-workgroup reduction after a working iteration.
+    /// The one-workgroup reduction after a working iteration (the first iteration's
+    /// included).
     pub finalize: f64,
     /// A converged iteration's finalize (indirect, zero workgroups).
     pub finalize_noop: f64,
@@ -93,9 +97,9 @@ impl SolverPasses {
 
     /// Compute passes in one profiled substep, at most.
     pub fn pass_count(&self) -> u32 {
-        // build, reorder, query, density, predict, source, begin, 3 per iteration, final
-        // a^p, integrate, health, the no-op pass, the empty pass.
-        12 + 3 * self.max_iterations
+        // build, reorder, query, at most 6 stages before the loop (`prelude_stages`), 3 per
+        // iteration, final a^p, integrate, health, the no-op pass, the empty pass.
+        14 + 3 * self.max_iterations
     }
 
     /// `samples` substeps of `sim`, each recorded pass by pass (parities alternating from
@@ -117,7 +121,8 @@ impl SolverPasses {
 
     fn sample(&self, gpu: &Gpu, sim: &Simulation, timer: &mut Timer, b: usize) -> (Vec<f64>, Vec<Kind>) {
         let solver = &sim.solver;
-        let stages: Vec<(Kind, Stage)> = [Stage::Density, Stage::Predict, Stage::Source, Stage::Begin]
+        let stages: Vec<(Kind, Stage)> = solver
+            .prelude_stages()
             .into_iter()
             .map(|st| (Kind::Stage(st), st))
             .chain(
@@ -184,8 +189,9 @@ fn summarize(runs: &[Run]) -> PassTimes {
     let stage = |st: Stage| kind(Kind::Stage(st));
     let working = |st: Stage| med(of(&|x, n| matches!(x, Kind::Iteration(l, s) if s == st && l < n)));
     let converged = |st: Stage| med(of(&|x, n| matches!(x, Kind::Iteration(l, s) if s == st && l >= n)));
-    let finalize =
-        |done: bool| med(of(&|x, n| matches!(x, Kind::Iteration(l, Stage::Finalize(_)) if (l >= n) == done)));
+    let finalize = |done: bool| {
+        med(of(&|x, n| matches!(x, Kind::Iteration(l, Stage::Finalize(_) | Stage::FinalizeFirst) if (l >= n) == done)))
+    };
     // Per run: Σ of the iterations, and of every pass but the query and the no-op pass.
     let sum_of = |want: &dyn Fn(Kind) -> bool| {
         median(
@@ -199,7 +205,7 @@ fn summarize(runs: &[Run]) -> PassTimes {
         query: kind(Kind::Query),
         density: stage(Stage::Density),
         predict: stage(Stage::Predict),
-        source: stage(Stage::Source),
+        source: med(of(&|x, _| matches!(x, Kind::Stage(Stage::Source | Stage::SourceFirst)))),
         begin: stage(Stage::Begin),
         jacobi_first: working(Stage::JacobiFirst),
         accel: working(Stage::Accel),

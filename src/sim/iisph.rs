@@ -6,8 +6,11 @@
 //! with the per-particle error of Eq. 30 — whose average (Eq. 31) one workgroup reduces
 //! on the GPU (the particle passes have no barrier: lavapipe runs a shader with one as a
 //! fibre per 8 lanes throughout).
-//! From p⁰ = 0 the first iteration has a^p = (Ap)_i = 0 exactly and needs no neighbours
-//! (`Stage::JacobiFirst`). Every pass that sets p_i also stores q_i = p_i/ρ_i², so that
+//! From p⁰ = 0 the first iteration has a^p = (Ap)_i = 0 exactly and needs no neighbours:
+//! the source pass makes its update (`Stage::SourceFirst`), or its own dispatch does where
+//! the box mean of s_i is removed first (`Stage::JacobiFirst`); iteration 0's finalize
+//! then also starts the loop and takes the box mean of s_i (`Stage::FinalizeFirst`), so
+//! no set-up dispatch precedes the loop (`Stage::Begin` elsewhere). Every pass that sets p_i also stores q_i = p_i/ρ_i², so that
 //! a^p reads one value per neighbour instead of p_j and ρ_j (a load at a per-lane index is
 //! what a neighbour pass spends most of its time on under lavapipe); the Jacobi update
 //! reads s_i, a_ii and ρ_i² in one load. The same divisions as before: the same bits.
@@ -29,23 +32,35 @@ use crate::sim::workgroups;
 pub enum Stage {
     /// ρ_i and the neighbour lists.
     Density,
+    /// The shift of `--remedy shift` (over the neighbour lists).
+    Shift,
     /// v* and p⁰ = f·p(t − Δt).
     Predict,
     /// s_i and a_ii.
     Source,
-    /// One workgroup: the box mean of s_i (summed over the particles), the indirect size
-    /// of the loop.
+    /// `Source` and the first Jacobi iteration from p⁰ = 0, whose update needs no
+    /// neighbours (a^p = (Ap)_i = 0): the default (cold start, box mean kept).
+    SourceFirst,
+    /// One workgroup: starts the loop (the solver state for the substep, its indirect
+    /// size, every finalize but iteration 0's disarmed) and takes the box mean of s_i,
+    /// where `FinalizeFirst` does not.
     Begin,
+    /// s_i minus its box mean (`--source-mean remove`).
+    Center,
     /// a^p of one Jacobi iteration (indirect: zero workgroups once converged).
     Accel,
     /// (Ap)_i and the update of one iteration (indirect).
     Jacobi,
     /// The first iteration from p⁰ = 0, which needs no neighbours: a^p = (Ap)_i = 0
-    /// (direct; in place of `Accel` and `Jacobi` of iteration 0 unless warm-started).
+    /// (direct; in place of `Accel` and `Jacobi` of iteration 0 where the box mean of s_i
+    /// is removed first).
     JacobiFirst,
     /// One workgroup: Eq. 31 and the stop criterion after iteration l (indirect: empty
     /// unless iteration l's a^p pass ran).
     Finalize(u32),
+    /// `Begin` and `Finalize(0)` after `SourceFirst`, in one workgroup: the errors
+    /// |s_i|/ρ0 and the box mean of s_i from s_i (direct: iteration 0 always works).
+    FinalizeFirst,
     /// a^p of the final pressure (direct).
     AccelFinal,
     /// Symplectic Euler (with the shift, under `--remedy shift`).
@@ -65,12 +80,14 @@ pub struct IisphSolver {
     density: Pass,
     predict: Pass,
     source: Pass,
+    source_first: Pass,
     begin: Pass,
     center: Pass,
     accel: Pass,
     jacobi: Pass,
     jacobi_first: Pass,
     finalize: Pass,
+    finalize_first: Pass,
     integrate: Pass,
     shift: Pass,
     integrate_shifted: Pass,
@@ -78,7 +95,8 @@ pub struct IisphSolver {
     /// [workgroups, 1, 1] of the loop passes; zero once converged.
     pub indirect: wgpu::Buffer,
     /// [x, 1, 1, 0] per iteration l, the indirect arguments of iteration l's finalize:
-    /// x = 0 from `solver_begin` until iteration l's a^p pass sets it to 1.
+    /// x = 0 from `solver_begin` (or `finalize_first`) until iteration l's a^p pass sets it
+    /// to 1.
     fin_indirect: wgpu::Buffer,
     /// Iterations and ρ_avg,err of each substep of the frame (struct Stat).
     pub stats: wgpu::Buffer,
@@ -94,7 +112,7 @@ pub struct IisphSolver {
     max_iterations: u32,
     remove_source_mean: bool,
     shifting: bool,
-    /// p⁰ = 0 (`--warm-start 0`): iteration 0 is `JacobiFirst`.
+    /// p⁰ = 0 (`--warm-start 0`): iteration 0 needs no neighbours.
     cold_start: bool,
 }
 
@@ -192,12 +210,14 @@ impl IisphSolver {
             density: make("density", &[0, 1, 3, 4, 20]),
             predict: make("predict", &[0, 1, 2, 3, 4, 5, 7, 8, 20]),
             source: make("source", &[0, 1, 3, 4, 5, 6, 20]),
+            source_first: make("source_first", &[0, 1, 3, 4, 5, 6, 7, 8, 20]),
             begin: make("solver_begin", &[0, 6, 11, 12, 21]),
             center: make("center_source", &[0, 6, 11]),
             accel: make("pressure_accel", &[0, 1, 3, 7, 9, 11, 20, 21]),
             jacobi: make("jacobi", &[0, 1, 3, 6, 7, 8, 9, 10, 20]),
             jacobi_first: make("jacobi_first", &[0, 6, 7, 8, 10]),
             finalize: make("finalize", &[0, 10, 11, 12, 13]),
+            finalize_first: make("finalize_first", &[0, 6, 11, 12, 13, 21]),
             integrate: make("integrate", &[0, 1, 2, 5, 9]),
             shift: make("shift_particles", &[0, 1, 2, 3, 4, 14, 15, 20]),
             integrate_shifted: make("integrate_shifted", &[0, 1, 2, 5, 9, 14]),
@@ -239,16 +259,8 @@ impl IisphSolver {
     /// `iterations` Jacobi iterations (at most `max_iterations`; frames record fewer,
     /// src/sim/frame_start.rs).
     pub fn encode(&self, pass: &mut wgpu::ComputePass<'_>, b: usize, iterations: u32) {
-        let g = workgroups(self.n);
-        self.encode_stage(pass, Stage::Density, b);
-        if self.shifting {
-            Self::run(pass, &self.shift, b, g);
-        }
-        self.encode_stage(pass, Stage::Predict, b); // also p⁰ = f·p(t − Δt)
-        self.encode_stage(pass, Stage::Source, b);
-        self.encode_stage(pass, Stage::Begin, b); // also the box mean of s_i
-        if self.remove_source_mean {
-            Self::run(pass, &self.center, b, g);
+        for stage in self.prelude_stages() {
+            self.encode_stage(pass, stage, b);
         }
         for l in 0..iterations.min(self.max_iterations) {
             for stage in self.iteration_stages(l) {
@@ -259,15 +271,37 @@ impl IisphSolver {
         self.encode_stage(pass, Stage::Integrate, b);
     }
 
+    /// The stages of a substep before its Jacobi loop, in order.
+    pub fn prelude_stages(&self) -> Vec<Stage> {
+        let mut stages = vec![Stage::Density];
+        if self.shifting {
+            stages.push(Stage::Shift);
+        }
+        stages.push(Stage::Predict); // also p⁰ = f·p(t − Δt)
+        if self.first_in_source() {
+            stages.push(Stage::SourceFirst);
+        } else {
+            stages.extend([Stage::Source, Stage::Begin]);
+        }
+        if self.remove_source_mean {
+            stages.push(Stage::Center);
+        }
+        stages
+    }
+
     /// Records one dispatch of the substep on parity `b`, with the solver's own buffers
-    /// (`encode` is these in order; `iisph bench` submits them one at a time).
+    /// (`encode` is these in order; `iisph bench` submits them one at a time). Every stage
+    /// can be recorded whatever the configuration (tests compare recordings).
     pub fn encode_stage(&self, pass: &mut wgpu::ComputePass<'_>, stage: Stage, b: usize) {
         let g = workgroups(self.n);
         match stage {
             Stage::Density => Self::run(pass, &self.density, b, g),
+            Stage::Shift => Self::run(pass, &self.shift, b, g),
             Stage::Predict => Self::run(pass, &self.predict, b, g),
             Stage::Source => Self::run(pass, &self.source, b, g),
+            Stage::SourceFirst => Self::run(pass, &self.source_first, b, g),
             Stage::Begin => Self::run(pass, &self.begin, b, 1),
+            Stage::Center => Self::run(pass, &self.center, b, g),
             Stage::Accel => self.run_indirect(pass, &self.accel, b),
             Stage::Jacobi => self.run_indirect(pass, &self.jacobi, b),
             Stage::JacobiFirst => Self::run(pass, &self.jacobi_first, b, g),
@@ -276,6 +310,7 @@ impl IisphSolver {
                 pass.set_bind_group(0, &self.finalize.binds[b], &[]);
                 pass.dispatch_workgroups_indirect(&self.fin_indirect, 16 * u64::from(l));
             }
+            Stage::FinalizeFirst => Self::run(pass, &self.finalize_first, b, 1),
             Stage::AccelFinal => Self::run(pass, &self.accel, b, g),
             Stage::Integrate => {
                 Self::run(pass, if self.shifting { &self.integrate_shifted } else { &self.integrate }, b, g)
@@ -283,15 +318,22 @@ impl IisphSolver {
         }
     }
 
-    /// The stages of Jacobi iteration `l`: a^p, the update and the stop criterion; the
-    /// first iteration from p⁰ = 0 is the update alone (`JacobiFirst`).
+    /// The stages of Jacobi iteration `l`: a^p, the update and the stop criterion. From
+    /// p⁰ = 0 iteration 0 needs no neighbours: its update is `SourceFirst`'s (then only
+    /// `FinalizeFirst` is left of it), or `JacobiFirst` after `Center`.
     pub fn iteration_stages(&self, l: u32) -> impl Iterator<Item = Stage> {
-        let first = l == 0 && self.cold_start;
-        [Stage::Accel, Stage::Jacobi]
-            .into_iter()
-            .filter(move |_| !first)
-            .chain(first.then_some(Stage::JacobiFirst))
-            .chain([Stage::Finalize(l)])
+        let (update, finalize): (&[Stage], Stage) = match (l == 0 && self.cold_start, self.first_in_source()) {
+            (true, true) => (&[], Stage::FinalizeFirst),
+            (true, false) => (&[Stage::JacobiFirst], Stage::Finalize(l)),
+            (false, _) => (&[Stage::Accel, Stage::Jacobi], Stage::Finalize(l)),
+        };
+        update.iter().copied().chain([finalize])
+    }
+
+    /// Whether the source pass also makes iteration 0's update (`SourceFirst`): from
+    /// p⁰ = 0 where s_i is not changed after it (no `Center`).
+    fn first_in_source(&self) -> bool {
+        self.cold_start && !self.remove_source_mean
     }
 
     /// Whether iteration 0 starts from p⁰ = 0 (no `--warm-start`): it is `JacobiFirst`.
