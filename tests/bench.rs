@@ -99,14 +99,7 @@ fn bench_pass_timing_by_timestamps_writes_finite_pass_times() {
     };
     assert_eq!(json["pass_timing"], "gpu-timestamps");
     let row = &json["rows"][0];
-    // The default substep makes the first iteration's update in the source pass, and its
-    // first finalize starts the loop: those two passes of their own do not run.
-    let absent = ["begin", "jacobi_first"];
     for (name, t) in row["passes"].as_object().unwrap() {
-        if absent.contains(&name.as_str()) {
-            assert!(t.is_null(), "{name} = {t}: the default substep has no such pass");
-            continue;
-        }
         let t = t.as_f64().unwrap_or_else(|| panic!("{name} = {t}"));
         assert!(t.is_finite() && t >= 0.0, "{name} = {t}");
     }

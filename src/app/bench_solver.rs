@@ -340,7 +340,7 @@ fn measure(
     let iterations = iterations.iter().map(|&i| i as f64).sum::<f64>() / iterations.len().max(1) as f64;
     let remesh =
         if cfg.remedy == Remedy::Remesh && cfg.remesh_interval > 0 { 1.0 / cfg.remesh_interval as f64 } else { 0.0 };
-    // The first iteration from p⁰ = 0 visits no neighbours (`Stage::JacobiFirst`).
+    // The first iteration from p⁰ = 0 visits no neighbours (`Stage::SourceFirst`).
     let first = if sim.solver.cold_start() { 1.0 } else { 0.0 };
     let neighbour_passes = 4.0 + 2.0 * (iterations - first) + remesh;
     let substep_gpu_ms = (!gpu_ms.is_empty()).then(|| median(gpu_ms));
@@ -435,17 +435,16 @@ fn ms_since(start: Instant) -> f64 {
 }
 
 /// The per-pass columns: printed heading, CSV name, width and decimals of the table, value.
-fn pass_columns(p: &PassTimes) -> [(&'static str, &'static str, usize, usize, f64); 18] {
+fn pass_columns(p: &PassTimes) -> [(&'static str, &'static str, usize, usize, f64); 17] {
     [
         ("build", "build_ms", 8, 3, p.build),
         ("reorder", "reorder_ms", 8, 3, p.reorder),
         ("density", "density_ms", 8, 3, p.density),
         ("predict", "predict_ms", 8, 3, p.predict),
         ("source", "source_ms", 8, 3, p.source),
-        ("begin", "begin_ms", 8, 3, p.begin),
-        ("jacobi0", "jacobi_first_ms", 8, 3, p.jacobi_first),
         ("accel", "accel_ms", 8, 3, p.accel),
         ("jacobi", "jacobi_ms", 8, 3, p.jacobi),
+        ("final0", "finalize_first_ms", 8, 3, p.finalize_first),
         ("final.", "finalize_ms", 8, 3, p.finalize),
         ("noopacc", "accel_noop_ms", 8, 4, p.accel_noop),
         ("noopjac", "jacobi_noop_ms", 8, 4, p.jacobi_noop),

@@ -30,19 +30,14 @@ pub struct PassTimes {
     /// s_i and a_ii; from p⁰ = 0 (the default) also the first Jacobi iteration's update,
     /// which needs no neighbours (`Stage::SourceFirst`).
     pub source: f64,
-    /// One workgroup: starts the loop, takes the box mean of s_i (NaN in the default
-    /// configuration, where the first iteration's finalize does both).
-    pub begin: f64,
-    /// The first iteration from p⁰ = 0 as a pass of its own, the update alone (NaN unless
-    /// `--source-mean remove`: otherwise it is part of `source`, and under a warm start
-    /// the first iteration is an ordinary one).
-    pub jacobi_first: f64,
     /// One Jacobi iteration that works: a^p, then the update (both indirect).
     pub accel: f64,
     pub jacobi: f64,
-    /// The one-workgroup reduction after a working iteration (the first iteration's
-    /// included).
+    /// The one-workgroup reduction after a working iteration (after the first).
     pub finalize: f64,
+    /// The first iteration's finalize (`Stage::FinalizeFirst`), one workgroup: it also
+    /// starts the loop and takes the box mean of s_i.
+    pub finalize_first: f64,
     /// A converged iteration's finalize (indirect, zero workgroups).
     pub finalize_noop: f64,
     /// A converged iteration's a^p and update passes (zero workgroups each).
@@ -189,9 +184,8 @@ fn summarize(runs: &[Run]) -> PassTimes {
     let stage = |st: Stage| kind(Kind::Stage(st));
     let working = |st: Stage| med(of(&|x, n| matches!(x, Kind::Iteration(l, s) if s == st && l < n)));
     let converged = |st: Stage| med(of(&|x, n| matches!(x, Kind::Iteration(l, s) if s == st && l >= n)));
-    let finalize = |done: bool| {
-        med(of(&|x, n| matches!(x, Kind::Iteration(l, Stage::Finalize(_) | Stage::FinalizeFirst) if (l >= n) == done)))
-    };
+    let finalize =
+        |done: bool| med(of(&|x, n| matches!(x, Kind::Iteration(l, Stage::Finalize(_)) if (l >= n) == done)));
     // Per run: Σ of the iterations, and of every pass but the query and the no-op pass.
     let sum_of = |want: &dyn Fn(Kind) -> bool| {
         median(
@@ -206,11 +200,10 @@ fn summarize(runs: &[Run]) -> PassTimes {
         density: stage(Stage::Density),
         predict: stage(Stage::Predict),
         source: med(of(&|x, _| matches!(x, Kind::Stage(Stage::Source | Stage::SourceFirst)))),
-        begin: stage(Stage::Begin),
-        jacobi_first: working(Stage::JacobiFirst),
         accel: working(Stage::Accel),
         jacobi: working(Stage::Jacobi),
         finalize: finalize(false),
+        finalize_first: working(Stage::FinalizeFirst),
         finalize_noop: finalize(true),
         accel_noop: converged(Stage::Accel),
         jacobi_noop: converged(Stage::Jacobi),
