@@ -35,7 +35,7 @@ struct Params {
 
 const WG: u32 = 256u;
 // SWG, the invocations of the one-workgroup reductions over all particles (solver_begin,
-// finalize, health_row), is prepended per adapter (src/gpu/shader.rs).
+// finalize, finalize_first, health_row), is prepended per adapter (src/gpu/shader.rs).
 
 // Cubic spline (Monaghan 1992), q = r/h, support 2h.
 fn kernel_w(r: f32) -> f32 {

@@ -1,11 +1,11 @@
 //! The first Jacobi iteration from p⁰ = 0 is recorded without neighbour passes: by default
 //! its update is made by the source pass (`Stage::SourceFirst`, then `FinalizeFirst` takes
 //! its errors and the box mean of s_i from s_i), and where the box mean of s_i is removed
-//! first by a pass of its own (`Stage::JacobiFirst`). The density pass resets the solver
-//! state, so no set-up pass precedes the loop. Each must give the same bits as the
-//! ordinary recording — s_i, its box mean, then a^p + (Ap)_i in every iteration — from one
-//! state: this test compares p, x, v and the substep's statistics (iterations, ρ_avg,err,
-//! box mean of s_i, max |ρ_err,i|).
+//! first by a pass of its own (`Stage::JacobiFirst`); by default `FinalizeFirst` also
+//! starts the loop, so no set-up pass (`Stage::Begin`) precedes it. Each must give the same
+//! bits as the ordinary recording — s_i, `Begin` (the loop's start and the box mean of
+//! s_i), then a^p + (Ap)_i in every iteration — from one state: this test compares p, x, v
+//! and the substep's statistics (iterations, ρ_avg,err, box mean of s_i, max |ρ_err,i|).
 
 mod common;
 

@@ -10,10 +10,11 @@
 //! the source pass makes its update (`Stage::SourceFirst`), or its own dispatch does where
 //! the box mean of s_i is removed first (`Stage::JacobiFirst`); iteration 0's finalize
 //! then also starts the loop and takes the box mean of s_i (`Stage::FinalizeFirst`), so
-//! no set-up dispatch precedes the loop (`Stage::Begin` elsewhere). Every pass that sets p_i also stores q_i = p_i/ρ_i², so that
-//! a^p reads one value per neighbour instead of p_j and ρ_j (a load at a per-lane index is
-//! what a neighbour pass spends most of its time on under lavapipe); the Jacobi update
-//! reads s_i, a_ii and ρ_i² in one load. The same divisions as before: the same bits.
+//! no set-up dispatch precedes the loop (`Stage::Begin` elsewhere). Every pass that sets
+//! p_i also stores q_i = p_i/ρ_i², so that a^p reads one value per neighbour instead of
+//! p_j and ρ_j (a load at a per-lane index is what a neighbour pass spends most of its
+//! time on under lavapipe); the Jacobi update reads s_i, a_ii and ρ_i² in one load. The
+//! same divisions as before: the same bits.
 //! Up to `max_iterations` iterations are recorded (frames record an adaptive cap and are
 //! recomputed if it may have cut the loop short: src/sim/frame_start.rs); once the stop
 //! criterion holds, `finalize` zeroes the loop's indirect workgroup count, and each later
@@ -336,7 +337,8 @@ impl IisphSolver {
         self.cold_start && !self.remove_source_mean
     }
 
-    /// Whether iteration 0 starts from p⁰ = 0 (no `--warm-start`): it is `JacobiFirst`.
+    /// Whether iteration 0 starts from p⁰ = 0 (no `--warm-start`): its update needs no
+    /// neighbours (`SourceFirst` or `JacobiFirst`).
     pub fn cold_start(&self) -> bool {
         self.cold_start
     }
