@@ -245,12 +245,7 @@ fn source_first(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     let d = source_terms(i);
     sd[i] = d;
-    // `relax` with (Ap)_i = 0 (s_i − 0 = s_i); p_i is p⁰ = 0 · p(t − Δt) from `predict`.
-    if (abs(d.y) > 1e-30) {
-        let pi = p[i] + params.omega * d.x / d.y;
-        p[i] = pi;
-        q[i] = pi / d.z;
-    }
+    update_pressure(i, d, 0.0); // from p_i = p⁰, which `predict` wrote
 }
 
 // (s_i, a_ii, ρ_i², 0) of particle i (see `source`).
@@ -472,14 +467,17 @@ fn jacobi_first(@builtin(global_invocation_id) gid: vec3<u32>) {
 // The update of Eq. 28 of particle i given (Ap)_i = ap, and its |ρ_err,i| (Eq. 30).
 fn relax(i: u32, ap: f32) {
     let d = sd[i];
-    let si = d.x;
-    let aii = d.y;
-    if (abs(aii) > 1e-30) {
-        let pi = p[i] + params.omega * (si - ap) / aii;
+    update_pressure(i, d, ap);
+    err_abs[i] = abs(ap - d.x) / params.rho0;
+}
+
+// p_i ← p_i + ω (s_i − (Ap)_i)/a_ii (Eq. 28) and q_i = p_i/ρ_i², given d = (s_i, a_ii, ρ_i², 0).
+fn update_pressure(i: u32, d: vec4<f32>, ap: f32) {
+    if (abs(d.y) > 1e-30) {
+        let pi = p[i] + params.omega * (d.x - ap) / d.y;
         p[i] = pi;
         q[i] = pi / d.z;
     }
-    err_abs[i] = abs(ap - si) / params.rho0;
 }
 
 // Sums the particles' errors in a fixed order (deterministic) and applies the stop
