@@ -468,7 +468,12 @@ fn jacobi_first(@builtin(global_invocation_id) gid: vec3<u32>) {
 fn relax(i: u32, ap: f32) {
     let d = sd[i];
     update_pressure(i, d, ap);
-    err_abs[i] = abs(ap - d.x) / params.rho0;
+    err_abs[i] = density_error(ap, d.x);
+}
+
+// |ρ_err,i| = |(Ap)_i − s_i|/ρ0 (Eq. 30).
+fn density_error(ap: f32, si: f32) -> f32 {
+    return abs(ap - si) / params.rho0;
 }
 
 // p_i ← p_i + ω (s_i − (Ap)_i)/a_ii (Eq. 28) and q_i = p_i/ρ_i², given d = (s_i, a_ii, ρ_i², 0).
@@ -491,8 +496,8 @@ fn finalize(@builtin(local_invocation_id) lid: vec3<u32>) {
 }
 
 // `solver_begin` and `finalize` of iteration 0 after `source_first`, which no pass that
-// reads the solver state precedes: |ρ_err,i| = |(Ap)_i − s_i|/ρ0 with (Ap)_i = 0
-// (Eq. 30), as `relax` gives it, and the box mean of s_i (`sum_source`), both from s_i in
+// reads the solver state precedes: |ρ_err,i| with (Ap)_i = 0 (Eq. 30), as `relax` gives
+// it, and the box mean of s_i (`sum_source`), both from s_i in
 // one sweep in the order of `reduce_errors`.
 @compute @workgroup_size(SWG)
 fn finalize_first(@builtin(local_invocation_id) lid: vec3<u32>) {
@@ -502,7 +507,7 @@ fn finalize_first(@builtin(local_invocation_id) lid: vec3<u32>) {
     var s_sum = 0.0;
     for (var i = t; i < params.n; i += SWG) {
         let si = sd[i].x;
-        let e = abs(0.0 - si) / params.rho0;
+        let e = density_error(0.0, si);
         acc = vec2<f32>(acc.x + e, max(acc.y, e));
         s_sum += si;
     }
