@@ -67,6 +67,25 @@ struct Remedy {
 @group(0) @binding(19) var<storage, read_write> remesh_p: array<f32>;
 @group(0) @binding(20) var<storage, read_write> nbr: array<u32>;
 
+// Texture mirrors of what the neighbour loops read at a neighbour's index j (src/sim/
+// mirror.rs): the pass that writes a value into its buffer stores it into its mirror too,
+// and the loops fetch it with textureLoad (on lavapipe one vectorised gather instead of a
+// bounds-checked load per SIMD lane). Each texel holds the buffer's f32: the same bits.
+@group(0) @binding(22) var xv_tex: texture_2d<f32>;  // (x_j, v_j) of the sorted set (the search's reorder)
+@group(0) @binding(23) var rho_tex: texture_2d<f32>; // ρ_j (density)
+@group(0) @binding(24) var vs_tex: texture_2d<f32>;  // v*_j (predict)
+@group(0) @binding(25) var q_tex: texture_2d<f32>;   // q_j (predict, update_pressure)
+@group(0) @binding(26) var ap_tex: texture_2d<f32>;  // a^p_j (pressure_accel)
+@group(0) @binding(27) var rho_out: texture_storage_2d<r32float, write>;
+@group(0) @binding(28) var vs_out: texture_storage_2d<rgba32float, write>;
+@group(0) @binding(29) var q_out: texture_storage_2d<r32float, write>;
+@group(0) @binding(30) var ap_out: texture_storage_2d<rgba32float, write>;
+
+// (x_j, v_j) from its mirror.
+fn xv_of(j: u32) -> vec4<f32> {
+    return textureLoad(xv_tex, texel(j), 0);
+}
+
 // Neighbour lists: row i of `nbr` (params.nb_row u32) holds the count of the j with
 // r_ij < support, then those j in cell order, written by `density` at the substep's
 // positions (which hold until `integrate`). A count of NB_END (a row too short, or
@@ -149,7 +168,7 @@ fn density(@builtin(global_invocation_id) gid: vec3<u32>) {
         var run = query_run(c, slots, r);
         while (run.left > 0u) {
             let j = run.j;
-            let xij = run_image(run, xi - pos[j]);
+            let xij = run_image(run, xi - xv_of(j).xy);
             let r2 = dot(xij, xij);
             if (r2 < h2) {
                 sum += kernel_w(sqrt(r2));
@@ -161,7 +180,9 @@ fn density(@builtin(global_invocation_id) gid: vec3<u32>) {
             run_next(&run);
         }
     }
-    rho[i] = params.mass * sum;
+    let rhoi = params.mass * sum;
+    rho[i] = rhoi;
+    textureStore(rho_out, texel(i), vec4<f32>(rhoi, 0.0, 0.0, 0.0));
     if (params.nb_row > 0u) {
         nbr[row] = select(NB_END, count, count + 1u <= params.nb_row);
     }
@@ -184,24 +205,29 @@ fn predict(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (list.y != NB_END) {
         for (var k = list.x; k < list.y; k++) {
             let j = nbr[k];
-            add_viscosity(&a, i, xi, vi, rhoi, j, min_image(xi - pos[j]), h2);
+            add_viscosity(&a, i, xi, vi, rhoi, j, xv_of(j), h2);
         }
     } else {
         var nb = cells_around(xi);
         for (var j = next_in_cells(&nb); j != NB_END; j = next_in_cells(&nb)) {
-            add_viscosity(&a, i, xi, vi, rhoi, j, min_image(xi - pos[j]), h2);
+            add_viscosity(&a, i, xi, vi, rhoi, j, xv_of(j), h2);
         }
     }
-    v_star[i] = vi + params.dt * a;
+    let vsi = vi + params.dt * a;
+    v_star[i] = vsi;
+    textureStore(vs_out, texel(i), vec4<f32>(vsi, 0.0, 0.0));
     // p⁰ = f·p(t − Δt): f = 0 is Algorithm 1, line 4; Ihmsen et al. 2014 (the IISPH
     // paper, [6]) start from f = 0.5 of the last substep's pressure, which the neighbour
     // search carried along with its particle (only then: from p⁰ = 0 it does not).
     let p0 = params.warm_start * p[i];
     p[i] = p0;
-    q[i] = p0 / (rhoi * rhoi);
+    let qi = p0 / (rhoi * rhoi);
+    q[i] = qi;
+    textureStore(q_out, texel(i), vec4<f32>(qi, 0.0, 0.0, 0.0));
 }
 
-// Adds j's term of the viscous acceleration a_i (x_ij = min_image(x_i − x_j)).
+// Adds j's term of the viscous acceleration a_i, given xvj = (x_j, v_j)
+// (x_ij = min_image(x_i − x_j)).
 fn add_viscosity(
     a: ptr<function, vec2<f32>>,
     i: u32,
@@ -209,15 +235,16 @@ fn add_viscosity(
     vi: vec2<f32>,
     rhoi: f32,
     j: u32,
-    xij: vec2<f32>,
+    xvj: vec4<f32>,
     h2: f32,
 ) {
+    let xij = min_image(xi - xvj.xy);
     let r2 = dot(xij, xij);
     if (r2 < h2 && j != i) {
-        let rhoj = rho[j];
+        let rhoj = textureLoad(rho_tex, texel(j), 0).x;
         let mu_sum = params.nu * (rhoi + rhoj);
         let gw = grad_w(xij, sqrt(r2));
-        *a += params.mass * mu_sum / (rhoi * rhoj) * dot(xij, gw) / (r2 + params.eps_visc) * (vi - vel[j]);
+        *a += params.mass * mu_sum / (rhoi * rhoj) * dot(xij, gw) / (r2 + params.eps_visc) * (vi - xvj.zw);
     }
 }
 
@@ -258,12 +285,12 @@ fn source_terms(i: u32) -> vec4<f32> {
     if (list.y != NB_END) {
         for (var k = list.x; k < list.y; k++) {
             let j = nbr[k];
-            add_source(&sums, xi, vi, j, min_image(xi - pos[j]), h2);
+            add_source(&sums, xi, vi, j, min_image(xi - xv_of(j).xy), h2);
         }
     } else {
         var nb = cells_around(xi);
         for (var j = next_in_cells(&nb); j != NB_END; j = next_in_cells(&nb)) {
-            add_source(&sums, xi, vi, j, min_image(xi - pos[j]), h2);
+            add_source(&sums, xi, vi, j, min_image(xi - xv_of(j).xy), h2);
         }
     }
     let div = sums.div;
@@ -282,7 +309,7 @@ fn add_source(sums: ptr<function, SourceSums>, xi: vec2<f32>, vi: vec2<f32>, j: 
     let r2 = dot(xij, xij);
     if (r2 < h2) {
         let gw = grad_w(xij, sqrt(r2));
-        (*sums).div += dot(vi - v_star[j], gw);
+        (*sums).div += dot(vi - textureLoad(vs_tex, texel(j), 0).xy, gw);
         (*sums).d += gw;
         (*sums).g += dot(gw, gw);
     }
@@ -397,22 +424,24 @@ fn pressure_accel(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (list.y != NB_END) {
         for (var k = list.x; k < list.y; k++) {
             let j = nbr[k];
-            add_accel(&a, xi, pi_term, j, min_image(xi - pos[j]), h2);
+            add_accel(&a, xi, pi_term, j, min_image(xi - xv_of(j).xy), h2);
         }
     } else {
         var nb = cells_around(xi);
         for (var j = next_in_cells(&nb); j != NB_END; j = next_in_cells(&nb)) {
-            add_accel(&a, xi, pi_term, j, min_image(xi - pos[j]), h2);
+            add_accel(&a, xi, pi_term, j, min_image(xi - xv_of(j).xy), h2);
         }
     }
-    a_p[i] = params.mass * a;
+    let api = params.mass * a;
+    a_p[i] = api;
+    textureStore(ap_out, texel(i), vec4<f32>(api, 0.0, 0.0));
 }
 
 // Adds j's term of a^p_i (before the factor m).
 fn add_accel(a: ptr<function, vec2<f32>>, xi: vec2<f32>, pi_term: f32, j: u32, xij: vec2<f32>, h2: f32) {
     let r2 = dot(xij, xij);
     if (r2 < h2) {
-        *a -= (pi_term + q[j]) * grad_w(xij, sqrt(r2));
+        *a -= (pi_term + textureLoad(q_tex, texel(j), 0).x) * grad_w(xij, sqrt(r2));
     }
 }
 
@@ -431,12 +460,12 @@ fn jacobi(@builtin(global_invocation_id) gid: vec3<u32>) {
         if (list.y != NB_END) {
             for (var k = list.x; k < list.y; k++) {
                 let j = nbr[k];
-                add_ap(&sum, xi, api, j, min_image(xi - pos[j]), h2);
+                add_ap(&sum, xi, api, j, min_image(xi - xv_of(j).xy), h2);
             }
         } else {
             var nb = cells_around(xi);
             for (var j = next_in_cells(&nb); j != NB_END; j = next_in_cells(&nb)) {
-                add_ap(&sum, xi, api, j, min_image(xi - pos[j]), h2);
+                add_ap(&sum, xi, api, j, min_image(xi - xv_of(j).xy), h2);
             }
         }
         relax(i, params.dt * params.dt * params.mass * sum);
@@ -447,7 +476,7 @@ fn jacobi(@builtin(global_invocation_id) gid: vec3<u32>) {
 fn add_ap(sum: ptr<function, f32>, xi: vec2<f32>, api: vec2<f32>, j: u32, xij: vec2<f32>, h2: f32) {
     let r2 = dot(xij, xij);
     if (r2 < h2) {
-        *sum += dot(api - a_p[j], grad_w(xij, sqrt(r2)));
+        *sum += dot(api - textureLoad(ap_tex, texel(j), 0).xy, grad_w(xij, sqrt(r2)));
     }
 }
 
@@ -481,7 +510,9 @@ fn update_pressure(i: u32, d: vec4<f32>, ap: f32) {
     if (abs(d.y) > 1e-30) {
         let pi = p[i] + params.omega * (d.x - ap) / d.y;
         p[i] = pi;
-        q[i] = pi / d.z;
+        let qi = pi / d.z;
+        q[i] = qi;
+        textureStore(q_out, texel(i), vec4<f32>(qi, 0.0, 0.0, 0.0));
     }
 }
 

@@ -39,9 +39,13 @@ fn neighbour_lists(@builtin(global_invocation_id) gid: vec3<u32>) {
 }
 
 @group(0) @binding(6) var<storage, read_write> sums: array<f32>;
+// (x, v) of the set the search sorted, as the solver's neighbour loops read it
+// (src/sim/mirror.rs; written by the search's reorder).
+@group(0) @binding(7) var xv_tex: texture_2d<f32>;
 
 // One solver-like query pass for benchmarks: Σ_j W(r_ij) over the neighbours of each
-// particle (the density loop of iisph.wgsl without the mass), written per sorted slot.
+// particle (the density loop of iisph.wgsl without the mass: x_j from the texture mirror),
+// written per sorted slot.
 @compute @workgroup_size(WG)
 fn kernel_sum(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
@@ -57,7 +61,7 @@ fn kernel_sum(@builtin(global_invocation_id) gid: vec3<u32>) {
         var run = query_run(c, slots, r);
         while (run.left > 0u) {
             let j = run.j;
-            let xij = run_image(run, xi - pos[j]);
+            let xij = run_image(run, xi - textureLoad(xv_tex, texel(j), 0).xy);
             let r2 = dot(xij, xij);
             if (r2 < h2) {
                 sum += kernel_w(sqrt(r2));

@@ -13,6 +13,8 @@
 @group(0) @binding(8) var<storage, read_write> id: array<u32>;
 @group(0) @binding(9) var<storage, read_write> p_src: array<f32>;
 @group(0) @binding(10) var<storage, read_write> p: array<f32>;
+// (x, v) of the sorted set, for the neighbour loops (src/sim/mirror.rs).
+@group(0) @binding(11) var xv_out: texture_storage_2d<rgba32float, write>;
 
 // (key, i) for particle i, into the sort's input. The bitonic sort's padding beyond n
 // (u32::MAX pairs, which sort last and so stay in place) was written once at creation.
@@ -100,9 +102,12 @@ fn reorder(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     let j = pairs[s].y;
-    pos[s] = pos_src[j];
-    vel[s] = vel_src[j];
+    let x = pos_src[j];
+    let v = vel_src[j];
+    pos[s] = x;
+    vel[s] = v;
     id[s] = id_src[j];
+    textureStore(xv_out, texel(s), vec4<f32>(x, v));
 }
 
 // The pressure's gather, like `reorder` (its own entry point: WebGPU allows 8 storage

@@ -192,11 +192,12 @@ impl FrameLoop {
     }
 }
 
-/// The largest particle count whose buffers and dispatches fit the device's limits, and
-/// the limit that decides it. The widest per-particle array has 16 bytes (the shifting
-/// remedy's vec4; x, v, v*, a^p are 8); the sort's (cell, index) pairs (8 bytes) are
-/// padded to the next power of two ≥ n; every particle pass is a one-dimensional
-/// dispatch of 256-invocation workgroups over up to that padded length.
+/// The largest particle count whose buffers, dispatches and texture mirrors fit the
+/// device's limits, and the limit that decides it. The widest per-particle array has 16
+/// bytes (the shifting remedy's vec4; x, v, v*, a^p are 8); the sort's (cell, index) pairs
+/// (8 bytes) are padded to the next power of two ≥ n; every particle pass is a
+/// one-dimensional dispatch of 256-invocation workgroups over up to that padded length;
+/// the mirrors (src/sim/mirror.rs) are `MIRROR_WIDTH` texels wide and n / width rows high.
 pub fn max_particles(limits: &wgpu::Limits) -> (u64, String) {
     const WIDEST: u64 = 16;
     let floor_pow2 = |x: u64| if x == 0 { 0 } else { 1u64 << (63 - x.leading_zeros()) };
@@ -205,24 +206,27 @@ pub fn max_particles(limits: &wgpu::Limits) -> (u64, String) {
     let by_binding = floor_pow2(binding / WIDEST);
     let groups = limits.max_compute_workgroups_per_dimension as u64;
     let by_dispatch = floor_pow2(groups * crate::sim::WORKGROUP as u64);
-    if by_binding <= by_dispatch {
-        (
-            by_binding,
-            format!(
-                "max_storage_buffer_binding_size {} / max_buffer_size {} bytes hold {WIDEST} bytes per particle and a \
-                 power-of-two sort",
-                limits.max_storage_buffer_binding_size, limits.max_buffer_size
-            ),
+    let width = crate::sim::mirror::MIRROR_WIDTH as u64;
+    let by_texture = floor_pow2(width * limits.max_texture_dimension_2d as u64);
+    let n = by_binding.min(by_dispatch).min(by_texture);
+    let why = if n == by_binding {
+        format!(
+            "max_storage_buffer_binding_size {} / max_buffer_size {} bytes hold {WIDEST} bytes per particle and a \
+             power-of-two sort",
+            limits.max_storage_buffer_binding_size, limits.max_buffer_size
+        )
+    } else if n == by_dispatch {
+        format!(
+            "max_compute_workgroups_per_dimension {groups} × {} invocations, rounded down to the sort's power of two",
+            crate::sim::WORKGROUP
         )
     } else {
-        (
-            by_dispatch,
-            format!(
-                "max_compute_workgroups_per_dimension {groups} × {} invocations, rounded down to the sort's power of two",
-                crate::sim::WORKGROUP
-            ),
+        format!(
+            "max_texture_dimension_2d {} rows of {width} particles in the texture mirrors, rounded down to a power of two",
+            limits.max_texture_dimension_2d
         )
-    }
+    };
+    (n, why)
 }
 
 /// `cfg`'s particle count against the device's limits: the refusal says the largest
@@ -252,6 +256,7 @@ mod tests {
         // 65535·256 = 16 776 960 slots, but the padded sort of more than 2^23 particles
         // would need 65 536 workgroups — both give 2^23.
         let lavapipe = wgpu::Limits {
+            max_texture_dimension_2d: 16384,
             max_storage_buffer_binding_size: 128 << 20,
             max_buffer_size: 2 << 30,
             max_compute_workgroups_per_dimension: 65_535,
@@ -270,6 +275,11 @@ mod tests {
         // A binding that is not a power of two rounds down.
         let odd = wgpu::Limits { max_storage_buffer_binding_size: (100 << 20) + 7, ..lavapipe };
         assert_eq!(max_particles(&odd).0, 1 << 22);
+        // 2048-texel textures (WebGL2's minimum): 2048 rows of 1024 mirrored particles.
+        let textures = wgpu::Limits { max_texture_dimension_2d: 2048, ..lavapipe.clone() };
+        let (n, why) = max_particles(&textures);
+        assert_eq!(n, 1 << 21);
+        assert!(why.contains("max_texture_dimension_2d 2048"), "{why}");
         for limits in [small, odd, big] {
             let (n, _) = max_particles(&limits);
             let padded = n.next_power_of_two().max(512);

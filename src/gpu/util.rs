@@ -52,6 +52,38 @@ pub fn bind_group(
     })
 }
 
+/// A bind group for group 0 of `pipeline` from (binding, resource) pairs: buffers bound
+/// whole and texture views.
+pub fn bind_group_with(
+    device: &wgpu::Device,
+    pipeline: &wgpu::ComputePipeline,
+    label: &str,
+    entries: &[(u32, Resource<'_>)],
+) -> wgpu::BindGroup {
+    let entries: Vec<wgpu::BindGroupEntry> = entries
+        .iter()
+        .map(|(binding, r)| wgpu::BindGroupEntry {
+            binding: *binding,
+            resource: match r {
+                Resource::Buffer(b) => b.as_entire_binding(),
+                Resource::Texture(v) => wgpu::BindingResource::TextureView(v),
+            },
+        })
+        .collect();
+    device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some(label),
+        layout: &pipeline.get_bind_group_layout(0),
+        entries: &entries,
+    })
+}
+
+/// What `bind_group_with` binds.
+#[derive(Clone, Copy)]
+pub enum Resource<'a> {
+    Buffer(&'a wgpu::Buffer),
+    Texture(&'a wgpu::TextureView),
+}
+
 /// Copies `buffer` to a staging buffer, waits, and returns its bytes (tests, once-per-frame
 /// statistics; never inside a substep).
 pub fn read_buffer(device: &wgpu::Device, queue: &wgpu::Queue, buffer: &wgpu::Buffer) -> Vec<u8> {

@@ -2,13 +2,15 @@
 //! `neighbors` (cell keys: dense grid or compact hash; cell ranges, reordering), `sort`
 //! (bitonic, and the choice of sort), `radix` (LSD radix sort), `iisph` (density,
 //! prediction, a_ii, s_i, Jacobi, integration), `health` (the per-substep blow-up check:
-//! non-finite counts, momentum); `particles` owns the buffers, `params` the
+//! non-finite counts, momentum); `particles` owns the buffers, `mirror` their textures
+//! for loads at a neighbour's index, `params` the
 //! uniform block, `frame_start` the adaptive Jacobi cap of frames and the snapshots that
 //! let a frame be recomputed, and `step` the `Simulation` that encodes substeps.
 pub mod counting;
 pub mod frame_start;
 pub mod health;
 pub mod iisph;
+pub mod mirror;
 pub mod neighbors;
 pub mod params;
 pub mod particles;

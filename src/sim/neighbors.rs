@@ -26,7 +26,7 @@
 //! used by every pass that walks the cells.
 
 use crate::gpu::shader::module_with_common;
-use crate::gpu::util::{bind_group, compute_pipeline, storage, storage_init};
+use crate::gpu::util::{bind_group, bind_group_with, compute_pipeline, storage, storage_init, Resource};
 use crate::sim::params::SimParams;
 use crate::sim::particles::ParticleBuffers;
 use crate::sim::sort::{PairSort, SortMethod};
@@ -185,21 +185,19 @@ impl NeighborSearch {
         });
         let reorder_bind = [0, 1].map(|b| {
             let (src, dst) = (&sets[b], &sets[1 - b]);
-            bind_group(
-                device,
-                &reorder,
-                "reorder",
-                &[
-                    (0, params),
-                    (1, &pairs),
-                    (3, &src.pos),
-                    (4, &src.vel),
-                    (5, &src.id),
-                    (6, &dst.pos),
-                    (7, &dst.vel),
-                    (8, &dst.id),
-                ],
-            )
+            let buffers = [
+                (0, params),
+                (1, &pairs),
+                (3, &src.pos),
+                (4, &src.vel),
+                (5, &src.id),
+                (6, &dst.pos),
+                (7, &dst.vel),
+                (8, &dst.id),
+            ];
+            let mut entries: Vec<(u32, Resource)> = buffers.iter().map(|&(k, b)| (k, Resource::Buffer(b))).collect();
+            entries.push((11, Resource::Texture(&particles.mirrors.xv.view)));
+            bind_group_with(device, &reorder, "reorder", &entries)
         });
         let reorder_p_bind = [0, 1].map(|b| {
             let (src, dst) = (&sets[b], &sets[1 - b]);

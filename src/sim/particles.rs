@@ -5,6 +5,7 @@
 //! per-particle solver fields exist once.
 
 use crate::gpu::util::{storage, storage_init};
+use crate::sim::mirror::Mirrors;
 
 /// x, v and id of every particle, in one order.
 pub struct ParticleSet {
@@ -28,6 +29,8 @@ pub struct ParticleBuffers {
     pub q: wgpu::Buffer,
     /// a^p_i (Eq. 24).
     pub a_p: wgpu::Buffer,
+    /// Texture copies of x, v, ρ, v*, q and a^p for the neighbour loops (src/sim/mirror.rs).
+    pub mirrors: Mirrors,
 }
 
 impl ParticleBuffers {
@@ -54,6 +57,7 @@ impl ParticleBuffers {
             sd: storage(device, "s, a_ii, rho^2", 16 * n),
             q: storage(device, "p/rho^2", 4 * n),
             a_p: storage(device, "a_p", 8 * n),
+            mirrors: Mirrors::new(device, x.len() as u32),
         }
     }
 }

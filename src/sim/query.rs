@@ -6,7 +6,7 @@
 //! `iisph bench`. Not used by the solver itself.
 
 use crate::gpu::shader::module_with_query;
-use crate::gpu::util::{bind_group, compute_pipeline, read_buffer, storage};
+use crate::gpu::util::{bind_group, bind_group_with, compute_pipeline, read_buffer, storage, Resource};
 use crate::gpu::Gpu;
 use crate::kernel;
 use crate::sim::neighbors::{NeighborSearch, SEARCH_HASH, SEARCH_UNBOUNDED};
@@ -150,12 +150,10 @@ impl KernelSumPass {
         let pipeline = compute_pipeline(device, &module, "kernel_sum");
         let sums = storage(device, "kernel sums", 4 * n as u64);
         let bind = [0, 1].map(|k| {
-            bind_group(
-                device,
-                &pipeline,
-                "kernel_sum",
-                &[(0, params), (1, &particles.sets[k].pos), (2, cell_range), (6, &sums)],
-            )
+            let buffers = [(0, params), (1, &particles.sets[k].pos), (2, cell_range), (6, &sums)];
+            let mut entries: Vec<(u32, Resource)> = buffers.iter().map(|&(k, b)| (k, Resource::Buffer(b))).collect();
+            entries.push((7, Resource::Texture(&particles.mirrors.xv.view)));
+            bind_group_with(device, &pipeline, "kernel_sum", &entries)
         });
         KernelSumPass { pipeline, bind, n, sums }
     }

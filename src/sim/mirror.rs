@@ -1,0 +1,75 @@
+//! Texture mirrors of the per-particle values that neighbour passes read at a neighbour's
+//! index j: (x_j, v_j), ρ_j, v*_j, q_j and a^p_j, each in a 2D float texture of
+//! `MIRROR_WIDTH` texels per row (particle j at texel (j mod width, j / width); common.wgsl
+//! `texel`). The pass that writes a value into its buffer also stores it into its mirror
+//! (a write-only storage texture), and the neighbour loops read the mirror with
+//! `textureLoad`. The bits are the same: each texel holds the f32 of the buffer.
+//!
+//! Why: under lavapipe (Mesa 22.3) a storage-buffer load at a per-lane index is a loop over
+//! the SIMD lanes, each lane bounds-checked and inserted into the vector through the stack
+//! (a store-forwarding stall per lane), while a texel fetch is one vectorised gather: a
+//! loop of 64 neighbour loads of a vec2 over 6000 particles took 2.8 ms from a storage
+//! buffer and 0.8 ms from a texture (README.md, Performance). On a GPU a texture fetch
+//! goes through the texture cache and costs no more than the load.
+
+/// Texels per row of every mirror: a power of two, so the texel of j is a mask and a shift.
+pub const MIRROR_WIDTH: u32 = 1024;
+
+/// Rows of a mirror of `n` particles.
+pub fn mirror_rows(n: u32) -> u32 {
+    n.div_ceil(MIRROR_WIDTH).max(1)
+}
+
+/// One mirror: the texture and its view (bound as `texture_2d<f32>` where neighbours are
+/// read and as a write-only storage texture where the value is written).
+pub struct Mirror {
+    _texture: wgpu::Texture,
+    pub view: wgpu::TextureView,
+}
+
+impl Mirror {
+    fn new(device: &wgpu::Device, label: &str, n: u32, format: wgpu::TextureFormat) -> Mirror {
+        let texture = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some(label),
+            size: wgpu::Extent3d { width: MIRROR_WIDTH, height: mirror_rows(n), depth_or_array_layers: 1 },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::STORAGE_BINDING,
+            view_formats: &[],
+        });
+        let view = texture.create_view(&Default::default());
+        Mirror { _texture: texture, view }
+    }
+}
+
+/// The mirrors of one simulation (one of each: a substep writes each before it reads it).
+pub struct Mirrors {
+    /// (x_j, v_j) of the current set in sorted order, written by the neighbour search's
+    /// reorder (shaders/neighbors.wgsl).
+    pub xv: Mirror,
+    /// ρ_j, written by the density pass.
+    pub rho: Mirror,
+    /// v*_j, written by `predict`.
+    pub v_star: Mirror,
+    /// q_j = p_j/ρ_j², written wherever p_j is.
+    pub q: Mirror,
+    /// a^p_j, written by the pressure-acceleration pass.
+    pub a_p: Mirror,
+}
+
+impl Mirrors {
+    pub fn new(device: &wgpu::Device, n: u32) -> Mirrors {
+        // Rgba32Float where two components would do: OpenGL ES (the GL backend) has no
+        // two-component storage images.
+        use wgpu::TextureFormat::{R32Float, Rgba32Float};
+        Mirrors {
+            xv: Mirror::new(device, "mirror x, v", n, Rgba32Float),
+            rho: Mirror::new(device, "mirror rho", n, R32Float),
+            v_star: Mirror::new(device, "mirror v*", n, Rgba32Float),
+            q: Mirror::new(device, "mirror q", n, R32Float),
+            a_p: Mirror::new(device, "mirror a_p", n, Rgba32Float),
+        }
+    }
+}
