@@ -80,6 +80,15 @@ struct Remedy {
 @group(0) @binding(28) var vs_out: texture_storage_2d<rgba32float, write>;
 @group(0) @binding(29) var q_out: texture_storage_2d<r32float, write>;
 @group(0) @binding(30) var ap_out: texture_storage_2d<rgba32float, write>;
+// Neighbour t of particle i's list (nbr[i·nb_row + 1 + t]) at texel(i) of layer t + 1
+// (written by density), where the list loops fetch it.
+@group(0) @binding(31) var nbr_tex: texture_2d_array<u32>;
+@group(0) @binding(32) var nbr_out: texture_storage_2d_array<r32uint, write>;
+
+// Entry k of `nbr` (in particle i's row, from list_of(i)) from its mirror.
+fn nbr_at(i: u32, k: u32) -> u32 {
+    return textureLoad(nbr_tex, texel(i), k - i * params.nb_row, 0).x;
+}
 
 // (x_j, v_j) from its mirror.
 fn xv_of(j: u32) -> vec4<f32> {
@@ -174,6 +183,7 @@ fn density(@builtin(global_invocation_id) gid: vec3<u32>) {
                 sum += kernel_w(sqrt(r2));
                 if (count + 1u < params.nb_row) {
                     nbr[row + 1u + count] = j;
+                    textureStore(nbr_out, texel(i), count + 1u, vec4<u32>(j, 0u, 0u, 0u));
                 }
                 count += 1u;
             }
@@ -204,7 +214,7 @@ fn predict(@builtin(global_invocation_id) gid: vec3<u32>) {
     let list = list_of(i);
     if (list.y != NB_END) {
         for (var k = list.x; k < list.y; k++) {
-            let j = nbr[k];
+            let j = nbr_at(i, k);
             add_viscosity(&a, i, xi, vi, rhoi, j, xv_of(j), h2);
         }
     } else {
@@ -284,7 +294,7 @@ fn source_terms(i: u32) -> vec4<f32> {
     let list = list_of(i);
     if (list.y != NB_END) {
         for (var k = list.x; k < list.y; k++) {
-            let j = nbr[k];
+            let j = nbr_at(i, k);
             add_source(&sums, xi, vi, j, min_image(xi - xv_of(j).xy), h2);
         }
     } else {
@@ -423,7 +433,7 @@ fn pressure_accel(@builtin(global_invocation_id) gid: vec3<u32>) {
     let list = list_of(i);
     if (list.y != NB_END) {
         for (var k = list.x; k < list.y; k++) {
-            let j = nbr[k];
+            let j = nbr_at(i, k);
             add_accel(&a, xi, pi_term, j, min_image(xi - xv_of(j).xy), h2);
         }
     } else {
@@ -459,7 +469,7 @@ fn jacobi(@builtin(global_invocation_id) gid: vec3<u32>) {
         let list = list_of(i);
         if (list.y != NB_END) {
             for (var k = list.x; k < list.y; k++) {
-                let j = nbr[k];
+                let j = nbr_at(i, k);
                 add_ap(&sum, xi, api, j, min_image(xi - xv_of(j).xy), h2);
             }
         } else {

@@ -1,5 +1,6 @@
 //! Texture mirrors of the per-particle values that neighbour passes read at a neighbour's
-//! index j: (x_j, v_j), ρ_j, v*_j, q_j and a^p_j, each in a 2D float texture of
+//! index j — (x_j, v_j), ρ_j, v*_j, q_j and a^p_j — and of the neighbour lists (j itself),
+//! each in a 2D texture (the lists: a 2D array, one layer per list entry) of
 //! `MIRROR_WIDTH` texels per row (particle j at texel (j mod width, j / width); common.wgsl
 //! `texel`). The pass that writes a value into its buffer also stores it into its mirror
 //! (a write-only storage texture), and the neighbour loops read the mirror with
@@ -20,6 +21,12 @@ pub fn mirror_rows(n: u32) -> u32 {
     n.div_ceil(MIRROR_WIDTH).max(1)
 }
 
+/// The mirror of the neighbour lists: entry t of particle i's list at texel(i) of layer
+/// t + 1, `nb_row` layers (at least one, unused, where there are no lists).
+pub fn neighbour_lists(device: &wgpu::Device, n: u32, nb_row: u32) -> Mirror {
+    Mirror::with_layers(device, "mirror neighbour lists", n, Some(nb_row.max(1)), wgpu::TextureFormat::R32Uint)
+}
+
 /// One mirror: the texture and its view (bound as `texture_2d<f32>` where neighbours are
 /// read and as a write-only storage texture where the value is written).
 pub struct Mirror {
@@ -29,9 +36,24 @@ pub struct Mirror {
 
 impl Mirror {
     fn new(device: &wgpu::Device, label: &str, n: u32, format: wgpu::TextureFormat) -> Mirror {
+        Mirror::with_layers(device, label, n, None, format)
+    }
+
+    /// A 2D texture, or with `layers` a 2D array of that many layers.
+    fn with_layers(
+        device: &wgpu::Device,
+        label: &str,
+        n: u32,
+        layers: Option<u32>,
+        format: wgpu::TextureFormat,
+    ) -> Mirror {
         let texture = device.create_texture(&wgpu::TextureDescriptor {
             label: Some(label),
-            size: wgpu::Extent3d { width: MIRROR_WIDTH, height: mirror_rows(n), depth_or_array_layers: 1 },
+            size: wgpu::Extent3d {
+                width: MIRROR_WIDTH,
+                height: mirror_rows(n),
+                depth_or_array_layers: layers.unwrap_or(1),
+            },
             mip_level_count: 1,
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
@@ -39,7 +61,9 @@ impl Mirror {
             usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::STORAGE_BINDING,
             view_formats: &[],
         });
-        let view = texture.create_view(&Default::default());
+        // An array view even of one layer (the shaders' type).
+        let dimension = layers.map(|_| wgpu::TextureViewDimension::D2Array);
+        let view = texture.create_view(&wgpu::TextureViewDescriptor { dimension, ..Default::default() });
         Mirror { _texture: texture, view }
     }
 }
