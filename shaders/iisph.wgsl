@@ -65,7 +65,6 @@ struct Remedy {
 @group(0) @binding(17) var<storage, read_write> remesh_vel: array<vec2<f32>>;
 @group(0) @binding(18) var<storage, read_write> remesh_id: array<u32>;
 @group(0) @binding(19) var<storage, read_write> remesh_p: array<f32>;
-@group(0) @binding(20) var<storage, read_write> nbr: array<u32>;
 
 // Texture mirrors of what the neighbour loops read at a neighbour's index j (src/sim/
 // mirror.rs): the pass that writes a value into its buffer stores it into its mirror too,
@@ -80,14 +79,14 @@ struct Remedy {
 @group(0) @binding(28) var vs_out: texture_storage_2d<rgba32float, write>;
 @group(0) @binding(29) var q_out: texture_storage_2d<r32float, write>;
 @group(0) @binding(30) var ap_out: texture_storage_2d<rgba32float, write>;
-// Neighbour t of particle i's list (nbr[i·nb_row + 1 + t]) at texel(i) of layer t + 1
-// (written by density), where the list loops fetch it.
+// The neighbour lists (written by density, read by the passes after it): at texel(i),
+// layer 0 holds particle i's count (or NB_END) and layers 1 … count its neighbours.
 @group(0) @binding(31) var nbr_tex: texture_2d_array<u32>;
 @group(0) @binding(32) var nbr_out: texture_storage_2d_array<r32uint, write>;
 
-// Entry k of `nbr` (in particle i's row, from list_of(i)) from its mirror.
+// Entry k of particle i's list (k in list_of(i)).
 fn nbr_at(i: u32, k: u32) -> u32 {
-    return textureLoad(nbr_tex, texel(i), k - i * params.nb_row, 0).x;
+    return textureLoad(nbr_tex, texel(i), k, 0).x;
 }
 
 // (x_j, v_j) from its mirror.
@@ -95,10 +94,11 @@ fn xv_of(j: u32) -> vec4<f32> {
     return textureLoad(xv_tex, texel(j), 0);
 }
 
-// Neighbour lists: row i of `nbr` (params.nb_row u32) holds the count of the j with
-// r_ij < support, then those j in cell order, written by `density` at the substep's
-// positions (which hold until `integrate`). A count of NB_END (a row too short, or
-// params.nb_row = 0: no lists) makes the passes walk the 3×3 cells instead. Either way
+// Neighbour lists: layer 0 of nbr_tex at texel(i) holds the count of the j with
+// r_ij < support, layers 1 … count those j in cell order (params.nb_row layers), written
+// by `density` at the substep's positions (which hold until `integrate`). A count of
+// NB_END (a list too short, or params.nb_row = 0: no lists) makes the passes walk the
+// 3×3 cells instead. Either way
 // a pass visits the same j in the same order, so the sums are the same.
 //
 // Each pass adds its summand in a function (`add_…`) and has two loops, over the list
@@ -106,13 +106,12 @@ fn xv_of(j: u32) -> vec4<f32> {
 // frame on lavapipe, which takes every lane through both modes' code, masked.)
 const NB_END: u32 = 0xffffffffu;
 
-// The entries [x, y) of particle i's list in `nbr`, or y = NB_END: walk the cells.
+// The entries [x, y) of particle i's list (layers of nbr_tex), or y = NB_END: walk the cells.
 fn list_of(i: u32) -> vec2<u32> {
     if (params.nb_row > 0u) {
-        let row = i * params.nb_row;
-        let count = nbr[row];
+        let count = textureLoad(nbr_tex, texel(i), 0, 0).x;
         if (count != NB_END) {
-            return vec2<u32>(row + 1u, row + 1u + count);
+            return vec2<u32>(1u, 1u + count);
         }
     }
     return vec2<u32>(0u, NB_END);
@@ -170,7 +169,6 @@ fn density(@builtin(global_invocation_id) gid: vec3<u32>) {
     let c = cell_of(xi);
     let slots = query_slots(c);
     let h2 = params.support * params.support;
-    let row = i * params.nb_row;
     var sum = 0.0;
     var count = 0u;
     for (var r = 0u; r < query_runs(); r++) {
@@ -182,7 +180,6 @@ fn density(@builtin(global_invocation_id) gid: vec3<u32>) {
             if (r2 < h2) {
                 sum += kernel_w(sqrt(r2));
                 if (count + 1u < params.nb_row) {
-                    nbr[row + 1u + count] = j;
                     textureStore(nbr_out, texel(i), count + 1u, vec4<u32>(j, 0u, 0u, 0u));
                 }
                 count += 1u;
@@ -194,7 +191,8 @@ fn density(@builtin(global_invocation_id) gid: vec3<u32>) {
     rho[i] = rhoi;
     textureStore(rho_out, texel(i), vec4<f32>(rhoi, 0.0, 0.0, 0.0));
     if (params.nb_row > 0u) {
-        nbr[row] = select(NB_END, count, count + 1u <= params.nb_row);
+        let listed = select(NB_END, count, count + 1u <= params.nb_row);
+        textureStore(nbr_out, texel(i), 0u, vec4<u32>(listed, 0u, 0u, 0u));
     }
 }
 
@@ -597,7 +595,7 @@ fn shift_particles(@builtin(global_invocation_id) gid: vec3<u32>) {
     let list = list_of(i);
     if (list.y != NB_END) {
         for (var k = list.x; k < list.y; k++) {
-            let j = nbr[k];
+            let j = nbr_at(i, k);
             add_concentration(&grad_c, i, xi, j, min_image(xi - pos[j]), h2);
         }
     } else {
@@ -610,7 +608,7 @@ fn shift_particles(@builtin(global_invocation_id) gid: vec3<u32>) {
     var dv = vec2<f32>(0.0);
     if (list.y != NB_END) {
         for (var k = list.x; k < list.y; k++) {
-            let j = nbr[k];
+            let j = nbr_at(i, k);
             add_velocity_carry(&dv, i, xi, vi, dr, j, min_image(xi - pos[j]), h2);
         }
     } else {

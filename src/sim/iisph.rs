@@ -108,11 +108,9 @@ pub struct IisphSolver {
     pub state: wgpu::Buffer,
     /// |ρ_err,i| of the last iteration, per particle (summed by `finalize`).
     _err_abs: wgpu::Buffer,
-    /// Per particle `nb_row` u32: the neighbour count (or `NB_END`: walk the cells),
-    /// then the neighbour indices in cell order (built by `density`).
-    _nbr: wgpu::Buffer,
-    /// The lists' texture mirror, read by the list loops (src/sim/mirror.rs).
-    _nbr_mirror: crate::sim::mirror::Mirror,
+    /// The neighbour lists, a texture (src/sim/mirror.rs): per particle its count (or
+    /// `NB_END`: walk the cells), then its neighbours in cell order (built by `density`).
+    _nbr: crate::sim::mirror::Mirror,
     _shift: (wgpu::Buffer, wgpu::Buffer),
     n: u32,
     max_iterations: u32,
@@ -136,8 +134,7 @@ impl IisphSolver {
     ) -> IisphSolver {
         let module = module_with_query(device, "iisph.wgsl", include_str!("../../shaders/iisph.wgsl"), p.n);
         let err_abs = storage(device, "density errors", 4 * u64::from(p.n));
-        let nbr = storage(device, "neighbour lists", 4 * u64::from(p.n) * u64::from(p.nb_row));
-        let nbr_mirror = crate::sim::mirror::neighbour_lists(device, p.n, p.nb_row);
+        let nbr = crate::sim::mirror::neighbour_lists(device, p.n, p.nb_row);
         let shift = storage(device, "shift", 16 * p.n as u64);
         let remedy = wgpu::util::DeviceExt::create_buffer_init(
             device,
@@ -188,7 +185,7 @@ impl IisphSolver {
                             24 | 28 => Some(&mirrors.v_star.view),
                             25 | 29 => Some(&mirrors.q.view),
                             26 | 30 => Some(&mirrors.a_p.view),
-                            31 | 32 => Some(&nbr_mirror.view),
+                            31 | 32 => Some(&nbr.view),
                             _ => None,
                         };
                         if let Some(view) = texture {
@@ -215,7 +212,6 @@ impl IisphSolver {
                             17 => &other.vel,
                             18 => &other.id,
                             19 => &other.p,
-                            20 => &nbr,
                             21 => &fin_indirect,
                             _ => unreachable!("iisph.wgsl has no binding {k}"),
                         };
@@ -227,19 +223,19 @@ impl IisphSolver {
             Pass { pipeline, binds }
         };
         IisphSolver {
-            density: make("density", &[0, 1, 3, 4, 20, 22, 27, 32]),
-            predict: make("predict", &[0, 1, 2, 3, 4, 5, 7, 8, 20, 22, 23, 28, 29, 31]),
-            source: make("source", &[0, 1, 3, 4, 5, 6, 20, 22, 24, 31]),
-            source_first: make("source_first", &[0, 1, 3, 4, 5, 6, 7, 8, 20, 22, 24, 29, 31]),
+            density: make("density", &[0, 1, 3, 4, 22, 27, 32]),
+            predict: make("predict", &[0, 1, 2, 3, 4, 5, 7, 8, 22, 23, 28, 29, 31]),
+            source: make("source", &[0, 1, 3, 4, 5, 6, 22, 24, 31]),
+            source_first: make("source_first", &[0, 1, 3, 4, 5, 6, 7, 8, 22, 24, 29, 31]),
             begin: make("solver_begin", &[0, 6, 11, 12, 21]),
             center: make("center_source", &[0, 6, 11]),
-            accel: make("pressure_accel", &[0, 1, 3, 7, 9, 11, 20, 21, 22, 25, 30, 31]),
-            jacobi: make("jacobi", &[0, 1, 3, 6, 7, 8, 9, 10, 20, 22, 26, 29, 31]),
+            accel: make("pressure_accel", &[0, 1, 3, 7, 9, 11, 21, 22, 25, 30, 31]),
+            jacobi: make("jacobi", &[0, 1, 3, 6, 7, 8, 9, 10, 22, 26, 29, 31]),
             jacobi_first: make("jacobi_first", &[0, 6, 7, 8, 10, 29]),
             finalize: make("finalize", &[0, 10, 11, 12, 13]),
             finalize_first: make("finalize_first", &[0, 6, 11, 12, 13, 21]),
             integrate: make("integrate", &[0, 1, 2, 5, 9]),
-            shift: make("shift_particles", &[0, 1, 2, 3, 4, 14, 15, 20]),
+            shift: make("shift_particles", &[0, 1, 2, 3, 4, 14, 15, 31]),
             integrate_shifted: make("integrate_shifted", &[0, 1, 2, 5, 9, 14]),
             remesh: make("remesh", &[0, 1, 2, 3, 8, 15, 16, 17, 18, 19]),
             indirect,
@@ -248,7 +244,6 @@ impl IisphSolver {
             state,
             _err_abs: err_abs,
             _nbr: nbr,
-            _nbr_mirror: nbr_mirror,
             _shift: (shift, remedy),
             n: p.n,
             max_iterations: p.max_iterations,

@@ -84,10 +84,11 @@ impl Simulation {
         assert_eq!(v.len(), cfg.count as usize);
         let device = &gpu.device;
         let mut params = SimParams::new(cfg);
-        // The neighbour lists (n × NB_ROW u32) where the device can bind them; else the
-        // passes walk the cells.
+        // The neighbour lists (n × NB_ROW u32, a texture of NB_ROW layers) where the device
+        // holds them (its largest buffer as the measure of one allocation); else the passes
+        // walk the cells.
         let list_bytes = u64::from(params.n) * u64::from(params.nb_row) * 4;
-        if list_bytes > gpu.limits.max_storage_buffer_binding_size.min(gpu.limits.max_buffer_size) {
+        if list_bytes > gpu.limits.max_buffer_size || params.nb_row > gpu.limits.max_texture_array_layers {
             params.nb_row = 0;
         }
         let params_buffer = wgpu::util::DeviceExt::create_buffer_init(
