@@ -119,9 +119,9 @@ struct BenchArgs {
     /// Frame size of the solver mode's and --frame-output's frames, pixels (as `render --size`).
     #[arg(long, default_value_t = 1024)]
     size: u32,
-    /// How the solver mode's pass-by-pass profile is timed: auto = timestamps on a GPU, the
-    /// wall clock of each pass submitted alone on a CPU adapter (lavapipe misplaces work
-    /// between timestamps) or without timestamp queries.
+    /// How the solver mode's pass-by-pass profile and --neighbors' passes are timed: auto =
+    /// timestamps on a GPU, the wall clock of each pass submitted alone on a CPU adapter
+    /// (lavapipe misplaces work between timestamps) or without timestamp queries.
     #[arg(long, value_enum, default_value_t = app::bench::PassTiming::Auto)]
     pass_timing: app::bench::PassTiming,
     /// Folder for the CSV/JSON files (created if missing; files of the chosen modes are replaced).

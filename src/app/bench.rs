@@ -186,10 +186,15 @@ pub fn run(opts: &BenchOptions) -> Result<BenchOutcome, AppError> {
         outcome.csv.push(path);
     }
     if opts.neighbors {
-        say(&format!("neighbour search, median of {repeats} runs, ms"));
+        let timing = opts.pass_timing.resolve(&gpu).map_err(AppError::Usage)?;
+        let how = match timing {
+            PassTiming::Timestamps => "GPU timestamps",
+            _ => "each pass submitted alone, by the wall clock",
+        };
+        say(&format!("neighbour search, median of {repeats} runs, ms ({how})"));
         say(&format!("{:>9}  {:<6} {:<8} {:>9} {:>9} {:>9}", "N", "search", "sort", "build", "reorder", "query"));
         for cfg in &neighbor_configs {
-            for row in bench_neighbors(&gpu, cfg, repeats)? {
+            for row in bench_neighbors(&gpu, cfg, repeats, timing)? {
                 say(&format!(
                     "{:>9}  {:<6} {:<8} {:>9.3} {:>9.3} {:>9.3}",
                     row.particles,
@@ -210,17 +215,27 @@ pub fn run(opts: &BenchOptions) -> Result<BenchOutcome, AppError> {
     Ok(outcome)
 }
 
-/// Median GPU ms of build, reorder and query of every search × sort on the Taylor–Green
-/// lattice of `cfg`, jittered by ±0.25 dx so that cells hold uneven counts as in a run.
-/// The combinations take turns within each repetition, so a busy machine slows them alike.
-pub fn bench_neighbors(gpu: &Gpu, cfg: &SimConfig, repeats: u32) -> Result<Vec<NeighborRow>, AppError> {
+/// Median ms of build, reorder and query of every search × sort on the Taylor–Green
+/// lattice of `cfg`, jittered by ±0.25 dx so that cells hold uneven counts as in a run,
+/// timed as `timing` (resolved) says: GPU timestamps, or each pass submitted alone by the
+/// wall clock (lavapipe puts a direct dispatch's work between later timestamps). The
+/// combinations take turns within each repetition, so a busy machine slows them alike.
+pub fn bench_neighbors(
+    gpu: &Gpu,
+    cfg: &SimConfig,
+    repeats: u32,
+    timing: PassTiming,
+) -> Result<Vec<NeighborRow>, AppError> {
     let mut benches = Vec::new();
     for method in NeighborMethod::ALL {
         for sort in SortMethod::ALL {
             benches.push(NeighborBench::new(gpu, cfg, method, sort)?);
         }
     }
-    let mut timer = Timer::new(gpu);
+    let mut timer = match timing {
+        PassTiming::Timestamps => Timer::new(gpu),
+        _ => Timer::wall(8),
+    };
     let mut samples: Vec<[Vec<f64>; 3]> = benches.iter().map(|_| Default::default()).collect();
     for run in 0..repeats + 2 {
         for (bench, samples) in benches.iter_mut().zip(&mut samples) {
