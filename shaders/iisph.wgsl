@@ -98,8 +98,8 @@ fn xv_of(j: u32) -> vec4<f32> {
 // r_ij < support, layers 1 … count those j in cell order (params.nb_row layers), written
 // by `density` at the substep's positions (which hold until `integrate`). A count of
 // NB_END (a list too short, or params.nb_row = 0: no lists) makes the passes walk the
-// 3×3 cells instead. Either way
-// a pass visits the same j in the same order, so the sums are the same.
+// 3×3 cells instead. Either way a pass visits the same j in the same order, so the sums
+// are the same.
 //
 // Each pass adds its summand in a function (`add_…`) and has two loops, over the list
 // or over the cells. (One iterator serving both modes cost ≈ 6 % more GPU time per

@@ -41,15 +41,8 @@ pub fn bind_group(
     label: &str,
     entries: &[(u32, &wgpu::Buffer)],
 ) -> wgpu::BindGroup {
-    let entries: Vec<wgpu::BindGroupEntry> = entries
-        .iter()
-        .map(|(binding, buffer)| wgpu::BindGroupEntry { binding: *binding, resource: buffer.as_entire_binding() })
-        .collect();
-    device.create_bind_group(&wgpu::BindGroupDescriptor {
-        label: Some(label),
-        layout: &pipeline.get_bind_group_layout(0),
-        entries: &entries,
-    })
+    let entries: Vec<(u32, Resource)> = entries.iter().map(|&(k, b)| (k, Resource::Buffer(b))).collect();
+    bind_group_with(device, pipeline, label, &entries)
 }
 
 /// A bind group for group 0 of `pipeline` from (binding, resource) pairs: buffers bound

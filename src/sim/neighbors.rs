@@ -184,19 +184,19 @@ impl NeighborSearch {
             bind_group(device, &keys, "cell_keys", &entries)
         });
         let reorder_bind = [0, 1].map(|b| {
+            use Resource::{Buffer, Texture};
             let (src, dst) = (&sets[b], &sets[1 - b]);
-            let buffers = [
-                (0, params),
-                (1, &pairs),
-                (3, &src.pos),
-                (4, &src.vel),
-                (5, &src.id),
-                (6, &dst.pos),
-                (7, &dst.vel),
-                (8, &dst.id),
+            let entries = [
+                (0, Buffer(params)),
+                (1, Buffer(&pairs)),
+                (3, Buffer(&src.pos)),
+                (4, Buffer(&src.vel)),
+                (5, Buffer(&src.id)),
+                (6, Buffer(&dst.pos)),
+                (7, Buffer(&dst.vel)),
+                (8, Buffer(&dst.id)),
+                (11, Texture(&particles.mirrors.xv.view)),
             ];
-            let mut entries: Vec<(u32, Resource)> = buffers.iter().map(|&(k, b)| (k, Resource::Buffer(b))).collect();
-            entries.push((11, Resource::Texture(&particles.mirrors.xv.view)));
             bind_group_with(device, &reorder, "reorder", &entries)
         });
         let reorder_p_bind = [0, 1].map(|b| {

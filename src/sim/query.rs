@@ -150,9 +150,14 @@ impl KernelSumPass {
         let pipeline = compute_pipeline(device, &module, "kernel_sum");
         let sums = storage(device, "kernel sums", 4 * n as u64);
         let bind = [0, 1].map(|k| {
-            let buffers = [(0, params), (1, &particles.sets[k].pos), (2, cell_range), (6, &sums)];
-            let mut entries: Vec<(u32, Resource)> = buffers.iter().map(|&(k, b)| (k, Resource::Buffer(b))).collect();
-            entries.push((7, Resource::Texture(&particles.mirrors.xv.view)));
+            use Resource::{Buffer, Texture};
+            let entries = [
+                (0, Buffer(params)),
+                (1, Buffer(&particles.sets[k].pos)),
+                (2, Buffer(cell_range)),
+                (6, Buffer(&sums)),
+                (7, Texture(&particles.mirrors.xv.view)),
+            ];
             bind_group_with(device, &pipeline, "kernel_sum", &entries)
         });
         KernelSumPass { pipeline, bind, n, sums }
