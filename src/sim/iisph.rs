@@ -16,8 +16,8 @@
 //! time on under lavapipe); the Jacobi update reads s_i, a_ii and ρ_i² in one load. The
 //! same divisions as before: the same bits. What the loops read at a neighbour's index
 //! (x_j, v_j, ρ_j, v*_j, q_j, a^p_j) they fetch from texture mirrors that the writing
-//! passes fill beside the buffers (src/sim/mirror.rs): the same bits, ≈ 1.8 times faster
-//! substeps on lavapipe.
+//! passes fill beside the buffers (src/sim/mirror.rs), and the neighbour lists live in
+//! such a texture only: the same bits, substeps ≈ 2 times faster on lavapipe.
 //! Up to `max_iterations` iterations are recorded (frames record an adaptive cap and are
 //! recomputed if it may have cut the loop short: src/sim/frame_start.rs); once the stop
 //! criterion holds, `finalize` zeroes the loop's indirect workgroup count, and each later
