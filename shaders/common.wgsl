@@ -87,10 +87,11 @@ fn search_periodic() -> bool {
     return (params.search & SEARCH_UNBOUNDED) == 0u;
 }
 
-// The texel of particle j in the texture mirrors of per-particle values (src/sim/mirror.rs:
-// 1024 texels per row), read with textureLoad where a loop visits neighbours.
+// The texel of particle j in the texture mirrors of per-particle values (src/sim/mirror.rs;
+// MIRROR_WIDTH, a power of two, is prepended by src/gpu/shader.rs), read with textureLoad
+// where a loop visits neighbours.
 fn texel(j: u32) -> vec2<u32> {
-    return vec2<u32>(j & 1023u, j >> 10u);
+    return vec2<u32>(j % MIRROR_WIDTH, j / MIRROR_WIDTH);
 }
 
 // Periodic minimum image of a difference vector (the difference itself when unbounded).

@@ -53,7 +53,8 @@ pub fn reduction_workgroup_on_cpu(n: u32) -> u32 {
 /// (if any) cover `n` particles.
 pub fn module_for(device: &wgpu::Device, label: &str, body: &str, n: u32) -> wgpu::ShaderModule {
     let swg = reduction_workgroup(device, n);
-    let source = format!("const SWG: u32 = {swg}u;\n{COMMON}\n{body}");
+    let width = crate::sim::mirror::MIRROR_WIDTH;
+    let source = format!("const SWG: u32 = {swg}u;\nconst MIRROR_WIDTH: u32 = {width}u;\n{COMMON}\n{body}");
     device.create_shader_module(wgpu::ShaderModuleDescriptor {
         label: Some(label),
         source: wgpu::ShaderSource::Wgsl(source.into()),

@@ -13,21 +13,23 @@
 //! buffer and 0.8 ms from a texture (README.md, Performance). On a GPU a texture fetch
 //! goes through the texture cache and costs no more than the load.
 
-/// Texels per row of every mirror: a power of two, so the texel of j is a mask and a shift.
+/// Texels per row of every mirror (`MIRROR_WIDTH` in the shaders, prepended by
+/// src/gpu/shader.rs): a power of two, so the texel of j is a mask and a shift.
 pub const MIRROR_WIDTH: u32 = 1024;
+const _: () = assert!(MIRROR_WIDTH.is_power_of_two());
 
 /// Rows of a mirror of `n` particles.
 pub fn mirror_rows(n: u32) -> u32 {
     n.div_ceil(MIRROR_WIDTH).max(1)
 }
 
-/// The mirror of the neighbour lists: entry t of particle i's list at texel(i) of layer
+/// The neighbour lists: particle i's count at texel(i) of layer 0 and its entry t at layer
 /// t + 1, `nb_row` layers (at least one, unused, where there are no lists).
 pub fn neighbour_lists(device: &wgpu::Device, n: u32, nb_row: u32) -> Mirror {
     Mirror::with_layers(device, "mirror neighbour lists", n, Some(nb_row.max(1)), wgpu::TextureFormat::R32Uint)
 }
 
-/// One mirror: the texture and its view (bound as `texture_2d<f32>` where neighbours are
+/// One mirror: the texture and its view (bound as a sampled texture where neighbours are
 /// read and as a write-only storage texture where the value is written).
 pub struct Mirror {
     _texture: wgpu::Texture,
