@@ -681,10 +681,11 @@ fn remesh(@builtin(global_invocation_id) gid: vec3<u32>) {
         var run = query_run(c, slots, r);
         while (run.left > 0u) {
             let j = run.j;
-            let q = min_image(xk - pos[j]) / remedy.dx;
+            let xvj = xv_of(j); // the set the search just sorted
+            let q = min_image(xk - xvj.xy) / remedy.dx;
             let w = m4prime(q.x) * m4prime(q.y);
             wsum += w;
-            vsum += w * vel[j];
+            vsum += w * xvj.zw;
             psum += w * p[j];
             run_next(&run);
         }

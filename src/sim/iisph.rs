@@ -237,7 +237,7 @@ impl IisphSolver {
             integrate: make("integrate", &[0, 1, 2, 5, 9]),
             shift: make("shift_particles", &[0, 1, 2, 3, 4, 14, 15, 31]),
             integrate_shifted: make("integrate_shifted", &[0, 1, 2, 5, 9, 14]),
-            remesh: make("remesh", &[0, 1, 2, 3, 8, 15, 16, 17, 18, 19]),
+            remesh: make("remesh", &[0, 3, 8, 15, 16, 17, 18, 19, 22]),
             indirect,
             fin_indirect,
             stats,
