@@ -254,7 +254,8 @@ impl IisphSolver {
     }
 
     /// Records the remeshing of the cell-ordered current set (parity `b`) into set b;
-    /// the caller sorts set b again before the solver runs.
+    /// the caller sorts set b again before the solver runs. It reads x_j, v_j from the
+    /// (x, v) mirror, so it must follow the neighbour search that sorted the current set.
     pub fn encode_remesh(&self, pass: &mut wgpu::ComputePass<'_>, b: usize) {
         Self::run(pass, &self.remesh, b, workgroups(self.n));
     }

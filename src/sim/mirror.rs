@@ -4,7 +4,8 @@
 //! `MIRROR_WIDTH` texels per row (particle j at texel (j mod width, j / width); common.wgsl
 //! `texel`). The pass that writes a value into its buffer also stores it into its mirror
 //! (a write-only storage texture), and the neighbour loops read the mirror with
-//! `textureLoad`. The bits are the same: each texel holds the f32 of the buffer.
+//! `textureLoad`. The bits are the same: each texel holds the f32 of the buffer. The lists
+//! exist only as their texture (written by the density pass, owned by the solver).
 //!
 //! Why: under lavapipe (Mesa 22.3) a storage-buffer load at a per-lane index is a loop over
 //! the SIMD lanes, each lane bounds-checked and inserted into the vector through the stack
@@ -19,7 +20,7 @@ pub const MIRROR_WIDTH: u32 = 1024;
 const _: () = assert!(MIRROR_WIDTH.is_power_of_two());
 
 /// Rows of a mirror of `n` particles.
-pub fn mirror_rows(n: u32) -> u32 {
+fn mirror_rows(n: u32) -> u32 {
     n.div_ceil(MIRROR_WIDTH).max(1)
 }
 
