@@ -1,6 +1,6 @@
 // color_field.wgsl — the scalar each disc is coloured by, per particle slot of the drawn
 // set, its range, and the disc's colour (src/render/field.rs). Prepended with common.wgsl,
-// query.wgsl and colormap.wgsl. Runs after a
+// query.wgsl and palette.wgsl. Runs after a
 // frame's substeps, on the frame's final positions, with the neighbour table of the last
 // substep's search: a particle has moved by |v|·Δt since, so a neighbour within the
 // support could be missed only at r > cell − |v|Δt ≥ support − |v|Δt, where W and ∇W are
@@ -26,8 +26,7 @@ const MODE_VORTICITY: u32 = 3u;
 @group(0) @binding(6) var<storage, read_write> field: array<f32>;  // the colour scalar
 @group(0) @binding(7) var<storage, read_write> range: array<f32>;  // [lo, hi]
 @group(0) @binding(8) var<uniform> fp: FieldParams;
-@group(0) @binding(9) var<uniform> colormap: Colormap;             // colormap.wgsl
-// What the discs are drawn in: sRGB-encoded RGBA8 (pack4x8unorm).
+// What the discs are drawn in: each one's palette index (palette.wgsl).
 @group(0) @binding(10) var<storage, read_write> colors: array<u32>;
 
 // ρ_i = Σ_j m W_ij over the drawn positions (itself included).
@@ -117,7 +116,7 @@ fn color_fixed(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     let f = scalar_of(i);
     field[i] = f;
-    colors[i] = pack4x8unorm(disc_color(f, fp.lo, fp.hi));
+    colors[i] = map_index(f, fp.lo, fp.hi);
 }
 
 fn is_finite(x: f32) -> bool {
@@ -164,13 +163,14 @@ fn reduce_range(@builtin(local_invocation_id) lid: vec3<u32>) {
     }
 }
 
-// The sRGB-encoded RGBA of every disc: its scalar on the range through the colour map, once per
-// particle (the vertex stage reads it instead of evaluating the map at each of 3 vertices).
+// The palette index of every disc: its scalar on the range, quantised onto the colour map's
+// steps, once per particle (the vertex stage reads it instead of computing it at each of 3
+// vertices).
 @compute @workgroup_size(WG)
 fn color_rgba(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
     if (i >= params.n) {
         return;
     }
-    colors[i] = pack4x8unorm(disc_color(field[i], range[0], range[1]));
+    colors[i] = map_index(field[i], range[0], range[1]);
 }

@@ -1,8 +1,8 @@
-//! Particle rendering (after colormap.wgsl): one triangle (three vertices) per particle, read
+//! Particle rendering (after palette.wgsl): one triangle (three vertices) per particle, read
 //! straight from the simulation's `pos`/`vel` storage buffers, drawn as a hard-edged disc
-//! coloured by speed on the fixed scale of `params` through `colormap` (mode 0), or in the
-//! per-slot colour the colour pass computed (mode 1; src/render/field.rs). The target is
-//! `Rgba8Unorm` holding sRGB-encoded colours, which the shaders write as they are.
+//! in the palette index of its speed on the fixed scale of `params` (mode 0), or in the
+//! per-slot index the colour pass computed (mode 1; src/render/field.rs). The target is
+//! `R8Unorm` holding palette indices (src/render/palette.rs): index k is stored as k / 255.
 
 struct Params {
     // World → NDC: ndc = world * ndc_scale + ndc_offset maps the periodic box [0, L]² onto
@@ -13,7 +13,7 @@ struct Params {
     // Speeds mapped to the colour map's ends; outside is clamped.
     speed_lo: f32,
     speed_hi: f32,
-    // 0: colour = |vel| on [speed_lo, speed_hi] through `colormap`; 1: colour = colors[i].
+    // 0: index of |vel| on [speed_lo, speed_hi]; 1: index = colors[i].
     mode: u32,
     ndc_offset: f32,
     _pad1: u32,
@@ -26,12 +26,9 @@ const SQRT_3: f32 = 1.7320509;
 @group(0) @binding(0) var<uniform> params: Params;
 @group(0) @binding(1) var<storage, read> pos: array<vec2<f32>>;
 @group(0) @binding(2) var<storage, read> vel: array<vec2<f32>>;
-// The sRGB-encoded RGBA8 of each particle slot (pack4x8unorm), computed once per particle
-// by the colour pass (color_field.wgsl `color_rgba`): the vertex stage then does no colour
-// work but one scalar load (on lavapipe a vec4 load costs about 2.6 scalar ones) and the
-// unpack; the target stores the same bytes.
+// The palette index of each particle slot, computed once per particle by the colour pass
+// (color_field.wgsl `color_rgba`): the vertex stage then does no colour work but one load.
 @group(0) @binding(3) var<storage, read> colors: array<u32>;
-@group(0) @binding(4) var<uniform> colormap: Colormap;
 
 struct VsOut {
     @builtin(position) clip: vec4<f32>,
@@ -40,7 +37,8 @@ struct VsOut {
     // llvmpipe would divide by w at every fragment (−20 % of the draw's instructions
     // at 1521 discs in a 1024² frame).
     @location(0) @interpolate(linear) local: vec2<f32>,
-    @location(1) @interpolate(flat) color: vec4<f32>,
+    // The palette index / 255: what the R8Unorm target stores as the index.
+    @location(1) @interpolate(flat) index: f32,
 }
 
 @vertex
@@ -64,17 +62,17 @@ fn vs_main(@builtin(vertex_index) index: u32) -> VsOut {
     // volume (the margin), which keeps lavapipe's draw off its clipping path.
     let ndc = world * params.ndc_scale + vec2<f32>(params.ndc_offset);
 
-    var color: vec4<f32>;
+    var entry: u32;
     if (params.mode == 1u) {
-        color = unpack4x8unorm(colors[particle]);
+        entry = colors[particle];
     } else {
-        color = disc_color(length(vel[particle]), params.speed_lo, params.speed_hi);
+        entry = map_index(length(vel[particle]), params.speed_lo, params.speed_hi);
     }
 
     var out: VsOut;
     out.clip = vec4<f32>(ndc, 0.0, 1.0);
     out.local = corner;
-    out.color = color;
+    out.index = f32(entry) / 255.0;
     return out;
 }
 
@@ -83,5 +81,5 @@ fn fs_main(in: VsOut) -> @location(0) vec4<f32> {
     if dot(in.local, in.local) > 1.0 {
         discard;
     }
-    return in.color;
+    return vec4<f32>(in.index, 0.0, 0.0, 1.0);
 }

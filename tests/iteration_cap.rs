@@ -88,7 +88,7 @@ fn overlapped_run(cut: &[u32]) -> (Vec<Frame>, ParticleState, u64) {
             frames.flush(gpu, &mut sim, |_, _, _| {})
         };
         if let Some(f) = done.expect("frame") {
-            out.push((f.index, f.rgba, f.stats));
+            out.push((f.index, f.pixels, f.stats));
         }
     }
     (out, sim.read_state(gpu), sim.frames_redone())

@@ -17,6 +17,7 @@ use iisph::render::color::{ColorBy, ColorChoice, ColorRange, Colormap};
 use iisph::render::colormap;
 use iisph::render::field::ColorField;
 use iisph::render::overlay::Layout;
+use iisph::render::palette::{self, Palette};
 use iisph::sim::{Field, Simulation};
 use serde_json::Value;
 
@@ -198,7 +199,8 @@ fn the_overlay_is_drawn_where_the_layout_says_unless_turned_off() {
         let panels = (l.time_panel.w * l.time_panel.h + l.bar_panel.w * l.bar_panel.h) as usize;
         assert!(changed_inside > panels * 9 / 10, "frame {k}: only {changed_inside} of {panels} panel pixels changed");
         for dx in 0..l.bar.w {
-            let want = colormap::rgb8(Colormap::Viridis, (dx as f32 + 0.5) / l.bar.w as f32);
+            // The bar shows the map in the palette's steps, as the discs do.
+            let want = Palette::new(Colormap::Viridis).rgb(palette::map_index((dx as f32 + 0.5) / l.bar.w as f32));
             let p = a.get_pixel(l.bar.x + dx, l.bar.y + l.bar.h / 2);
             assert_eq!([p[0], p[1], p[2]], want, "frame {k}: colour bar column {dx}");
         }

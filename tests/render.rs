@@ -1,4 +1,5 @@
-//! Render and frame-output tests: colours (viridis ends and middle, background),
+//! Render and frame-output tests: colours (viridis ends and middle, background; frames are
+//! palette indices, expanded here through the renderer's palette),
 //! orientation, row padding at sizes whose rows are not 256-byte multiples, the GL
 //! backend, determinism, and `FrameWriter` (decodable PNGs, no temporary files left,
 //! errors instead of panics).
@@ -9,6 +10,7 @@ use std::time::Instant;
 
 use iisph::gpu::{util, BackendChoice, Gpu, GpuError, GpuOptions};
 use iisph::output::FrameWriter;
+use iisph::render::palette::Palette;
 use iisph::render::particles::MIN_DIAMETER_PX;
 use iisph::render::{ParticleRenderer, RenderSettings};
 
@@ -57,8 +59,13 @@ fn render_with(gpu: &Gpu, renderer: &ParticleRenderer, particles: &[P]) -> Vec<u
     render_count(gpu, renderer, particles, particles.len() as u32)
 }
 
-/// Renders the first `count` of `particles` (which must not be empty).
+/// Renders the first `count` of `particles` (which must not be empty); RGBA8.
 fn render_count(gpu: &Gpu, renderer: &ParticleRenderer, particles: &[P], count: u32) -> Vec<u8> {
+    ParticleRenderer::speed_palette().to_rgba(&render_indices(gpu, renderer, particles, count))
+}
+
+/// `render_count` as the frame's palette indices.
+fn render_indices(gpu: &Gpu, renderer: &ParticleRenderer, particles: &[P], count: u32) -> Vec<u8> {
     let pos: Vec<[f32; 2]> = particles.iter().map(|p| p.pos).collect();
     let vel: Vec<[f32; 2]> = particles.iter().map(|p| p.vel).collect();
     let pos = util::storage_init(&gpu.device, "pos", bytemuck::cast_slice(&pos));
@@ -69,7 +76,7 @@ fn render_count(gpu: &Gpu, renderer: &ParticleRenderer, particles: &[P], count: 
     gpu.queue.submit([encoder.finish()]);
     let frame = renderer.read_frame(gpu);
     let size = renderer.size() as usize;
-    assert_eq!(frame.len(), size * size * 4, "tightly packed RGBA8");
+    assert_eq!(frame.len(), size * size, "tightly packed palette indices");
     frame
 }
 
@@ -155,8 +162,8 @@ fn speed_maps_through_viridis_on_a_fixed_clamped_scale() {
     let frame = render(&gpu, s, &particles);
     let want = [VIRIDIS_1, VIRIDIS_1, VIRIDIS_05, VIRIDIS_025, VIRIDIS_075, VIRIDIS_0];
     let discs: Vec<_> = particles.iter().zip(want).map(|(p, w)| (p.pos, w)).collect();
-    // The shader interpolates 52 of the 256 table entries: at most 0.62 of a step off,
-    // plus the sRGB round trip.
+    // The palette holds 238 steps interpolated from 52 of the 256 table entries: the
+    // nearest step to t, and at most 0.62 of a table step off, plus the sRGB round trip.
     check_discs(&frame, &s, &discs, 1);
     // The ends are table entries: exact.
     for (i, want) in [(0, VIRIDIS_1), (1, VIRIDIS_1), (5, VIRIDIS_0)] {
@@ -214,13 +221,14 @@ fn discs_on_the_edges_are_cut_by_the_frame() {
     for size in [64, 101] {
         let s = settings(size, L / 6.0);
         let frame = render(&gpu, s, &scene);
-        let inside = check_discs(&frame, &s, &discs, 0);
+        // viridis(0.25) and (0.5) are the palette's nearest steps: within a level.
+        let inside = check_discs(&frame, &s, &discs, 1);
         // A quarter disc in two corners, half discs on two edges: ≈ 1.5 discs of radius
         // size / 12 px.
         let expected = 1.5 * std::f32::consts::PI * (size as f32 / 12.0).powi(2);
         assert!(inside as f32 > 0.6 * expected, "{size}²: {inside} pixels inside discs, expected ≈ {expected:.0}");
         assert_pixel(&frame, size, 0, size - 1, VIRIDIS_0, 0); // bottom left
-        assert_pixel(&frame, size, size - 1, 0, VIRIDIS_025, 0); // top right
+        assert_pixel(&frame, size, size - 1, 0, VIRIDIS_025, 1); // top right
     }
 }
 
@@ -306,7 +314,7 @@ fn timing_1024_frame_of_6000_particles() {
     let gpu = default_gpu();
     let frame = time_frames(&gpu);
     let dir = scratch("timing");
-    let writer = FrameWriter::new(&dir, 1);
+    let writer = FrameWriter::new(&dir, 1, ParticleRenderer::speed_palette());
     let t = Instant::now();
     writer.submit(0, 1024, 1024, frame).unwrap();
     assert_eq!(writer.finish().unwrap(), 1);
@@ -321,7 +329,8 @@ fn timing_1024_frame_of_6000_particles() {
     }
 }
 
-/// Renders a 1024² frame of 6000 particles six times; prints the times, returns the frame.
+/// Renders a 1024² frame of 6000 particles six times; prints the times, returns the frame
+/// (palette indices).
 fn time_frames(gpu: &Gpu) -> Vec<u8> {
     let s = RenderSettings { size: 1024, box_size: L, disc_diameter: L / 150.0, speed_range: [0.0, 1.0] };
     let renderer = ParticleRenderer::new(gpu, s);
@@ -382,13 +391,16 @@ fn scratch(name: &str) -> PathBuf {
     dir
 }
 
+/// The palette of the FrameWriter tests.
+fn pal() -> Palette {
+    ParticleRenderer::speed_palette()
+}
+
+/// Palette indices.
 fn noise_frame(width: u32, height: u32, seed: u32) -> Vec<u8> {
     let mut x = seed.wrapping_mul(2_654_435_761) | 1;
-    (0..width * height * 4)
+    (0..width * height)
         .map(|i| {
-            if i % 4 == 3 {
-                return 255;
-            }
             x ^= x << 13;
             x ^= x >> 17;
             x ^= x << 5;
@@ -418,7 +430,7 @@ fn frame_writer_writes_decodable_pngs_and_no_temporaries() {
     let dir = scratch("frames");
     let (w, h) = (100, 37);
     let frames: Vec<Vec<u8>> = (0..12).map(|i| noise_frame(w, h, i)).collect();
-    let writer = FrameWriter::new(&dir, 3);
+    let writer = FrameWriter::new(&dir, 3, pal());
     for (i, f) in frames.iter().enumerate() {
         writer.submit(i as u32, w, h, f.clone()).unwrap();
     }
@@ -428,12 +440,12 @@ fn frame_writer_writes_decodable_pngs_and_no_temporaries() {
     for (i, f) in frames.iter().enumerate() {
         let img = image::open(FrameWriter::frame_path(&dir, i as u32)).unwrap().to_rgba8();
         assert_eq!(img.dimensions(), (w, h));
-        assert!(img.as_raw() == f, "frame {i} decodes to different pixels");
+        assert!(img.as_raw() == &pal().to_rgba(f), "frame {i} decodes to different pixels");
     }
 
     // Same input, same bytes (also with a different number of threads).
     let again = scratch("frames-again");
-    let writer = FrameWriter::new(&again, 1);
+    let writer = FrameWriter::new(&again, 1, pal());
     writer.submit(5, w, h, frames[5].clone()).unwrap();
     assert_eq!(writer.finish().unwrap(), 1);
     let a = std::fs::read(FrameWriter::frame_path(&dir, 5)).unwrap();
@@ -442,16 +454,18 @@ fn frame_writer_writes_decodable_pngs_and_no_temporaries() {
 
     // A rendered frame round-trips too.
     let gpu = default_gpu();
-    let rgba = render(&gpu, settings(250, L / 25.0), &corner_scene());
-    let writer = FrameWriter::new(&again, 2);
-    writer.submit(7, 250, 250, rgba.clone()).unwrap();
+    let scene = corner_scene();
+    let renderer = ParticleRenderer::new(&gpu, settings(250, L / 25.0));
+    let indices = render_indices(&gpu, &renderer, &scene, scene.len() as u32);
+    let writer = FrameWriter::new(&again, 2, pal());
+    writer.submit(7, 250, 250, indices.clone()).unwrap();
     writer.finish().unwrap();
     let img = image::open(FrameWriter::frame_path(&again, 7)).unwrap().to_rgba8();
-    assert!(img.as_raw() == &rgba);
+    assert!(img.as_raw() == &pal().to_rgba(&indices));
 
     // A wrong buffer length is an error, not a panic.
-    let writer = FrameWriter::new(&again, 1);
-    let e = writer.submit(8, 10, 10, vec![0; 399]).unwrap_err();
+    let writer = FrameWriter::new(&again, 1, pal());
+    let e = writer.submit(8, 10, 10, vec![0; 99]).unwrap_err();
     assert!(format!("{e:#}").contains("10×10"), "{e:#}");
     assert_eq!(writer.finish().unwrap(), 0);
 
@@ -463,7 +477,7 @@ fn frame_writer_writes_decodable_pngs_and_no_temporaries() {
 fn frame_writer_reports_a_removed_folder() {
     let dir = scratch("removed");
     std::fs::remove_dir(&dir).unwrap();
-    let writer = FrameWriter::new(&dir, 2);
+    let writer = FrameWriter::new(&dir, 2, pal());
     writer.submit(3, 8, 8, noise_frame(8, 8, 1)).unwrap();
     let e = format!("{:#}", writer.finish().unwrap_err());
     println!("removed folder: {e}");
@@ -478,7 +492,7 @@ fn frame_writer_reports_a_folder_under_a_file_and_submit_fails_early() {
     let file = base.join("plain-file");
     std::fs::write(&file, b"not a folder").unwrap();
     let dir = file.join("frames");
-    let writer = FrameWriter::new(&dir, 2);
+    let writer = FrameWriter::new(&dir, 2, pal());
     let start = Instant::now();
     let mut early = None;
     for i in 0..10_000 {

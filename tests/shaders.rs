@@ -1,12 +1,12 @@
 //! Every WGSL file in shaders/ compiles and validates on the test adapter (with the
 //! preludes the program prepends: common.wgsl to simulation shaders, query.wgsl to the ones
-//! that walk the neighbour cells, colormap.wgsl to the ones that colour discs, the digit
+//! that walk the neighbour cells, palette.wgsl to the ones that colour discs, the digit
 //! width to radix.wgsl), and every compute entry point builds a pipeline.
 mod common;
 
-use iisph::gpu::shader::{module, module_with_common, COLORMAP, QUERY};
+use iisph::gpu::shader::{module, module_with_common, PALETTE, QUERY};
 
-/// (file, source, needs the common prelude, needs the query prelude, needs the colour-map
+/// (file, source, needs the common prelude, needs the query prelude, needs the palette
 /// prelude)
 const SHADERS: &[(&str, &str, bool, bool, bool)] = &[
     ("iisph.wgsl", include_str!("../shaders/iisph.wgsl"), true, true, false),
@@ -21,7 +21,7 @@ const SHADERS: &[(&str, &str, bool, bool, bool)] = &[
 ];
 
 /// The preludes, which are compiled only as part of the files above.
-const PRELUDES: [&str; 3] = ["common.wgsl", "query.wgsl", "colormap.wgsl"];
+const PRELUDES: [&str; 3] = ["common.wgsl", "query.wgsl", "palette.wgsl"];
 
 #[test]
 fn every_shader_module_compiles_and_every_compute_entry_point_builds() {
@@ -34,9 +34,9 @@ fn every_shader_module_compiles_and_every_compute_entry_point_builds() {
     for name in &listed {
         assert!(SHADERS.iter().any(|(n, ..)| n == name), "shaders/{name} is not covered by this test");
     }
-    for (name, source, common, query, colormap) in SHADERS {
+    for (name, source, common, query, palette) in SHADERS {
         let scope = gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let source = if *colormap { format!("{COLORMAP}\n{source}") } else { source.to_string() };
+        let source = if *palette { format!("{PALETTE}\n{source}") } else { source.to_string() };
         let source = if *query { format!("{QUERY}\n{source}") } else { source };
         // radix.wgsl is given its digit width.
         let bits = iisph::sim::radix::digit_bits(gpu.device.adapter_info().backend);

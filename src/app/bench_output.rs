@@ -75,6 +75,7 @@ fn measure(gpu: &Gpu, cfg: &SimConfig, size: u32, repeats: u32) -> Result<Output
         build_gpu_state(gpu, cfg, size, ColorChoice::default(), false).map_err(AppError::Usage)?;
     // Off the lattice, as in a run (one substep: the draw does not depend on how far).
     sim.step(gpu, 1);
+    let palette = colors.palette();
     let (mut draw, mut readback, mut png) = (Vec::new(), Vec::new(), Vec::new());
     let mut png_bytes = 0;
     for round in 0..=repeats {
@@ -89,12 +90,13 @@ fn measure(gpu: &Gpu, cfg: &SimConfig, size: u32, repeats: u32) -> Result<Output
         let draw_ms = ms_since(start);
 
         let start = Instant::now();
-        let rgba = renderer.try_read_slot(gpu, 0, Some(submission)).map_err(AppError::Runtime)?;
+        let pixels = renderer.try_read_slot(gpu, 0, Some(submission)).map_err(AppError::Runtime)?;
         let readback_ms = ms_since(start);
 
         let start = Instant::now();
-        let file =
-            encode_png(&rgba, size, size).context("cannot encode the frame as PNG").map_err(AppError::Runtime)?;
+        let file = encode_png(&pixels, size, size, &palette)
+            .context("cannot encode the frame as PNG")
+            .map_err(AppError::Runtime)?;
         let png_ms = ms_since(start);
         if round > 0 {
             draw.push(draw_ms);

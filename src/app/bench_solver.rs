@@ -320,7 +320,7 @@ fn measure(
     for round in 0..plan.rounds {
         for turn in 0..3 {
             let mode = (round + turn) as usize % 3;
-            let writer = (mode == 2).then(|| FrameWriter::new(scratch, threads));
+            let writer = (mode == 2).then(|| FrameWriter::new(scratch, threads, colors.palette()));
             let draw = (mode > 0).then_some(draw);
             let t = loop_frames(gpu, &mut sim, cfg, draw, plan.frames, writer, &mut iterations, &mut gpu_ms)?;
             ms[mode].push(t);
@@ -421,7 +421,7 @@ fn loop_frames(
         } else if let (Some(w), Some(d)) = (&writer, draw) {
             // The frames after the first: one readback and one PNG per interval.
             let size = d.renderer.size();
-            w.submit(frame.index, size, size, frame.rgba).map_err(AppError::Runtime)?;
+            w.submit(frame.index, size, size, frame.pixels).map_err(AppError::Runtime)?;
         }
     }
     if let Some(w) = writer {

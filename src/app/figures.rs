@@ -326,7 +326,8 @@ fn simulate(
         let mut encoder = gpu.device.create_command_encoder(&Default::default());
         renderer.encode(&mut encoder, &bind, sim.count());
         gpu.queue.submit([encoder.finish()]);
-        let rgba = renderer.try_read_frame(gpu).context("reading a panel back")?;
+        let indices = renderer.try_read_frame(gpu).context("reading a panel back")?;
+        let rgba = ParticleRenderer::speed_palette().to_rgba(&indices);
         for w in wanted.iter().filter(|w| w.frame == k) {
             let t = k as f64 * cfg.frame_dt;
             shots.push(PanelShot { figure: w.figure, slot: w.slot, run, frame: k, t, rgba: rgba.clone() });

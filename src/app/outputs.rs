@@ -1,9 +1,9 @@
 //! `FrameOutputs`: everything `render` does with a frame besides drawing it, behind
 //! `encode` (in the frame's submission: the colour pass and, for VTK, the copy of the
-//! particle arrays), `submit` (with the read-back pixels: the colour range, read back
-//! when automatic, the overlay drawn into the bytes, then the sinks — PNG
-//! (`output::frames`, worker threads), VTK (`output::vtk`) and MP4 (`output::video`,
-//! piped to ffmpeg)) and `finish`. What `submit(k)` reads on the GPU was copied by
+//! particle arrays), `submit` (with the read-back palette indices: the colour range, read
+//! back when automatic, the overlay drawn into the indices, then the sinks — PNG
+//! (`output::frames`, indexed colour, worker threads), VTK (`output::vtk`) and MP4
+//! (`output::video`, the palette's colours piped to ffmpeg)) and `finish`. What `submit(k)` reads on the GPU was copied by
 //! `encode(k)` into buffers kept by frame parity, so frame k may be submitted after
 //! frame k + 1 was encoded and submitted.
 
@@ -18,6 +18,7 @@ use crate::output::FrameWriter;
 use crate::render::color::ColorRange;
 use crate::render::field::ColorField;
 use crate::render::overlay::{self, OverlayText};
+use crate::render::palette::Palette;
 use crate::sim::Simulation;
 
 /// Which outputs a run writes.
@@ -45,6 +46,8 @@ pub struct FrameOutputs {
     dir: PathBuf,
     choice: OutputChoice,
     size: u32,
+    /// What the frames' indices mean.
+    palette: Palette,
     png: Option<FrameWriter>,
     vtk: Option<(VtkSeries, ParticleSnapshot)>,
     video: Option<VideoWriter>,
@@ -53,13 +56,14 @@ pub struct FrameOutputs {
 }
 
 impl FrameOutputs {
-    /// Starts the sinks for frames of `size`² pixels and `particles` particles (the folder
-    /// exists; ffmpeg was checked before).
+    /// Starts the sinks for frames of `size`² pixels in `palette` and `particles` particles
+    /// (the folder exists; ffmpeg was checked before).
     pub fn new(
         gpu: &Gpu,
         dir: &Path,
         size: u32,
         particles: u32,
+        palette: Palette,
         choice: OutputChoice,
         threads: usize,
     ) -> anyhow::Result<FrameOutputs> {
@@ -70,7 +74,8 @@ impl FrameOutputs {
         Ok(FrameOutputs {
             dir: dir.to_path_buf(),
             size,
-            png: choice.png.then(|| FrameWriter::new(dir, threads)),
+            png: choice.png.then(|| FrameWriter::new(dir, threads, palette.clone())),
+            palette,
             vtk: choice.vtk.then(|| (VtkSeries::new(dir), ParticleSnapshot::new(gpu, particles))),
             video,
             choice,
@@ -99,7 +104,7 @@ impl FrameOutputs {
         }
     }
 
-    /// Hands frame `index` (time `t`, read-back `rgba`; `encode(index)` was in
+    /// Hands frame `index` (time `t`, read-back palette indices `pixels`; `encode(index)` was in
     /// `submission`, which the GPU readbacks wait for — not for a later frame's) to every
     /// sink. Returns the colour range the frame shows.
     pub fn submit(
@@ -108,7 +113,7 @@ impl FrameOutputs {
         colors: &ColorField,
         index: u32,
         t: f64,
-        mut rgba: Vec<u8>,
+        mut pixels: Vec<u8>,
         submission: Option<wgpu::SubmissionIndex>,
     ) -> anyhow::Result<[f32; 2]> {
         let choice = colors.choice();
@@ -117,17 +122,17 @@ impl FrameOutputs {
             ColorRange::Auto => colors.read_range(gpu, index, submission.clone())?,
         };
         if self.choice.overlay {
-            let text = OverlayText { t, quantity: choice.by.name(), map: choice.map, range };
-            overlay::draw(&mut rgba, self.size, &text);
+            let text = OverlayText { t, quantity: choice.by.name(), range };
+            overlay::draw(&mut pixels, self.size, &text);
         }
         if let Some((series, snapshot)) = &mut self.vtk {
             series.write(index, t, &snapshot.read(gpu, index, submission)?)?;
         }
         if let Some(video) = &mut self.video {
-            video.push(&rgba)?;
+            video.push(&self.palette.to_rgba(&pixels))?;
         }
         if let Some(png) = &self.png {
-            png.submit(index, self.size, self.size, rgba)?;
+            png.submit(index, self.size, self.size, pixels)?;
         }
         self.submitted.push(index);
         Ok(range)

@@ -20,8 +20,9 @@ use crate::sim::{FrameStats, Simulation};
 #[derive(Debug)]
 pub struct CompletedFrame {
     pub index: u32,
-    /// RGBA8, top row first, `size * size * 4` bytes (empty without a renderer).
-    pub rgba: Vec<u8>,
+    /// Palette indices (src/render/palette.rs), top row first, `size * size` bytes (empty
+    /// without a renderer).
+    pub pixels: Vec<u8>,
     /// `None` for frame 0 (no substeps).
     pub stats: Option<FrameStats>,
     /// The frame's own submission (complete): what its other readbacks wait for.
@@ -49,7 +50,7 @@ impl<'a> OverlappedFrames<'a> {
     }
 
     /// The loop without output: each frame's substeps (and the caller's `extra`), its
-    /// statistics and health check, one frame in flight; `CompletedFrame::rgba` is empty.
+    /// statistics and health check, one frame in flight; `CompletedFrame::pixels` is empty.
     pub fn compute_only(frames: FrameLoop) -> Self {
         OverlappedFrames { frames, output: None, in_flight: None }
     }
@@ -141,13 +142,13 @@ impl<'a> OverlappedFrames<'a> {
     }
 
     fn read_back(&self, gpu: &Gpu, f: InFlight, stats: Option<FrameStats>) -> Result<CompletedFrame, FrameError> {
-        let rgba = match self.output {
+        let pixels = match self.output {
             Some((renderer, _)) => {
                 renderer.try_read_slot(gpu, f.slot, Some(f.submission.clone())).map_err(|e| self.frames.gpu_error(e))?
             }
             None => Vec::new(),
         };
-        Ok(CompletedFrame { index: f.index, rgba, stats, submission: f.submission })
+        Ok(CompletedFrame { index: f.index, pixels, stats, submission: f.submission })
     }
 }
 

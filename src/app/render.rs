@@ -232,13 +232,14 @@ fn render_frames(
         say(opts, &format!("note: {note}"));
     }
     let threads = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1).clamp(1, 4);
-    let mut writer = match FrameOutputs::new(gpu, &dir, opts.size, cfg.count, opts.outputs.clone(), threads) {
-        Ok(w) => w,
-        Err(e) => {
-            remove_created(created);
-            return Err(AppError::Usage(format!("{e:#}")));
-        }
-    };
+    let mut writer =
+        match FrameOutputs::new(gpu, &dir, opts.size, cfg.count, colors.palette(), opts.outputs.clone(), threads) {
+            Ok(w) => w,
+            Err(e) => {
+                remove_created(created);
+                return Err(AppError::Usage(format!("{e:#}")));
+            }
+        };
     colors.prepare(gpu, &mut sim);
     let mut frames = OverlappedFrames::new(FrameLoop::new(gpu, cfg), &renderer, &binds);
     let bar = progress_bar(opts);
@@ -263,9 +264,9 @@ fn render_frames(
                 Err(FrameError::BlowUp(b)) => return Stop::BlowUp(b),
                 Err(FrameError::Gpu(e)) => return Stop::Failed(e),
             };
-            let CompletedFrame { index, rgba, stats, submission } = frame;
+            let CompletedFrame { index, pixels, stats, submission } = frame;
             let t = index as f64 * cfg.frame_dt;
-            let range = match writer.submit(gpu, &colors, index, t, rgba, Some(submission)) {
+            let range = match writer.submit(gpu, &colors, index, t, pixels, Some(submission)) {
                 Ok(range) => range,
                 Err(e) => return Stop::Failed(e),
             };

@@ -336,7 +336,7 @@ fn run_samples(
         gpu,
         RenderSettings { size, box_size: cfg.box_size as f32, disc_diameter: cfg.dx as f32, speed_range: [0.0, 1.0] },
     );
-    let writer = FrameWriter::new(dir, 2);
+    let writer = FrameWriter::new(dir, 2, ParticleRenderer::speed_palette());
     sample_into(gpu, cfg, frames, rows, |k, sim| {
         let (pos, vel) = sim.current_buffers();
         let bind = renderer.bind(gpu, pos, vel);

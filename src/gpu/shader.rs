@@ -1,7 +1,7 @@
 //! WGSL loading: every compute module is `shaders/common.wgsl` (parameters, kernel,
 //! periodic minimum image, cell keys and hash slots) followed by its own file, so the
 //! kernels and the parameter block exist once; the shaders that walk the neighbour
-//! cells also get `shaders/query.wgsl`, those that colour discs `shaders/colormap.wgsl`.
+//! cells also get `shaders/query.wgsl`, those that colour discs `shaders/palette.wgsl`.
 
 /// The shared prelude of every simulation shader.
 pub const COMMON: &str = include_str!("../../shaders/common.wgsl");
@@ -11,9 +11,9 @@ pub const COMMON: &str = include_str!("../../shaders/common.wgsl");
 /// neighbor_query.wgsl, color_field.wgsl).
 pub const QUERY: &str = include_str!("../../shaders/query.wgsl");
 
-/// The colour map lookup, prepended to the shaders that colour discs (render.wgsl,
-/// color_field.wgsl), which declare its `colormap` uniform.
-pub const COLORMAP: &str = include_str!("../../shaders/colormap.wgsl");
+/// The quantisation of a disc's value onto the frame palette, prepended to the shaders
+/// that colour discs (render.wgsl, color_field.wgsl).
+pub const PALETTE: &str = include_str!("../../shaders/palette.wgsl");
 
 /// The most loop iterations llvmpipe (lavapipe's compiler, Mesa 22.3 here) runs in one
 /// invocation: its shaders end every loop once the invocation has run this many

@@ -1,5 +1,6 @@
 //! PNG frames off the GPU thread: a bounded queue feeds worker threads that encode each
-//! frame (`image`, png only; identical input gives identical bytes), write it under a
+//! frame (palette indices, as an indexed-colour PNG with the run's palette,
+//! src/render/palette.rs; identical input gives identical bytes), write it under a
 //! temporary name in the same folder and rename it, so `frame_NNNNN.png` appears whole
 //! or not at all. The first failure (with its path and the OS error) is kept and handed
 //! back by the next `submit` and by `finish`.
@@ -12,15 +13,16 @@ use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 
 use anyhow::{anyhow, bail, Context};
-use image::codecs::png::{CompressionType, FilterType, PngEncoder};
-use image::{ExtendedColorType, ImageEncoder};
+
+use crate::render::palette::Palette;
 
 /// One frame waiting to be encoded.
 struct Job {
     index: u32,
     width: u32,
     height: u32,
-    rgba: Vec<u8>,
+    /// Palette indices, top row first.
+    pixels: Vec<u8>,
 }
 
 /// What the workers report back.
@@ -57,35 +59,37 @@ pub struct FrameWriter {
 }
 
 impl FrameWriter {
-    /// Starts `threads` workers (at least one) writing into `dir`, which must exist; a
-    /// missing or unwritable folder is reported by `submit`/`finish`.
-    pub fn new(dir: &Path, threads: usize) -> Self {
+    /// Starts `threads` workers (at least one) writing frames in `palette` into `dir`,
+    /// which must exist; a missing or unwritable folder is reported by `submit`/`finish`.
+    pub fn new(dir: &Path, threads: usize, palette: Palette) -> Self {
         let threads = threads.max(1);
         let (sender, receiver) = mpsc::sync_channel::<Job>(2 * threads);
         let receiver = Arc::new(Mutex::new(receiver));
         let shared = Arc::new(Shared::default());
+        let palette = Arc::new(palette);
         let workers = (0..threads)
             .map(|i| {
                 let (dir, receiver, shared) = (dir.to_path_buf(), Arc::clone(&receiver), Arc::clone(&shared));
+                let palette = Arc::clone(&palette);
                 std::thread::Builder::new()
                     .name(format!("png-{i}"))
-                    .spawn(move || work(&dir, &receiver, &shared))
+                    .spawn(move || work(&dir, &receiver, &shared, &palette))
                     .expect("cannot start a PNG worker thread")
             })
             .collect();
         FrameWriter { dir: dir.to_path_buf(), sender: Some(sender), workers, shared }
     }
 
-    /// Queues frame `index` (RGBA8, `width` × `height`, top row first); blocks while the
-    /// queue is full. Fails early with the first worker error if one occurred, or if
-    /// `rgba` does not hold `width * height * 4` bytes.
-    pub fn submit(&self, index: u32, width: u32, height: u32, rgba: Vec<u8>) -> anyhow::Result<()> {
+    /// Queues frame `index` (palette indices, `width` × `height`, top row first); blocks
+    /// while the queue is full. Fails early with the first worker error if one occurred,
+    /// or if `pixels` does not hold `width * height` bytes.
+    pub fn submit(&self, index: u32, width: u32, height: u32, pixels: Vec<u8>) -> anyhow::Result<()> {
         if let Some(e) = self.shared.first_error() {
             bail!("{e}");
         }
-        check_rgba(&rgba, width, height).map_err(|e| anyhow!("frame {index}: {e}"))?;
+        check_pixels(&pixels, width, height).map_err(|e| anyhow!("frame {index}: {e}"))?;
         let sender = self.sender.as_ref().expect("FrameWriter used after finish");
-        sender.send(Job { index, width, height, rgba }).map_err(|_| {
+        sender.send(Job { index, width, height, pixels }).map_err(|_| {
             self.shared
                 .first_error()
                 .map_or_else(|| anyhow!("the PNG workers for {} have stopped", self.dir.display()), |e| anyhow!("{e}"))
@@ -135,14 +139,14 @@ impl Drop for FrameWriter {
 }
 
 /// A worker: takes frames until the queue closes, writes each unless an error is known.
-fn work(dir: &Path, receiver: &Mutex<Receiver<Job>>, shared: &Shared) {
+fn work(dir: &Path, receiver: &Mutex<Receiver<Job>>, shared: &Shared, palette: &Palette) {
     loop {
         // The guard is a temporary: the lock is released as soon as a job arrives.
         let Ok(job) = lock(receiver).recv() else { return };
         if lock(&shared.error).is_some() {
             continue;
         }
-        match write_frame(dir, &job) {
+        match write_frame(dir, &job, palette) {
             Ok(()) => {
                 lock(&shared.indices).push(job.index);
             }
@@ -158,12 +162,12 @@ fn work(dir: &Path, receiver: &Mutex<Receiver<Job>>, shared: &Shared) {
 
 /// Encodes one frame, writes it to `.frame_NNNNN.png.tmp` and renames it into place; the
 /// temporary file is removed if either step fails.
-fn write_frame(dir: &Path, job: &Job) -> anyhow::Result<()> {
+fn write_frame(dir: &Path, job: &Job, palette: &Palette) -> anyhow::Result<()> {
     let path = FrameWriter::frame_path(dir, job.index);
     let name = path.file_name().expect("frame path has a file name").to_string_lossy();
     let tmp = dir.join(format!(".{name}.tmp"));
 
-    let png = encode_png(&job.rgba, job.width, job.height)
+    let png = encode_png(&job.pixels, job.width, job.height, palette)
         .with_context(|| format!("cannot encode frame {} as PNG", path.display()))?;
 
     let written = fs::write(&tmp, &png)
@@ -177,27 +181,30 @@ fn write_frame(dir: &Path, job: &Job) -> anyhow::Result<()> {
     written
 }
 
-/// A frame's PNG file in memory (RGBA8, `width` × `height`, top row first), as the workers
-/// write it: fdeflate's fast compression with the adaptive filter (the smallest files of
-/// png's filters, ≈ 1.5–2 times the encoding time of `Up` alone). A buffer that is not
-/// `width * height * 4` bytes is an error.
-pub fn encode_png(rgba: &[u8], width: u32, height: u32) -> anyhow::Result<Vec<u8>> {
-    check_rgba(rgba, width, height)?;
-    let mut png = Vec::with_capacity(rgba.len() / 8);
-    PngEncoder::new_with_quality(&mut png, CompressionType::Fast, FilterType::Adaptive).write_image(
-        rgba,
-        width,
-        height,
-        ExtendedColorType::Rgba8,
-    )?;
+/// A frame's PNG file in memory (palette indices, `width` × `height`, top row first), as
+/// the workers write it: an indexed-colour PNG with `palette` as its PLTE, fdeflate's fast
+/// compression with the adaptive filter. A buffer that is not `width * height` bytes is
+/// an error.
+pub fn encode_png(pixels: &[u8], width: u32, height: u32, palette: &Palette) -> anyhow::Result<Vec<u8>> {
+    check_pixels(pixels, width, height)?;
+    let mut png = Vec::with_capacity(pixels.len() / 4);
+    let mut encoder = png::Encoder::new(&mut png, width, height);
+    encoder.set_color(png::ColorType::Indexed);
+    encoder.set_depth(png::BitDepth::Eight);
+    encoder.set_palette(palette.plte());
+    encoder.set_compression(png::Compression::Fast);
+    encoder.set_filter(png::Filter::Adaptive);
+    let mut writer = encoder.write_header()?;
+    writer.write_image_data(pixels)?;
+    writer.finish()?;
     Ok(png)
 }
 
-/// An error unless `rgba` holds `width * height * 4` bytes of a non-empty image.
-fn check_rgba(rgba: &[u8], width: u32, height: u32) -> anyhow::Result<()> {
-    let expected = u64::from(width) * u64::from(height) * 4;
-    if width == 0 || height == 0 || rgba.len() as u64 != expected {
-        bail!("{} bytes of RGBA8 do not make a {width}×{height} image ({expected} bytes)", rgba.len());
+/// An error unless `pixels` holds `width * height` bytes of a non-empty image.
+fn check_pixels(pixels: &[u8], width: u32, height: u32) -> anyhow::Result<()> {
+    let expected = u64::from(width) * u64::from(height);
+    if width == 0 || height == 0 || pixels.len() as u64 != expected {
+        bail!("{} palette indices do not make a {width}×{height} image ({expected} pixels)", pixels.len());
     }
     Ok(())
 }
@@ -221,18 +228,20 @@ mod tests {
     use super::*;
 
     #[test]
-    fn encode_png_decodes_to_the_same_pixels() {
+    fn encode_png_decodes_to_the_palette_colours() {
         let (w, h) = (5u32, 3u32);
-        let rgba: Vec<u8> = (0..w * h * 4).map(|k| (k * 37 % 251) as u8).collect();
-        let png = encode_png(&rgba, w, h).unwrap();
+        let pixels: Vec<u8> = (0..w * h).map(|k| (k * 37 % 251) as u8).collect();
+        let palette = Palette::new(crate::render::color::Colormap::Turbo);
+        let png = encode_png(&pixels, w, h, &palette).unwrap();
         assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
         let back = image::load_from_memory_with_format(&png, image::ImageFormat::Png).unwrap().into_rgba8();
         assert_eq!(back.dimensions(), (w, h));
-        assert_eq!(back.into_raw(), rgba);
+        assert_eq!(back.into_raw(), palette.to_rgba(&pixels));
     }
 
     #[test]
     fn encode_png_refuses_a_buffer_of_the_wrong_size() {
-        assert!(encode_png(&[0; 15], 2, 2).is_err());
+        let palette = Palette::new(crate::render::color::Colormap::Viridis);
+        assert!(encode_png(&[0; 5], 2, 2, &palette).is_err());
     }
 }

@@ -45,8 +45,8 @@ impl ColorBy {
     }
 }
 
-/// A perceptual colour map (tables in `colormap.rs`, handed to `shaders/render.wgsl` in
-/// its uniform block).
+/// A perceptual colour map (tables in `colormap.rs`; frames show it in the palette's
+/// steps, `palette.rs`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Colormap {

@@ -1,8 +1,7 @@
 //! The colour maps of the particle renderer (viridis, turbo): 52 sRGB samples each
 //! (matplotlib's `_viridis_data` and `_turbo_data`, every 5th of 256 entries), the one
-//! copy of them — `uniform_bytes` is what the GPU's `colormap` uniform holds
-//! (shaders/colormap.wgsl) — and the shader's linear interpolation on the CPU, so colour
-//! bars and legends drawn on the CPU match the discs drawn on the GPU.
+//! copy of them, and their linear interpolation: the frame palette's map steps
+//! (src/render/palette.rs) and the figures' colour bars are sampled from it.
 
 use crate::render::color::Colormap;
 
@@ -133,18 +132,8 @@ pub fn table(map: Colormap) -> &'static [[f32; 3]] {
     }
 }
 
-/// Samples in `shaders/colormap.wgsl`'s `Colormap.table`.
-pub const GPU_SAMPLES: usize = 52;
-
-/// The contents of the GPU's `Colormap` uniform for `map`: its samples as vec4s (a = 1).
-pub fn uniform_bytes(map: Colormap) -> Vec<u8> {
-    let table = table(map);
-    assert_eq!(table.len(), GPU_SAMPLES, "colormap.wgsl holds {GPU_SAMPLES} samples");
-    table.iter().flat_map(|&[r, g, b]| [r, g, b, 1.0f32]).flat_map(f32::to_le_bytes).collect()
-}
-
-/// `map` at t (clamped to [0, 1], NaN as 0) in sRGB components, interpolated as
-/// `colormap_srgb` in `shaders/colormap.wgsl` does.
+/// `map` at t (clamped to [0, 1], NaN as 0) in sRGB components, interpolated linearly
+/// between the samples.
 pub fn srgb(map: Colormap, t: f32) -> [f32; 3] {
     let table = table(map);
     let last = table.len() - 1;
@@ -155,20 +144,17 @@ pub fn srgb(map: Colormap, t: f32) -> [f32; 3] {
     [0, 1, 2].map(|c| a[c] + (b[c] - a[c]) * f)
 }
 
-/// `srgb` as 8-bit sRGB, rounded: the bytes of the GPU's discs (within one level where the
-/// shader's `mix` rounds the interpolation differently).
+/// `srgb` as 8-bit sRGB, rounded (the frame palette's entries).
 pub fn rgb8(map: Colormap, t: f32) -> [u8; 3] {
     srgb(map, t).map(|c| (c * 255.0).round().clamp(0.0, 255.0) as u8)
 }
 
-/// viridis at t (clamped to [0, 1]) in sRGB components, interpolated as `colormap_srgb` in
-/// `shaders/colormap.wgsl` does.
+/// viridis at t (clamped to [0, 1]) in sRGB components (`srgb`).
 pub fn viridis_srgb(t: f32) -> [f32; 3] {
     srgb(Colormap::Viridis, t)
 }
 
-/// `viridis_srgb` as 8-bit sRGB, rounded: what the renderer stores for a disc of speed
-/// `lo + t (hi − lo)` (within one level where the shader's `mix` rounds differently).
+/// `viridis_srgb` as 8-bit sRGB, rounded (`rgb8`).
 pub fn viridis_rgb8(t: f32) -> [u8; 3] {
     viridis_srgb(t).map(|c| (c * 255.0).round().clamp(0.0, 255.0) as u8)
 }
@@ -178,15 +164,9 @@ mod tests {
     use super::*;
 
     #[test]
-    fn tables_fit_the_shaders_uniform_block() {
-        let src = include_str!("../../shaders/colormap.wgsl");
+    fn tables_have_their_samples() {
         for (map, last) in [(Colormap::Viridis, VIRIDIS_LAST), (Colormap::Turbo, TURBO_LAST)] {
             assert_eq!(table(map).len(), last + 1);
-            assert!(src.contains(&format!("const TABLE_LAST: u32 = {last}u;")), "TABLE_LAST in colormap.wgsl");
-            assert!(src.contains(&format!("table: array<vec4<f32>, {GPU_SAMPLES}>,")), "table in colormap.wgsl");
-            let bytes = uniform_bytes(map);
-            assert_eq!(bytes.len(), 16 * GPU_SAMPLES);
-            assert_eq!(f32::from_le_bytes(bytes[16..20].try_into().unwrap()), table(map)[1][0]);
         }
     }
 

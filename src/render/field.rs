@@ -1,8 +1,8 @@
 //! `ColorField`: the compute passes (`shaders/color_field.wgsl`) that turn a frame's
 //! particle state into the scalar the discs are coloured by — speed, pressure, summation
 //! density or SPH vorticity — its range (fixed, or each frame's min/max) and each disc's
-//! colour through the colour map, on the GPU in the frame's own submission; the renderer
-//! reads the colours (`bind_field`). The
+//! palette index (the colour map's step, src/render/palette.rs), on the GPU in the frame's own submission; the renderer
+//! reads the indices (`bind_field`). The
 //! range is copied out for the host (overlay, run.json) into one of two staging buffers
 //! by frame parity, so frame k's range can still be read after frame k + 1 was
 //! submitted; the density of the drawn positions stays available (VTK output).
@@ -14,7 +14,7 @@ use crate::gpu::shader;
 use crate::gpu::util::{bind_group, compute_pipeline, storage, try_map_and_read_after};
 use crate::gpu::Gpu;
 use crate::render::color::{ColorBy, ColorChoice, ColorRange};
-use crate::render::colormap;
+use crate::render::palette::Palette;
 use crate::sim::{workgroups, Simulation};
 
 const SHADER: &str = include_str!("../../shaders/color_field.wgsl");
@@ -57,8 +57,7 @@ pub struct ColorField {
     pub field: wgpu::Buffer,
     /// [lo, hi], mapped onto the colour map.
     pub range: wgpu::Buffer,
-    /// The sRGB-encoded RGBA8 per slot (`u32`, pack4x8unorm): what the renderer draws each
-    /// disc in.
+    /// The palette index per slot (`u32`): what the renderer draws each disc in.
     pub colors: wgpu::Buffer,
     /// By frame parity.
     staging: [wgpu::Buffer; 2],
@@ -71,7 +70,7 @@ impl ColorField {
         let device = &gpu.device;
         let n = sim.count();
         let module =
-            shader::module_with_query(device, "color_field.wgsl", &format!("{}\n{SHADER}", shader::COLORMAP), n);
+            shader::module_with_query(device, "color_field.wgsl", &format!("{}\n{SHADER}", shader::PALETTE), n);
         let density = compute_pipeline(device, &module, "color_density");
         let rho = storage(device, "color rho", 4 * n as u64);
         let field = storage(device, "color field", 4 * n as u64);
@@ -94,11 +93,6 @@ impl ColorField {
         let fp = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("color field params"),
             contents: bytemuck::bytes_of(&fp),
-            usage: wgpu::BufferUsages::UNIFORM,
-        });
-        let table = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("colour map"),
-            contents: &colormap::uniform_bytes(choice.map),
             usage: wgpu::BufferUsages::UNIFORM,
         });
         let params = sim.params_buffer();
@@ -125,17 +119,13 @@ impl ColorField {
                 let rgba = compute_pipeline(device, &module, "color_rgba");
                 let bind_scalar = per_set(&scalar, "color scalar", &[]);
                 let bind_reduce = bind_group(device, &reduce, "color range", &[(0, params), (6, &field), (7, &range)]);
-                let bind_rgba = bind_group(
-                    device,
-                    &rgba,
-                    "disc colours",
-                    &[(0, params), (6, &field), (7, &range), (9, &table), (10, &colors)],
-                );
+                let bind_rgba =
+                    bind_group(device, &rgba, "disc colours", &[(0, params), (6, &field), (7, &range), (10, &colors)]);
                 Passes::Auto { scalar: (scalar, bind_scalar), reduce: (reduce, bind_reduce), rgba: (rgba, bind_rgba) }
             }
             ColorRange::Fixed(..) => {
                 let fixed = compute_pipeline(device, &module, "color_fixed");
-                let bind_fixed = per_set(&fixed, "color fixed", &[(9, &table), (10, &colors)]);
+                let bind_fixed = per_set(&fixed, "color fixed", &[(10, &colors)]);
                 Passes::Fixed { fixed: (fixed, bind_fixed) }
             }
         };
@@ -155,6 +145,11 @@ impl ColorField {
 
     pub fn choice(&self) -> ColorChoice {
         self.choice
+    }
+
+    /// The palette the frames' indices refer to (the choice's colour map).
+    pub fn palette(&self) -> Palette {
+        Palette::new(self.choice.map)
     }
 
     /// Records the passes over particle set `set` (the simulation's current one) and the

@@ -9,6 +9,7 @@ pub mod color;
 pub mod colormap;
 pub mod field;
 pub mod overlay;
+pub mod palette;
 pub mod particles;
 pub mod target;
 

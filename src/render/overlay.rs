@@ -1,13 +1,13 @@
-//! The frame overlay, drawn on the CPU into the read-back RGBA bytes: the simulated time
-//! (top left) and a colour bar with its quantity and range (bottom left), on dark
-//! translucent panels, in the embedded DejaVu Sans subset (`plot::backend::font`). Sizes
-//! scale with the frame; `Layout` says where everything is (tests find the bar there).
+//! The frame overlay, drawn on the CPU into the read-back palette indices
+//! (src/render/palette.rs): the simulated time (top left) and a colour bar with its
+//! quantity and range (bottom left), on opaque dark panels, in the embedded DejaVu Sans
+//! subset (`plot::backend::font`), antialiased in the palette's text steps. Sizes scale
+//! with the frame; `Layout` says where everything is (tests find the bar there).
 
 use ab_glyph::{point, Font, PxScale, ScaleFont};
 
 use crate::plot::backend::font;
-use crate::render::color::Colormap;
-use crate::render::colormap;
+use crate::render::palette::{self, PANEL};
 
 /// An axis-aligned pixel rectangle, [x, x + w) × [y, y + h), y down from the top row.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -62,7 +62,6 @@ pub struct OverlayText {
     pub t: f64,
     /// The quantity's name ("speed", "pressure", …).
     pub quantity: &'static str,
-    pub map: Colormap,
     /// The values at the bar's ends.
     pub range: [f32; 2],
 }
@@ -101,23 +100,20 @@ fn format_ascii(v: f32) -> String {
     }
 }
 
-const PANEL_ALPHA: f32 = 0.6;
-const TEXT: [u8; 3] = [235, 235, 235];
-
-/// Draws the overlay into `rgba` (`size`² pixels, RGBA8, top row first).
-pub fn draw(rgba: &mut [u8], size: u32, text: &OverlayText) {
-    assert_eq!(rgba.len(), 4 * (size as usize) * (size as usize), "overlay: {size}² RGBA expected");
+/// Draws the overlay into `pixels` (`size`² palette indices, top row first).
+pub fn draw(pixels: &mut [u8], size: u32, text: &OverlayText) {
+    assert_eq!(pixels.len(), (size as usize) * (size as usize), "overlay: {size}² palette indices expected");
     let l = Layout::new(size);
-    let mut canvas = Canvas { rgba, size };
-    canvas.darken(l.time_panel);
+    let mut canvas = Canvas { pixels, size };
+    canvas.panel(l.time_panel);
     let pad = l.bar.x - l.bar_panel.x;
     canvas.text(l.time_panel.x + pad, l.time_panel.y + pad, &format!("t = {:.3}", text.t), l.font_px);
-    canvas.darken(l.bar_panel);
+    canvas.panel(l.bar_panel);
     canvas.text(l.bar.x, l.bar_panel.y + pad, text.quantity, l.font_px);
     for dx in 0..l.bar.w {
-        let c = colormap::rgb8(text.map, (dx as f32 + 0.5) / l.bar.w as f32);
+        let c = palette::map_index((dx as f32 + 0.5) / l.bar.w as f32);
         for y in l.bar.y..l.bar.y + l.bar.h {
-            canvas.put(l.bar.x + dx, y, c, 1.0);
+            canvas.put(l.bar.x + dx, y, c);
         }
     }
     let below = l.bar.y + l.bar.h + pad;
@@ -144,28 +140,34 @@ pub fn text_width(text: &str, px: f32) -> f32 {
 }
 
 struct Canvas<'a> {
-    rgba: &'a mut [u8],
+    pixels: &'a mut [u8],
     size: u32,
 }
 
 impl Canvas<'_> {
-    /// Blends `c` over the pixel with opacity `a` (clipped to the frame).
-    fn put(&mut self, x: u32, y: u32, c: [u8; 3], a: f32) {
-        if x >= self.size || y >= self.size {
-            return;
+    /// Sets the pixel to palette index `c` (clipped to the frame).
+    fn put(&mut self, x: u32, y: u32, c: u8) {
+        if x < self.size && y < self.size {
+            self.pixels[y as usize * self.size as usize + x as usize] = c;
         }
-        let i = 4 * (y as usize * self.size as usize + x as usize);
-        for (dst, &src) in self.rgba[i..i + 3].iter_mut().zip(&c) {
-            let old = *dst as f32;
-            *dst = (old + (src as f32 - old) * a.clamp(0.0, 1.0)).round() as u8;
-        }
-        self.rgba[i + 3] = 255;
     }
 
-    fn darken(&mut self, r: Rect) {
+    /// Text of coverage `cov` at the pixel: the palette's text step over the panel, where
+    /// no stronger step of another glyph is there already.
+    fn put_text(&mut self, x: u32, y: u32, cov: f32) {
+        if x < self.size && y < self.size {
+            let p = &mut self.pixels[y as usize * self.size as usize + x as usize];
+            let c = palette::text_index(cov);
+            if *p < PANEL || *p < c {
+                *p = c;
+            }
+        }
+    }
+
+    fn panel(&mut self, r: Rect) {
         for y in r.y..r.y + r.h {
             for x in r.x..r.x + r.w {
-                self.put(x, y, [0, 0, 0], PANEL_ALPHA);
+                self.put(x, y, PANEL);
             }
         }
     }
@@ -190,7 +192,7 @@ impl Canvas<'_> {
             outline.draw(|x, y, cov| pixels.push((b.min.x as i64 + x as i64, b.min.y as i64 + y as i64, cov)));
             for (x, y, cov) in pixels {
                 if x >= 0 && y >= 0 && cov > 0.0 {
-                    self.put(x as u32, y as u32, TEXT, cov);
+                    self.put_text(x as u32, y as u32, cov);
                 }
             }
         }
@@ -237,26 +239,22 @@ mod tests {
             assert!(l.time_panel.y + l.time_panel.h < l.bar_panel.y, "{size}: panels overlap");
         }
         let size = 200;
-        let mut rgba = vec![20u8; 4 * size * size];
-        let text = OverlayText { t: 1.5, quantity: "pressure", map: Colormap::Turbo, range: [-0.5, 0.5] };
-        draw(&mut rgba, size as u32, &text);
+        let mut pixels = vec![20u8; size * size];
+        let text = OverlayText { t: 1.5, quantity: "pressure", range: [-0.5, 0.5] };
+        draw(&mut pixels, size as u32, &text);
         let l = Layout::new(size as u32);
-        let px = |x: u32, y: u32| {
-            let i = 4 * (y as usize * size + x as usize);
-            [rgba[i], rgba[i + 1], rgba[i + 2]]
-        };
+        let px = |x: u32, y: u32| pixels[y as usize * size + x as usize];
         for dx in [0, l.bar.w / 2, l.bar.w - 1] {
-            let want = colormap::rgb8(Colormap::Turbo, (dx as f32 + 0.5) / l.bar.w as f32);
+            let want = palette::map_index((dx as f32 + 0.5) / l.bar.w as f32);
             assert_eq!(px(l.bar.x + dx, l.bar.y + l.bar.h / 2), want);
         }
-        // Text is light on the darkened panel; outside the panels nothing changed.
+        // Light text on the panel; outside the panels nothing changed.
         let panel = l.time_panel;
-        let bright = (panel.y..panel.y + panel.h)
-            .flat_map(|y| (panel.x..panel.x + panel.w).map(move |x| (x, y)))
-            .filter(|&(x, y)| px(x, y)[0] > 128)
-            .count();
+        let cells = (panel.y..panel.y + panel.h).flat_map(|y| (panel.x..panel.x + panel.w).map(move |x| (x, y)));
+        let bright = cells.clone().filter(|&(x, y)| px(x, y) >= palette::text_index(0.5)).count();
         assert!(bright > 10, "the time label is drawn ({bright} light pixels)");
-        assert_eq!(px(size as u32 - 1, 0), [20, 20, 20]);
-        assert_eq!(px(size as u32 / 2, size as u32 / 2), [20, 20, 20]);
+        assert!(cells.clone().all(|(x, y)| px(x, y) >= PANEL), "the panel is opaque");
+        assert_eq!(px(size as u32 - 1, 0), 20);
+        assert_eq!(px(size as u32 / 2, size as u32 / 2), 20);
     }
 }

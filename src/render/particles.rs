@@ -1,8 +1,9 @@
 //! The particle pipeline: reads the simulation's `pos`/`vel` storage buffers directly in
 //! the vertex shader (`shaders/render.wgsl`), draws one triangle per particle as a
-//! hard-edged disc over a dark background, coloured by speed (viridis on a fixed scale,
-//! `bind`) or in per-particle colours held in a GPU buffer (`bind_field`, fed by
-//! `field::ColorField`: any quantity, viridis or turbo).
+//! hard-edged disc over a dark background, as palette indices (src/render/palette.rs): of
+//! the speed on a fixed scale (`bind`; the palette of viridis) or per-particle indices held
+//! in a GPU buffer (`bind_field`, fed by `field::ColorField`: any quantity, viridis or
+//! turbo).
 //! No blending and no multisampling, so identical input gives identical pixels.
 
 use bytemuck::{Pod, Zeroable};
@@ -10,10 +11,10 @@ use wgpu::util::DeviceExt;
 
 use crate::gpu::{shader, Gpu};
 use crate::render::color::Colormap;
-use crate::render::colormap;
+use crate::render::palette::{self, Palette};
 use crate::render::target::{self, RenderTarget};
 
-/// The background in sRGB (what the stored bytes encode: ≈ 13, 13, 18).
+/// The background in sRGB (palette index 0: ≈ 13, 13, 18).
 pub const BACKGROUND_SRGB: [f64; 3] = [0.05, 0.05, 0.07];
 
 /// Smallest disc diameter drawn, in pixels: a disc at least this wide covers at least one
@@ -97,8 +98,6 @@ pub struct ParticleRenderer {
     layout: wgpu::BindGroupLayout,
     params: Params,
     uniform: wgpu::Buffer,
-    /// viridis, the colour map of speed-coloured discs (`bind`).
-    viridis: wgpu::Buffer,
     /// Bound as `colors` where the speed is drawn (the shader does not read it).
     unused: wgpu::Buffer,
     target: RenderTarget,
@@ -124,7 +123,6 @@ impl ParticleRenderer {
             _pad: [0; 2],
         };
         let params_buffer = uniform_buffer(device, bytemuck::bytes_of(&params));
-        let viridis = uniform_buffer(device, &colormap::uniform_bytes(Colormap::Viridis));
         let unused = crate::gpu::util::storage(device, "render unused", 16);
 
         let uniform = |binding, bytes: usize| wgpu::BindGroupLayoutEntry {
@@ -149,20 +147,14 @@ impl ParticleRenderer {
         };
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("render particles"),
-            entries: &[
-                uniform(0, std::mem::size_of::<Params>()),
-                storage(1),
-                storage(2),
-                storage(3),
-                uniform(4, colormap::uniform_bytes(Colormap::Viridis).len()),
-            ],
+            entries: &[uniform(0, std::mem::size_of::<Params>()), storage(1), storage(2), storage(3)],
         });
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("render particles"),
             bind_group_layouts: &[Some(&layout)],
             immediate_size: 0,
         });
-        let module = shader::module(device, "render.wgsl", &format!("{}\n{SHADER}", shader::COLORMAP));
+        let module = shader::module(device, "render.wgsl", &format!("{}\n{SHADER}", shader::PALETTE));
         let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some("render particles"),
             layout: Some(&pipeline_layout),
@@ -193,10 +185,14 @@ impl ParticleRenderer {
             cache: None,
         });
 
-        // The target holds sRGB-encoded values as they are.
-        let [r, g, b] = BACKGROUND_SRGB;
-        let clear = wgpu::Color { r, g, b, a: 1.0 };
-        ParticleRenderer { pipeline, layout, params, uniform: params_buffer, viridis, unused, target, clear }
+        // The target holds palette indices k as k / 255.
+        let clear = wgpu::Color { r: f64::from(palette::BACKGROUND) / 255.0, g: 0.0, b: 0.0, a: 1.0 };
+        ParticleRenderer { pipeline, layout, params, uniform: params_buffer, unused, target, clear }
+    }
+
+    /// The palette of the frames `bind` draws (speed through viridis).
+    pub fn speed_palette() -> Palette {
+        Palette::new(Colormap::Viridis)
     }
 
     /// A bind group for one (pos, vel) buffer pair (`array<vec2<f32>>` each, at least as
@@ -205,7 +201,7 @@ impl ParticleRenderer {
         self.bind_all(gpu, &self.uniform, [pos, vel, &self.unused])
     }
 
-    /// A bind group that draws particle i in `colors[i]` (`array<u32>`, sRGB-encoded RGBA8,
+    /// A bind group that draws particle i in `colors[i]` (`array<u32>`, palette indices
     /// written on the GPU by `field::ColorField`); `settings.speed_range` is not used.
     pub fn bind_field(
         &self,
@@ -224,7 +220,6 @@ impl ParticleRenderer {
         for (k, b) in storage.into_iter().enumerate() {
             entries.push(wgpu::BindGroupEntry { binding: k as u32 + 1, resource: b.as_entire_binding() });
         }
-        entries.push(wgpu::BindGroupEntry { binding: 4, resource: self.viridis.as_entire_binding() });
         gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("render particles"),
             layout: &self.layout,
@@ -265,7 +260,8 @@ impl ParticleRenderer {
     }
 
     /// After the encoder was submitted: waits, maps the staging buffer, strips the row
-    /// padding and returns tightly packed RGBA8 (`size * size * 4` bytes, top row first).
+    /// padding and returns the tightly packed palette indices (`size * size` bytes, top row
+    /// first; `palette::Palette::to_rgba` gives the colours).
     pub fn read_frame(&self, gpu: &Gpu) -> Vec<u8> {
         self.target.read(&gpu.device)
     }

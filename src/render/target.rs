@@ -1,6 +1,6 @@
-//! The render target: an `Rgba8Unorm` texture holding sRGB-encoded colours (the shaders
-//! write the colour map's sRGB values as they are; an `Rgba8UnormSrgb` target would
-//! convert every pixel from linear light, which lavapipe does in the fragment stage), with
+//! The render target: an `R8Unorm` texture holding palette indices (src/render/palette.rs;
+//! index k stored as k / 255: a quarter of the bytes of RGBA8 to clear, write, copy, read
+//! back and encode — on lavapipe the draw itself took 40 % less), with
 //! a margin of pixels around the frame that is drawn into but never read (so that no disc's
 //! triangle reaches outside the clip volume: lavapipe sends a draw with clipped vertices
 //! down a much slower path), two staging buffers whose rows are padded to
@@ -9,10 +9,10 @@
 //! its margin) into them, and the readback that strips the padding (top row first).
 //! Everything is allocated once.
 
-/// The texture format frames are rendered in (bytes are the sRGB-encoded colours).
-pub const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+/// The texture format frames are rendered in (bytes are palette indices).
+pub const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R8Unorm;
 
-const BYTES_PER_PIXEL: u32 = 4;
+const BYTES_PER_PIXEL: u32 = 1;
 
 /// Staging buffers of a target: frame k is copied into slot k mod 2.
 pub const STAGING_SLOTS: usize = 2;
@@ -108,7 +108,7 @@ impl RenderTarget {
     }
 
     /// After the copy into slot 0 was submitted: waits for it, maps the staging buffer and
-    /// returns the pixels tightly packed (`size * size * 4` bytes, top row first). Panics
+    /// returns the pixels tightly packed (`size * size` palette indices, top row first). Panics
     /// if the device was lost.
     pub fn read(&self, device: &wgpu::Device) -> Vec<u8> {
         self.try_read(device).unwrap_or_else(|e| panic!("render readback: {e:#}"))
@@ -142,7 +142,7 @@ impl RenderTarget {
     }
 }
 
-/// `size * 4` rounded up to `COPY_BYTES_PER_ROW_ALIGNMENT` (256).
+/// A row's bytes (`size`: one per pixel) rounded up to `COPY_BYTES_PER_ROW_ALIGNMENT` (256).
 pub fn padded_bytes_per_row(size: u32) -> u32 {
     (size * BYTES_PER_PIXEL).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
 }
