@@ -5,8 +5,8 @@
 const MAP_LEVELS: u32 = 238u;
 
 // The palette index of a disc whose value is `value` on the range [lo, hi] (clamped; an
-// empty range or a NaN gives the map's low end): the nearest of the map's steps, as
-// `palette::map_index` computes it on the CPU.
+// empty range or a non-finite value gives the map's low end): the nearest of the map's
+// steps, as `palette::map_index` computes it on the CPU.
 fn map_index(value: f32, lo: f32, hi: f32) -> u32 {
     let span = hi - lo;
     let t = select(0.0, (value - lo) / span, span != 0.0);

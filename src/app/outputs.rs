@@ -3,9 +3,9 @@
 //! particle arrays), `submit` (with the read-back palette indices: the colour range, read
 //! back when automatic, the overlay drawn into the indices, then the sinks — PNG
 //! (`output::frames`, indexed colour, worker threads), VTK (`output::vtk`) and MP4
-//! (`output::video`, the palette's colours piped to ffmpeg)) and `finish`. What `submit(k)` reads on the GPU was copied by
-//! `encode(k)` into buffers kept by frame parity, so frame k may be submitted after
-//! frame k + 1 was encoded and submitted.
+//! (`output::video`, the palette's colours piped to ffmpeg)) and `finish`. What
+//! `submit(k)` reads on the GPU was copied by `encode(k)` into buffers kept by frame
+//! parity, so frame k may be submitted after frame k + 1 was encoded and submitted.
 
 use std::path::{Path, PathBuf};
 
@@ -104,9 +104,9 @@ impl FrameOutputs {
         }
     }
 
-    /// Hands frame `index` (time `t`, read-back palette indices `pixels`; `encode(index)` was in
-    /// `submission`, which the GPU readbacks wait for — not for a later frame's) to every
-    /// sink. Returns the colour range the frame shows.
+    /// Hands frame `index` (time `t`, read-back palette indices `pixels`; `encode(index)`
+    /// was in `submission`, which the GPU readbacks wait for — not for a later frame's) to
+    /// every sink. Returns the colour range the frame shows.
     pub fn submit(
         &mut self,
         gpu: &Gpu,

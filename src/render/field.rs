@@ -1,11 +1,11 @@
 //! `ColorField`: the compute passes (`shaders/color_field.wgsl`) that turn a frame's
 //! particle state into the scalar the discs are coloured by — speed, pressure, summation
 //! density or SPH vorticity — its range (fixed, or each frame's min/max) and each disc's
-//! palette index (the colour map's step, src/render/palette.rs), on the GPU in the frame's own submission; the renderer
-//! reads the indices (`bind_field`). The
-//! range is copied out for the host (overlay, run.json) into one of two staging buffers
-//! by frame parity, so frame k's range can still be read after frame k + 1 was
-//! submitted; the density of the drawn positions stays available (VTK output).
+//! palette index (the colour map's step, src/render/palette.rs), on the GPU in the frame's
+//! own submission; the renderer reads the indices (`bind_field`). The range is copied out
+//! for the host (overlay, run.json) into one of two staging buffers by frame parity, so
+//! frame k's range can still be read after frame k + 1 was submitted; the density of the
+//! drawn positions stays available (VTK output).
 
 use bytemuck::{Pod, Zeroable};
 use wgpu::util::DeviceExt;

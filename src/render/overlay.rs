@@ -153,11 +153,12 @@ impl Canvas<'_> {
     }
 
     /// Text of coverage `cov` at the pixel: the palette's text step over the panel, where
-    /// no stronger step of another glyph is there already.
+    /// no stronger step of another glyph is there already (a coverage that rounds to no
+    /// step leaves the pixel as it is).
     fn put_text(&mut self, x: u32, y: u32, cov: f32) {
-        if x < self.size && y < self.size {
+        let c = palette::text_index(cov);
+        if x < self.size && y < self.size && c > PANEL {
             let p = &mut self.pixels[y as usize * self.size as usize + x as usize];
-            let c = palette::text_index(cov);
             if *p < PANEL || *p < c {
                 *p = c;
             }

@@ -101,6 +101,16 @@ mod tests {
         assert_eq!(map_index(-3.0), 1);
         assert_eq!(map_index(f32::NAN), 1);
         assert_eq!(map_index(7.0), map_index(1.0));
+        // The nearest step is within two levels of the continuous map in viridis.
+        let worst = (0..=10_000)
+            .map(|k| k as f32 / 10_000.0)
+            .map(|t| {
+                let (a, b) = (p.rgb(map_index(t)), colormap::rgb8(Colormap::Viridis, t));
+                (0..3).map(|c| a[c].abs_diff(b[c])).max().unwrap()
+            })
+            .max()
+            .unwrap();
+        assert!(worst <= 2, "a step is {worst} levels from the map");
         // One step is at most a couple of levels of any channel.
         for k in 1..MAP_LEVELS as u8 {
             let (a, b) = (p.rgb(k), p.rgb(k + 1));
