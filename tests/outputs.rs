@@ -137,6 +137,7 @@ fn colour_maps_and_ranges_reach_the_frames_and_run_json() {
     let size = 128u32;
     let j = render(&dir, size, &["--frames", "1", "--colormap", "turbo", "--no-overlay"]);
     assert_eq!(j["render"]["colormap"], "turbo");
+    assert_eq!(j["render"]["colormap_steps"], 238);
     assert_eq!(j["render"]["color_by"], "speed");
     assert_eq!(j["render"]["range"], serde_json::json!([0.0, 1.0]));
     assert_eq!(j["render"]["overlay"], false);

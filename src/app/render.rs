@@ -199,6 +199,7 @@ fn render_frames(
             disc_diameter: cfg.dx,
             color_by: opts.color.by,
             colormap: opts.color.map,
+            colormap_steps: crate::render::palette::MAP_LEVELS,
             range: opts.color.range,
             overlay: opts.outputs.overlay,
             png: opts.outputs.png,

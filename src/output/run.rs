@@ -182,6 +182,9 @@ pub struct RenderRecord {
     pub disc_diameter: f64,
     pub color_by: crate::render::color::ColorBy,
     pub colormap: crate::render::color::Colormap,
+    /// Steps the colour map is shown in (the frames are palette indices,
+    /// src/render/palette.rs).
+    pub colormap_steps: u32,
     /// `"auto"` (each frame's min/max, in `frames[].color_range`) or the fixed [lo, hi].
     pub range: crate::render::color::ColorRange,
     /// Time label and colour bar drawn into the frames.
