@@ -10,7 +10,7 @@ use std::time::Instant;
 
 use iisph::gpu::{util, BackendChoice, Gpu, GpuError, GpuOptions};
 use iisph::output::FrameWriter;
-use iisph::render::palette::Palette;
+use iisph::render::palette::{self, Palette};
 use iisph::render::particles::MIN_DIAMETER_PX;
 use iisph::render::{ParticleRenderer, RenderSettings};
 
@@ -143,6 +143,36 @@ fn centre_particle_at_rest_is_viridis_0_on_background() {
     }
     let inside = check_discs(&frame, &s, &[([L / 2.0, L / 2.0], VIRIDIS_0)], 0);
     assert!(inside >= 24, "only {inside} pixels inside the disc");
+}
+
+/// Every disc's pixel is the palette index `palette::map_index` gives on the CPU for its
+/// speed: 8 × 8 discs at speeds spread over [−0.1, 1.1] (clamped at the ends), none on a
+/// tie between two steps.
+#[test]
+fn disc_indices_are_the_cpu_quantisation_of_the_speed() {
+    let gpu = default_gpu();
+    let size = 256;
+    let s = settings(size, L / 16.0);
+    let mut particles = Vec::new();
+    for row in 0..8 {
+        for col in 0..8 {
+            let k = row * 8 + col;
+            // Irrational-ish steps: no speed lands within 1e-3 of a step's midpoint.
+            let speed = -0.1 + 1.2 * ((k as f32 * 0.618_034) % 1.0);
+            particles.push(p((col as f32 + 0.5) * L / 8.0, (row as f32 + 0.5) * L / 8.0, speed, 0.0));
+        }
+    }
+    let renderer = ParticleRenderer::new(&gpu, s);
+    let frame = render_indices(&gpu, &renderer, &particles, particles.len() as u32);
+    for q in &particles {
+        let col = (q.pos[0] / L * size as f32) as u32;
+        let row = ((1.0 - q.pos[1] / L) * size as f32) as u32;
+        let speed = q.vel[0].abs();
+        let x = speed.clamp(0.0, 1.0) * (palette::MAP_LEVELS - 1) as f32 + 0.5;
+        assert!((x - x.round()).abs() > 1e-3 || !(0.0..1.0).contains(&speed), "speed {speed} is on a tie");
+        let got = frame[(row * size + col) as usize];
+        assert_eq!(got, palette::map_index(speed), "disc at ({col}, {row}), speed {speed}");
+    }
 }
 
 #[test]
