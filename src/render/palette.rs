@@ -71,21 +71,17 @@ impl Palette {
 }
 
 /// The index of a disc whose value sits at `t` on the range (clamped to [0, 1]; a
-/// non-finite t as 0):
-/// the nearest of the map's steps, as `map_index` in `shaders/palette.wgsl` computes it.
+/// non-finite t as 0): the nearest of the map's steps, as `map_index` in
+/// `shaders/palette.wgsl` computes it.
 pub fn map_index(t: f32) -> u8 {
     let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { 0.0 };
     1 + (t * (MAP_LEVELS - 1) as f32 + 0.5).floor() as u8
 }
 
-/// The index of text at `coverage` (0 … 1) over the panel.
+/// The index of text at `coverage` (0 … 1) over the panel (`PANEL` itself below half a
+/// step).
 pub fn text_index(coverage: f32) -> u8 {
-    let j = (coverage.clamp(0.0, 1.0) * TEXT_LEVELS as f32).round() as u8;
-    if j == 0 {
-        PANEL
-    } else {
-        PANEL + j
-    }
+    PANEL + (coverage.clamp(0.0, 1.0) * TEXT_LEVELS as f32).round() as u8
 }
 
 #[cfg(test)]
