@@ -158,10 +158,9 @@ impl Canvas<'_> {
     fn put_text(&mut self, x: u32, y: u32, cov: f32) {
         let c = palette::text_index(cov);
         if x < self.size && y < self.size && c > PANEL {
+            // Every disc or panel index is below every text step.
             let p = &mut self.pixels[y as usize * self.size as usize + x as usize];
-            if *p < PANEL || *p < c {
-                *p = c;
-            }
+            *p = (*p).max(c);
         }
     }
 
