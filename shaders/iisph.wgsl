@@ -72,12 +72,15 @@ struct Remedy {
 // bounds-checked load per SIMD lane). Each texel holds the buffer's f32: the same bits.
 @group(0) @binding(22) var xv_tex: texture_2d<f32>;  // (x_j, v_j) of the sorted set (the search's reorder)
 @group(0) @binding(23) var rho_tex: texture_2d<f32>; // ρ_j (density)
-@group(0) @binding(24) var vs_tex: texture_2d<f32>;  // v*_j (predict)
-@group(0) @binding(25) var q_tex: texture_2d<f32>;   // q_j (predict, update_pressure)
-@group(0) @binding(26) var ap_tex: texture_2d<f32>;  // a^p_j (pressure_accel)
+// The three mirrors a pass reads beside the lists hold x_j in .zw as well (the position of
+// the substep, which holds from the search's reorder to `integrate`), so that those
+// passes fetch one texel per neighbour beside its list entry instead of two.
+@group(0) @binding(24) var vs_tex: texture_2d<f32>;  // (v*_j, x_j) (predict)
+@group(0) @binding(25) var q_tex: texture_2d<f32>;   // (q_j, 0, x_j) (predict, update_pressure)
+@group(0) @binding(26) var ap_tex: texture_2d<f32>;  // (a^p_j, x_j) (pressure_accel)
 @group(0) @binding(27) var rho_out: texture_storage_2d<r32float, write>;
 @group(0) @binding(28) var vs_out: texture_storage_2d<rgba32float, write>;
-@group(0) @binding(29) var q_out: texture_storage_2d<r32float, write>;
+@group(0) @binding(29) var q_out: texture_storage_2d<rgba32float, write>;
 @group(0) @binding(30) var ap_out: texture_storage_2d<rgba32float, write>;
 // The neighbour lists (written by density, read by the passes after it): at texel(i),
 // layer 0 holds particle i's count (or NB_END) and layers 1 … count its neighbours.
@@ -223,7 +226,7 @@ fn predict(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     let vsi = vi + params.dt * a;
     v_star[i] = vsi;
-    textureStore(vs_out, texel(i), vec4<f32>(vsi, 0.0, 0.0));
+    textureStore(vs_out, texel(i), vec4<f32>(vsi, xi));
     // p⁰ = f·p(t − Δt): f = 0 is Algorithm 1, line 4; Ihmsen et al. 2014 (the IISPH
     // paper, [6]) start from f = 0.5 of the last substep's pressure, which the neighbour
     // search carried along with its particle (only then: from p⁰ = 0 it does not).
@@ -231,7 +234,7 @@ fn predict(@builtin(global_invocation_id) gid: vec3<u32>) {
     p[i] = p0;
     let qi = p0 / (rhoi * rhoi);
     q[i] = qi;
-    textureStore(q_out, texel(i), vec4<f32>(qi, 0.0, 0.0, 0.0));
+    textureStore(q_out, texel(i), vec4<f32>(qi, 0.0, xi));
 }
 
 // Adds j's term of the viscous acceleration a_i, given xvj = (x_j, v_j)
@@ -293,12 +296,12 @@ fn source_terms(i: u32) -> vec4<f32> {
     if (list.y != NB_END) {
         for (var k = list.x; k < list.y; k++) {
             let j = nbr_at(i, k);
-            add_source(&sums, xi, vi, j, min_image(xi - xv_of(j).xy), h2);
+            add_source(&sums, xi, vi, textureLoad(vs_tex, texel(j), 0), h2);
         }
     } else {
         var nb = cells_around(xi);
         for (var j = next_in_cells(&nb); j != NB_END; j = next_in_cells(&nb)) {
-            add_source(&sums, xi, vi, j, min_image(xi - xv_of(j).xy), h2);
+            add_source(&sums, xi, vi, textureLoad(vs_tex, texel(j), 0), h2);
         }
     }
     let div = sums.div;
@@ -312,12 +315,14 @@ fn source_terms(i: u32) -> vec4<f32> {
     return vec4<f32>(si, -params.dt * params.dt * (dot(d, d) + m * m * g) / rho2, rho2, 0.0);
 }
 
-// Adds to sums = (Σ (v*_i − v*_j)·∇W_ij, Σ ∇W_ij, Σ |∇W_ij|²).
-fn add_source(sums: ptr<function, SourceSums>, xi: vec2<f32>, vi: vec2<f32>, j: u32, xij: vec2<f32>, h2: f32) {
+// Adds to sums = (Σ (v*_i − v*_j)·∇W_ij, Σ ∇W_ij, Σ |∇W_ij|²), given j's texel
+// vsj = (v*_j, x_j) (x_ij = min_image(x_i − x_j)).
+fn add_source(sums: ptr<function, SourceSums>, xi: vec2<f32>, vi: vec2<f32>, vsj: vec4<f32>, h2: f32) {
+    let xij = min_image(xi - vsj.zw);
     let r2 = dot(xij, xij);
     if (r2 < h2) {
         let gw = grad_w(xij, sqrt(r2));
-        (*sums).div += dot(vi - textureLoad(vs_tex, texel(j), 0).xy, gw);
+        (*sums).div += dot(vi - vsj.xy, gw);
         (*sums).d += gw;
         (*sums).g += dot(gw, gw);
     }
@@ -432,24 +437,25 @@ fn pressure_accel(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (list.y != NB_END) {
         for (var k = list.x; k < list.y; k++) {
             let j = nbr_at(i, k);
-            add_accel(&a, xi, pi_term, j, min_image(xi - xv_of(j).xy), h2);
+            add_accel(&a, xi, pi_term, textureLoad(q_tex, texel(j), 0), h2);
         }
     } else {
         var nb = cells_around(xi);
         for (var j = next_in_cells(&nb); j != NB_END; j = next_in_cells(&nb)) {
-            add_accel(&a, xi, pi_term, j, min_image(xi - xv_of(j).xy), h2);
+            add_accel(&a, xi, pi_term, textureLoad(q_tex, texel(j), 0), h2);
         }
     }
     let api = params.mass * a;
     a_p[i] = api;
-    textureStore(ap_out, texel(i), vec4<f32>(api, 0.0, 0.0));
+    textureStore(ap_out, texel(i), vec4<f32>(api, xi));
 }
 
-// Adds j's term of a^p_i (before the factor m).
-fn add_accel(a: ptr<function, vec2<f32>>, xi: vec2<f32>, pi_term: f32, j: u32, xij: vec2<f32>, h2: f32) {
+// Adds j's term of a^p_i (before the factor m), given j's texel qj = (q_j, 0, x_j).
+fn add_accel(a: ptr<function, vec2<f32>>, xi: vec2<f32>, pi_term: f32, qj: vec4<f32>, h2: f32) {
+    let xij = min_image(xi - qj.zw);
     let r2 = dot(xij, xij);
     if (r2 < h2) {
-        *a -= (pi_term + textureLoad(q_tex, texel(j), 0).x) * grad_w(xij, sqrt(r2));
+        *a -= (pi_term + qj.x) * grad_w(xij, sqrt(r2));
     }
 }
 
@@ -468,23 +474,25 @@ fn jacobi(@builtin(global_invocation_id) gid: vec3<u32>) {
         if (list.y != NB_END) {
             for (var k = list.x; k < list.y; k++) {
                 let j = nbr_at(i, k);
-                add_ap(&sum, xi, api, j, min_image(xi - xv_of(j).xy), h2);
+                add_ap(&sum, xi, api, textureLoad(ap_tex, texel(j), 0), h2);
             }
         } else {
             var nb = cells_around(xi);
             for (var j = next_in_cells(&nb); j != NB_END; j = next_in_cells(&nb)) {
-                add_ap(&sum, xi, api, j, min_image(xi - xv_of(j).xy), h2);
+                add_ap(&sum, xi, api, textureLoad(ap_tex, texel(j), 0), h2);
             }
         }
         relax(i, params.dt * params.dt * params.mass * sum);
     }
 }
 
-// Adds j's term (a^p_i − a^p_j)·∇W_ij of (Ap)_i (before the factor Δt² m).
-fn add_ap(sum: ptr<function, f32>, xi: vec2<f32>, api: vec2<f32>, j: u32, xij: vec2<f32>, h2: f32) {
+// Adds j's term (a^p_i − a^p_j)·∇W_ij of (Ap)_i (before the factor Δt² m), given j's
+// texel apj = (a^p_j, x_j).
+fn add_ap(sum: ptr<function, f32>, xi: vec2<f32>, api: vec2<f32>, apj: vec4<f32>, h2: f32) {
+    let xij = min_image(xi - apj.zw);
     let r2 = dot(xij, xij);
     if (r2 < h2) {
-        *sum += dot(api - textureLoad(ap_tex, texel(j), 0).xy, grad_w(xij, sqrt(r2)));
+        *sum += dot(api - apj.xy, grad_w(xij, sqrt(r2)));
     }
 }
 
@@ -520,7 +528,7 @@ fn update_pressure(i: u32, d: vec4<f32>, ap: f32) {
         p[i] = pi;
         let qi = pi / d.z;
         q[i] = qi;
-        textureStore(q_out, texel(i), vec4<f32>(qi, 0.0, 0.0, 0.0));
+        textureStore(q_out, texel(i), vec4<f32>(qi, 0.0, pos[i]));
     }
 }
 

@@ -17,7 +17,9 @@
 //! same divisions as before: the same bits. What the loops read at a neighbour's index
 //! (x_j, v_j, ρ_j, v*_j, q_j, a^p_j) they fetch from texture mirrors that the writing
 //! passes fill beside the buffers (src/sim/mirror.rs), and the neighbour lists live in
-//! such a texture only: the same bits, substeps ≈ 2 times faster on lavapipe.
+//! such a texture only: the same bits, substeps ≈ 2 times faster on lavapipe. The mirrors
+//! of v*_j, q_j and a^p_j carry x_j too, so source, a^p and Jacobi fetch one texel per
+//! neighbour beside the list entry.
 //! Up to `max_iterations` iterations are recorded (frames record an adaptive cap and are
 //! recomputed if it may have cut the loop short: src/sim/frame_start.rs); once the stop
 //! criterion holds, `finalize` zeroes the loop's indirect workgroup count, and each later
@@ -225,13 +227,13 @@ impl IisphSolver {
         IisphSolver {
             density: make("density", &[0, 1, 3, 4, 22, 27, 32]),
             predict: make("predict", &[0, 1, 2, 3, 4, 5, 7, 8, 22, 23, 28, 29, 31]),
-            source: make("source", &[0, 1, 3, 4, 5, 6, 22, 24, 31]),
-            source_first: make("source_first", &[0, 1, 3, 4, 5, 6, 7, 8, 22, 24, 29, 31]),
+            source: make("source", &[0, 1, 3, 4, 5, 6, 24, 31]),
+            source_first: make("source_first", &[0, 1, 3, 4, 5, 6, 7, 8, 24, 29, 31]),
             begin: make("solver_begin", &[0, 6, 11, 12, 21]),
             center: make("center_source", &[0, 6, 11]),
-            accel: make("pressure_accel", &[0, 1, 3, 7, 9, 11, 21, 22, 25, 30, 31]),
-            jacobi: make("jacobi", &[0, 1, 3, 6, 7, 8, 9, 10, 22, 26, 29, 31]),
-            jacobi_first: make("jacobi_first", &[0, 6, 7, 8, 10, 29]),
+            accel: make("pressure_accel", &[0, 1, 3, 7, 9, 11, 21, 25, 30, 31]),
+            jacobi: make("jacobi", &[0, 1, 3, 6, 7, 8, 9, 10, 26, 29, 31]),
+            jacobi_first: make("jacobi_first", &[0, 1, 6, 7, 8, 10, 29]),
             finalize: make("finalize", &[0, 10, 11, 12, 13]),
             finalize_first: make("finalize_first", &[0, 6, 11, 12, 13, 21]),
             integrate: make("integrate", &[0, 1, 2, 5, 9]),

@@ -7,6 +7,11 @@
 //! `textureLoad`. The bits are the same: each texel holds the f32 of the buffer. The lists
 //! exist only as their texture (written by the density pass, owned by the solver).
 //!
+//! The mirrors of v*_j, q_j and a^p_j also hold x_j (the substep's position, which the
+//! neighbour search's reorder fixed): the source, a^p and Jacobi loops then fetch one
+//! texel per neighbour beside its list entry, not two (each of those passes 10–17 % faster
+//! on lavapipe, the same bits; README.md, Performance).
+//!
 //! Why: under lavapipe (Mesa 22.3) a storage-buffer load at a per-lane index is a loop over
 //! the SIMD lanes, each lane bounds-checked and inserted into the vector through the stack
 //! (a store-forwarding stall per lane), while a texel fetch is one vectorised gather: a
@@ -78,11 +83,11 @@ pub struct Mirrors {
     pub xv: Mirror,
     /// ρ_j, written by the density pass.
     pub rho: Mirror,
-    /// v*_j, written by `predict`.
+    /// (v*_j, x_j), written by `predict`.
     pub v_star: Mirror,
-    /// q_j = p_j/ρ_j², written wherever p_j is.
+    /// (q_j, 0, x_j), q_j = p_j/ρ_j², written wherever p_j is.
     pub q: Mirror,
-    /// a^p_j, written by the pressure-acceleration pass.
+    /// (a^p_j, x_j), written by the pressure-acceleration pass.
     pub a_p: Mirror,
 }
 
@@ -95,7 +100,7 @@ impl Mirrors {
             xv: Mirror::new(device, "mirror x, v", n, Rgba32Float),
             rho: Mirror::new(device, "mirror rho", n, R32Float),
             v_star: Mirror::new(device, "mirror v*", n, Rgba32Float),
-            q: Mirror::new(device, "mirror q", n, R32Float),
+            q: Mirror::new(device, "mirror q", n, Rgba32Float),
             a_p: Mirror::new(device, "mirror a_p", n, Rgba32Float),
         }
     }
