@@ -266,29 +266,29 @@ fn add_viscosity(
 fn source(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
     if (i < params.n) {
-        sd[i] = source_terms(i);
+        sd[i] = source_terms(i, pos[i]);
     }
 }
 
 // `source`, then the first Jacobi iteration from p⁰ = 0 (Algorithm 1, line 4; not under
 // a warm start, nor where the box mean of s_i is removed first): every p_j is 0, so a^p
 // (Eq. 24) and (Ap)_i (Eq. 26) are exactly 0 and the update of Eq. 28 needs no
-// neighbours — `relax(i, 0.0)`, bit for bit, but for |ρ_err,i| = |s_i|/ρ0 (Eq. 30), which
-// `finalize_first` takes from s_i. One dispatch instead of `jacobi_first`'s own.
+// neighbours — `relax(i, x_i, 0.0)`, bit for bit, but for |ρ_err,i| = |s_i|/ρ0 (Eq. 30),
+// which `finalize_first` takes from s_i. One dispatch instead of `jacobi_first`'s own.
 @compute @workgroup_size(WG)
 fn source_first(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
     if (i >= params.n) {
         return;
     }
-    let d = source_terms(i);
+    let xi = pos[i];
+    let d = source_terms(i, xi);
     sd[i] = d;
-    update_pressure(i, d, 0.0); // from p_i = p⁰, which `predict` wrote
+    update_pressure(i, xi, d, 0.0); // from p_i = p⁰, which `predict` wrote
 }
 
 // (s_i, a_ii, ρ_i², 0) of particle i (see `source`).
-fn source_terms(i: u32) -> vec4<f32> {
-    let xi = pos[i];
+fn source_terms(i: u32, xi: vec2<f32>) -> vec4<f32> {
     let vi = v_star[i];
     let h2 = params.support * params.support;
     var sums = SourceSums(0.0, vec2<f32>(0.0), 0.0);
@@ -482,7 +482,7 @@ fn jacobi(@builtin(global_invocation_id) gid: vec3<u32>) {
                 add_ap(&sum, xi, api, textureLoad(ap_tex, texel(j), 0), h2);
             }
         }
-        relax(i, params.dt * params.dt * params.mass * sum);
+        relax(i, xi, params.dt * params.dt * params.mass * sum);
     }
 }
 
@@ -505,14 +505,14 @@ fn add_ap(sum: ptr<function, f32>, xi: vec2<f32>, api: vec2<f32>, apj: vec4<f32>
 fn jacobi_first(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
     if (i < params.n) {
-        relax(i, 0.0);
+        relax(i, pos[i], 0.0);
     }
 }
 
-// The update of Eq. 28 of particle i given (Ap)_i = ap, and its |ρ_err,i| (Eq. 30).
-fn relax(i: u32, ap: f32) {
+// The update of Eq. 28 of particle i (at x_i) given (Ap)_i = ap, and its |ρ_err,i| (Eq. 30).
+fn relax(i: u32, xi: vec2<f32>, ap: f32) {
     let d = sd[i];
-    update_pressure(i, d, ap);
+    update_pressure(i, xi, d, ap);
     err_abs[i] = density_error(ap, d.x);
 }
 
@@ -521,14 +521,15 @@ fn density_error(ap: f32, si: f32) -> f32 {
     return abs(ap - si) / params.rho0;
 }
 
-// p_i ← p_i + ω (s_i − (Ap)_i)/a_ii (Eq. 28) and q_i = p_i/ρ_i², given d = (s_i, a_ii, ρ_i², 0).
-fn update_pressure(i: u32, d: vec4<f32>, ap: f32) {
+// p_i ← p_i + ω (s_i − (Ap)_i)/a_ii (Eq. 28) and q_i = p_i/ρ_i², given d = (s_i, a_ii, ρ_i², 0);
+// q_i goes into its mirror with x_i.
+fn update_pressure(i: u32, xi: vec2<f32>, d: vec4<f32>, ap: f32) {
     if (abs(d.y) > 1e-30) {
         let pi = p[i] + params.omega * (d.x - ap) / d.y;
         p[i] = pi;
         let qi = pi / d.z;
         q[i] = qi;
-        textureStore(q_out, texel(i), vec4<f32>(qi, 0.0, pos[i]));
+        textureStore(q_out, texel(i), vec4<f32>(qi, 0.0, xi));
     }
 }
 

@@ -93,8 +93,8 @@ pub struct Mirrors {
 
 impl Mirrors {
     pub fn new(device: &wgpu::Device, n: u32) -> Mirrors {
-        // Rgba32Float where two components would do: OpenGL ES (the GL backend) has no
-        // two-component storage images.
+        // Rgba32Float for the vectors: OpenGL ES (the GL backend) has no two-component
+        // storage images (and v*, q and a^p carry x_j in .zw).
         use wgpu::TextureFormat::{R32Float, Rgba32Float};
         Mirrors {
             xv: Mirror::new(device, "mirror x, v", n, Rgba32Float),
