@@ -472,14 +472,7 @@ fn write_neighbors_csv(path: &Path, rows: &[NeighborRow], adapter: &str, repeats
     write_atomic(path, &text)
 }
 
-/// Writes `text` to `path` through `path` + ".tmp" beside it, renamed into place, so the
-/// file appears whole or not at all.
+/// Writes `text` to `path`, whole or not at all (`output::atomic`).
 pub(crate) fn write_atomic(path: &Path, text: &str) -> Result<(), AppError> {
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".tmp");
-    let tmp = PathBuf::from(tmp);
-    std::fs::write(&tmp, text)
-        .and_then(|_| std::fs::rename(&tmp, path))
-        .with_context(|| format!("cannot write {}", path.display()))
-        .map_err(AppError::Runtime)
+    crate::output::atomic::write(path, text).map_err(AppError::Runtime)
 }

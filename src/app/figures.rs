@@ -516,10 +516,7 @@ fn save_png(canvas: &crate::plot::Canvas, path: &Path) -> anyhow::Result<PathBuf
 }
 
 fn write_text(path: &Path, text: &str) -> anyhow::Result<PathBuf> {
-    let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("out");
-    let tmp = path.with_file_name(format!(".{name}.tmp"));
-    std::fs::write(&tmp, text).with_context(|| format!("cannot write {}", tmp.display()))?;
-    std::fs::rename(&tmp, path).with_context(|| format!("cannot rename {} to {}", tmp.display(), path.display()))?;
+    crate::output::atomic::write(path, text)?;
     Ok(path.to_path_buf())
 }
 

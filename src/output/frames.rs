@@ -5,8 +5,6 @@
 //! or not at all. The first failure (with its path and the OS error) is kept and handed
 //! back by the next `submit` and by `finish`.
 
-use std::fs;
-use std::io;
 use std::path::{Path, PathBuf};
 use std::sync::mpsc::{self, Receiver, SyncSender};
 use std::sync::{Arc, Mutex};
@@ -164,21 +162,9 @@ fn work(dir: &Path, receiver: &Mutex<Receiver<Job>>, shared: &Shared, palette: &
 /// temporary file is removed if either step fails.
 fn write_frame(dir: &Path, job: &Job, palette: &Palette) -> anyhow::Result<()> {
     let path = FrameWriter::frame_path(dir, job.index);
-    let name = path.file_name().expect("frame path has a file name").to_string_lossy();
-    let tmp = dir.join(format!(".{name}.tmp"));
-
     let png = encode_png(&job.pixels, job.width, job.height, palette)
         .with_context(|| format!("cannot encode frame {} as PNG", path.display()))?;
-
-    let written = fs::write(&tmp, &png)
-        .with_context(|| format!("cannot write frame {} (temporary file {})", path.display(), tmp.display()))
-        .and_then(|()| {
-            fs::rename(&tmp, &path).with_context(|| format!("cannot rename {} to {}", tmp.display(), path.display()))
-        });
-    if written.is_err() {
-        remove_quietly(&tmp);
-    }
-    written
+    crate::output::atomic::write(&path, png).with_context(|| format!("frame {}", job.index))
 }
 
 /// A frame's PNG file in memory (palette indices, `width` × `height`, top row first), as
@@ -207,15 +193,6 @@ fn check_pixels(pixels: &[u8], width: u32, height: u32) -> anyhow::Result<()> {
         bail!("{} palette indices do not make a {width}×{height} image ({expected} pixels)", pixels.len());
     }
     Ok(())
-}
-
-/// Removes a temporary file if it exists; a failure here changes nothing for the caller.
-fn remove_quietly(path: &Path) {
-    if let Err(e) = fs::remove_file(path) {
-        if e.kind() != io::ErrorKind::NotFound {
-            log::warn!("cannot remove temporary file {}: {e}", path.display());
-        }
-    }
 }
 
 /// Locks a mutex, ignoring poisoning (a panicking worker leaves consistent data behind).

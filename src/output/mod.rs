@@ -2,6 +2,7 @@
 //! threads, off the GPU thread; `vtk` writes ParaView files (from the particle arrays
 //! `snapshot` copies out of each frame), `video` pipes frames to ffmpeg; `run` owns the
 //! run folder and run.json.
+pub mod atomic;
 pub mod frames;
 
 pub use frames::FrameWriter;

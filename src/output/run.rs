@@ -146,13 +146,9 @@ fn civil_from_days(z: i64) -> (i64, u32, u32) {
     (yoe + era * 400 + i64::from(m <= 2), m, d)
 }
 
-/// Writes `value` as pretty JSON to `path` via a temporary file and a rename.
+/// Writes `value` as pretty JSON to `path`, whole or not at all (`output::atomic`).
 pub fn write_json_atomic<T: Serialize>(path: &Path, value: &T) -> anyhow::Result<()> {
-    let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("out.json");
-    let tmp = path.with_file_name(format!(".{name}.tmp"));
-    let text = serde_json::to_string_pretty(value)?;
-    std::fs::write(&tmp, text + "\n").with_context(|| format!("cannot write {}", tmp.display()))?;
-    std::fs::rename(&tmp, path).with_context(|| format!("cannot rename {} to {}", tmp.display(), path.display()))
+    crate::output::atomic::write(path, serde_json::to_string_pretty(value)? + "\n")
 }
 
 /// One rendered frame in run.json.

@@ -9,7 +9,7 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use anyhow::Context;
+use crate::output::atomic;
 
 /// The collection file's name.
 pub const PVD_NAME: &str = "frames.pvd";
@@ -93,14 +93,6 @@ pub fn pvd_text(entries: &[(f64, String)]) -> String {
     s
 }
 
-/// Writes `text` to `path` through a temporary file in the same folder and a rename.
-fn write_atomic(path: &Path, text: &str) -> anyhow::Result<()> {
-    let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("vtk");
-    let tmp = path.with_file_name(format!(".{name}.tmp"));
-    std::fs::write(&tmp, text).with_context(|| format!("cannot write {}", tmp.display()))?;
-    std::fs::rename(&tmp, path).with_context(|| format!("cannot rename {} to {}", tmp.display(), path.display()))
-}
-
 /// The series of one run: a .vtu per frame in `dir` and the .pvd that lists them.
 pub struct VtkSeries {
     dir: PathBuf,
@@ -116,9 +108,9 @@ impl VtkSeries {
     /// collection lists exactly the files on disk).
     pub fn write(&mut self, index: u32, t: f64, p: &Particles) -> anyhow::Result<()> {
         let name = frame_name(index);
-        write_atomic(&self.dir.join(&name), &vtu_text(p, t))?;
+        atomic::write(&self.dir.join(&name), vtu_text(p, t))?;
         self.entries.push((t, name));
-        write_atomic(&self.dir.join(PVD_NAME), &pvd_text(&self.entries))
+        atomic::write(&self.dir.join(PVD_NAME), pvd_text(&self.entries))
     }
 
     /// The frames written so far.

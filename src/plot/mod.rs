@@ -86,18 +86,12 @@ impl Canvas {
     /// Writes the canvas as an RGB8 PNG, through a temporary file and a rename, so the
     /// file is whole or absent.
     pub fn save_png(&self, path: &Path) -> anyhow::Result<()> {
-        let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("figure.png");
-        let tmp = path.with_file_name(format!(".{name}.tmp"));
-        image::save_buffer_with_format(
-            &tmp,
-            &self.rgb,
-            self.width,
-            self.height,
-            image::ExtendedColorType::Rgb8,
-            image::ImageFormat::Png,
-        )
-        .with_context(|| format!("cannot write {}", tmp.display()))?;
-        std::fs::rename(&tmp, path).with_context(|| format!("cannot rename {} to {}", tmp.display(), path.display()))
+        use image::ImageEncoder;
+        let mut png = Vec::new();
+        image::codecs::png::PngEncoder::new(&mut png)
+            .write_image(&self.rgb, self.width, self.height, image::ExtendedColorType::Rgb8)
+            .with_context(|| format!("cannot encode {}", path.display()))?;
+        crate::output::atomic::write(path, png)
     }
 }
 
