@@ -4,54 +4,14 @@
 //! the CSVs have the expected header, rows and values. Also: a non-empty --out is refused.
 
 use std::collections::HashSet;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::Path;
+
+mod common;
+use common::{run as iisph, Scratch};
 
 use iisph::app::figures::{FigureSpec, FIG2_CSV, FIG2_PNG, FIG3_CSV, FIG3_PNG, FIG4_CSV, FIG4_PNG, PANEL_CSV_HEADER};
 use iisph::config::{SimConfig, SimInput};
 use iisph::render::colormap::viridis_rgb8;
-
-/// A fresh folder under the temp folder, removed when dropped.
-struct Scratch(PathBuf);
-
-impl Scratch {
-    fn new(name: &str) -> Scratch {
-        let p = std::env::temp_dir().join(format!("iisph-figures-{}-{name}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&p);
-        Scratch(p)
-    }
-}
-
-impl Drop for Scratch {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
-
-/// The child's XDG_RUNTIME_DIR (mode 0700) and Mesa shader cache, unless the environment
-/// names them: the fixed folder under the temp folder that tests/cli.rs uses too, kept
-/// between runs (a warm shader cache saves seconds on lavapipe).
-fn child_env() -> Vec<(&'static str, PathBuf)> {
-    let base = std::env::temp_dir().join("iisph-test-env");
-    let runtime = std::env::var_os("XDG_RUNTIME_DIR").map(PathBuf::from).unwrap_or_else(|| base.join("xdg"));
-    std::fs::create_dir_all(&runtime).unwrap();
-    #[cfg(unix)]
-    if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
-        use std::os::unix::fs::PermissionsExt;
-        std::fs::set_permissions(&runtime, std::fs::Permissions::from_mode(0o700)).unwrap();
-    }
-    let cache = std::env::var_os("MESA_SHADER_CACHE_DIR").map(PathBuf::from).unwrap_or_else(|| base.join("mesa"));
-    std::fs::create_dir_all(&cache).unwrap();
-    vec![("XDG_RUNTIME_DIR", runtime), ("MESA_SHADER_CACHE_DIR", cache)]
-}
-
-fn iisph(args: &[&str]) -> Output {
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_iisph"));
-    cmd.envs(child_env());
-    let out = cmd.args(args).output().expect("cannot start the iisph binary");
-    eprintln!("iisph {}: {}\nstderr: {}", args.join(" "), out.status, String::from_utf8_lossy(&out.stderr).trim_end());
-    out
-}
 
 fn rgb(path: &Path) -> image::RgbImage {
     image::open(path).unwrap_or_else(|e| panic!("cannot decode {}: {e}", path.display())).to_rgb8()
@@ -106,18 +66,18 @@ fn panels_match_colorbar(img: &image::RgbImage, origins: &[(u32, u32)], px: u32,
 
 #[test]
 fn quick_figures_end_to_end() {
-    let dir = Scratch::new("quick");
-    let out_arg = dir.0.to_str().unwrap().to_string();
+    let dir = Scratch::new("figures-quick");
+    let out_arg = dir.arg().to_string();
     let started = std::time::Instant::now();
     let out = iisph(&["figures", "--quick", "--out", &out_arg]);
     eprintln!("figures --quick took {:.1} s", started.elapsed().as_secs_f64());
     assert!(out.status.success(), "figures --quick failed: {}", String::from_utf8_lossy(&out.stderr));
     let spec = FigureSpec::quick();
-    let path = |name: &str| dir.0.join(name);
+    let path = |name: &str| dir.path().join(name);
     for name in [FIG2_PNG, FIG2_CSV, FIG3_PNG, FIG3_CSV, FIG4_PNG, FIG4_CSV] {
         assert!(path(name).is_file(), "{name} missing");
     }
-    let leftovers: Vec<_> = std::fs::read_dir(&dir.0)
+    let leftovers: Vec<_> = std::fs::read_dir(dir.path())
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .filter(|n| n.ends_with(".tmp"))
@@ -205,13 +165,13 @@ fn quick_figures_end_to_end() {
 
 #[test]
 fn non_empty_out_is_refused_before_any_run() {
-    let dir = Scratch::new("busy");
-    std::fs::create_dir_all(&dir.0).unwrap();
-    std::fs::write(dir.0.join("keep.txt"), "mine").unwrap();
-    let out = iisph(&["figures", "--quick", "--out", dir.0.to_str().unwrap()]);
+    let dir = Scratch::new("figures-busy");
+    std::fs::create_dir_all(dir.path()).unwrap();
+    std::fs::write(dir.path().join("keep.txt"), "mine").unwrap();
+    let out = iisph(&["figures", "--quick", "--out", dir.arg()]);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("not empty"));
-    let names: Vec<_> = std::fs::read_dir(&dir.0).unwrap().map(|e| e.unwrap().file_name()).collect();
+    let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
     assert_eq!(names, ["keep.txt"]);
 }
 
@@ -220,10 +180,10 @@ fn non_empty_out_is_refused_before_any_run() {
 /// about first order in dx), and each stays below its `--remedy none` twin.
 #[test]
 fn refined_time_steps_make_the_rmse_fall_with_resolution() {
-    let dir = Scratch::new("refined");
-    let out = iisph(&["figures", "--quick", "--refine-dt", "--out", dir.0.to_str().unwrap()]);
+    let dir = Scratch::new("figures-refined");
+    let out = iisph(&["figures", "--quick", "--refine-dt", "--out", dir.arg()]);
     assert!(out.status.success());
-    let (header, rows) = csv(&dir.0.join(FIG4_CSV));
+    let (header, rows) = csv(&dir.path().join(FIG4_CSV));
     let names: Vec<&str> = header.split(',').collect();
     let last = rows.last().unwrap();
     let rmse = |name: &str| -> f64 {

@@ -11,7 +11,7 @@
 //! look at the images, and commit them.
 
 mod common;
-use common::iisph;
+use common::{iisph, Scratch};
 
 use std::path::{Path, PathBuf};
 use std::process::Output;
@@ -28,28 +28,6 @@ const GOLDEN_ARGS: [&str; 7] = ["--particles", "1500", "--frames", "11", "--size
 const GOLDEN_FRAMES: [u32; 2] = [0, 10];
 /// Largest reference file we are willing to commit.
 const MAX_REFERENCE_BYTES: u64 = 100 * 1024;
-
-/// A fresh folder path under the system temp folder, unique to this process and test,
-/// not created; removed (with its contents) when dropped.
-struct Scratch(PathBuf);
-
-impl Scratch {
-    fn new(test: &str) -> Scratch {
-        let path = std::env::temp_dir().join(format!("iisph-golden-{}-{test}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&path);
-        Scratch(path)
-    }
-
-    fn path(&self) -> &Path {
-        &self.0
-    }
-}
-
-impl Drop for Scratch {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
 
 /// `iisph render ARGS --out DIR -q`, which must succeed.
 fn render(args: &[&str], dir: &Path) -> Output {

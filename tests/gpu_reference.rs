@@ -89,7 +89,7 @@ fn one_substep_matches_the_f64_reference_pass_by_pass() {
     let l = cfg.box_size;
     let (x, v) = perturbed_state(&cfg, 2024);
 
-    let gpu = common::gpu();
+    let gpu = &common::gpu();
     let mut sim = Simulation::new(gpu, &cfg, &x, &v);
     let stats = sim.step(gpu, 1);
     assert_eq!(stats[0].iterations, iterations);
@@ -143,7 +143,7 @@ fn warm_started_substep_matches_the_reference() {
     let cfg = fixed_iterations_config(iterations, 0.5);
     let l = cfg.box_size;
     let (x, v) = perturbed_state(&cfg, 77);
-    let gpu = common::gpu();
+    let gpu = &common::gpu();
     let mut sim = Simulation::new(gpu, &cfg, &x, &v);
     sim.step(gpu, 1);
     let first = sim.read_state(gpu);
@@ -197,7 +197,7 @@ fn crowded_particles_fall_back_to_the_cell_walk_and_match_the_reference() {
     let crowded = counts.iter().filter(|&&k| k > 31).count();
     assert!(crowded > 0 && crowded < counts.len() / 4, "{crowded} crowded particles: the test needs both kinds");
 
-    let gpu = common::gpu();
+    let gpu = &common::gpu();
     let mut sim = Simulation::new(gpu, &cfg, &x, &v);
     sim.step(gpu, 1);
     let rho = sim.read_scalar(gpu, Field::Density);

@@ -28,7 +28,7 @@ fn bits(state: &ParticleState) -> Vec<u32> {
 /// Frames 0 ..= FRAMES through `FrameLoop::advance`, the cap forced to 1 before the frames
 /// in `cut`; the substep statistics of every frame and the final state.
 fn advance_run(cut: &[u32]) -> (Vec<Vec<SubstepStat>>, ParticleState, u64, Vec<u32>) {
-    let gpu = common::gpu();
+    let gpu = &common::gpu();
     let (cfg, mut sim) = common::taylor_green(input());
     let mut frames = FrameLoop::new(gpu, &cfg);
     let mut stats = Vec::new();
@@ -68,7 +68,7 @@ type Frame = (u32, Vec<u8>, Option<FrameStats>);
 /// Frames 0 ..= FRAMES through the overlapped frames of `render` (64² px), the cap forced
 /// to 1 before the frames in `cut`; every frame's pixels and statistics, the final state.
 fn overlapped_run(cut: &[u32]) -> (Vec<Frame>, ParticleState, u64) {
-    let gpu = common::gpu();
+    let gpu = &common::gpu();
     let (cfg, mut sim): (SimConfig, Simulation) = common::taylor_green(input());
     let settings = RenderSettings { size: 64, ..Default::default() };
     let renderer = ParticleRenderer::new(gpu, settings);
@@ -112,7 +112,7 @@ fn overlapped_frames_recompute_the_cut_frame_and_the_one_after_it() {
 
 #[test]
 fn run_frame_recomputes_too() {
-    let gpu = common::gpu();
+    let gpu = &common::gpu();
     let run = |cut: bool| {
         let (_, mut sim) = common::taylor_green(input());
         let mut stats = Vec::new();

@@ -17,7 +17,7 @@ use iisph::sim::Simulation;
 /// Substep on parity `b` with `prelude` and every iteration recorded as an ordinary one
 /// (a^p, then (Ap)_i and the update, then `finalize`).
 fn ordinary_substep(sim: &Simulation, b: usize, prelude: &[Stage]) {
-    let gpu = common::gpu();
+    let gpu = &common::gpu();
     let max = sim.params.max_iterations;
     let mut encoder = gpu.device.create_command_encoder(&Default::default());
     {
@@ -39,7 +39,7 @@ fn ordinary_substep(sim: &Simulation, b: usize, prelude: &[Stage]) {
 
 /// p, x and v of particle set `k` (slot order) and the first row of the statistics, as bits.
 fn bits(sim: &Simulation, k: usize) -> Vec<Vec<u8>> {
-    let gpu = common::gpu();
+    let gpu = &common::gpu();
     let (pos, vel) = sim.set_buffers(k);
     let mut out = read_buffers(&gpu.device, &gpu.queue, &[sim.pressure_buffer(k), pos, vel, &sim.solver.stats]);
     out[3].truncate(iisph::sim::iisph::STAT_BYTES as usize);
@@ -49,7 +49,7 @@ fn bits(sim: &Simulation, k: usize) -> Vec<Vec<u8>> {
 /// One substep recorded by the solver and one recorded the ordinary way, from the same
 /// initial state; asserts the same bits.
 fn compare(input: SimInput, ordinary_prelude: &[Stage]) {
-    let gpu = common::gpu();
+    let gpu = &common::gpu();
     let (_, mut with) = common::taylor_green(input.clone());
     let (_, without) = common::taylor_green(input);
     // One substep each from set 0; the state lands in set 1.
@@ -68,6 +68,7 @@ fn compare(input: SimInput, ordinary_prelude: &[Stage]) {
 
 #[test]
 fn the_first_iteration_in_the_source_pass_gives_the_same_bits() {
+    let _gpu = common::gpu();
     let input = SimInput { particles: 1024, ..Default::default() };
     let (_, sim) = common::taylor_green(input.clone());
     assert!(sim.solver.cold_start());
@@ -79,6 +80,7 @@ fn the_first_iteration_in_the_source_pass_gives_the_same_bits() {
 
 #[test]
 fn the_first_iteration_after_removing_the_mean_gives_the_same_bits() {
+    let _gpu = common::gpu();
     let input = SimInput { particles: 1024, source_mean: SourceMean::Remove, ..Default::default() };
     let (_, sim) = common::taylor_green(input.clone());
     let prelude = [Stage::Density, Stage::Predict, Stage::Source, Stage::Begin, Stage::Center];

@@ -28,7 +28,7 @@ fn check_with(particles: u32, x: &[[f32; 2]], neighbors: NeighborMethod, sort: S
     let cfg = SimConfig::new(&SimInput { particles, neighbors, sort, ..Default::default() }).unwrap();
     assert_eq!(x.len(), cfg.count as usize);
     let v = vec![[0.0f32; 2]; x.len()];
-    let gpu = common::gpu();
+    let gpu = &common::gpu();
     let mut sim = Simulation::new(gpu, &cfg, x, &v);
     let got = neighbour_lists(gpu, &mut sim, 512);
     let x64: Vec<[f64; 2]> = x.iter().map(|p| [p[0] as f64, p[1] as f64]).collect();

@@ -31,7 +31,7 @@ fn decode(path: &Path) -> image::RgbaImage {
 
 /// The colour field of `sim`'s current state, by original particle id, and its range.
 fn field_by_id(sim: &mut Simulation, choice: ColorChoice, prepare: bool) -> (Vec<f32>, [f32; 2], Vec<f32>) {
-    let gpu = gpu();
+    let gpu = &gpu();
     let colors = ColorField::new(gpu, sim, choice, true);
     if prepare {
         colors.prepare(gpu, sim);
@@ -55,10 +55,11 @@ fn field_by_id(sim: &mut Simulation, choice: ColorChoice, prepare: bool) -> (Vec
 
 #[test]
 fn vorticity_density_and_pressure_fields_are_right() {
+    let gpu = &gpu();
     let (_, mut sim) = taylor_green(SimInput { particles: 1024, ..Default::default() });
     let auto = |by| ColorChoice { by, map: Colormap::Viridis, range: ColorRange::Auto };
     let (w, range, rho) = field_by_id(&mut sim, auto(ColorBy::Vorticity), true);
-    let state = sim.read_state(gpu());
+    let state = sim.read_state(gpu);
     let mut worst = 0.0f64;
     for (id, x) in state.pos.iter().enumerate() {
         let exact = 2.0 * (x[0] as f64).sin() * (x[1] as f64).sin();
@@ -74,11 +75,11 @@ fn vorticity_density_and_pressure_fields_are_right() {
         assert!((r - 1.0).abs() < 1e-3, "summation density of particle {id} on the lattice: {r}");
     }
 
-    sim.step(gpu(), 5);
+    sim.step(gpu, 5);
     let fixed = ColorChoice { by: ColorBy::Pressure, map: Colormap::Turbo, range: ColorRange::Fixed(-0.5, 0.25) };
     let (p, range, _) = field_by_id(&mut sim, fixed, false);
     assert_eq!(range, [-0.5, 0.25], "a fixed range is passed through");
-    assert_eq!(p, sim.read_scalar(gpu(), Field::Pressure), "pressure field = the solver's p");
+    assert_eq!(p, sim.read_scalar(gpu, Field::Pressure), "pressure field = the solver's p");
     assert!(p.iter().any(|v| *v != 0.0));
     let (rho_now, _, rho) = field_by_id(&mut sim, auto(ColorBy::Density), false);
     assert_eq!(rho_now, rho, "density field = the summation density buffer");
@@ -88,7 +89,7 @@ fn vorticity_density_and_pressure_fields_are_right() {
 #[test]
 fn a_frames_range_and_snapshot_survive_the_next_frames_submission() {
     // What an overlapped frame loop does: frame 1 is submitted before frame 0 is read.
-    let gpu = gpu();
+    let gpu = &gpu();
     let (cfg, mut sim) = taylor_green(SimInput { particles: 256, ..Default::default() });
     let choice = ColorChoice { by: ColorBy::Vorticity, map: Colormap::Viridis, range: ColorRange::Auto };
     let colors = ColorField::new(gpu, &sim, choice, true);
@@ -285,6 +286,7 @@ fn vtk_files_read_back_with_the_simulations_values() {
     assert!(pvd.contains("<VTKFile type=\"Collection\""), "{pvd}");
     let sets: Vec<&str> = pvd.lines().filter(|l| l.trim_start().starts_with("<DataSet")).collect();
     assert_eq!(sets.len(), 3, "{pvd}");
+    let gpu = &gpu();
     let (cfg, mut sim) = taylor_green(SimInput { particles: 256, ..Default::default() });
     let n = cfg.count as usize;
     for (k, set) in sets.iter().enumerate() {
@@ -314,9 +316,9 @@ fn vtk_files_read_back_with_the_simulations_values() {
         assert!(arrays["types"].values.iter().all(|v| v == "1"), "VTK_VERTEX cells");
         assert_eq!(arrays["offsets"].values.last().unwrap(), &n.to_string());
         if k > 0 {
-            sim.step(gpu(), cfg.substeps);
+            sim.step(gpu, cfg.substeps);
         }
-        let state = sim.read_state(gpu());
+        let state = sim.read_state(gpu);
         let (x, v) = (floats(&arrays["Points"]), floats(&arrays["velocity"]));
         for id in 0..n {
             assert_eq!(
@@ -334,7 +336,7 @@ fn vtk_files_read_back_with_the_simulations_values() {
         if k == 0 {
             assert!(p.iter().all(|p| *p == 0.0), "no pressure before the first solve");
         } else {
-            assert_eq!(p, sim.read_scalar(gpu(), Field::Pressure), "frame {k}: pressure");
+            assert_eq!(p, sim.read_scalar(gpu, Field::Pressure), "frame {k}: pressure");
         }
         let rho = floats(&arrays["density"]);
         assert!(rho.iter().all(|r| (r - 1.0).abs() < 5e-3), "frame {k}: density near ρ0: {:?}", &rho[..4]);

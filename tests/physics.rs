@@ -12,11 +12,12 @@ use iisph::config::{Remedy, SimInput};
 
 #[test]
 fn plain_iisph_taylor_green_1600_particles_to_half_a_second() {
+    let gpu = &common::gpu();
     let (cfg, mut sim) = common::taylor_green(SimInput { particles: 1600, remedy: Remedy::None, ..Default::default() });
     let steps = (0.5 / cfg.dt).round() as u32;
-    let stats = sim.step(common::gpu(), steps);
+    let stats = sim.step(gpu, steps);
     let t = steps as f64 * cfg.dt;
-    let state = sim.read_state(common::gpu());
+    let state = sim.read_state(gpu);
     let rmse = velocity_rmse(&state.pos, &state.vel, t, cfg.nu);
     let worst = stats.iter().map(|s| s.avg_density_error).fold(0.0, f32::max);
     let iters: f64 = stats.iter().map(|s| s.iterations as f64).sum::<f64>() / stats.len() as f64;

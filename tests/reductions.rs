@@ -37,7 +37,7 @@ fn reductions_cover_every_particle_beyond_llvmpipes_loop_limit() {
 /// Runs `frames` frames of `input` and checks the last substep's health row and source
 /// mean against the CPU's sums; returns the particle count.
 fn check_reductions(input: SimInput, frames: u32) -> usize {
-    let gpu = common::gpu();
+    let gpu = &common::gpu();
     let (cfg, mut sim) = common::taylor_green(input);
     let n = cfg.count as usize;
     let mut stats = sim.run_frame(gpu).unwrap();

@@ -5,8 +5,11 @@
 //! errors instead of panics).
 
 use std::f32::consts::TAU;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::time::Instant;
+
+mod common;
+use common::Scratch;
 
 use iisph::gpu::{util, BackendChoice, Gpu, GpuError, GpuOptions};
 use iisph::output::FrameWriter;
@@ -43,10 +46,6 @@ fn settings(size: u32, disc_diameter: f32) -> RenderSettings {
 
 fn open(backend: Option<BackendChoice>) -> Result<Gpu, GpuError> {
     Gpu::new(&GpuOptions { backend, ..Default::default() })
-}
-
-fn default_gpu() -> Gpu {
-    open(None).unwrap_or_else(|e| panic!("no default adapter: {e}"))
 }
 
 /// Uploads the particles, renders one frame, reads it back.
@@ -132,7 +131,7 @@ fn check_discs(frame: &[u8], s: &RenderSettings, discs: &[([f32; 2], [u8; 3])], 
 
 #[test]
 fn centre_particle_at_rest_is_viridis_0_on_background() {
-    let gpu = default_gpu();
+    let gpu = common::gpu();
     let s = settings(64, L / 8.0); // 8 px wide
     let frame = render(&gpu, s, &[p(L / 2.0, L / 2.0, 0.0, 0.0)]);
     for (col, row) in [(31, 31), (32, 32), (31, 32), (32, 31)] {
@@ -150,7 +149,7 @@ fn centre_particle_at_rest_is_viridis_0_on_background() {
 /// tie between two steps.
 #[test]
 fn disc_indices_are_the_cpu_quantisation_of_the_speed() {
-    let gpu = default_gpu();
+    let gpu = common::gpu();
     let size = 256;
     let s = settings(size, L / 16.0);
     let mut particles = Vec::new();
@@ -177,7 +176,7 @@ fn disc_indices_are_the_cpu_quantisation_of_the_speed() {
 
 #[test]
 fn speed_maps_through_viridis_on_a_fixed_clamped_scale() {
-    let gpu = default_gpu();
+    let gpu = common::gpu();
     let s = settings(128, L / 16.0);
     let y = L / 2.0;
     let xs = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0].map(|i| i * L / 7.0);
@@ -211,7 +210,7 @@ fn speed_maps_through_viridis_on_a_fixed_clamped_scale() {
 
 #[test]
 fn small_x_small_y_is_bottom_left() {
-    let gpu = default_gpu();
+    let gpu = common::gpu();
     let size = 100;
     let s = settings(size, L / 20.0); // 5 px
     let frame = render(&gpu, s, &[p(0.1 * L, 0.2 * L, 0.0, 0.0)]);
@@ -244,7 +243,7 @@ fn corner_discs(scene: &[P]) -> Vec<([f32; 2], [u8; 3])> {
 /// (the texture's margin, drawn into but not read back, holds the rest).
 #[test]
 fn discs_on_the_edges_are_cut_by_the_frame() {
-    let gpu = default_gpu();
+    let gpu = common::gpu();
     let scene = [p(0.0, 0.0, 0.0, 0.0), p(L, 0.5 * L, 1.0, 0.0), p(0.5 * L, L, 0.0, 0.5), p(L, L, 0.25, 0.0)];
     let want = [VIRIDIS_0, VIRIDIS_1, VIRIDIS_05, VIRIDIS_025];
     let discs: Vec<_> = scene.iter().zip(want).map(|(p, w)| (p.pos, w)).collect();
@@ -264,7 +263,7 @@ fn discs_on_the_edges_are_cut_by_the_frame() {
 
 #[test]
 fn odd_sizes_read_back_without_row_shear() {
-    let gpu = default_gpu();
+    let gpu = common::gpu();
     let scene = corner_scene();
     for size in [100, 250, 1000, 7, 1] {
         let s = settings(size, L / 25.0);
@@ -281,7 +280,7 @@ fn odd_sizes_read_back_without_row_shear() {
 
 #[test]
 fn identical_input_gives_identical_frames() {
-    let gpu = default_gpu();
+    let gpu = common::gpu();
     let s = settings(250, L / 40.0);
     let renderer = ParticleRenderer::new(&gpu, s);
     let scene = many_particles(3000, 7);
@@ -314,7 +313,7 @@ fn gl_backend_renders_the_same() {
     check_discs(&frame, &s, &[([0.1 * L, 0.2 * L], VIRIDIS_0)], 0);
 
     let scene = corner_scene();
-    let vk = default_gpu();
+    let vk = common::gpu();
     for size in [100, 250] {
         let s = settings(size, L / 25.0);
         let frame = render(&gl, s, &scene);
@@ -340,58 +339,8 @@ fn many_particles(n: usize, seed: u64) -> Vec<P> {
 }
 
 #[test]
-fn timing_1024_frame_of_6000_particles() {
-    let gpu = default_gpu();
-    let frame = time_frames(&gpu);
-    let dir = scratch("timing");
-    let writer = FrameWriter::new(&dir, 1, ParticleRenderer::speed_palette());
-    let t = Instant::now();
-    writer.submit(0, 1024, 1024, frame).unwrap();
-    assert_eq!(writer.finish().unwrap(), 1);
-    let png_ms = t.elapsed().as_secs_f64() * 1e3;
-    let bytes = std::fs::metadata(FrameWriter::frame_path(&dir, 0)).unwrap().len();
-    println!("1024² PNG encode+write: {png_ms:.1} ms ({} KiB)", bytes / 1024);
-    let _ = std::fs::remove_dir_all(&dir);
-    if gpu.info.backend != wgpu::Backend::Gl {
-        if let Ok(gl) = open(Some(BackendChoice::Gl)) {
-            time_frames(&gl);
-        }
-    }
-}
-
-/// Renders a 1024² frame of 6000 particles six times; prints the times, returns the frame
-/// (palette indices).
-fn time_frames(gpu: &Gpu) -> Vec<u8> {
-    let s = RenderSettings { size: 1024, box_size: L, disc_diameter: L / 150.0, speed_range: [0.0, 1.0] };
-    let renderer = ParticleRenderer::new(gpu, s);
-    let scene = many_particles(6000, 3);
-    let pos: Vec<[f32; 2]> = scene.iter().map(|p| p.pos).collect();
-    let vel: Vec<[f32; 2]> = scene.iter().map(|p| p.vel).collect();
-    let pos = util::storage_init(&gpu.device, "pos", bytemuck::cast_slice(&pos));
-    let vel = util::storage_init(&gpu.device, "vel", bytemuck::cast_slice(&vel));
-    let bind = renderer.bind(gpu, &pos, &vel);
-    let mut times = Vec::new();
-    let mut frame = Vec::new();
-    for _ in 0..6 {
-        let t = Instant::now();
-        let mut encoder = gpu.device.create_command_encoder(&Default::default());
-        renderer.encode(&mut encoder, &bind, scene.len() as u32);
-        gpu.queue.submit([encoder.finish()]);
-        frame = renderer.read_frame(gpu);
-        times.push(t.elapsed().as_secs_f64() * 1e3);
-    }
-    println!(
-        "1024² frame, 6000 particles on {}: render+copy+readback {:.1} ms first, {:.1} ms median of the rest",
-        gpu.adapter_description(),
-        times[0],
-        median(&times[1..])
-    );
-    frame
-}
-
-#[test]
 fn large_frames_work_and_oversized_ones_are_refused() {
-    let gpu = default_gpu();
+    let gpu = common::gpu();
     let size = 4096.min(gpu.limits.max_texture_dimension_2d);
     let s = settings(size, L / 64.0);
     let scene = corner_scene();
@@ -405,21 +354,7 @@ fn large_frames_work_and_oversized_ones_are_refused() {
     assert!(msg.contains("max_texture_dimension_2d"), "{msg}");
 }
 
-fn median(v: &[f64]) -> f64 {
-    let mut v = v.to_vec();
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
-
 // ---- FrameWriter ----
-
-/// A fresh empty folder under the system temp dir.
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("iisph-render-test-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 /// The palette of the FrameWriter tests.
 fn pal() -> Palette {
@@ -457,7 +392,7 @@ fn frame_paths_are_zero_padded() {
 
 #[test]
 fn frame_writer_writes_decodable_pngs_and_no_temporaries() {
-    let dir = scratch("frames");
+    let dir = Scratch::created("render-frames");
     let (w, h) = (100, 37);
     let frames: Vec<Vec<u8>> = (0..12).map(|i| noise_frame(w, h, i)).collect();
     let writer = FrameWriter::new(&dir, 3, pal());
@@ -474,7 +409,7 @@ fn frame_writer_writes_decodable_pngs_and_no_temporaries() {
     }
 
     // Same input, same bytes (also with a different number of threads).
-    let again = scratch("frames-again");
+    let again = Scratch::created("render-frames-again");
     let writer = FrameWriter::new(&again, 1, pal());
     writer.submit(5, w, h, frames[5].clone()).unwrap();
     assert_eq!(writer.finish().unwrap(), 1);
@@ -483,7 +418,7 @@ fn frame_writer_writes_decodable_pngs_and_no_temporaries() {
     assert!(a == b, "PNG bytes differ for identical input");
 
     // A rendered frame round-trips too.
-    let gpu = default_gpu();
+    let gpu = common::gpu();
     let scene = corner_scene();
     let renderer = ParticleRenderer::new(&gpu, settings(250, L / 25.0));
     let indices = render_indices(&gpu, &renderer, &scene, scene.len() as u32);
@@ -498,14 +433,11 @@ fn frame_writer_writes_decodable_pngs_and_no_temporaries() {
     let e = writer.submit(8, 10, 10, vec![0; 99]).unwrap_err();
     assert!(format!("{e:#}").contains("10×10"), "{e:#}");
     assert_eq!(writer.finish().unwrap(), 0);
-
-    let _ = std::fs::remove_dir_all(&dir);
-    let _ = std::fs::remove_dir_all(&again);
 }
 
 #[test]
 fn frame_writer_reports_a_removed_folder() {
-    let dir = scratch("removed");
+    let dir = Scratch::created("render-removed");
     std::fs::remove_dir(&dir).unwrap();
     let writer = FrameWriter::new(&dir, 2, pal());
     writer.submit(3, 8, 8, noise_frame(8, 8, 1)).unwrap();
@@ -518,7 +450,7 @@ fn frame_writer_reports_a_removed_folder() {
 
 #[test]
 fn frame_writer_reports_a_folder_under_a_file_and_submit_fails_early() {
-    let base = scratch("under-file");
+    let base = Scratch::created("render-under-file");
     let file = base.join("plain-file");
     std::fs::write(&file, b"not a folder").unwrap();
     let dir = file.join("frames");
@@ -541,5 +473,4 @@ fn frame_writer_reports_a_folder_under_a_file_and_submit_fails_early() {
     let e = format!("{:#}", writer.finish().unwrap_err());
     assert!(e.contains("os error"), "{e}");
     assert_eq!(names(&base), ["plain-file"]);
-    let _ = std::fs::remove_dir_all(&base);
 }

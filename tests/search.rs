@@ -22,7 +22,7 @@ fn random_pairs(n: usize, key_bound: u32, seed: u64) -> Vec<[u32; 2]> {
 }
 
 fn check_sort(method: SortMethod, pairs: &[[u32; 2]], key_bound: u32) {
-    let got = sort_pairs(common::gpu(), method, pairs, key_bound);
+    let got = sort_pairs(&common::gpu(), method, pairs, key_bound);
     let mut want = pairs.to_vec();
     want.sort_unstable();
     if got != want {
@@ -81,7 +81,7 @@ fn bitonic_sorts_by_index_and_radix_is_stable() {
     }
     let pairs: Vec<[u32; 2]> = idx.iter().map(|&i| [rng.random_range(0..40), i]).collect();
     check_sort(SortMethod::Bitonic, &pairs, 40);
-    let got = sort_pairs(common::gpu(), SortMethod::Radix, &pairs, 40);
+    let got = sort_pairs(&common::gpu(), SortMethod::Radix, &pairs, 40);
     let mut want = pairs.clone();
     want.sort_by_key(|p| p[0]);
     assert_eq!(got, want, "radix sort is not stable");
@@ -155,7 +155,7 @@ fn check(setup: &Setup, x: &[[f32; 2]], what: &str) {
     let want: Vec<Vec<u32>> =
         (0..x.len()).map(|i| (0..x.len()).filter(|&j| dist(i, j) < support).map(|j| j as u32).collect()).collect();
     for sort in SortMethod::ALL {
-        let out = search_once(common::gpu(), p, sort, x, 1024);
+        let out = search_once(&common::gpu(), p, sort, x, 1024);
         // Keys and order.
         let mut seen = vec![false; x.len()];
         for (s, pair) in out.pairs.iter().enumerate() {
@@ -325,7 +325,7 @@ const SAME_PHYSICS: f64 = 2e-5;
 
 #[test]
 fn every_search_and_sort_gives_the_same_physics() {
-    let gpu = common::gpu();
+    let gpu = &common::gpu();
     let mut runs = Vec::new();
     for neighbors in NeighborMethod::ALL {
         for sort in SortMethod::ALL {
@@ -354,7 +354,7 @@ fn every_search_and_sort_gives_the_same_physics() {
 
 #[test]
 fn a_hash_radix_run_is_deterministic() {
-    let gpu = common::gpu();
+    let gpu = &common::gpu();
     let input =
         SimInput { particles: 1024, neighbors: NeighborMethod::Hash, sort: SortMethod::Radix, ..Default::default() };
     let (_, mut a) = common::taylor_green(input.clone());
@@ -369,23 +369,12 @@ fn a_hash_radix_run_is_deterministic() {
 // ---------------------------------------------------------------------------------------
 // Command line
 
-fn iisph(args: &[&str]) -> std::process::Output {
-    common::setup_env();
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_iisph")).args(args).output().expect("start iisph");
-    eprintln!("iisph {}: {}\n{}", args.join(" "), out.status, String::from_utf8_lossy(&out.stderr));
-    out
-}
-
-fn scratch(name: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("iisph-search-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
-}
+use common::run as iisph;
 
 #[test]
 fn render_takes_the_search_flags_and_records_them() {
-    let dir = scratch("render");
-    let d = dir.to_str().unwrap();
+    let dir = common::Scratch::new("search-render");
+    let d = dir.arg();
     let args = ["render", "--particles", "64", "--frames", "2", "--size", "16", "-q", "--out", d];
     let out = iisph(&[&args[..], &["--neighbors", "hash", "--sort", "bitonic"]].concat());
     assert!(out.status.success());
@@ -394,14 +383,12 @@ fn render_takes_the_search_flags_and_records_them() {
     assert_eq!(run["parameters"]["sort"], "bitonic");
     let bad = iisph(&[&args[..], &["--force", "--sort", "quick"]].concat());
     assert_eq!(bad.status.code(), Some(2));
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
 fn bench_neighbors_writes_one_csv_row_per_method() {
-    let dir = scratch("bench");
-    let out =
-        iisph(&["bench", "--neighbors", "--sizes", "100,300", "--repeats", "1", "-q", "--out", dir.to_str().unwrap()]);
+    let dir = common::Scratch::new("search-bench");
+    let out = iisph(&["bench", "--neighbors", "--sizes", "100,300", "--repeats", "1", "-q", "--out", dir.arg()]);
     assert!(out.status.success());
     let csv = std::fs::read_to_string(dir.join("neighbors.csv")).unwrap();
     let lines: Vec<&str> = csv.lines().collect();
@@ -411,5 +398,4 @@ fn bench_neighbors_writes_one_csv_row_per_method() {
         assert!(lines.iter().any(|l| l.starts_with(&format!("100,{method},"))), "{method} missing:\n{csv}");
         assert!(lines.iter().any(|l| l.starts_with(&format!("289,{method},"))), "{method} missing:\n{csv}");
     }
-    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -25,7 +25,7 @@ const PRELUDES: [&str; 3] = ["common.wgsl", "query.wgsl", "palette.wgsl"];
 
 #[test]
 fn every_shader_module_compiles_and_every_compute_entry_point_builds() {
-    let gpu = common::gpu();
+    let gpu = &common::gpu();
     let listed: Vec<String> = std::fs::read_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/shaders"))
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())

@@ -1,5 +1,15 @@
 //! Shared test setup: one GPU context per test binary on the default adapter (lavapipe in
-//! CI), with Mesa's shader cache and XDG_RUNTIME_DIR in folders of the test's own.
+//! CI), leased to one test at a time where the backend needs it, Mesa's shader cache and
+//! XDG_RUNTIME_DIR in folders of the test's own, the `iisph` binary as a child process,
+//! and scratch folders.
+//!
+//! The lease: wgpu's GL backend guards its one EGL context with a lock that panics after
+//! waiting 6 s ("Could not lock adapter context"), which parallel tests on one GL device
+//! reach when a long shader compilation or submission holds it on a loaded machine. On GL
+//! a lease is therefore exclusive: a test that holds one from its start to its end (`let
+//! gpu = common::gpu();`, before it creates any GPU object) never waits on wgpu's lock.
+//! Elsewhere leases are shared and tests run in parallel. The program itself uses its
+//! device from one thread only, so it never meets that lock from two threads.
 #![allow(dead_code)]
 
 use std::sync::OnceLock;
@@ -8,6 +18,7 @@ use iisph::config::{SimConfig, SimInput};
 use iisph::gpu::{Gpu, GpuOptions};
 use iisph::scene::initial::taylor_green_state;
 use iisph::sim::Simulation;
+use parking_lot::{ReentrantMutex, ReentrantMutexGuard};
 
 pub fn setup_env() {
     static ONCE: OnceLock<()> = OnceLock::new();
@@ -30,8 +41,8 @@ pub fn setup_env() {
     });
 }
 
-/// The process-wide GPU.
-pub fn gpu() -> &'static Gpu {
+/// The process-wide GPU, opened on first use.
+fn shared_gpu() -> &'static Gpu {
     static GPU: OnceLock<Gpu> = OnceLock::new();
     GPU.get_or_init(|| {
         setup_env();
@@ -42,11 +53,32 @@ pub fn gpu() -> &'static Gpu {
     })
 }
 
+/// The process-wide GPU for the calling test: exclusive on the GL backend, shared
+/// elsewhere (see the module's header). Reentrant, so a test's helpers may take it again.
+pub struct GpuLease {
+    _exclusive: Option<ReentrantMutexGuard<'static, ()>>,
+}
+
+impl std::ops::Deref for GpuLease {
+    type Target = Gpu;
+
+    fn deref(&self) -> &Gpu {
+        shared_gpu()
+    }
+}
+
+/// A lease on the process-wide GPU; hold it for the whole test.
+pub fn gpu() -> GpuLease {
+    static GL_LEASE: ReentrantMutex<()> = ReentrantMutex::new(());
+    let exclusive = (shared_gpu().info.backend == wgpu::Backend::Gl).then(|| GL_LEASE.lock());
+    GpuLease { _exclusive: exclusive }
+}
+
 /// A Taylor–Green simulation with `particles` and the given overrides.
 pub fn taylor_green(input: SimInput) -> (SimConfig, Simulation) {
     let cfg = SimConfig::new(&input).expect("valid config");
     let (x, v) = taylor_green_state(&cfg);
-    let sim = Simulation::new(gpu(), &cfg, &x, &v);
+    let sim = Simulation::new(&gpu(), &cfg, &x, &v);
     (cfg, sim)
 }
 
@@ -88,8 +120,9 @@ pub fn stderr(out: &std::process::Output) -> String {
     String::from_utf8_lossy(&out.stderr).into_owned()
 }
 
-/// A fresh folder path under the system temp folder, unique to this process and test,
-/// not created; removed (with its contents) when dropped.
+/// A folder under the system temp folder, unique to this process and `test`, removed
+/// (with its contents) when dropped. `new` leaves it uncreated (for `--out`), `created`
+/// makes it empty.
 pub struct Scratch(std::path::PathBuf);
 
 impl Scratch {
@@ -99,12 +132,32 @@ impl Scratch {
         Scratch(path)
     }
 
+    pub fn created(test: &str) -> Scratch {
+        let dir = Scratch::new(test);
+        std::fs::create_dir_all(dir.path()).unwrap_or_else(|e| panic!("cannot create {}: {e}", dir.path().display()));
+        dir
+    }
+
     pub fn path(&self) -> &std::path::Path {
         &self.0
     }
 
     pub fn arg(&self) -> &str {
         self.0.to_str().expect("temp path is UTF-8")
+    }
+}
+
+impl std::ops::Deref for Scratch {
+    type Target = std::path::Path;
+
+    fn deref(&self) -> &std::path::Path {
+        &self.0
+    }
+}
+
+impl AsRef<std::path::Path> for Scratch {
+    fn as_ref(&self) -> &std::path::Path {
+        &self.0
     }
 }
 
