@@ -7,6 +7,7 @@
 //! `run.json`. `reference` is the CPU f64 oracle the tests hold the GPU against.
 pub mod analysis;
 pub mod app;
+pub mod cli;
 pub mod config;
 pub mod gpu;
 pub mod kernel;

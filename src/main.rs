@@ -1,337 +1,13 @@
-//! The `iisph` command line (clap derive): parse, call the library, map errors to exit
-//! codes (2: bad input or no usable adapter, found before any work; 1: a failed run;
-//! 130: interrupted by Ctrl-C/SIGTERM after the frame in flight).
+//! The `iisph` binary: parse the command line (src/cli, with `--scene` files merged in),
+//! run the command, map its error to an exit code (2: bad input or no usable adapter,
+//! found before any work; 1: a failed run; 130: interrupted after the frame in flight).
 
-use std::path::PathBuf;
 use std::process::ExitCode;
 
-use clap::{Args, CommandFactory, FromArgMatches, Parser, Subcommand};
-use iisph::app::outputs::OutputChoice;
-use iisph::app::{self, render::RenderOptions};
-use iisph::config::{
-    Remedy, SimInput, SourceMean, DEFAULT_REMESH_INTERVAL, DEFAULT_SHIFT_COEFFICIENT, DEFAULT_SUBSTEPS,
-    DEFAULT_WARM_START,
-};
-use iisph::gpu::{BackendChoice, GpuOptions};
-use iisph::render::color::{ColorBy, ColorChoice, ColorRange, Colormap};
+use clap::FromArgMatches;
+use iisph::app::{self, console};
+use iisph::cli::{self, Cli};
 use iisph::scene::file as scene_file;
-use iisph::sim::neighbors::NeighborMethod;
-use iisph::sim::sort::SortMethod;
-
-#[derive(Parser, Debug)]
-#[command(
-    name = "iisph",
-    version,
-    about = "Implicit Incompressible SPH (IISPH) on the GPU: the 2D Taylor–Green vortex, headless"
-)]
-struct Cli {
-    #[command(subcommand)]
-    command: Command,
-}
-
-#[derive(Subcommand, Debug)]
-enum Command {
-    /// Simulate the Taylor–Green vortex and write one PNG per frame plus run.json.
-    ///
-    /// Units are those of the paper: periodic box [0, 2π]², rest density ρ0 = 1, the
-    /// initial peak speed 1. Frame k shows time t = k · dt · substeps.
-    Render(RenderArgs),
-    /// Run the Taylor–Green vortex against its analytic solution and write metrics.csv.
-    ///
-    /// Samples after every frame (--substeps substeps): velocity RMSE, RMSE relative to the
-    /// decaying amplitude, PySPH's L1 speed error, the peak-speed error, and the solver's
-    /// density errors and iterations.
-    Validate(ValidateArgs),
-    /// Measure the solver and the GPU passes and write the tables as CSV (and JSON).
-    ///
-    /// Solver mode (the default, or --solver): for each particle count, the wall ms of a
-    /// substep, its GPU ms, the Jacobi iterations, the ms per frame without output, with
-    /// rendering + readback and with PNG encoding, particle-substeps per second, one
-    /// substep pass by pass (timestamps) and the ratio to one bare neighbour pass; writes
-    /// DIR/solver.csv and DIR/solver.json. The work per count is bounded at large counts.
-    ///
-    /// `--frame-output`: for each particle count, the median wall ms of a frame's draw
-    /// (colour pass, render pass, copy), of its readback and of its PNG encoding on one
-    /// thread, and the PNG's bytes; writes DIR/output.csv.
-    ///
-    /// `--neighbors`: for each particle count and each neighbour search × sort, the median
-    /// GPU milliseconds of one build (keys, sort, cell ranges), of the gather into sorted
-    /// order and of one solver-like query pass; writes DIR/neighbors.csv.
-    Bench(BenchArgs),
-    /// Regenerate the paper's Fig. 2–4 from real runs: PNGs and the CSVs behind them.
-    ///
-    /// Runs the Taylor–Green vortex at 1500, 6000 and 12000 particles to t = 5, each with
-    /// --remedy and with `--remedy none`, and writes fig2_evolution.png (6000 particles at
-    /// t = 0, 1, …, 5), fig3_resolution.png (t = 0 at the three resolutions), fig4_rmse.png
-    /// (velocity RMSE against t) and fig2_evolution.csv, fig3_resolution.csv, fig4_rmse.csv.
-    Figures(FiguresArgs),
-}
-
-#[derive(Args, Debug)]
-struct FiguresArgs {
-    /// Output folder (created if missing); must be empty or new unless --force.
-    #[arg(long, value_name = "DIR")]
-    out: PathBuf,
-    /// A small, quick version (256/400/576 particles to t = 0.25; for tests).
-    #[arg(long)]
-    quick: bool,
-    /// Write into a non-empty --out (the figures and their CSVs are replaced).
-    #[arg(long)]
-    force: bool,
-    /// Remedy of the panels and the solid RMSE curves (`none` is always run beside it, dashed).
-    #[arg(long, value_enum, default_value_t = SimInput::default().remedy)]
-    remedy: Remedy,
-    /// Refine the time step with the lattice (dt ∝ dx: round(5 n/n₀) substeps per 1/60 frame,
-    /// n₀ the coarsest lattice side, remeshing every two frames) — the resolution study in
-    /// which the RMSE converges. Default: the paper's five substeps of 1/300 at every resolution.
-    #[arg(long)]
-    refine_dt: bool,
-    #[command(flatten)]
-    gpu: GpuArgs,
-    /// Only errors are printed.
-    #[arg(short, long)]
-    quiet: bool,
-}
-
-#[derive(Args, Debug)]
-struct BenchArgs {
-    /// Measure the solver (the default mode when no mode flag is given).
-    #[arg(long)]
-    solver: bool,
-    /// Time the neighbour searches (grid, hash) with each sort (bitonic, radix, counting).
-    #[arg(long)]
-    neighbors: bool,
-    /// Time a frame's output part by part: the draw, the readback and the PNG encoding.
-    #[arg(long)]
-    frame_output: bool,
-    /// Particle counts, comma-separated, each rounded to its n×n lattice [default: solver and
-    /// --frame-output 1500,6000,12000,100000,1000000; --neighbors 1000,10000,100000,1000000;
-    /// --quick 256,576].
-    #[arg(long, visible_alias = "sizes", value_delimiter = ',', value_name = "N,N,…")]
-    particles: Option<Vec<u32>>,
-    /// Timed runs of each measurement after warm-up; the median is reported (the solver
-    /// mode does fewer at large counts and says so).
-    #[arg(long, default_value_t = 7)]
-    repeats: u32,
-    /// Tiny counts (256, 576), at most 2 repeats, frames of at most 64² px (for tests).
-    #[arg(long)]
-    quick: bool,
-    /// Frame size of the solver mode's and --frame-output's frames, pixels (as `render --size`).
-    #[arg(long, default_value_t = 1024)]
-    size: u32,
-    /// How the solver mode's pass-by-pass profile and --neighbors' passes are timed: auto =
-    /// timestamps on a GPU, the wall clock of each pass submitted alone on a CPU adapter
-    /// (lavapipe misplaces work between timestamps) or without timestamp queries.
-    #[arg(long, value_enum, default_value_t = app::bench::PassTiming::Auto)]
-    pass_timing: app::bench::PassTiming,
-    /// Folder for the CSV/JSON files (created if missing; files of the chosen modes are replaced).
-    #[arg(long, value_name = "DIR", default_value = "out/bench")]
-    out: PathBuf,
-    #[command(flatten)]
-    gpu: GpuArgs,
-    /// Print nothing but errors (the CSV files are still written).
-    #[arg(short, long)]
-    quiet: bool,
-}
-
-#[derive(Args, Debug)]
-struct ValidateArgs {
-    #[command(flatten)]
-    sim: SimArgs,
-    /// Simulated time to reach (time units; rounded up to whole frames).
-    #[arg(long, default_value_t = 5.0)]
-    duration: f64,
-    /// Output folder for metrics.csv and validate.json; must be empty or new unless --force.
-    #[arg(long, value_name = "DIR")]
-    out: PathBuf,
-    /// Write into a non-empty --out.
-    #[arg(long)]
-    force: bool,
-    /// Also write a PNG of every sample at SIZE×SIZE pixels.
-    #[arg(long, value_name = "SIZE")]
-    frames: Option<u32>,
-    /// Read parameters from a scene file (TOML, or a validate.json or run.json); flags given here win.
-    #[arg(long, value_name = "FILE")]
-    scene: Option<PathBuf>,
-    #[command(flatten)]
-    gpu: GpuArgs,
-    /// Only errors are printed.
-    #[arg(short, long)]
-    quiet: bool,
-}
-
-#[derive(Args, Debug)]
-struct GpuArgs {
-    /// Use this wgpu backend only (default: the best adapter of any backend; GL is the fallback).
-    #[arg(long, value_enum)]
-    backend: Option<BackendChoice>,
-    /// Use the adapter whose name contains NAME (case-insensitive), e.g. "llvmpipe".
-    #[arg(long, value_name = "NAME")]
-    adapter: Option<String>,
-}
-
-#[derive(Args, Debug)]
-struct SimArgs {
-    /// Particle count requested; the lattice is n×n with n = round(√PARTICLES) (6000 → 77×77 = 5929).
-    #[arg(long, default_value_t = 6000)]
-    particles: u32,
-    /// Kinematic viscosity ν (box units²/time unit).
-    #[arg(long, default_value_t = 0.1, allow_negative_numbers = true)]
-    viscosity: f64,
-    /// Time step of one substep (time units) [default: 1/300, lowered automatically when
-    /// unstable; an explicit value beyond the CFL/viscous limit is refused].
-    #[arg(long, allow_negative_numbers = true)]
-    dt: Option<f64>,
-    /// Accept an explicit --dt beyond the stability limit (to test blow-ups: the run stops
-    /// at the first non-finite value or runaway density error, status "failed").
-    #[arg(long, requires = "dt")]
-    unsafe_dt: bool,
-    /// Physics substeps per rendered frame.
-    #[arg(long, default_value_t = DEFAULT_SUBSTEPS)]
-    substeps: u32,
-    /// Stop the Jacobi iterations when the average density error (Eq. 31) is below this fraction (0.001 = 0.1 %).
-    #[arg(long, default_value_t = 1e-3, allow_negative_numbers = true)]
-    tolerance: f64,
-    /// At most this many Jacobi iterations per substep (at least 2 are always done).
-    #[arg(long, default_value_t = 100)]
-    max_iterations: u32,
-    /// Warm start of the Jacobi loop, p⁰ = f·p(t − dt) with f in [0, 1] (Ihmsen et al. 2014
-    /// use 0.5); 0 is Algorithm 1's p⁰ = 0, the paper's algorithm.
-    #[arg(long, default_value_t = DEFAULT_WARM_START, allow_negative_numbers = true)]
-    warm_start: f64,
-    /// The box mean of the source term s_i: `keep` is Algorithm 1 as printed; `remove`
-    /// subtracts it (the solvability condition of the periodic pressure equation). Without
-    /// a disorder remedy, `remove` lets particles clump and the run fails near t ≈ 2.
-    #[arg(long, value_enum, default_value_t = SourceMean::Keep)]
-    source_mean: SourceMean,
-    /// Particle-disorder remedy: `remesh` puts the particles back on the lattice every
-    /// --remesh-interval substeps (M4' velocity interpolation); `shift` is particle
-    /// shifting; `none` is the paper's plain algorithm (which loses this flow to disorder).
-    #[arg(long, value_enum, default_value_t = Remedy::Remesh)]
-    remedy: Remedy,
-    /// Shifting coefficient A in D = A·h·U·dt, U = 1 the initial peak speed (--remedy shift).
-    #[arg(long, default_value_t = DEFAULT_SHIFT_COEFFICIENT, allow_negative_numbers = true)]
-    shift_coefficient: f64,
-    /// Substeps between remeshings (--remedy remesh).
-    #[arg(long, default_value_t = DEFAULT_REMESH_INTERVAL)]
-    remesh_interval: u32,
-    /// Neighbour search (paper §7): `grid` is a dense grid over the periodic box, `hash` is
-    /// compact hashing with a table of as many slots as particles. Same neighbours; the physics
-    /// agrees to f32 rounding (the neighbours are summed in another order).
-    #[arg(long, value_enum, default_value_t = NeighborMethod::DEFAULT)]
-    neighbors: NeighborMethod,
-    /// Sort of the (cell, particle) pairs: `bitonic` (paper §7.3), `radix` (LSD, 6-bit digits,
-    /// 4-bit on GL; stable) or `counting` (by cell, then by index within each cell). All give
-    /// the same order, so the same bits. `iisph bench --neighbors` measures them.
-    #[arg(long, value_enum, default_value_t = SortMethod::DEFAULT)]
-    sort: SortMethod,
-}
-
-impl GpuArgs {
-    fn options(self) -> GpuOptions {
-        GpuOptions { backend: self.backend, adapter: self.adapter }
-    }
-}
-
-impl SimArgs {
-    fn input(&self) -> SimInput {
-        SimInput {
-            particles: self.particles,
-            viscosity: self.viscosity,
-            dt: self.dt,
-            substeps: self.substeps,
-            tolerance: self.tolerance,
-            max_iterations: self.max_iterations,
-            warm_start: self.warm_start,
-            source_mean: self.source_mean,
-            remedy: self.remedy,
-            shift_coefficient: self.shift_coefficient,
-            remesh_interval: self.remesh_interval,
-            neighbors: self.neighbors,
-            sort: self.sort,
-            unsafe_dt: self.unsafe_dt,
-        }
-    }
-}
-
-#[derive(Args, Debug)]
-struct RenderArgs {
-    #[command(flatten)]
-    sim: SimArgs,
-    /// Frames to write (frame 0 is the initial state, t = 0).
-    #[arg(long, default_value_t = 300)]
-    frames: u32,
-    /// Width and height of each frame in pixels.
-    #[arg(long, default_value_t = 1024)]
-    size: u32,
-    /// Output folder [default: out/tg<count>-<UTC date-time>]; must be empty or new unless --force.
-    #[arg(long, value_name = "DIR")]
-    out: Option<PathBuf>,
-    /// Write into a non-empty --out, replacing the frames and run.json of an earlier run.
-    #[arg(long)]
-    force: bool,
-    #[command(flatten)]
-    gpu: GpuArgs,
-    /// No progress bar or summary (errors are still printed).
-    #[arg(short, long)]
-    quiet: bool,
-    /// Read parameters from a scene file (TOML: keys are these long flags; or a run.json,
-    /// whose "arguments" reproduce that run); flags given on the command line win.
-    #[arg(long, value_name = "FILE")]
-    scene: Option<PathBuf>,
-    #[command(flatten)]
-    look: LookArgs,
-}
-
-#[derive(Args, Debug)]
-struct LookArgs {
-    /// The quantity the discs' colour shows.
-    #[arg(long, value_enum, default_value_t = ColorBy::Speed)]
-    color_by: ColorBy,
-    /// The colour map.
-    #[arg(long, value_enum, default_value_t = Colormap::Viridis)]
-    colormap: Colormap,
-    /// Values at the colour map's ends: `auto` (each frame's min and max) or LO:HI
-    /// [default: 0:1 for speed, auto otherwise].
-    #[arg(long, value_name = "auto|LO:HI", allow_hyphen_values = true)]
-    range: Option<ColorRange>,
-    /// Do not draw the time label and colour bar.
-    #[arg(long)]
-    no_overlay: bool,
-    /// Also write frame_NNNNN.vtu per frame and frames.pvd (ParaView): position, velocity,
-    /// pressure, density.
-    #[arg(long)]
-    vtk: bool,
-    /// Also stream the frames to FILE (MP4, H.264, yuv420p) through the system's ffmpeg.
-    #[arg(long, value_name = "FILE")]
-    video: Option<PathBuf>,
-    /// Frame rate of --video.
-    #[arg(long, default_value_t = 60)]
-    fps: u32,
-    /// Write no PNG frames (with --video or --vtk).
-    #[arg(long)]
-    no_png: bool,
-}
-
-impl LookArgs {
-    fn color(&self) -> ColorChoice {
-        ColorChoice {
-            by: self.color_by,
-            map: self.colormap,
-            range: self.range.unwrap_or(self.color_by.default_range()),
-        }
-    }
-
-    fn outputs(&self) -> OutputChoice {
-        OutputChoice {
-            png: !self.no_png,
-            vtk: self.vtk,
-            video: self.video.clone(),
-            fps: self.fps,
-            overlay: !self.no_overlay,
-        }
-    }
-}
 
 /// Mesa's EGL warns on stderr when XDG_RUNTIME_DIR is unset (headless machines): give it
 /// a private folder before any GPU instance exists.
@@ -354,12 +30,14 @@ fn ensure_runtime_dir() {
 
 fn main() -> ExitCode {
     ensure_runtime_dir();
-    env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
-    let command = Cli::command();
+    env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn"))
+        .target(env_logger::Target::Pipe(Box::new(console::Stderr)))
+        .init();
+    let command = cli::command();
     let matches = match scene_file::matches_with_scene(&command, std::env::args_os().collect()) {
         Ok(m) => m,
         Err(e) => {
-            eprintln!("error: {e}");
+            console::error(&format!("error: {e}"));
             return ExitCode::from(2);
         }
     };
@@ -368,74 +46,15 @@ fn main() -> ExitCode {
         .and_then(|(name, m)| Some(scene_file::effective_arguments(command.find_subcommand(name)?, m)))
         .unwrap_or_default();
     let cli = Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit());
-    let result = match cli.command {
-        Command::Render(a) => app::render::run(&RenderOptions {
-            sim: a.sim.input(),
-            frames: a.frames,
-            size: a.size,
-            out: a.out,
-            force: a.force,
-            gpu: a.gpu.options(),
-            quiet: a.quiet,
-            color: a.look.color(),
-            outputs: a.look.outputs(),
-            arguments,
-        })
-        .map(|_| ()),
-        Command::Bench(a) => app::bench::run(&app::bench::BenchOptions {
-            solver: a.solver,
-            neighbors: a.neighbors,
-            frame_output: a.frame_output,
-            particles: a.particles,
-            repeats: a.repeats,
-            quick: a.quick,
-            size: a.size,
-            pass_timing: a.pass_timing,
-            out: a.out,
-            gpu: a.gpu.options(),
-            quiet: a.quiet,
-        })
-        .map(|_| ()),
-        Command::Figures(a) => app::figures::run(&app::figures::FiguresOptions {
-            out: a.out,
-            quick: a.quick,
-            force: a.force,
-            remedy: a.remedy,
-            refine_dt: a.refine_dt,
-            gpu: a.gpu.options(),
-            quiet: a.quiet,
-        })
-        .map(|_| ()),
-        Command::Validate(a) => app::validate::run(&app::validate::ValidateOptions {
-            sim: a.sim.input(),
-            duration: a.duration,
-            out: a.out,
-            force: a.force,
-            gpu: a.gpu.options(),
-            quiet: a.quiet,
-            frames: a.frames,
-            arguments,
-        })
-        .map(|_| ()),
-    };
-    match result {
+    match cli.run(arguments) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e @ app::AppError::Interrupted(_)) => {
-            eprintln!("{e}");
+            console::error(&e.to_string());
             ExitCode::from(e.exit_code() as u8)
         }
         Err(e) => {
-            eprintln!("error: {e}");
+            console::error(&format!("error: {e}"));
             ExitCode::from(e.exit_code() as u8)
         }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    #[test]
-    fn cli_is_consistent() {
-        use clap::CommandFactory;
-        super::Cli::command().debug_assert();
     }
 }

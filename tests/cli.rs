@@ -41,7 +41,9 @@ fn names(dir: &Path) -> Vec<String> {
 
 #[test]
 fn too_few_particles_are_refused() {
-    assert_refused("particles0", &["--particles", "0"], &["--particles", "at least 64", "got 0"]);
+    assert_refused("particles0", &["--particles", "0"], &["'0' for '--particles", "from 64", "8×8 lattice"]);
+    // A negative count names the flag (not "unexpected argument").
+    assert_refused("particles-neg", &["--particles", "-5"], &["'-5' for '--particles", "whole number"]);
 }
 
 #[test]
@@ -57,24 +59,26 @@ fn unstable_dt_is_refused_with_the_largest_stable_dt() {
 
 #[test]
 fn zero_frames_are_refused() {
-    assert_refused("frames0", &["--frames", "0"], &["--frames", "≥ 1"]);
+    assert_refused("frames0", &["--frames", "0"], &["'0' for '--frames", "from 1"]);
 }
 
 #[test]
 fn zero_size_is_refused() {
-    assert_refused("size0", &["--size", "0"], &["--size", "≥ 1"]);
+    assert_refused("size0", &["--size", "0"], &["'0' for '--size", "from 1"]);
+    // Beyond u32: the range says 0 is not allowed either.
+    assert_refused("size-u32", &["--size", "4294967296"], &["--size", "from 1 to 4294967295"]);
 }
 
 #[test]
 fn negative_viscosity_is_refused() {
-    assert_refused("visc-eq", &["--viscosity=-1"], &["--viscosity must be ≥ 0", "got -1"]);
-    // With a space clap takes "-1" for a flag: still exit 2, but clap's message.
-    assert_refused("visc-space", &["--viscosity", "-1"], &["-1"]);
+    assert_refused("visc-eq", &["--viscosity=-1"], &["'-1' for '--viscosity", "finite number ≥ 0"]);
+    assert_refused("visc-space", &["--viscosity", "-1"], &["'-1' for '--viscosity", "finite number ≥ 0"]);
+    assert_refused("visc-inf", &["--viscosity", "inf"], &["'inf' for '--viscosity", "finite"]);
 }
 
 #[test]
 fn zero_tolerance_is_refused() {
-    assert_refused("tol0", &["--tolerance", "0"], &["--tolerance must be > 0", "got 0"]);
+    assert_refused("tol0", &["--tolerance", "0"], &["'0' for '--tolerance", "finite number > 0"]);
 }
 
 #[test]

@@ -74,22 +74,24 @@ fn check_kept_frames(dir: &Path, size: u32, extra: &[&str]) -> u32 {
 #[test]
 fn every_bad_parameter_is_refused_before_any_file() {
     let cases: &[(&str, &[&str], &[&str])] = &[
-        ("particles63", &["--particles", "63"], &["at least 64", "got 63"]),
-        ("particles-neg", &["--particles=-5"], &["-5"]),
-        ("particles-text", &["--particles", "many"], &["many"]),
+        ("particles63", &["--particles", "63"], &["'63' for '--particles", "from 64"]),
+        ("particles-neg", &["--particles=-5"], &["'-5' for '--particles"]),
+        ("particles-text", &["--particles", "many"], &["'many' for '--particles"]),
         ("particles-u32", &["--particles", "4294967295"], &["4294967295", "65536×65536", "32-bit"]),
-        ("substeps0", &["--substeps", "0"], &["--substeps must be ≥ 1"]),
-        ("maxit1", &["--max-iterations", "1"], &["--max-iterations must be ≥ 2", "got 1"]),
-        ("dt0", &["--dt", "0"], &["--dt must be > 0", "got 0"]),
-        ("dt-neg", &["--dt=-0.01"], &["--dt must be > 0", "got -0.01"]),
-        ("dt-nan", &["--dt", "NaN"], &["--dt must be > 0", "NaN"]),
-        ("dt-inf", &["--dt", "inf"], &["--dt must be > 0", "inf"]),
-        ("tol-nan", &["--tolerance", "NaN"], &["--tolerance must be > 0"]),
-        ("tol-neg", &["--tolerance=-1e-3"], &["--tolerance must be > 0"]),
-        ("visc-nan", &["--viscosity", "NaN"], &["--viscosity must be ≥ 0"]),
-        ("visc-inf", &["--viscosity", "inf"], &["--viscosity must be ≥ 0"]),
-        ("frames-neg", &["--frames=-1"], &["-1"]),
-        ("size-text", &["--size", "big"], &["big"]),
+        ("substeps0", &["--substeps", "0"], &["'0' for '--substeps", "from 1"]),
+        ("maxit1", &["--max-iterations", "1"], &["'1' for '--max-iterations", "from 2"]),
+        ("dt0", &["--dt", "0"], &["'0' for '--dt", "finite number > 0"]),
+        ("dt-neg", &["--dt=-0.01"], &["'-0.01' for '--dt", "finite number > 0"]),
+        ("dt-neg-space", &["--dt", "-0.01"], &["'-0.01' for '--dt", "finite number > 0"]),
+        ("dt-nan", &["--dt", "NaN"], &["'NaN' for '--dt", "finite number > 0"]),
+        ("dt-inf", &["--dt", "inf"], &["'inf' for '--dt", "finite number > 0"]),
+        ("tol-nan", &["--tolerance", "NaN"], &["'NaN' for '--tolerance"]),
+        ("tol-neg", &["--tolerance=-1e-3"], &["'-1e-3' for '--tolerance"]),
+        ("visc-nan", &["--viscosity", "NaN"], &["'NaN' for '--viscosity", "finite"]),
+        ("visc-inf", &["--viscosity", "inf"], &["'inf' for '--viscosity", "finite"]),
+        ("warm-start", &["--warm-start", "1.5"], &["'1.5' for '--warm-start", "from 0 to 1"]),
+        ("frames-neg", &["--frames=-1"], &["'-1' for '--frames"]),
+        ("size-text", &["--size", "big"], &["'big' for '--size"]),
         ("backend", &["--backend", "opencl"], &["opencl", "vulkan"]),
         ("source-mean", &["--source-mean", "drop"], &["drop", "keep"]),
         ("unsafe-alone", &["--unsafe-dt"], &["--dt"]),
@@ -163,7 +165,7 @@ fn an_existing_empty_out_stays_empty_when_the_adapter_refuses() {
 #[test]
 fn the_particle_limit_message_states_the_adapters_limit() {
     common::setup_env();
-    let gpu = common::gpu();
+    let gpu = &common::gpu();
     let (max, why) = iisph::app::frame_loop::max_particles(&gpu.limits);
     let err = assert_refused("limit", &["--particles", "2000000000"], &["at most "]);
     let stated: u64 = err.split("at most ").nth(1).unwrap().split(' ').next().unwrap().parse().unwrap();
@@ -474,7 +476,7 @@ fn soak_100k_substeps() {
     let per_frame = 50;
     let input = SimInput { particles, substeps: per_frame, source_mean, ..Default::default() };
     let cfg = SimConfig::new(&input).unwrap();
-    let gpu = common::gpu();
+    let gpu = &common::gpu();
     let (x, v) = taylor_green_state(&cfg);
     let mut sim = Simulation::new(gpu, &cfg, &x, &v);
     let mut frames = FrameLoop::new(gpu, &cfg);

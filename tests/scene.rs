@@ -1,7 +1,8 @@
 //! Scene files end to end: a run.json fed back with `--scene` reproduces the run's frames
 //! byte for byte, a validate.json its metrics; the command line overrides the file; unknown keys, wrong types and
 //! refused values are errors naming the key and the line (exit code 2, nothing written);
-//! assets/scenes/taylor_green.toml names every flag of `render` and `validate` and runs.
+//! assets/scenes/taylor_green.toml sets every flag of `render` and `validate` to the
+//! program's own default (read from the CLI definition) and runs.
 
 mod common;
 
@@ -160,34 +161,61 @@ fn scene_errors_name_the_key_and_the_line() {
     assert_refused("scene-missing", &["--scene", missing.to_str().unwrap()], &["cannot read scene file"]);
 }
 
-/// The long flags of `iisph <command> --help`.
-fn long_flags(command: &str) -> Vec<String> {
-    let out = run(&[command, "--help"]);
-    let help = String::from_utf8(out.stdout).unwrap();
-    help.lines()
-        .map(str::trim_start)
-        .filter(|l| l.starts_with('-'))
-        .filter_map(|l| l.split_whitespace().find(|w| w.starts_with("--")))
-        .map(|w| w.trim_start_matches("--").trim_end_matches(',').to_string())
-        .filter(|f| f != "help" && f != "scene")
-        .collect()
+/// Whether two scene values are the same: equal numbers, or equal text.
+fn same_value(a: &str, b: &str) -> bool {
+    match (a.parse::<f64>(), b.parse::<f64>()) {
+        (Ok(x), Ok(y)) => x == y,
+        _ => a == b,
+    }
 }
 
 #[test]
-fn the_example_scene_names_every_flag_and_runs() {
+fn the_shipped_scene_holds_every_flag_with_the_programs_default_and_runs() {
+    use iisph::scene::file::{parse_toml, SceneValue};
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenes/taylor_green.toml");
     let text = std::fs::read_to_string(&path).unwrap();
-    let keys: Vec<&str> = text
+    let entries = parse_toml(&text).unwrap();
+    // Keys without a default are there commented out: `# key = example`.
+    let commented: Vec<&str> = text
         .lines()
-        .map(|l| l.trim_start_matches(['#', ' ']))
+        .filter_map(|l| l.strip_prefix("# "))
         .filter_map(|l| l.split_once(" = ").map(|(k, _)| k.trim()))
         .collect();
+    let mut cli = iisph::cli::command();
+    cli.build();
     for command in ["render", "validate"] {
-        let flags = long_flags(command);
-        assert!(flags.len() > 15, "{command} --help lists {flags:?}");
-        for f in flags {
-            assert!(keys.contains(&f.as_str()), "assets/scenes/taylor_green.toml does not document `{f}` of {command}");
+        let sub = cli.find_subcommand(command).unwrap();
+        let mut checked = 0;
+        for arg in sub.get_arguments() {
+            let Some(long) = arg.get_long() else { continue };
+            if long == "scene" || long == "help" {
+                continue;
+            }
+            let entry = entries.iter().find(|e| e.key == long && e.section.as_deref().is_none_or(|s| s == command));
+            let default: Vec<String> =
+                arg.get_default_values().iter().map(|v| v.to_string_lossy().into_owned()).collect();
+            match (default.as_slice(), entry) {
+                ([], None) => {
+                    assert!(commented.contains(&long), "taylor_green.toml does not document `{long}` of {command}")
+                }
+                ([], Some(e)) => panic!("taylor_green.toml sets `{long}` (line {}), which has no default", e.line),
+                ([want], Some(e)) => {
+                    let got = match &e.value {
+                        SceneValue::Bool(b) => b.to_string(),
+                        SceneValue::Text(t) => t.clone(),
+                    };
+                    assert!(
+                        same_value(&got, want),
+                        "taylor_green.toml line {}: `{long}` = {got}, but `iisph {command}` defaults to {want}",
+                        e.line
+                    );
+                }
+                (_, None) => panic!("taylor_green.toml does not set `{long}` of {command} (default {default:?})"),
+                (_, Some(e)) => panic!("`{long}` (line {}) has several defaults {default:?}", e.line),
+            }
+            checked += 1;
         }
+        assert!(checked > 15, "{command}: only {checked} flags");
     }
     let dir = Scratch::new("scene-example");
     let scene = path.to_str().unwrap();

@@ -3,6 +3,7 @@
 pub mod bench;
 pub mod bench_output;
 pub mod bench_solver;
+pub mod console;
 pub mod figures;
 pub mod frame_loop;
 pub mod outputs;

@@ -20,10 +20,12 @@ pub fn install() -> Result<(), String> {
         .get_or_init(|| {
             ctrlc::set_handler(|| {
                 if SIGNALS.fetch_add(1, Ordering::SeqCst) >= 1 {
-                    eprintln!("\ninterrupted again: exiting now");
+                    crate::app::console::error("\ninterrupted again: exiting now");
                     std::process::exit(i32::from(EXIT_INTERRUPTED));
                 }
-                eprintln!("\ninterrupted: finishing the frame in flight (interrupt again to exit at once)");
+                crate::app::console::error(
+                    "\ninterrupted: finishing the frame in flight (interrupt again to exit at once)",
+                );
             })
             .map_err(|e| format!("cannot install the Ctrl-C handler: {e}"))
         })

@@ -34,8 +34,8 @@ pub struct ValidateOptions {
     pub force: bool,
     pub gpu: GpuOptions,
     pub quiet: bool,
-    /// Also write a PNG per sample, at this size.
-    pub frames: Option<u32>,
+    /// Also write a PNG per sample, `png_size`² pixels.
+    pub png_size: Option<u32>,
     /// The command line's arguments for validate.json (`scene::file::effective_arguments`):
     /// `validate --scene validate.json` repeats the run.
     pub arguments: serde_json::Map<String, serde_json::Value>,
@@ -227,8 +227,8 @@ pub fn run(opts: &ValidateOptions) -> Result<ValidateOutcome, AppError> {
     if !(opts.duration > 0.0 && opts.duration.is_finite()) {
         return Err(AppError::Usage(format!("--duration must be > 0, got {}", opts.duration)));
     }
-    if opts.frames == Some(0) {
-        return Err(AppError::Usage("--frames SIZE must be ≥ 1 pixel".into()));
+    if opts.png_size == Some(0) {
+        return Err(AppError::Usage("--png-size must be ≥ 1 pixel".into()));
     }
     check_out_dir(&opts.out, opts.force).map_err(AppError::Usage)?;
     // From here on Ctrl-C only sets a flag: the sampling stops after the frame it is in,
@@ -238,10 +238,10 @@ pub fn run(opts: &ValidateOptions) -> Result<ValidateOutcome, AppError> {
     }
     signals::reset();
     let gpu = Gpu::new(&opts.gpu).map_err(|e| AppError::Usage(e.to_string()))?;
-    if let Some(size) = opts.frames {
+    if let Some(size) = opts.png_size {
         if size > gpu.limits.max_texture_dimension_2d {
             return Err(AppError::Usage(format!(
-                "--frames {size} exceeds this adapter's largest texture, {}",
+                "--png-size {size} exceeds this adapter's largest texture, {}",
                 gpu.limits.max_texture_dimension_2d
             )));
         }
@@ -285,10 +285,10 @@ pub fn run(opts: &ValidateOptions) -> Result<ValidateOutcome, AppError> {
     write_json_atomic(&json, &record)?;
     let started = Instant::now();
     let mut rows = Vec::new();
-    let result = run_samples(&gpu, &cfg, frames, &opts.out, opts.frames, &mut rows);
+    let result = run_samples(&gpu, &cfg, frames, &opts.out, opts.png_size, &mut rows);
     // The rows sampled so far are kept whatever happens.
     let csv = opts.out.join("metrics.csv");
-    write_text_atomic(&csv, &metrics_csv(&rows))?;
+    crate::output::atomic::write(&csv, metrics_csv(&rows))?;
     if let Err(e) = result {
         if let Some(stop) = e.downcast_ref::<Interrupted>() {
             record.status = "interrupted";
@@ -347,11 +347,4 @@ fn run_samples(
     })?;
     writer.finish().context("writing frames")?;
     Ok(())
-}
-
-fn write_text_atomic(path: &Path, text: &str) -> anyhow::Result<()> {
-    let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("out");
-    let tmp = path.with_file_name(format!(".{name}.tmp"));
-    std::fs::write(&tmp, text).with_context(|| format!("cannot write {}", tmp.display()))?;
-    std::fs::rename(&tmp, path).with_context(|| format!("cannot rename {} to {}", tmp.display(), path.display()))
 }

@@ -1,0 +1,418 @@
+//! The `iisph` command line as data (clap derive): the subcommands, their flags with
+//! defaults and help, and what each parsed command becomes (the option structs of
+//! `app`). The binary (src/main.rs) parses and dispatches; tests and scene files read the
+//! same definitions (`command()`), so a default documented in a scene file can be checked
+//! against the one the program uses.
+pub mod values;
+
+use std::path::PathBuf;
+
+use clap::{Args, CommandFactory, Parser, Subcommand};
+
+use crate::app::outputs::OutputChoice;
+use crate::app::{self, render::RenderOptions};
+use crate::config::{
+    Remedy, SimInput, SourceMean, DEFAULT_REMESH_INTERVAL, DEFAULT_SHIFT_COEFFICIENT, DEFAULT_SUBSTEPS,
+    DEFAULT_WARM_START,
+};
+use crate::gpu::{BackendChoice, GpuOptions};
+use crate::render::color::{ColorBy, ColorChoice, ColorRange, Colormap};
+use crate::sim::neighbors::NeighborMethod;
+use crate::sim::sort::SortMethod;
+
+/// The whole command line, as clap sees it.
+pub fn command() -> clap::Command {
+    Cli::command()
+}
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "iisph",
+    version,
+    about = "Implicit Incompressible SPH (IISPH) on the GPU: the 2D Taylor–Green vortex, headless"
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Simulate the Taylor–Green vortex and write one PNG per frame plus run.json.
+    ///
+    /// Units are those of the paper: periodic box [0, 2π]², rest density ρ0 = 1, the
+    /// initial peak speed 1. Frame k shows time t = k · dt · substeps.
+    Render(RenderArgs),
+    /// Run the Taylor–Green vortex against its analytic solution and write metrics.csv.
+    ///
+    /// Samples after every frame (--substeps substeps): velocity RMSE, RMSE relative to the
+    /// decaying amplitude, PySPH's L1 speed error, the peak-speed error, and the solver's
+    /// density errors and iterations.
+    Validate(ValidateArgs),
+    /// Measure the solver and the GPU passes and write the tables as CSV (and JSON).
+    ///
+    /// Solver mode (the default, or --solver): for each particle count, the wall ms of a
+    /// substep, its GPU ms, the Jacobi iterations, the ms per frame without output, with
+    /// rendering + readback and with PNG encoding, particle-substeps per second, one
+    /// substep pass by pass (timestamps) and the ratio to one bare neighbour pass; writes
+    /// DIR/solver.csv and DIR/solver.json. The work per count is bounded at large counts.
+    ///
+    /// `--frame-output`: for each particle count, the median wall ms of a frame's draw
+    /// (colour pass, render pass, copy), of its readback and of its PNG encoding on one
+    /// thread, and the PNG's bytes; writes DIR/output.csv.
+    ///
+    /// `--neighbors`: for each particle count and each neighbour search × sort, the median
+    /// GPU milliseconds of one build (keys, sort, cell ranges), of the gather into sorted
+    /// order and of one solver-like query pass; writes DIR/neighbors.csv.
+    Bench(BenchArgs),
+    /// Regenerate the paper's Fig. 2–4 from real runs: PNGs and the CSVs behind them.
+    ///
+    /// Runs the Taylor–Green vortex at 1500, 6000 and 12000 particles to t = 5, each with
+    /// --remedy and with `--remedy none`, and writes fig2_evolution.png (6000 particles at
+    /// t = 0, 1, …, 5), fig3_resolution.png (t = 0 at the three resolutions), fig4_rmse.png
+    /// (velocity RMSE against t) and fig2_evolution.csv, fig3_resolution.csv, fig4_rmse.csv.
+    Figures(FiguresArgs),
+}
+
+#[derive(Args, Debug)]
+pub struct FiguresArgs {
+    /// Output folder (created if missing); must be empty or new unless --force.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// A small, quick version (256/400/576 particles to t = 0.25; for tests).
+    #[arg(long)]
+    pub quick: bool,
+    /// Write into a non-empty --out (the figures and their CSVs are replaced).
+    #[arg(long)]
+    pub force: bool,
+    /// Remedy of the panels and the solid RMSE curves (`none` is always run beside it, dashed).
+    #[arg(long, value_enum, default_value_t = SimInput::default().remedy)]
+    pub remedy: Remedy,
+    /// Refine the time step with the lattice (dt ∝ dx: round(5 n/n₀) substeps per 1/60 frame,
+    /// n₀ the coarsest lattice side, remeshing every two frames) — the resolution study in
+    /// which the RMSE converges. Default: the paper's five substeps of 1/300 at every resolution.
+    #[arg(long)]
+    pub refine_dt: bool,
+    #[command(flatten)]
+    pub gpu: GpuArgs,
+    /// Only errors are printed.
+    #[arg(short, long)]
+    pub quiet: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct BenchArgs {
+    /// Measure the solver (the default mode when no mode flag is given).
+    #[arg(long)]
+    pub solver: bool,
+    /// Time the neighbour searches (grid, hash) with each sort (bitonic, radix, counting).
+    #[arg(long)]
+    pub neighbors: bool,
+    /// Time a frame's output part by part: the draw, the readback and the PNG encoding.
+    #[arg(long)]
+    pub frame_output: bool,
+    /// Particle counts, comma-separated, each rounded to its n×n lattice [default: solver and
+    /// --frame-output 1500,6000,12000,100000,1000000; --neighbors 1000,10000,100000,1000000;
+    /// --quick 256,576].
+    #[arg(
+        long,
+        visible_alias = "sizes",
+        value_delimiter = ',',
+        value_name = "N,N,…",
+        value_parser = values::particles,
+        allow_negative_numbers = true
+    )]
+    pub particles: Option<Vec<u32>>,
+    /// Timed runs of each measurement after warm-up; the median is reported (the solver
+    /// mode does fewer at large counts and says so).
+    #[arg(long, default_value_t = 7, value_parser = values::at_least_one, allow_negative_numbers = true)]
+    pub repeats: u32,
+    /// Tiny counts (256, 576), at most 2 repeats, frames of at most 64² px (for tests).
+    #[arg(long)]
+    pub quick: bool,
+    /// Frame size of the solver mode's and --frame-output's frames, pixels (as `render --size`).
+    #[arg(long, default_value_t = 1024, value_parser = values::at_least_one, allow_negative_numbers = true)]
+    pub size: u32,
+    /// How the solver mode's pass-by-pass profile and --neighbors' passes are timed: auto =
+    /// timestamps on a GPU, the wall clock of each pass submitted alone on a CPU adapter
+    /// (lavapipe misplaces work between timestamps) or without timestamp queries.
+    #[arg(long, value_enum, default_value_t = app::bench::PassTiming::Auto)]
+    pub pass_timing: app::bench::PassTiming,
+    /// Folder for the CSV/JSON files (created if missing; files of the chosen modes are replaced).
+    #[arg(long, value_name = "DIR", default_value = "out/bench")]
+    pub out: PathBuf,
+    #[command(flatten)]
+    pub gpu: GpuArgs,
+    /// Print nothing but errors (the CSV files are still written).
+    #[arg(short, long)]
+    pub quiet: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct ValidateArgs {
+    #[command(flatten)]
+    pub sim: SimArgs,
+    /// Simulated time to reach (time units; rounded up to whole samples of --substeps × dt).
+    #[arg(long, default_value_t = 5.0, value_parser = values::positive, allow_negative_numbers = true)]
+    pub duration: f64,
+    /// Output folder for metrics.csv and validate.json; must be empty or new unless --force.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Write into a non-empty --out.
+    #[arg(long)]
+    pub force: bool,
+    /// Also write a PNG of every sample, SIZE×SIZE pixels (frame_NNNNN.png, speed on viridis).
+    #[arg(long, value_name = "SIZE", value_parser = values::at_least_one, allow_negative_numbers = true)]
+    pub png_size: Option<u32>,
+    /// Read parameters from a scene file (TOML, or a validate.json or run.json); flags given here win.
+    #[arg(long, value_name = "FILE")]
+    pub scene: Option<PathBuf>,
+    #[command(flatten)]
+    pub gpu: GpuArgs,
+    /// Only errors are printed.
+    #[arg(short, long)]
+    pub quiet: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct GpuArgs {
+    /// Use this wgpu backend only (default: the best adapter of any backend; GL is the fallback).
+    #[arg(long, value_enum)]
+    pub backend: Option<BackendChoice>,
+    /// Use the adapter whose name contains NAME (case-insensitive), e.g. "llvmpipe".
+    #[arg(long, value_name = "NAME")]
+    pub adapter: Option<String>,
+}
+
+#[derive(Args, Debug)]
+pub struct SimArgs {
+    /// Particle count requested; the lattice is n×n with n = round(√PARTICLES) (6000 → 77×77 = 5929).
+    #[arg(long, default_value_t = 6000, value_parser = values::particles, allow_negative_numbers = true)]
+    pub particles: u32,
+    /// Kinematic viscosity ν (box units²/time unit).
+    #[arg(long, default_value_t = 0.1, value_parser = values::non_negative, allow_negative_numbers = true)]
+    pub viscosity: f64,
+    /// Time step of one substep (time units) [default: 1/300, lowered automatically when
+    /// unstable; an explicit value beyond the CFL/viscous limit is refused].
+    #[arg(long, value_parser = values::positive, allow_negative_numbers = true)]
+    pub dt: Option<f64>,
+    /// Accept an explicit --dt beyond the stability limit (to test blow-ups: the run stops
+    /// at the first non-finite value or runaway density error, status "failed").
+    #[arg(long, requires = "dt")]
+    pub unsafe_dt: bool,
+    /// Physics substeps per rendered frame.
+    #[arg(long, default_value_t = DEFAULT_SUBSTEPS, value_parser = values::at_least_one, allow_negative_numbers = true)]
+    pub substeps: u32,
+    /// Stop the Jacobi iterations when the average density error (Eq. 31) is below this fraction (0.001 = 0.1 %).
+    #[arg(long, default_value_t = 1e-3, value_parser = values::positive, allow_negative_numbers = true)]
+    pub tolerance: f64,
+    /// At most this many Jacobi iterations per substep (at least 2 are always done).
+    #[arg(long, default_value_t = 100, value_parser = values::at_least_two, allow_negative_numbers = true)]
+    pub max_iterations: u32,
+    /// Warm start of the Jacobi loop, p⁰ = f·p(t − dt) with f in [0, 1] (Ihmsen et al. 2014
+    /// use 0.5); 0 is Algorithm 1's p⁰ = 0, the paper's algorithm.
+    #[arg(long, default_value_t = DEFAULT_WARM_START, value_parser = values::fraction, allow_negative_numbers = true)]
+    pub warm_start: f64,
+    /// The box mean of the source term s_i: `keep` is Algorithm 1 as printed; `remove`
+    /// subtracts it (the solvability condition of the periodic pressure equation). Without
+    /// a disorder remedy, `remove` lets particles clump and the run fails near t ≈ 2.
+    #[arg(long, value_enum, default_value_t = SourceMean::Keep)]
+    pub source_mean: SourceMean,
+    /// Particle-disorder remedy: `remesh` puts the particles back on the lattice every
+    /// --remesh-interval substeps (M4' velocity interpolation); `shift` is particle
+    /// shifting; `none` is the paper's plain algorithm (which loses this flow to disorder).
+    #[arg(long, value_enum, default_value_t = Remedy::Remesh)]
+    pub remedy: Remedy,
+    /// Shifting coefficient A in D = A·h·U·dt, U = 1 the initial peak speed (--remedy shift).
+    #[arg(
+        long,
+        default_value_t = DEFAULT_SHIFT_COEFFICIENT,
+        value_parser = values::non_negative,
+        allow_negative_numbers = true
+    )]
+    pub shift_coefficient: f64,
+    /// Substeps between remeshings (--remedy remesh).
+    #[arg(long, default_value_t = DEFAULT_REMESH_INTERVAL, value_parser = values::at_least_one, allow_negative_numbers = true)]
+    pub remesh_interval: u32,
+    /// Neighbour search (paper §7): `grid` is a dense grid over the periodic box, `hash` is
+    /// compact hashing with a table of as many slots as particles. Same neighbours; the physics
+    /// agrees to f32 rounding (the neighbours are summed in another order).
+    #[arg(long, value_enum, default_value_t = NeighborMethod::DEFAULT)]
+    pub neighbors: NeighborMethod,
+    /// Sort of the (cell, particle) pairs: `bitonic` (paper §7.3), `radix` (LSD, 6-bit digits,
+    /// 4-bit on GL; stable) or `counting` (by cell, then by index within each cell). All give
+    /// the same order, so the same bits. `iisph bench --neighbors` measures them.
+    #[arg(long, value_enum, default_value_t = SortMethod::DEFAULT)]
+    pub sort: SortMethod,
+}
+
+impl GpuArgs {
+    pub fn options(self) -> GpuOptions {
+        GpuOptions { backend: self.backend, adapter: self.adapter }
+    }
+}
+
+impl SimArgs {
+    pub fn input(&self) -> SimInput {
+        SimInput {
+            particles: self.particles,
+            viscosity: self.viscosity,
+            dt: self.dt,
+            substeps: self.substeps,
+            tolerance: self.tolerance,
+            max_iterations: self.max_iterations,
+            warm_start: self.warm_start,
+            source_mean: self.source_mean,
+            remedy: self.remedy,
+            shift_coefficient: self.shift_coefficient,
+            remesh_interval: self.remesh_interval,
+            neighbors: self.neighbors,
+            sort: self.sort,
+            unsafe_dt: self.unsafe_dt,
+        }
+    }
+}
+
+#[derive(Args, Debug)]
+pub struct RenderArgs {
+    #[command(flatten)]
+    pub sim: SimArgs,
+    /// Frames to write (frame 0 is the initial state, t = 0).
+    #[arg(long, default_value_t = 300, value_parser = values::at_least_one, allow_negative_numbers = true)]
+    pub frames: u32,
+    /// Width and height of each frame in pixels.
+    #[arg(long, default_value_t = 1024, value_parser = values::at_least_one, allow_negative_numbers = true)]
+    pub size: u32,
+    /// Output folder [default: out/tg<count>-<UTC date-time>]; must be empty or new unless --force.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Write into a non-empty --out, replacing the frames and run.json of an earlier run.
+    #[arg(long)]
+    pub force: bool,
+    #[command(flatten)]
+    pub gpu: GpuArgs,
+    /// No progress bar or summary (errors are still printed).
+    #[arg(short, long)]
+    pub quiet: bool,
+    /// Read parameters from a scene file (TOML: keys are these long flags; or a run.json,
+    /// whose "arguments" reproduce that run); flags given on the command line win.
+    #[arg(long, value_name = "FILE")]
+    pub scene: Option<PathBuf>,
+    #[command(flatten)]
+    pub look: LookArgs,
+}
+
+#[derive(Args, Debug)]
+pub struct LookArgs {
+    /// The quantity the discs' colour shows.
+    #[arg(long, value_enum, default_value_t = ColorBy::Speed)]
+    pub color_by: ColorBy,
+    /// The colour map.
+    #[arg(long, value_enum, default_value_t = Colormap::Viridis)]
+    pub colormap: Colormap,
+    /// Values at the colour map's ends: `auto` (each frame's min and max) or LO:HI
+    /// [default: 0:1 for speed, auto otherwise].
+    #[arg(long, value_name = "auto|LO:HI", allow_hyphen_values = true)]
+    pub range: Option<ColorRange>,
+    /// Do not draw the time label and colour bar.
+    #[arg(long)]
+    pub no_overlay: bool,
+    /// Also write frame_NNNNN.vtu per frame and frames.pvd (ParaView): position, velocity,
+    /// pressure, density.
+    #[arg(long)]
+    pub vtk: bool,
+    /// Also stream the frames to FILE (MP4, H.264, yuv420p) through the system's ffmpeg.
+    #[arg(long, value_name = "FILE")]
+    pub video: Option<PathBuf>,
+    /// Frame rate of --video.
+    #[arg(long, default_value_t = 60, value_parser = values::at_least_one, allow_negative_numbers = true)]
+    pub fps: u32,
+    /// Write no PNG frames (with --video or --vtk).
+    #[arg(long)]
+    pub no_png: bool,
+}
+
+impl LookArgs {
+    pub fn color(&self) -> ColorChoice {
+        ColorChoice {
+            by: self.color_by,
+            map: self.colormap,
+            range: self.range.unwrap_or(self.color_by.default_range()),
+        }
+    }
+
+    pub fn outputs(&self) -> OutputChoice {
+        OutputChoice {
+            png: !self.no_png,
+            vtk: self.vtk,
+            video: self.video.clone(),
+            fps: self.fps,
+            overlay: !self.no_overlay,
+        }
+    }
+}
+
+impl Cli {
+    /// Runs the parsed command. `arguments`: the subcommand's effective arguments by long
+    /// name (`scene::file::effective_arguments`), which run.json and validate.json record.
+    pub fn run(self, arguments: serde_json::Map<String, serde_json::Value>) -> Result<(), app::AppError> {
+        match self.command {
+            Command::Render(a) => app::render::run(&RenderOptions {
+                sim: a.sim.input(),
+                frames: a.frames,
+                size: a.size,
+                out: a.out,
+                force: a.force,
+                gpu: a.gpu.options(),
+                quiet: a.quiet,
+                color: a.look.color(),
+                outputs: a.look.outputs(),
+                arguments,
+            })
+            .map(|_| ()),
+            Command::Bench(a) => app::bench::run(&app::bench::BenchOptions {
+                solver: a.solver,
+                neighbors: a.neighbors,
+                frame_output: a.frame_output,
+                particles: a.particles,
+                repeats: a.repeats,
+                quick: a.quick,
+                size: a.size,
+                pass_timing: a.pass_timing,
+                out: a.out,
+                gpu: a.gpu.options(),
+                quiet: a.quiet,
+            })
+            .map(|_| ()),
+            Command::Figures(a) => app::figures::run(&app::figures::FiguresOptions {
+                out: a.out,
+                quick: a.quick,
+                force: a.force,
+                remedy: a.remedy,
+                refine_dt: a.refine_dt,
+                gpu: a.gpu.options(),
+                quiet: a.quiet,
+            })
+            .map(|_| ()),
+            Command::Validate(a) => app::validate::run(&app::validate::ValidateOptions {
+                sim: a.sim.input(),
+                duration: a.duration,
+                out: a.out,
+                force: a.force,
+                gpu: a.gpu.options(),
+                quiet: a.quiet,
+                png_size: a.png_size,
+                arguments,
+            })
+            .map(|_| ()),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn cli_is_consistent() {
+        super::command().debug_assert();
+    }
+}
