@@ -162,7 +162,7 @@ pub fn run(opts: &BenchOptions) -> Result<BenchOutcome, AppError> {
         .map_err(|e| AppError::Usage(format!("{e:#}")))?;
     let say = |line: &str| {
         if !opts.quiet {
-            println!("{line}");
+            crate::app::console::out(line);
         }
     };
     say(&format!("adapter: {}", gpu.adapter_description()));

@@ -193,11 +193,7 @@ pub fn run(opts: &FiguresOptions) -> Result<FiguresOutcome, AppError> {
             spec.panel_px, gpu.limits.max_texture_dimension_2d
         )));
     }
-    let say = |line: &str| {
-        if !opts.quiet {
-            eprintln!("{line}");
-        }
-    };
+    let say = |line: &str| crate::app::console::say(opts.quiet, line);
     let inputs: Vec<(u32, Remedy)> = spec
         .resolutions
         .iter()

@@ -159,9 +159,7 @@ pub(crate) struct GpuState {
 }
 
 fn say(opts: &RenderOptions, line: &str) {
-    if !opts.quiet {
-        eprintln!("{line}");
-    }
+    crate::app::console::say(opts.quiet, line);
 }
 
 /// Why the frame loop stopped.

@@ -247,11 +247,7 @@ pub fn run(opts: &ValidateOptions) -> Result<ValidateOutcome, AppError> {
         }
     }
     prepare_out_dir(&opts.out, opts.force).map_err(|e| AppError::Usage(format!("{e:#}")))?;
-    let say = |line: &str| {
-        if !opts.quiet {
-            eprintln!("{line}");
-        }
-    };
+    let say = |line: &str| crate::app::console::say(opts.quiet, line);
     say(&format!("adapter: {}", gpu.adapter_description()));
     if let Some(note) = &gpu.note {
         say(&format!("note: {note}"));
