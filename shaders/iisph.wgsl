@@ -35,7 +35,7 @@ struct Stat {
 @group(0) @binding(9) var<storage, read_write> a_p: array<vec2<f32>>;
 // |ρ_err,i| of the last Jacobi iteration (Eq. 30), summed by `finalize` for Eq. 31. The
 // particle passes have no workgroup reduction (no barrier): lavapipe runs a shader with a
-// barrier as one fibre per 8 lanes for the whole shader, which cost ≈ 15 % of a substep.
+// barrier as one fibre per 8 lanes for the whole shader.
 @group(0) @binding(10) var<storage, read_write> err_abs: array<f32>;
 @group(0) @binding(11) var<storage, read_write> state: SolverState;
 @group(0) @binding(12) var<storage, read_write> indirect: array<u32, 3>;
@@ -105,8 +105,8 @@ fn xv_of(j: u32) -> vec4<f32> {
 // are the same.
 //
 // Each pass adds its summand in a function (`add_…`) and has two loops, over the list
-// or over the cells. (One iterator serving both modes cost ≈ 6 % more GPU time per
-// frame on lavapipe, which takes every lane through both modes' code, masked.)
+// or over the cells (one iterator serving both would take every lane of a software
+// rasteriser through both modes' code, masked).
 const NB_END: u32 = 0xffffffffu;
 
 // The entries [x, y) of particle i's list (layers of nbr_tex), or y = NB_END: walk the cells.

@@ -34,8 +34,7 @@ struct VsOut {
     @builtin(position) clip: vec4<f32>,
     // Position inside the triangle, in units of the radius: the disc is |local| <= 1.
     // Linear, not perspective-correct: w = 1, so both give the same values, but
-    // llvmpipe would divide by w at every fragment (−20 % of the draw's instructions
-    // at 1521 discs in a 1024² frame).
+    // llvmpipe would divide by w at every fragment.
     @location(0) @interpolate(linear) local: vec2<f32>,
     // The palette index / 255: what the R8Unorm target stores as the index.
     @location(1) @interpolate(flat) index: f32,

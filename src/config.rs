@@ -46,13 +46,13 @@ pub enum Remedy {
     /// velocity correction.
     Shift,
     /// Periodic remeshing: every `--remesh-interval` substeps the particles go back to
-    /// the lattice with the Shepard-interpolated velocity.
+    /// the lattice with the velocity interpolated there by the M4' kernel.
     Remesh,
 }
 
 /// Default f of the Jacobi warm start p⁰ = f·p(t − Δt): 0, Algorithm 1's p⁰ = 0, which
 /// measured as accurate or more than Ihmsen et al. 2014's f = 0.5 on Taylor–Green at the
-/// same iteration counts (README, Accuracy); f ≥ 0.9 went unstable at 12100 particles.
+/// same iteration counts (docs/validation.md); f ≥ 0.9 went unstable at 12100 particles.
 pub const DEFAULT_WARM_START: f64 = 0.0;
 
 /// Default substeps between remeshings (PySPH's IISPH Taylor–Green uses 10 steps).

@@ -1,4 +1,4 @@
-//! `iisph bench` solver mode (issue 5.1), per particle count on the chosen adapter, with
+//! `iisph bench` solver mode, per particle count on the chosen adapter, with
 //! the default simulation settings: the wall ms of one substep (submitted alone, median,
 //! with the adaptive Jacobi cap that frames record);
 //! the ms per frame of `substeps` substeps alone, with the render pass and readback, and
@@ -8,8 +8,9 @@
 //! average Jacobi iterations per substep; the
 //! particle-substeps per second; the GPU time per substep from timestamp queries where
 //! the adapter has them; and one substep run pass by pass, each pass submitted alone
-//! and timed by the wall clock (src/app/solver_passes.rs), with the issue's bound "a
-//! substep ≤ 2 × neighbour passes × one bare neighbour pass" as a ratio. The work per
+//! and timed by the wall clock (src/app/solver_passes.rs), with the cost model
+//! "a substep ≈ neighbour passes × one bare neighbour pass" as a ratio (docs/performance.md
+//! has the targets). The work per
 //! count is bounded (`plan`).
 //! Writes solver.csv and solver.json.
 
@@ -117,7 +118,7 @@ pub struct SolverRow {
     pub frame_render_ms: f64,
     /// … plus PNG encoding and writing (worker threads), until the last file is written.
     pub frame_png_ms: f64,
-    /// The median over the rounds of each round's +PNG / frame (the issue's target: ≤ 1.2).
+    /// The median over the rounds of each round's +PNG / frame (docs/performance.md has the target).
     pub png_ratio: f64,
     /// Each round's +PNG / frame.
     pub png_ratios: Vec<f64>,
@@ -132,7 +133,8 @@ pub struct SolverRow {
     /// remeshing every `remesh_interval` substeps.
     pub neighbour_passes: f64,
     /// (substep_wall_ms − empty pass) / (neighbour_passes × (bare neighbour pass − empty
-    /// pass)): each time less the cost of one submission and wait; the issue's target: ≤ 2.
+    /// pass)): each time less the cost of one submission and wait (docs/performance.md has the
+    /// target).
     pub bound_ratio: f64,
     /// One substep pass by pass (the wall time of each pass submitted alone).
     pub passes: PassTimes,
@@ -337,7 +339,7 @@ fn measure(
     };
     let passes = profiler.profile(gpu, &sim, &mut timer, plan.profiles);
 
-    let iterations = iterations.iter().map(|&i| i as f64).sum::<f64>() / iterations.len().max(1) as f64;
+    let iterations = crate::analysis::stats::mean(iterations.iter().map(|&i| i as f64));
     let remesh =
         if cfg.remedy == Remedy::Remesh && cfg.remesh_interval > 0 { 1.0 / cfg.remesh_interval as f64 } else { 0.0 };
     // The first iteration from p⁰ = 0 visits no neighbours (`Stage::SourceFirst`).

@@ -1,4 +1,4 @@
-//! Frame output overlapped with simulation (issue 5.3): frame k is computed, drawn and
+//! Frame output overlapped with simulation: frame k is computed, drawn and
 //! copied into staging slot k mod 2 (pixels, statistics, health rows, timestamps) in one
 //! submission; frame k+1 is submitted next, and only then are frame k's statistics read
 //! and health-checked and its pixels mapped (each wait is for frame k's submission only),

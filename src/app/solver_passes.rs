@@ -54,7 +54,7 @@ pub struct PassTimes {
     pub iterations_sum: f64,
     /// Jacobi iterations that worked (the stop criterion held after them).
     pub iterations: f64,
-    /// A bare neighbour pass (Σ_j W_ij over the 3×3 cells), the unit of the bound.
+    /// A bare neighbour pass (Σ_j W_ij over the 3×3 cells), the unit of `bound_ratio`.
     pub query: f64,
     /// An empty compute pass: what submitting and waiting costs by itself.
     pub empty: f64,

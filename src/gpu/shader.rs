@@ -29,8 +29,7 @@ const _: () = assert!(2 * REDUCTION_PARTICLES_PER_INVOCATION <= LLVMPIPE_LOOP_LI
 
 /// Invocations of the one-workgroup reductions over all `n` particles (`SWG` in the
 /// shaders). On a CPU adapter 8, one SIMD slice of lavapipe, which runs a larger
-/// workgroup with barriers as one fibre per slice (with 256 these passes cost ≈ 0.45 ms
-/// more per substep at 6000 particles) — or, above 8 × 32 768 = 262 144 particles, the
+/// workgroup with barriers as one fibre per slice (so a larger one only adds cost) — or, above 8 × 32 768 = 262 144 particles, the
 /// power of two (≤ 256) that keeps each invocation within
 /// `REDUCTION_PARTICLES_PER_INVOCATION` (else llvmpipe's loop limit would cut the sums
 /// short: at 10⁶ particles, 8 invocations summed only the first 524 280). On a GPU 256,

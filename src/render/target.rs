@@ -1,6 +1,6 @@
 //! The render target: an `R8Unorm` texture holding palette indices (src/render/palette.rs;
 //! index k stored as k / 255: a quarter of the bytes of RGBA8 to clear, write, copy, read
-//! back and encode — on lavapipe the draw itself took 20–40 % less), with
+//! back and encode), with
 //! a margin of pixels around the frame that is drawn into but never read (so that no disc's
 //! triangle reaches outside the clip volume: lavapipe sends a draw with clipped vertices
 //! down a much slower path), two staging buffers whose rows are padded to

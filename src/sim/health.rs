@@ -17,7 +17,7 @@ pub const HEALTH_BYTES: u64 = 32;
 
 /// Average density error (Eq. 31, as a fraction) beyond which a substep counts as blown
 /// up, unless ten times the tolerance is larger. The plain algorithm's worst measured
-/// value on the Taylor–Green runs of the README is about 0.1 %; an exploding run passes
+/// value on the Taylor–Green runs of docs/validation.md is about 0.1 %; an exploding run passes
 /// 10 % within a few substeps.
 pub const DENSITY_ERROR_LIMIT: f64 = 0.05;
 

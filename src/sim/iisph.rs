@@ -1,23 +1,21 @@
 //! The IISPH passes (paper §5–6, Algorithm 1; shaders/iisph.wgsl): density by summation
 //! (which also records each particle's neighbour list, in cell order, for the passes after
-//! it: they visit only the ~21 particles within the support instead of the ~61 in the
-//! 3×3 cells, with the same sums in the same order), v* with Morris viscosity, s_i and
-//! a_ii, then the relaxed Jacobi loop — a^p (Eq. 24), (Ap)_i and the update (Eq. 26, 28)
-//! with the per-particle error of Eq. 30 — whose average (Eq. 31) one workgroup reduces
-//! on the GPU (the particle passes have no barrier: lavapipe runs a shader with one as a
-//! fibre per 8 lanes throughout).
+//! it: they visit only the particles within the support instead of all in the 3×3 cells,
+//! with the same sums in the same order), v* with Morris viscosity, s_i and a_ii, then the
+//! relaxed Jacobi loop — a^p (Eq. 24), (Ap)_i and the update (Eq. 26, 28) with the
+//! per-particle error of Eq. 30 — whose average (Eq. 31) one workgroup reduces on the GPU.
+//! The particle passes use no workgroup barrier.
 //! From p⁰ = 0 the first iteration has a^p = (Ap)_i = 0 exactly and needs no neighbours:
 //! the source pass makes its update (`Stage::SourceFirst`), or its own dispatch does where
 //! the box mean of s_i is removed first (`Stage::JacobiFirst`); iteration 0's finalize
 //! then also starts the loop and takes the box mean of s_i (`Stage::FinalizeFirst`), so
 //! no set-up dispatch precedes the loop (`Stage::Begin` elsewhere). Every pass that sets
 //! p_i also stores q_i = p_i/ρ_i², so that a^p reads one value per neighbour instead of
-//! p_j and ρ_j (a load at a per-lane index is what a neighbour pass spends most of its
-//! time on under lavapipe); the Jacobi update reads s_i, a_ii and ρ_i² in one load. The
-//! same divisions as before: the same bits. What the loops read at a neighbour's index
-//! (x_j, v_j, ρ_j, v*_j, q_j, a^p_j) they fetch from texture mirrors that the writing
-//! passes fill beside the buffers (src/sim/mirror.rs), and the neighbour lists live in
-//! such a texture only: the same bits, substeps ≈ 2 times faster on lavapipe. The mirrors
+//! p_j and ρ_j; the Jacobi update reads s_i, a_ii and ρ_i² in one load. Invariant: these
+//! are the same divisions as the plain formulation, so the results are the same bits.
+//! What the loops read at a neighbour's index (x_j, v_j, ρ_j, v*_j, q_j, a^p_j) they
+//! fetch from texture mirrors that the writing passes fill beside the buffers
+//! (src/sim/mirror.rs), and the neighbour lists live in such a texture only. The mirrors
 //! of v*_j, q_j and a^p_j carry x_j too, so source, a^p and Jacobi fetch one texel per
 //! neighbour beside the list entry.
 //! Up to `max_iterations` iterations are recorded (frames record an adaptive cap and are

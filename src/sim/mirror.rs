@@ -9,15 +9,12 @@
 //!
 //! The mirrors of v*_j, q_j and a^p_j also hold x_j (the substep's position, which the
 //! neighbour search's reorder fixed): the source, a^p and Jacobi loops then fetch one
-//! texel per neighbour beside its list entry, not two (each of those passes 10–17 % faster
-//! on lavapipe, the same bits; README.md, Performance).
+//! texel per neighbour beside its list entry, not two.
 //!
-//! Why: under lavapipe (Mesa 22.3) a storage-buffer load at a per-lane index is a loop over
-//! the SIMD lanes, each lane bounds-checked and inserted into the vector through the stack
-//! (a store-forwarding stall per lane), while a texel fetch is one vectorised gather: a
-//! loop of 64 neighbour loads of a vec2 over 6000 particles took 2.8 ms from a storage
-//! buffer and 0.8 ms from a texture (README.md, Performance). On a GPU a texture fetch
-//! goes through the texture cache and costs no more than the load.
+//! Why textures: on a software rasteriser (lavapipe) a storage-buffer load at a per-lane
+//! index becomes a loop over the SIMD lanes, each bounds-checked and inserted one by one,
+//! while a texel fetch is one vectorised gather; on a GPU a texture fetch goes through the
+//! texture cache and costs no more than the load. docs/performance.md has the measurements.
 
 /// Texels per row of every mirror (`MIRROR_WIDTH` in the shaders, prepended by
 /// src/gpu/shader.rs): a power of two, so the texel of j is a mask and a shift.

@@ -51,8 +51,8 @@ pub enum NeighborMethod {
 }
 
 impl NeighborMethod {
-    /// The default of `--neighbors`: the faster in `iisph bench --neighbors` (README,
-    /// "Neighbour search").
+    /// The default of `--neighbors`: the faster in `iisph bench --neighbors`
+    /// (docs/performance.md).
     pub const DEFAULT: NeighborMethod = NeighborMethod::Grid;
     pub const ALL: [NeighborMethod; 2] = [NeighborMethod::Grid, NeighborMethod::Hash];
 

@@ -9,10 +9,10 @@
 use crate::gpu::shader::module_with_common;
 use crate::gpu::util::{compute_pipeline, storage};
 
-/// Key bits per pass (`RADIX_BITS` in radix.wgsl) on `backend`: 6, two passes instead of
-/// three for the 841 cells of 6000 particles (the build 1.9–2.3 → 1.1–1.5 ms on lavapipe's
-/// Vulkan driver); 4 on GL, whose Mesa compiler takes ≈ 87 s instead of ≈ 20 s for the
-/// 6-bit shaders on an empty shader cache. The sorted order is the same either way.
+/// Key bits per pass (`RADIX_BITS` in radix.wgsl) on `backend`: 6 (two passes instead of
+/// three for up to 4096 cells); 4 on GL, whose Mesa shader compiler is several times
+/// slower on the 6-bit shaders with an empty shader cache. The sorted order is the same
+/// either way.
 pub fn digit_bits(backend: wgpu::Backend) -> u32 {
     if backend == wgpu::Backend::Gl {
         4

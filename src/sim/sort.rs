@@ -32,8 +32,8 @@ pub enum SortMethod {
 }
 
 impl SortMethod {
-    /// The default of `--sort`: the faster of the two in `iisph bench --neighbors` (README,
-    /// "Neighbour search").
+    /// The default of `--sort`: the fastest of the three in `iisph bench --neighbors`
+    /// (docs/performance.md).
     pub const DEFAULT: SortMethod = SortMethod::Counting;
     pub const ALL: [SortMethod; 3] = [SortMethod::Bitonic, SortMethod::Radix, SortMethod::Counting];
 
