@@ -1,6 +1,12 @@
 //! The headless wgpu context: picks an adapter (high-performance first, `--adapter`
 //! substring and `--backend` filters), falls back to Mesa's llvmpipe behind EGL/GL when
 //! no Vulkan driver exists, and opens a device with explicitly requested limits.
+//!
+//! Invariant: the program opens one device per command and uses it from one thread only
+//! (worker threads receive bytes, never wgpu handles). The GL backend guards its EGL
+//! context with a lock that gives up after a few seconds of waiting (wgpu-hal's GLES
+//! backend), so two threads driving GL devices at once could fail under load; tests that
+//! open devices in parallel hold `tests/common`'s GPU lease instead.
 
 use std::fmt;
 
@@ -56,7 +62,7 @@ impl fmt::Display for GpuError {
             GpuError::NoAdapter { backend: None } => write!(
                 f,
                 "no GPU adapter found; install a GPU driver, or on headless Debian/Ubuntu \
-                 Mesa's software drivers: apt-get install mesa-vulkan-drivers libegl-mesa0"
+                 Mesa's software drivers: apt-get install mesa-vulkan-drivers libegl-mesa0 libgl1-mesa-dri"
             ),
             GpuError::UnknownAdapter { name, found } => write!(
                 f,
@@ -135,8 +141,9 @@ impl Gpu {
         let adapter = adapters.swap_remove(0);
         let info = adapter.get_info();
         let note = (info.backend == wgpu::Backend::Gl && !has_native && opts.backend.is_none()).then(|| {
-            "using the OpenGL (EGL) backend because no Vulkan driver was found; \
-             installing mesa-vulkan-drivers gives the faster Vulkan path (lavapipe)"
+            "using the OpenGL (EGL) backend because no Vulkan driver was found; it runs every \
+             command, on a CPU-only machine about as fast as Vulkan's lavapipe \
+             (mesa-vulkan-drivers)"
                 .to_string()
         });
         let limits = required_limits(&adapter.limits());
