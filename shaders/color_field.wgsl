@@ -129,7 +129,9 @@ var<workgroup> hi_part: array<f32, SWG>;
 
 // One workgroup (SWG invocations: few on a CPU adapter, where a shader with barriers runs
 // as one fibre per lane group): min and max of the finite field values, in a fixed order
-// (deterministic). An all-non-finite field gives [0, 0]. Automatic ranges only.
+// (deterministic). A degenerate range [v, v] (a uniform field; an all-non-finite one counts
+// as v = 0) is widened to v ± 1 % of |v|, or to [−1, 1] for v = 0, so that the colour
+// map and its bar still span an interval. Automatic ranges only.
 @compute @workgroup_size(SWG)
 fn reduce_range(@builtin(local_invocation_id) lid: vec3<u32>) {
     let t = lid.x;
@@ -153,13 +155,16 @@ fn reduce_range(@builtin(local_invocation_id) lid: vec3<u32>) {
         workgroupBarrier();
     }
     if (t == 0u) {
-        if (lo_part[0] > hi_part[0]) {
-            range[0] = 0.0;
-            range[1] = 0.0;
-        } else {
-            range[0] = lo_part[0];
-            range[1] = hi_part[0];
+        var r = vec2<f32>(lo_part[0], hi_part[0]);
+        if (r.x > r.y) {
+            r = vec2<f32>(0.0, 0.0);
         }
+        if (r.x == r.y) {
+            let w = select(0.01 * abs(r.x), 1.0, r.x == 0.0);
+            r = vec2<f32>(r.x - w, r.y + w);
+        }
+        range[0] = r.x;
+        range[1] = r.y;
     }
 }
 

@@ -93,7 +93,7 @@ fn a_frames_range_and_snapshot_survive_the_next_frames_submission() {
     let (cfg, mut sim) = taylor_green(SimInput { particles: 256, ..Default::default() });
     let choice = ColorChoice { by: ColorBy::Vorticity, map: Colormap::Viridis, range: ColorRange::Auto };
     let colors = ColorField::new(gpu, &sim, choice, true);
-    let snapshot = ParticleSnapshot::new(gpu, sim.count());
+    let snapshot = ParticleSnapshot::new(gpu, sim.count(), false);
     colors.prepare(gpu, &mut sim);
     let mut states = Vec::new();
     for frame in 0..2u32 {

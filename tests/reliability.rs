@@ -1,4 +1,4 @@
-//! Reliability of `iisph render` (issue 6), mostly through the binary: every bad input
+//! Reliability of `iisph render`, mostly through the binary: every bad input
 //! not covered by tests/cli.rs is refused with exit code 2 and nothing written; a forced
 //! blow-up (`--unsafe-dt`) stops at the first failed substep, keeps the earlier frames and
 //! writes status "failed"; SIGINT/SIGTERM mid-run finish the frame in flight, exit 130
@@ -363,8 +363,7 @@ fn sigint_stops_validate_with_the_rows_so_far_and_exits_130() {
     let dir = Scratch::new("validate-sigint");
     // validate.json says "running" once the sampling starts; let it sample a while.
     let json = dir.path().join("validate.json");
-    let child =
-        spawn_until(&["validate", "--particles", "400", "--duration", "100000", "--out", dir.arg(), "-q"], &json);
+    let child = spawn_until(&["validate", "--particles", "400", "--duration", "1000", "--out", dir.arg(), "-q"], &json);
     std::thread::sleep(Duration::from_millis(1500));
     let status = Command::new("kill").args(["-INT", &child.id().to_string()]).status().expect("kill");
     assert!(status.success());
@@ -377,6 +376,104 @@ fn sigint_stops_validate_with_the_rows_so_far_and_exits_130() {
     assert_eq!(j["status"], "interrupted", "{j:#}");
     let csv = std::fs::read_to_string(dir.path().join("metrics.csv")).unwrap();
     assert!(csv.lines().count() >= 3, "t = 0 and at least one frame were sampled: {csv}");
+    assert_summary_of_rows(&j, &csv);
+}
+
+/// validate.json's summary covers exactly metrics.csv's rows.
+fn assert_summary_of_rows(j: &Value, csv: &str) {
+    let last_t: f64 = csv.lines().last().unwrap().split(',').next().unwrap().parse().unwrap();
+    let t_end = j["summary"]["t_end"].as_f64().unwrap_or_else(|| panic!("a summary of the samples so far: {j:#}"));
+    assert!((t_end - last_t).abs() < 1e-5, "summary to t = {t_end}, rows to {last_t}");
+}
+
+/// Sends `signal` twice, `gap` apart, to `child`.
+#[cfg(unix)]
+fn signal_twice(child: &Child, signal: &str, gap: Duration) {
+    for k in 0..2 {
+        if k > 0 {
+            std::thread::sleep(gap);
+        }
+        let status = Command::new("kill").args([signal, &child.id().to_string()]).status().expect("kill");
+        assert!(status.success());
+    }
+}
+
+#[cfg(unix)]
+#[test]
+fn a_second_sigint_exits_at_once_with_run_json_interrupted() {
+    let dir = Scratch::new("sigint-twice");
+    // Frames long enough (many particles, VTK files) that the second signal arrives while
+    // the first one's frame is still being finished.
+    let args =
+        ["render", "--particles", "6000", "--frames", "100000", "--size", "256", "--vtk", "--out", dir.arg(), "-q"];
+    let child = spawn_until(&args, &dir.path().join("frame_00003.png"));
+    signal_twice(&child, "-INT", Duration::from_millis(5));
+    let out = wait(child);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(130), "{err}");
+    assert!(err.contains("interrupted again: exiting now"), "{err}");
+    let j = run_json(dir.path());
+    assert_eq!(j["status"], "interrupted", "never left at running: {j:#}");
+    let frames = j["frames"].as_array().unwrap();
+    assert!(frames.len() >= 4, "{j:#}");
+    for f in frames {
+        let png = dir.path().join(f["file"].as_str().unwrap());
+        assert!(png.is_file(), "run.json lists {} which is on disk", png.display());
+    }
+}
+
+#[cfg(unix)]
+#[test]
+fn a_second_sigint_leaves_validate_json_interrupted_with_its_summary() {
+    let dir = Scratch::new("validate-sigint-twice");
+    let json = dir.path().join("validate.json");
+    let child = spawn_until(&["validate", "--particles", "400", "--duration", "1000", "--out", dir.arg(), "-q"], &json);
+    std::thread::sleep(Duration::from_millis(1500));
+    signal_twice(&child, "-INT", Duration::from_millis(5));
+    let out = wait(child);
+    assert_eq!(out.status.code(), Some(130), "{}", stderr(&out));
+    let j: Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(j["status"], "interrupted", "{j:#}");
+    let csv = std::fs::read_to_string(dir.path().join("metrics.csv")).unwrap();
+    assert!(csv.lines().count() >= 3, "{csv}");
+    assert_summary_of_rows(&j, &csv);
+}
+
+#[cfg(unix)]
+#[test]
+fn sigint_stops_figures_keeping_what_the_finished_runs_make() {
+    use std::io::{BufRead, BufReader};
+    let dir = Scratch::new("figures-sigint");
+    let mut child = iisph()
+        .args(["figures", "--quick", "--out", dir.arg()])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("cannot start iisph");
+    // Signal once the second run has started (the first is finished).
+    let mut lines = BufReader::new(child.stderr.take().unwrap()).lines();
+    let mut seen = String::new();
+    for line in lines.by_ref() {
+        let line = line.unwrap();
+        seen.push_str(&line);
+        seen.push('\n');
+        if line.starts_with("[2/") {
+            break;
+        }
+    }
+    assert!(seen.contains("[2/"), "figures never started its second run: {seen}");
+    let status = Command::new("kill").args(["-INT", &child.id().to_string()]).status().expect("kill");
+    assert!(status.success());
+    let rest: Vec<String> = lines.map_while(Result::ok).collect();
+    let code = child.wait().unwrap().code();
+    let err = seen + &rest.join("\n");
+    assert_eq!(code, Some(130), "{err}");
+    assert!(err.contains("interrupted during run 2 of 6"), "{err}");
+    assert!(err.contains("not made: fig2_evolution.png, fig3_resolution.png"), "{err}");
+    let csv = std::fs::read_to_string(dir.path().join("fig4_rmse.csv")).expect("fig4 of the finished run");
+    assert_eq!(csv.lines().next().unwrap().split(',').count(), 2, "t and the one finished run: {csv}");
+    assert!(dir.path().join("fig4_rmse.png").is_file());
+    assert!(!dir.path().join("fig2_evolution.png").exists() && !dir.path().join("fig3_resolution.png").exists());
 }
 
 // ---- I/O faults ----

@@ -1,2 +1,4 @@
-//! Error metrics of a simulated state against the analytic Taylor–Green solution.
+//! Error metrics of a simulated state against the analytic Taylor–Green solution, and the
+//! summary statistics the program reports.
 pub mod error;
+pub mod stats;

@@ -150,6 +150,7 @@ pub fn run(opts: &BenchOptions) -> Result<BenchOutcome, AppError> {
     if frames && opts.size == 0 {
         return Err(AppError::Usage("--size must be ≥ 1 pixel".into()));
     }
+    crate::output::run::check_writable_dir(&opts.out, "--out").map_err(AppError::Usage)?;
     let gpu = Gpu::new(&opts.gpu).map_err(|e| AppError::Usage(e.to_string()))?;
     for cfg in solver_configs.iter().chain(&output_configs).chain(&neighbor_configs) {
         crate::app::frame_loop::check_particles(cfg, &gpu.limits).map_err(AppError::Usage)?;
@@ -339,16 +340,7 @@ fn jitter(x: &mut [[f32; 2]], amount: f32, l: f32) {
     }
 }
 
-/// The median (the mean of the middle two for an even count); `s` must not be empty.
-pub fn median(mut s: Vec<f64>) -> f64 {
-    s.sort_by(f64::total_cmp);
-    let k = s.len();
-    if k % 2 == 1 {
-        s[k / 2]
-    } else {
-        0.5 * (s[k / 2 - 1] + s[k / 2])
-    }
-}
+pub use crate::analysis::stats::median;
 
 /// Records one compute pass's commands.
 pub type Encode<'a> = &'a dyn Fn(&mut wgpu::ComputePass<'_>);

@@ -10,7 +10,10 @@
 //!
 //! Each run goes through `validate::sample_run` (metrics after every frame); panels are the
 //! particle renderer's frames of the live simulation, read back and composed by `plot`.
-//! `--quick` is the same pipeline at 256/400/576 particles to t = 0.5 (for tests).
+//! `--quick` is the same pipeline at 256/400/576 particles to t = 0.25 (for tests).
+//! Ctrl-C (SIGINT, SIGTERM) abandons the run in flight, starts no other, and writes what
+//! the runs so far can make whole: fig4 from the finished runs, fig3 where each
+//! resolution's t = 0 panel exists; a figure that cannot be whole is not written. Exit 130.
 //! `--refine-dt` refines the time step with the lattice (dt ∝ dx, see [`refined_input`]),
 //! the resolution study in which the RMSE converges; by default every run has the paper's
 //! five substeps of 1/300 per frame.
@@ -23,7 +26,8 @@ use anyhow::Context;
 use clap::ValueEnum;
 use plotters::style::RGBColor;
 
-use crate::app::validate::{frames_for, sample_run, MetricsRow};
+use crate::app::signals;
+use crate::app::validate::{frames_for, sample_run, Interrupted, MetricsRow};
 use crate::app::AppError;
 use crate::config::{Remedy, SimConfig, SimInput};
 use crate::gpu::{Gpu, GpuOptions};
@@ -217,6 +221,10 @@ pub fn run(opts: &FiguresOptions) -> Result<FiguresOutcome, AppError> {
         .collect::<Result<Vec<_>, _>>()
         .map_err(|e| AppError::Usage(e.0))?;
     prepare_out_dir(&opts.out, opts.force).map_err(|e| AppError::Usage(format!("{e:#}")))?;
+    if let Err(e) = signals::install() {
+        log::warn!("{e}; Ctrl-C will stop the figures without writing the finished runs' figures");
+    }
+    signals::reset();
     say(&format!("adapter: {}", gpu.adapter_description()));
     if let Some(note) = &gpu.note {
         say(&format!("note: {note}"));
@@ -225,7 +233,12 @@ pub fn run(opts: &FiguresOptions) -> Result<FiguresOutcome, AppError> {
     let started = Instant::now();
     let mut runs = Vec::new();
     let mut shots: Vec<PanelShot> = Vec::new();
+    let mut interrupted = None;
     for (i, (cfg, &(requested, remedy))) in configs.iter().zip(&inputs).enumerate() {
+        if signals::requested() {
+            interrupted = Some(format!("interrupted before run {} of {}", i + 1, configs.len()));
+            break;
+        }
         let frames = frames_for(spec.duration, cfg);
         let frame_of = |t: f64| ((t / cfg.frame_dt).round().max(0.0) as u32).min(frames);
         let mut wanted = Vec::new();
@@ -252,8 +265,15 @@ pub fn run(opts: &FiguresOptions) -> Result<FiguresOutcome, AppError> {
         let run_started = Instant::now();
         let (result, mut new_shots) = simulate(&gpu, cfg, frames, spec.panel_px, &wanted, runs.len());
         let wall_s = run_started.elapsed().as_secs_f64();
+        shots.append(&mut new_shots);
         let (rows, failure) = match result {
             Ok(rows) => (rows, None),
+            Err(e) if e.is::<Interrupted>() => {
+                say(&format!("    abandoned after {wall_s:.1} s: {e}"));
+                interrupted =
+                    Some(format!("interrupted during run {} of {} ({name}, abandoned)", i + 1, configs.len()));
+                break;
+            }
             Err(e) if remedy != opts.remedy => (Vec::new(), Some(format!("{e:#}"))),
             Err(e) => return Err(AppError::Runtime(e.context(format!("the {name} run behind the figures failed")))),
         };
@@ -264,12 +284,10 @@ pub fn run(opts: &FiguresOptions) -> Result<FiguresOutcome, AppError> {
                 fmt_time(last.t),
                 last.errors.rmse,
                 100.0 * last.errors.l1,
-                rows[1.min(rows.len() - 1)..].iter().map(|r| r.iterations).sum::<f64>()
-                    / (rows.len().max(2) - 1) as f64
+                crate::analysis::stats::mean(rows.iter().skip(1).map(|r| r.iterations))
             )),
             (None, None) => {}
         }
-        shots.append(&mut new_shots);
         runs.push(FigureRun {
             name,
             requested,
@@ -284,10 +302,31 @@ pub fn run(opts: &FiguresOptions) -> Result<FiguresOutcome, AppError> {
     }
 
     let steps = time_steps(&configs, opts.refine_dt);
-    let files =
-        write_figures(&spec, opts.remedy, &configs[0], &steps, &runs, &shots, &opts.out).map_err(AppError::Runtime)?;
+    let partial = interrupted.is_some();
+    let made = write_figures(&spec, opts.remedy, &configs[0], &steps, &runs, &shots, &opts.out, partial);
     let wall_s = started.elapsed().as_secs_f64();
-    say(&format!("wrote {} files to {} in {wall_s:.1} s", files.len(), opts.out.display()));
+    let (files, skipped) = match (made, interrupted) {
+        (Ok(made), None) => made,
+        (Ok((files, skipped)), Some(why)) => {
+            let left_out =
+                if skipped.is_empty() { String::new() } else { format!("; not made: {}", skipped.join(", ")) };
+            return Err(AppError::Interrupted(format!(
+                "{why}: wrote {} of the finished runs to {}{left_out}",
+                crate::app::render::count(files.len() as u64, "file"),
+                opts.out.display()
+            )));
+        }
+        (Err(e), Some(why)) => {
+            return Err(AppError::Interrupted(format!("{why}; the figures could not be written: {e:#}")))
+        }
+        (Err(e), None) => return Err(AppError::Runtime(e)),
+    };
+    debug_assert!(skipped.is_empty(), "a whole set of runs makes every figure");
+    say(&format!(
+        "wrote {} to {} in {wall_s:.1} s",
+        crate::app::render::count(files.len() as u64, "file"),
+        opts.out.display()
+    ));
     Ok(FiguresOutcome { runs, files, wall_s })
 }
 
@@ -312,7 +351,7 @@ fn simulate(
         )
     });
     let mut shots = Vec::new();
-    let result = sample_run(gpu, cfg, frames, |k, sim| {
+    let result = sample_run(gpu, cfg, frames, |k, sim, _| {
         let Some(renderer) = &renderer else { return Ok(()) };
         if !wanted.iter().any(|w| w.frame == k) {
             return Ok(());
@@ -358,6 +397,9 @@ fn fmt_dt(dt: f64) -> String {
     }
 }
 
+/// Writes the figures and their CSVs; returns the files written and, with `partial` (an
+/// interrupted set of runs), the figures left out because their runs did not finish.
+#[allow(clippy::too_many_arguments)]
 fn write_figures(
     spec: &FigureSpec,
     remedy: Remedy,
@@ -366,8 +408,10 @@ fn write_figures(
     runs: &[FigureRun],
     shots: &[PanelShot],
     out: &Path,
-) -> anyhow::Result<Vec<PathBuf>> {
+    partial: bool,
+) -> anyhow::Result<(Vec<PathBuf>, Vec<&'static str>)> {
     let mut files = Vec::new();
+    let mut skipped = Vec::new();
     let rname = remedy_name(remedy);
     let nu = cfg0.nu;
 
@@ -376,6 +420,10 @@ fn write_figures(
         let mut mine: Vec<&PanelShot> = shots.iter().filter(|s| s.figure == figure).collect();
         mine.sort_by_key(|s| s.slot);
         let expected = if figure == 2 { spec.evolution_times.len() } else { spec.resolutions.len() };
+        if partial && mine.len() != expected {
+            skipped.push(if figure == 2 { FIG2_PNG } else { FIG3_PNG });
+            continue;
+        }
         anyhow::ensure!(mine.len() == expected, "figure {figure}: {} of {expected} panels rendered", mine.len());
         let mut csv = String::from(PANEL_CSV_HEADER);
         csv.push('\n');
@@ -431,6 +479,10 @@ fn write_figures(
     }
 
     // Fig. 4: RMSE against t.
+    if runs.is_empty() {
+        skipped.push(FIG4_PNG);
+        return Ok((files, skipped));
+    }
     let frames = runs.iter().map(|r| r.rows.len()).max().unwrap_or(0);
     let dt0 = runs[0].frame_dt;
     anyhow::ensure!(
@@ -503,7 +555,7 @@ fn write_figures(
     let canvas = draw_log_chart(&chart)?;
     files.push(save_png(&canvas, &out.join(FIG4_PNG))?);
     files.push(write_text(&out.join(FIG4_CSV), &csv)?);
-    Ok(files)
+    Ok((files, skipped))
 }
 
 fn save_png(canvas: &crate::plot::Canvas, path: &Path) -> anyhow::Result<PathBuf> {

@@ -8,6 +8,7 @@ pub mod figures;
 pub mod frame_loop;
 pub mod outputs;
 pub mod overlap;
+pub mod progress;
 pub mod render;
 pub mod signals;
 pub mod solver_passes;

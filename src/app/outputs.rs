@@ -15,7 +15,7 @@ use crate::output::snapshot::ParticleSnapshot;
 use crate::output::video::VideoWriter;
 use crate::output::vtk::{self, VtkSeries};
 use crate::output::FrameWriter;
-use crate::render::color::ColorRange;
+use crate::render::color::{ColorBy, ColorRange};
 use crate::render::field::ColorField;
 use crate::render::overlay::{self, OverlayText};
 use crate::render::palette::Palette;
@@ -63,10 +63,12 @@ impl FrameOutputs {
         dir: &Path,
         size: u32,
         particles: u32,
-        palette: Palette,
+        colors: &ColorField,
         choice: OutputChoice,
         threads: usize,
     ) -> anyhow::Result<FrameOutputs> {
+        let palette = colors.palette();
+        let vorticity = colors.choice().by == ColorBy::Vorticity;
         let video = match &choice.video {
             Some(path) => Some(VideoWriter::start(path, size, choice.fps)?),
             None => None,
@@ -76,7 +78,7 @@ impl FrameOutputs {
             size,
             png: choice.png.then(|| FrameWriter::new(dir, threads, palette.clone())),
             palette,
-            vtk: choice.vtk.then(|| (VtkSeries::new(dir), ParticleSnapshot::new(gpu, particles))),
+            vtk: choice.vtk.then(|| (VtkSeries::new(dir), ParticleSnapshot::new(gpu, particles, vorticity))),
             video,
             choice,
             submitted: Vec::new(),
@@ -121,7 +123,7 @@ impl FrameOutputs {
             ColorRange::Fixed(lo, hi) => [lo, hi],
             ColorRange::Auto => colors.read_range(gpu, index, submission.clone())?,
         };
-        if self.choice.overlay {
+        if self.choice.overlay && overlay::fits(self.size) {
             let text = OverlayText { t, quantity: choice.by.name(), range };
             overlay::draw(&mut pixels, self.size, &text);
         }

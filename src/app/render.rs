@@ -5,19 +5,21 @@
 //! with "interrupted" after the frame in flight — every finished frame is kept.
 
 use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
-use indicatif::{ProgressBar, ProgressStyle};
+use indicatif::ProgressBar;
 
 use crate::app::frame_loop::{self, FrameError, FrameLoop};
 use crate::app::outputs::{FrameOutputs, OutputChoice};
 use crate::app::overlap::{CompletedFrame, OverlappedFrames};
-use crate::app::{signals, AppError};
+use crate::app::signals::{self, LastWords};
+use crate::app::AppError;
 use crate::config::{SimConfig, SimInput};
 use crate::gpu::{Gpu, GpuOptions};
 use crate::output::run::{
     check_out_dir, default_run_dir, prepare_out_dir_tracked, remove_created, write_json_atomic, FrameRecord,
-    RenderRecord, RunRecord,
+    RenderRecord, RunRecord, SubstepClock,
 };
 use crate::render::color::ColorChoice;
 use crate::render::field::ColorField;
@@ -131,7 +133,7 @@ pub(crate) fn build_gpu_state(
     let (x, v) = taylor_green_state(cfg);
     let sim = Simulation::new(gpu, cfg, &x, &v);
     let settings =
-        RenderSettings { size, box_size: cfg.box_size as f32, disc_diameter: cfg.dx as f32, speed_range: SPEED_RANGE };
+        RenderSettings { size, box_size: cfg.box_size as f32, disc_diameter: cfg.dx as f32, ..Default::default() };
     let renderer = ParticleRenderer::new(gpu, settings);
     let colors = ColorField::new(gpu, &sim, color, vtk);
     let binds = [0, 1].map(|k| {
@@ -144,9 +146,6 @@ pub(crate) fn build_gpu_state(
         Some(e) => Err(format!("this adapter cannot hold a run of {} particles with {size}² frames: {e}", cfg.count)),
     }
 }
-
-/// The speed scale of `RenderSettings` (unused: the frames are drawn by `ColorField`).
-const SPEED_RANGE: [f32; 2] = [0.0, 1.0];
 
 /// What a run needs on the GPU: the simulation, the renderer, and the renderer's bind
 /// groups of both particle sets.
@@ -180,7 +179,7 @@ fn render_frames(
 ) -> Result<RenderOutcome, AppError> {
     let GpuState { mut sim, renderer, colors, binds } = state;
     let started = Instant::now();
-    let mut record = RunRecord {
+    let record = RunRecord {
         program: format!("iisph {}", env!("CARGO_PKG_VERSION")),
         command: "render".into(),
         status: "running".into(),
@@ -199,7 +198,7 @@ fn render_frames(
             colormap: opts.color.map,
             colormap_steps: crate::render::palette::MAP_LEVELS,
             range: opts.color.range,
-            overlay: opts.outputs.overlay,
+            overlay: opts.outputs.overlay && crate::render::overlay::fits(opts.size),
             png: opts.outputs.png,
             vtk: opts.outputs.vtk,
             video: opts.outputs.video.as_ref().map(|p| p.display().to_string()),
@@ -230,18 +229,37 @@ fn render_frames(
     if let Some(note) = &cfg.dt_note {
         say(opts, &format!("note: {note}"));
     }
+    if opts.outputs.overlay && !crate::render::overlay::fits(opts.size) {
+        let min = crate::render::overlay::MIN_SIZE;
+        say(opts, &format!("note: frames below {min}² pixels get no overlay (time and colour bar)"));
+    }
     let threads = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1).clamp(1, 4);
-    let mut writer =
-        match FrameOutputs::new(gpu, &dir, opts.size, cfg.count, colors.palette(), opts.outputs.clone(), threads) {
-            Ok(w) => w,
-            Err(e) => {
-                remove_created(created);
-                return Err(AppError::Usage(format!("{e:#}")));
-            }
-        };
+    let mut writer = match FrameOutputs::new(gpu, &dir, opts.size, cfg.count, &colors, opts.outputs.clone(), threads) {
+        Ok(w) => w,
+        Err(e) => {
+            remove_created(created);
+            return Err(AppError::Usage(format!("{e:#}")));
+        }
+    };
     colors.prepare(gpu, &mut sim);
     let mut frames = OverlappedFrames::new(FrameLoop::new(gpu, cfg), &renderer, &binds);
+    let timestamps = gpu.device.features().contains(wgpu::Features::TIMESTAMP_QUERY);
+    let clock = SubstepClock::for_adapter(&gpu.info, timestamps);
+    let journal = Arc::new(Mutex::new(record));
+    let _last_words = {
+        let (journal, dir, json) = (journal.clone(), dir.clone(), json.clone());
+        LastWords::new(move || {
+            let mut record = lock(&journal);
+            if record.status == "running" {
+                record.status = "interrupted".into();
+                record.keep_frames_on_disk(&dir, None);
+                record.summarize(started.elapsed().as_secs_f64(), clock);
+                let _ = write_json_atomic(&json, &*record);
+            }
+        })
+    };
     let bar = progress_bar(opts);
+    let mut last_completed: Option<Instant> = None;
     let stop = (|| {
         // Frame k is computed while frame k − 1 is read back and handed to the outputs
         // (src/app/overlap.rs); every completed frame has passed its health check. The
@@ -264,17 +282,25 @@ fn render_frames(
                 Err(FrameError::Gpu(e)) => return Stop::Failed(e),
             };
             let CompletedFrame { index, pixels, stats, submission } = frame;
+            // The interval between completions measures a frame in the overlapped loop's
+            // steady state; a flushed frame was computed during its predecessor's
+            // interval, so it has none.
+            let now = Instant::now();
+            let flushed = k == opts.frames || interrupted;
+            let wall_ms = last_completed.filter(|_| !flushed).map(|at| (now - at).as_secs_f64() * 1e3);
+            last_completed = Some(now);
             let t = index as f64 * cfg.frame_dt;
             let range = match writer.submit(gpu, &colors, index, t, pixels, Some(submission)) {
                 Ok(range) => range,
                 Err(e) => return Stop::Failed(e),
             };
-            record.frames.push(FrameRecord {
+            lock(&journal).frames.push(FrameRecord {
                 index,
                 t,
                 file: writer.frame_file(index),
                 substeps: stats.as_ref().map(|s| s.substeps.clone()).unwrap_or_default(),
-                gpu_ms: stats.and_then(|s| s.gpu_ms),
+                gpu_ms: stats.and_then(|s| s.gpu_ms).filter(|_| clock == SubstepClock::GpuTimestamps),
+                wall_ms,
                 color_range: Some(range),
             });
             bar.inc(1);
@@ -287,14 +313,12 @@ fn render_frames(
     // Every queued frame is written (or, after a write error, dropped) before run.json.
     let report = writer.finish();
     bar.finish_and_clear();
-    // On disk: written by the workers and still there (the folder may have been removed).
-    record.frames.retain(|f| {
-        report.written.binary_search(&f.index).is_ok() && (f.file.is_empty() || dir.join(&f.file).is_file())
-    });
-    record.last_complete_frame =
-        record.frames.iter().enumerate().take_while(|(i, f)| f.index == *i as u32).map(|(_, f)| f.index).last();
+    // From here on the record is final: the last words of a second signal wait for it and
+    // then find its status set.
+    let mut record = lock(&journal);
+    record.keep_frames_on_disk(&dir, Some(&report.written));
     record.summary.frames_redone = sim.frames_redone();
-    record.summarize(started.elapsed().as_secs_f64());
+    record.summarize(started.elapsed().as_secs_f64(), clock);
     let stop = match (stop, report.error) {
         (Stop::Failed(e), _) => Stop::Failed(e),
         (Stop::BlowUp(b), _) => Stop::BlowUp(b),
@@ -305,42 +329,65 @@ fn render_frames(
     match stop {
         Stop::Done => {
             record.status = "complete".into();
-            write_json_atomic(&json, &record)?;
-            let s = &record.summary;
-            say(
-                opts,
-                &format!(
-                    "wrote {} frames of {} particles to {} in {:.1} s: {:.2} Jacobi iterations per substep, max average density error {:.3} %{}",
-                    s.frames_written,
-                    cfg.count,
-                    dir.display(),
-                    s.wall_s,
-                    s.mean_iterations,
-                    100.0 * s.max_avg_density_error,
-                    s.gpu_ms_per_substep_median.map(|ms| format!(", {ms:.2} ms GPU per substep (median)")).unwrap_or_default()
-                ),
-            );
-            Ok(RenderOutcome { dir, record })
+            write_json_atomic(&json, &*record)?;
+            say(opts, &summary_line(opts, &record, &dir));
+            Ok(RenderOutcome { dir, record: record.clone() })
         }
         Stop::Interrupted => {
             record.status = "interrupted".into();
-            let saved = json_note(write_json_atomic(&json, &record), "interrupted");
+            let saved = json_note(write_json_atomic(&json, &*record), "interrupted");
             Err(AppError::Interrupted(format!("interrupted: {kept}{saved}")))
         }
         Stop::BlowUp(b) => {
             record.status = "failed".into();
             record.error = Some(b.to_string());
             record.blow_up = Some(b.clone());
-            let saved = json_note(write_json_atomic(&json, &record), "failed");
+            let saved = json_note(write_json_atomic(&json, &*record), "failed");
             Err(AppError::Runtime(anyhow::anyhow!("{b}; {kept}{saved}")))
         }
         Stop::Failed(e) => {
             record.status = "failed".into();
             record.error = Some(format!("{e:#}"));
-            let saved = json_note(write_json_atomic(&json, &record), "failed");
+            let saved = json_note(write_json_atomic(&json, &*record), "failed");
             Err(AppError::Runtime(anyhow::anyhow!("{e:#}; {kept}{saved}")))
         }
     }
+}
+
+/// The closing line of a complete run: what was written where, and the solver's totals.
+fn summary_line(opts: &RenderOptions, record: &RunRecord, dir: &Path) -> String {
+    let s = &record.summary;
+    let files = match (opts.outputs.png, opts.outputs.vtk) {
+        (true, true) => "PNG and VTK files and run.json",
+        (true, false) => "PNG files and run.json",
+        (false, true) => "VTK files and run.json",
+        (false, false) => "run.json",
+    };
+    let video = opts.outputs.video.as_ref().map(|v| format!(", video {}", v.display())).unwrap_or_default();
+    let timing = match (s.ms_per_substep_median, s.ms_per_substep_clock) {
+        (Some(ms), Some(clock)) => format!(", {ms:.2} ms {} per substep (median)", clock.describe()),
+        _ => String::new(),
+    };
+    format!(
+        "{} of {} particles in {:.1} s ({files} in {}{video}): {:.2} Jacobi iterations per substep, \
+         max average density error {:.3} %{timing}",
+        count(s.frames_written as u64, "frame"),
+        record.parameters.count,
+        s.wall_s,
+        dir.display(),
+        s.mean_iterations,
+        100.0 * s.max_avg_density_error,
+    )
+}
+
+/// The record, also after a panic elsewhere while it was held.
+fn lock(journal: &Mutex<RunRecord>) -> std::sync::MutexGuard<'_, RunRecord> {
+    journal.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// "1 frame", "2 frames".
+pub(crate) fn count(n: u64, noun: &str) -> String {
+    format!("{n} {noun}{}", if n == 1 { "" } else { "s" })
 }
 
 /// "frames 0–12 of 300 are in DIR" (or "no frame was written to DIR").
@@ -367,13 +414,5 @@ fn json_note(written: anyhow::Result<()>, status: &str) -> String {
 }
 
 fn progress_bar(opts: &RenderOptions) -> ProgressBar {
-    if opts.quiet {
-        return ProgressBar::hidden();
-    }
-    let bar = ProgressBar::new(opts.frames as u64);
-    bar.set_style(
-        ProgressStyle::with_template("{bar:40} {pos}/{len} frames  {per_sec}  ETA {eta}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
-    bar
+    crate::app::progress::bar(opts.frames as u64, "frames", opts.quiet)
 }

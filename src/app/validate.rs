@@ -6,13 +6,15 @@
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::Instant;
 
 use anyhow::Context;
 use serde::Serialize;
 
 use crate::analysis::error::{decay_rate, velocity_errors, VelocityErrors};
-use crate::app::{signals, AppError};
+use crate::app::signals::{self, LastWords};
+use crate::app::AppError;
 use crate::config::{SimConfig, SimInput};
 use crate::gpu::{Gpu, GpuOptions};
 use crate::output::run::{check_out_dir, prepare_out_dir, write_json_atomic};
@@ -57,13 +59,12 @@ pub struct MetricsRow {
 
 impl MetricsRow {
     fn new(t: f64, errors: VelocityErrors, stats: &[SubstepStat]) -> MetricsRow {
-        let n = stats.len().max(1) as f64;
         MetricsRow {
             t,
             errors,
             avg_density_error: stats.iter().map(|s| s.avg_density_error as f64).fold(0.0, f64::max),
             max_density_error: stats.iter().map(|s| s.max_density_error as f64).fold(0.0, f64::max),
-            iterations: stats.iter().map(|s| s.iterations as f64).sum::<f64>() / n,
+            iterations: crate::analysis::stats::mean(stats.iter().map(|s| s.iterations as f64)),
         }
     }
 
@@ -113,13 +114,13 @@ pub fn frames_for(duration: f64, cfg: &SimConfig) -> u32 {
 }
 
 /// Runs `frames` frames of the Taylor–Green vortex on `gpu` and samples the metrics at
-/// t = 0 and after every frame; `on_sample` sees the simulation after each sample
-/// (figures and PNGs hook in there).
+/// t = 0 and after every frame; `on_sample` sees the simulation and the row after each
+/// sample (figures, PNGs and progress hook in there).
 pub fn sample_run(
     gpu: &Gpu,
     cfg: &SimConfig,
     frames: u32,
-    on_sample: impl FnMut(u32, &Simulation) -> anyhow::Result<()>,
+    on_sample: impl FnMut(u32, &Simulation, &MetricsRow) -> anyhow::Result<()>,
 ) -> anyhow::Result<Vec<MetricsRow>> {
     let mut rows = Vec::with_capacity(frames as usize + 1);
     sample_into(gpu, cfg, frames, &mut rows, on_sample)?;
@@ -132,7 +133,7 @@ pub fn sample_into(
     cfg: &SimConfig,
     frames: u32,
     rows: &mut Vec<MetricsRow>,
-    mut on_sample: impl FnMut(u32, &Simulation) -> anyhow::Result<()>,
+    mut on_sample: impl FnMut(u32, &Simulation, &MetricsRow) -> anyhow::Result<()>,
 ) -> anyhow::Result<()> {
     let (x, v) = taylor_green_state(cfg);
     let mut sim = Simulation::new(gpu, cfg, &x, &v);
@@ -158,7 +159,7 @@ pub fn sample_into(
             anyhow::bail!("the velocity became non-finite by t = {t:.4} (frame {k})");
         }
         rows.push(row);
-        on_sample(k, &sim)?;
+        on_sample(k, &sim, &row)?;
     }
     Ok(())
 }
@@ -201,25 +202,53 @@ pub fn summarize(cfg: &SimConfig, rows: &[MetricsRow], wall_s: f64) -> Validatio
         decay_rate: decay_rate(&t, &vmax),
         decay_rate_exact: -2.0 * cfg.nu,
         worst_avg_density_error: rows.iter().map(|r| r.avg_density_error).fold(0.0, f64::max),
-        mean_iterations: stepped.iter().map(|r| r.iterations).sum::<f64>() / stepped.len().max(1) as f64,
+        mean_iterations: crate::analysis::stats::mean(stepped.iter().map(|r| r.iterations)),
         wall_s,
     }
 }
 
+/// The most samples one run takes: beyond it `--duration` is refused (a run that long
+/// would take days, and metrics.csv would hold millions of rows).
+pub const MAX_SAMPLES: u32 = 100_000;
+
 #[derive(Serialize)]
-struct ValidateRecord<'a> {
+struct ValidateRecord {
     program: String,
     command: &'static str,
-    status: &'a str,
+    /// "running", "complete", "failed" (see `error`) or "interrupted".
+    status: &'static str,
     adapter: String,
-    parameters: &'a SimConfig,
+    parameters: SimConfig,
     duration: f64,
     /// As given or defaulted, by long flag name (as run.json's): a scene file of this run.
-    arguments: &'a serde_json::Map<String, serde_json::Value>,
-    summary: Option<&'a ValidationSummary>,
+    arguments: serde_json::Map<String, serde_json::Value>,
+    /// Over the samples taken (all of them when complete, those so far otherwise).
+    summary: Option<ValidationSummary>,
     error: Option<String>,
     /// Where the health check failed, as run.json's.
     blow_up: Option<BlowUp>,
+}
+
+/// validate.json's record and the rows so far, shared with the last words of a second
+/// signal (src/app/signals.rs): whoever holds it writes both files.
+struct Journal {
+    record: ValidateRecord,
+    rows: Vec<MetricsRow>,
+}
+
+impl Journal {
+    /// Sets the status and the summary of the rows so far, and writes metrics.csv, then
+    /// validate.json.
+    fn write(&mut self, dir: &Path, status: &'static str, wall_s: f64) -> anyhow::Result<()> {
+        self.record.status = status;
+        self.record.summary = (!self.rows.is_empty()).then(|| summarize(&self.record.parameters, &self.rows, wall_s));
+        crate::output::atomic::write(&dir.join("metrics.csv"), metrics_csv(&self.rows))?;
+        write_json_atomic(&dir.join("validate.json"), &self.record)
+    }
+}
+
+fn lock(journal: &Mutex<Journal>) -> MutexGuard<'_, Journal> {
+    journal.lock().unwrap_or_else(|e| e.into_inner())
 }
 
 pub fn run(opts: &ValidateOptions) -> Result<ValidateOutcome, AppError> {
@@ -230,6 +259,18 @@ pub fn run(opts: &ValidateOptions) -> Result<ValidateOutcome, AppError> {
     if opts.png_size == Some(0) {
         return Err(AppError::Usage("--png-size must be ≥ 1 pixel".into()));
     }
+    let needed = (opts.duration / cfg.frame_dt).ceil();
+    if needed > f64::from(MAX_SAMPLES) {
+        return Err(AppError::Usage(format!(
+            "--duration {} needs {needed:.0} samples (one per frame of {} substeps, t = {:.5} apart); one run \
+             takes at most {MAX_SAMPLES}: choose --duration ≤ {:.0}",
+            opts.duration,
+            cfg.substeps,
+            cfg.frame_dt,
+            f64::from(MAX_SAMPLES) * cfg.frame_dt
+        )));
+    }
+    let frames = frames_for(opts.duration, &cfg);
     check_out_dir(&opts.out, opts.force).map_err(AppError::Usage)?;
     // From here on Ctrl-C only sets a flag: the sampling stops after the frame it is in,
     // keeping the rows so far (as `render` keeps its frames).
@@ -255,52 +296,70 @@ pub fn run(opts: &ValidateOptions) -> Result<ValidateOutcome, AppError> {
     if let Some(note) = &cfg.dt_note {
         say(&format!("note: {note}"));
     }
-    let frames = frames_for(opts.duration, &cfg);
     say(&format!(
-        "validating {} particles, ν = {}, dt = {:.5}, {} substeps per sample, {frames} samples to t = {:.4}, remedy {:?}",
+        "validating {} particles, ν = {}, dt = {:.5}, {} substeps per sample, {frames} samples to t = {:.4}, remedy {}",
         cfg.count,
         cfg.nu,
         cfg.dt,
         cfg.substeps,
         frames as f64 * cfg.frame_dt,
-        cfg.remedy
+        crate::app::figures::remedy_name(cfg.remedy)
     ));
-    let json = opts.out.join("validate.json");
-    let mut record = ValidateRecord {
+    let record = ValidateRecord {
         program: format!("iisph {}", env!("CARGO_PKG_VERSION")),
         command: "validate",
         status: "running",
         adapter: gpu.adapter_description(),
-        parameters: &cfg,
+        parameters: cfg.clone(),
         duration: opts.duration,
-        arguments: &opts.arguments,
+        arguments: opts.arguments.clone(),
         summary: None,
         error: None,
         blow_up: None,
     };
-    write_json_atomic(&json, &record)?;
+    let journal = Arc::new(Mutex::new(Journal { record, rows: Vec::new() }));
+    lock(&journal).write(&opts.out, "running", 0.0)?;
     let started = Instant::now();
+    let _last_words = {
+        let (journal, dir) = (journal.clone(), opts.out.clone());
+        LastWords::new(move || {
+            let mut j = lock(&journal);
+            if j.record.status == "running" {
+                let _ = j.write(&dir, "interrupted", started.elapsed().as_secs_f64());
+            }
+        })
+    };
+    let bar = crate::app::progress::bar(frames as u64 + 1, "samples", opts.quiet);
     let mut rows = Vec::new();
-    let result = run_samples(&gpu, &cfg, frames, &opts.out, opts.png_size, &mut rows);
-    // The rows sampled so far are kept whatever happens.
+    let result = run_samples(&gpu, &cfg, frames, &opts.out, opts.png_size, &mut rows, |row| {
+        lock(&journal).rows.push(*row);
+        bar.inc(1);
+    });
+    bar.finish_and_clear();
+    // The rows sampled so far are kept whatever happens; from here on the record is final
+    // (the last words wait for it and then find its status set).
+    let mut j = lock(&journal);
     let csv = opts.out.join("metrics.csv");
-    crate::output::atomic::write(&csv, metrics_csv(&rows))?;
+    let wall_s = started.elapsed().as_secs_f64();
     if let Err(e) = result {
         if let Some(stop) = e.downcast_ref::<Interrupted>() {
-            record.status = "interrupted";
-            let _ = write_json_atomic(&json, &record);
-            return Err(AppError::Interrupted(format!("{stop}: the metrics up to it are in {}", csv.display())));
+            let saved = j.write(&opts.out, "interrupted", wall_s);
+            return Err(AppError::Interrupted(match saved {
+                Ok(()) => format!("{stop}: the metrics up to it are in {}", csv.display()),
+                Err(w) => format!("{stop}; the metrics could not be written: {w:#}"),
+            }));
         }
-        record.status = "failed";
-        record.error = Some(format!("{e:#}"));
-        record.blow_up = e.downcast_ref::<BlowUp>().cloned();
-        let _ = write_json_atomic(&json, &record);
-        return Err(AppError::Runtime(e.context(format!("metrics up to the failure are in {}", csv.display()))));
+        j.record.error = Some(format!("{e:#}"));
+        j.record.blow_up = e.downcast_ref::<BlowUp>().cloned();
+        let saved = j.write(&opts.out, "failed", wall_s);
+        let e = match saved {
+            Ok(()) => e.context(format!("metrics up to the failure are in {}", csv.display())),
+            Err(w) => e.context(format!("the metrics could not be written: {w:#}")),
+        };
+        return Err(AppError::Runtime(e));
     }
-    let summary = summarize(&cfg, &rows, started.elapsed().as_secs_f64());
-    record.status = "complete";
-    record.summary = Some(&summary);
-    write_json_atomic(&json, &record)?;
+    j.write(&opts.out, "complete", wall_s)?;
+    let summary = j.record.summary.clone().expect("a complete run has sampled t = 0");
     say(&format!(
         "t = {:.4}: rmse {:.4e}, l1 {:.3} %, linf {:.3} %, vmax decay rate {} (exact {:.5}), worst average density error {:.4} %, {:.2} iterations per substep, {:.1} s; wrote {}",
         summary.t_end,
@@ -317,6 +376,7 @@ pub fn run(opts: &ValidateOptions) -> Result<ValidateOutcome, AppError> {
     Ok(ValidateOutcome { rows, summary })
 }
 
+/// The sampling, with `sampled` told of each row as it is taken.
 fn run_samples(
     gpu: &Gpu,
     cfg: &SimConfig,
@@ -324,16 +384,21 @@ fn run_samples(
     dir: &Path,
     png: Option<u32>,
     rows: &mut Vec<MetricsRow>,
+    mut sampled: impl FnMut(&MetricsRow),
 ) -> anyhow::Result<()> {
     let Some(size) = png else {
-        return sample_into(gpu, cfg, frames, rows, |_, _| Ok(()));
+        return sample_into(gpu, cfg, frames, rows, |_, _, row| {
+            sampled(row);
+            Ok(())
+        });
     };
     let renderer = ParticleRenderer::new(
         gpu,
-        RenderSettings { size, box_size: cfg.box_size as f32, disc_diameter: cfg.dx as f32, speed_range: [0.0, 1.0] },
+        RenderSettings { size, box_size: cfg.box_size as f32, disc_diameter: cfg.dx as f32, ..Default::default() },
     );
     let writer = FrameWriter::new(dir, 2, ParticleRenderer::speed_palette());
-    sample_into(gpu, cfg, frames, rows, |k, sim| {
+    sample_into(gpu, cfg, frames, rows, |k, sim, row| {
+        sampled(row);
         let (pos, vel) = sim.current_buffers();
         let bind = renderer.bind(gpu, pos, vel);
         let mut encoder = gpu.device.create_command_encoder(&Default::default());

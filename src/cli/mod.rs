@@ -152,7 +152,8 @@ pub struct BenchArgs {
 pub struct ValidateArgs {
     #[command(flatten)]
     pub sim: SimArgs,
-    /// Simulated time to reach (time units; rounded up to whole samples of --substeps × dt).
+    /// Simulated time to reach (time units; rounded up to whole samples of --substeps × dt;
+    /// at most 100 000 samples).
     #[arg(long, default_value_t = 5.0, value_parser = values::positive, allow_negative_numbers = true)]
     pub duration: f64,
     /// Output folder for metrics.csv and validate.json; must be empty or new unless --force.
@@ -314,7 +315,8 @@ pub struct LookArgs {
     /// [default: 0:1 for speed, auto otherwise].
     #[arg(long, value_name = "auto|LO:HI", allow_hyphen_values = true)]
     pub range: Option<ColorRange>,
-    /// Do not draw the time label and colour bar.
+    /// Do not draw the time label and colour bar (frames below 128 pixels a side never
+    /// have them: the text cannot shrink to fit).
     #[arg(long)]
     pub no_overlay: bool,
     /// Also write frame_NNNNN.vtu per frame and frames.pvd (ParaView): position, velocity,

@@ -18,7 +18,7 @@ use crate::sim::SubstepStat;
 /// anything behind (a probe file or folder is made and removed at once).
 pub fn check_out_dir(dir: &Path, force: bool) -> Result<(), String> {
     match std::fs::metadata(dir) {
-        Err(_) => check_creatable(dir),
+        Err(_) => check_creatable(dir, "--out"),
         Ok(m) if !m.is_dir() => Err(format!("--out {} exists and is not a folder", dir.display())),
         Ok(_) => {
             let non_empty = std::fs::read_dir(dir)
@@ -36,10 +36,20 @@ pub fn check_out_dir(dir: &Path, force: bool) -> Result<(), String> {
     }
 }
 
+/// Whether files can be written into `dir` (`flag` names it in the message), existing or
+/// to be created, whatever it holds already: found without leaving anything behind.
+pub fn check_writable_dir(dir: &Path, flag: &str) -> Result<(), String> {
+    match std::fs::metadata(dir) {
+        Err(_) => check_creatable(dir, flag),
+        Ok(m) if !m.is_dir() => Err(format!("{flag} {} exists and is not a folder", dir.display())),
+        Ok(_) => probe_writable(dir).map_err(|e| format!("cannot write into {flag} {}: {e}", dir.display())),
+    }
+}
+
 /// A missing `dir`: its nearest existing ancestor must be a folder in which the first
 /// missing component can be created (tried, then removed).
-fn check_creatable(dir: &Path) -> Result<(), String> {
-    let cannot = |why: String| Err(format!("cannot create --out {}: {why}", dir.display()));
+fn check_creatable(dir: &Path, flag: &str) -> Result<(), String> {
+    let cannot = |why: String| Err(format!("cannot create {flag} {}: {why}", dir.display()));
     let mut missing = dir.to_path_buf();
     let mut parent = dir.parent();
     loop {
@@ -160,9 +170,15 @@ pub struct FrameRecord {
     pub file: String,
     /// The substeps that led from the previous frame to this one (none for frame 0).
     pub substeps: Vec<SubstepStat>,
-    /// GPU time of those substeps (timestamp queries), where available.
+    /// GPU time of those substeps (timestamp queries), on a GPU that has them (not on a
+    /// CPU adapter such as lavapipe or llvmpipe, whose timestamps count host work too).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub gpu_ms: Option<f64>,
+    /// Wall-clock ms from the previous frame's completion to this one's: its substeps,
+    /// drawing and read-back, overlapped with writing the frame before (none for frame 0
+    /// and for the last frame, which the loop completes right after its predecessor).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub wall_ms: Option<f64>,
     /// The values at the ends of the colour map in this frame (with `--range auto`, the
     /// frame's minimum and maximum of the colour quantity).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -200,9 +216,15 @@ pub struct Summary {
     pub mean_iterations: f64,
     pub max_iterations_seen: u32,
     pub max_avg_density_error: f64,
-    /// Median over frames of (GPU ms of the frame's substeps) / substeps.
+    /// Median over frames of (ms of the frame) / (its substeps), by `ms_per_substep_clock`;
+    /// absent where no frame could be timed.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub gpu_ms_per_substep_median: Option<f64>,
+    pub ms_per_substep_median: Option<f64>,
+    /// What `ms_per_substep_median` measures: "gpu-timestamps" (on a GPU with timestamp
+    /// queries) or "wall" (the frame interval `frames[].wall_ms`, without frame 1, which
+    /// includes the pipelines' first use).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ms_per_substep_clock: Option<SubstepClock>,
     /// Frames recorded again because a substep reached the adaptive Jacobi cap
     /// (src/sim/frame_start.rs; the results are those of recording every iteration).
     pub frames_redone: u64,
@@ -237,27 +259,75 @@ pub struct RunRecord {
     pub frames: Vec<FrameRecord>,
 }
 
+/// Which clock times a substep in the summary.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SubstepClock {
+    /// GPU timestamp queries around the substeps (a hardware GPU that has them).
+    GpuTimestamps,
+    /// The wall-clock frame interval (a CPU adapter, or no timestamp queries).
+    Wall,
+}
+
+impl SubstepClock {
+    /// Timestamps only where they measure the device: on a CPU adapter they include the
+    /// host's own work and waits, so the wall clock is the truthful measure there.
+    pub fn for_adapter(info: &wgpu::AdapterInfo, timestamps: bool) -> SubstepClock {
+        if timestamps && info.device_type != wgpu::DeviceType::Cpu {
+            SubstepClock::GpuTimestamps
+        } else {
+            SubstepClock::Wall
+        }
+    }
+
+    /// How the summary line names it.
+    pub fn describe(self) -> &'static str {
+        match self {
+            SubstepClock::GpuTimestamps => "GPU time",
+            SubstepClock::Wall => "wall time",
+        }
+    }
+}
+
 impl RunRecord {
-    /// Recomputes the summary from the frames.
-    pub fn summarize(&mut self, wall_s: f64) {
+    /// Keeps the frames that are on disk: handed to the outputs and written (`written`,
+    /// sorted, where known) and their PNG still there (the folder may have been removed);
+    /// sets `last_complete_frame`.
+    pub fn keep_frames_on_disk(&mut self, dir: &Path, written: Option<&[u32]>) {
+        self.frames.retain(|f| {
+            written.is_none_or(|w| w.binary_search(&f.index).is_ok())
+                && (f.file.is_empty() || dir.join(&f.file).is_file())
+        });
+        self.last_complete_frame =
+            self.frames.iter().enumerate().take_while(|(i, f)| f.index == *i as u32).map(|(_, f)| f.index).last();
+    }
+
+    /// Recomputes the summary from the frames, timing substeps by `clock`.
+    pub fn summarize(&mut self, wall_s: f64, clock: SubstepClock) {
         let stats: Vec<&SubstepStat> = self.frames.iter().flat_map(|f| f.substeps.iter()).collect();
-        let n = stats.len().max(1) as f64;
-        // Median over frames of GPU ms per substep: robust to the first frame's warm-up
-        // (pipeline compilation on first use) and to the solver's occasional long frames.
-        let mut per_substep: Vec<f64> = self
+        // A median over frames: robust to the solver's occasional long frames. The wall
+        // clock leaves out frame 1, whose interval includes the pipelines' first use.
+        let per_substep: Vec<f64> = self
             .frames
             .iter()
             .filter(|f| !f.substeps.is_empty())
-            .filter_map(|f| f.gpu_ms.map(|ms| ms / f.substeps.len() as f64))
+            .filter_map(|f| {
+                match clock {
+                    SubstepClock::GpuTimestamps => f.gpu_ms,
+                    SubstepClock::Wall => f.wall_ms.filter(|_| f.index > 1),
+                }
+                .map(|ms| ms / f.substeps.len() as f64)
+            })
             .collect();
-        per_substep.sort_by(f64::total_cmp);
+        let median = crate::analysis::stats::median_or_none(per_substep);
         self.summary = Summary {
             frames_written: self.frames.len() as u32,
             substeps: stats.len() as u64,
-            mean_iterations: stats.iter().map(|s| s.iterations as f64).sum::<f64>() / n,
+            mean_iterations: crate::analysis::stats::mean(stats.iter().map(|s| s.iterations as f64)),
             max_iterations_seen: stats.iter().map(|s| s.iterations).max().unwrap_or(0),
             max_avg_density_error: stats.iter().map(|s| s.avg_density_error as f64).fold(0.0, f64::max),
-            gpu_ms_per_substep_median: per_substep.get(per_substep.len() / 2).copied(),
+            ms_per_substep_median: median,
+            ms_per_substep_clock: median.map(|_| clock),
             frames_redone: self.summary.frames_redone,
             wall_s,
         };

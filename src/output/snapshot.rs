@@ -1,5 +1,5 @@
 //! `ParticleSnapshot`: the per-particle arrays a VTK file needs (position, velocity, id,
-//! pressure, density), copied in the frame's own submission into one of two staging
+//! pressure, density and, when the colour field is the vorticity, that), copied in the frame's own submission into one of two staging
 //! buffers by frame parity and read back later as `vtk::Particles` in original id order —
 //! so frame k's data can be read after frame k + 1 was already submitted.
 
@@ -9,18 +9,22 @@ use crate::output::vtk::Particles;
 use crate::render::field::ColorField;
 use crate::sim::Simulation;
 
-/// Byte offsets in a staging buffer: pos (8 n), vel (8 n), id (4 n), p (4 n), ρ (4 n).
-const PARTS: [u64; 5] = [8, 8, 4, 4, 4];
+/// Bytes per particle of each part of a staging buffer: pos, vel, id, p, ρ, and ω where
+/// `vorticity`.
+const PARTS: [u64; 6] = [8, 8, 4, 4, 4, 4];
 
 pub struct ParticleSnapshot {
     n: u32,
+    /// Whether the colour field (the vorticity) is copied too.
+    vorticity: bool,
     /// By frame parity.
     staging: [wgpu::Buffer; 2],
 }
 
 impl ParticleSnapshot {
-    pub fn new(gpu: &Gpu, n: u32) -> ParticleSnapshot {
-        let size = PARTS.iter().sum::<u64>() * n as u64;
+    /// `vorticity`: the colour field holds ω_i, which the snapshot also copies.
+    pub fn new(gpu: &Gpu, n: u32, vorticity: bool) -> ParticleSnapshot {
+        let size = Self::parts(vorticity).iter().sum::<u64>() * n as u64;
         let staging = [0, 1].map(|_| {
             gpu.device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("particle snapshot"),
@@ -29,17 +33,21 @@ impl ParticleSnapshot {
                 mapped_at_creation: false,
             })
         });
-        ParticleSnapshot { n, staging }
+        ParticleSnapshot { n, vorticity, staging }
+    }
+
+    fn parts(vorticity: bool) -> &'static [u64] {
+        &PARTS[..if vorticity { 6 } else { 5 }]
     }
 
     /// Records the copies of `sim`'s current state, the last solve's pressure and the
     /// density of `colors` (encode it first) for frame `frame`.
     pub fn encode(&self, encoder: &mut wgpu::CommandEncoder, sim: &Simulation, colors: &ColorField, frame: u32) {
         let set = &sim.particles.sets[sim.current_set()];
-        let sources = [&set.pos, &set.vel, &set.id, &set.p, &colors.rho];
+        let sources = [&set.pos, &set.vel, &set.id, &set.p, &colors.rho, &colors.field];
         let staging = &self.staging[frame as usize % 2];
         let mut at = 0;
-        for (source, bytes) in sources.into_iter().zip(PARTS) {
+        for (source, &bytes) in sources.into_iter().zip(Self::parts(self.vorticity)) {
             let len = bytes * self.n as u64;
             encoder.copy_buffer_to_buffer(source, 0, staging, at, len);
             at += len;
@@ -53,7 +61,7 @@ impl ParticleSnapshot {
         let n = self.n as usize;
         let mut parts = Vec::new();
         let mut at = 0;
-        for b in PARTS {
+        for &b in Self::parts(self.vorticity) {
             let len = b as usize * n;
             parts.push(&bytes[at..at + len]);
             at += len;
@@ -64,14 +72,23 @@ impl ParticleSnapshot {
         let ids: Vec<u32> = bytemuck::pod_collect_to_vec(parts[2]);
         let p: Vec<f32> = bytemuck::pod_collect_to_vec(parts[3]);
         let rho: Vec<f32> = bytemuck::pod_collect_to_vec(parts[4]);
-        let mut out =
-            Particles { pos: vec![[0.0; 2]; n], vel: vec![[0.0; 2]; n], pressure: vec![0.0; n], density: vec![0.0; n] };
+        let omega: Option<Vec<f32>> = parts.get(5).map(|b| bytemuck::pod_collect_to_vec(b));
+        let mut out = Particles {
+            pos: vec![[0.0; 2]; n],
+            vel: vec![[0.0; 2]; n],
+            pressure: vec![0.0; n],
+            density: vec![0.0; n],
+            vorticity: omega.as_ref().map(|_| vec![0.0; n]),
+        };
         for (slot, &id) in ids.iter().enumerate() {
             let id = id as usize;
             out.pos[id] = pos[slot];
             out.vel[id] = vel[slot];
             out.pressure[id] = p[slot];
             out.density[id] = rho[slot];
+            if let (Some(w), Some(omega)) = (&mut out.vorticity, &omega) {
+                w[id] = omega[slot];
+            }
         }
         Ok(out)
     }

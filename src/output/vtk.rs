@@ -1,6 +1,7 @@
 //! ParaView output (`--vtk`): one VTK XML UnstructuredGrid file per frame
 //! (`frame_NNNNN.vtu`, ASCII, one vertex cell per particle, points at z = 0) with the
-//! point arrays velocity (3 components, z = 0), pressure, density and id, in original
+//! point arrays velocity (3 components, z = 0), pressure, density, vorticity (with
+//! `--color-by vorticity`) and id, in original
 //! particle-id order, plus the frame's time as field data `TimeValue`; and `frames.pvd`,
 //! the collection that lists every file with its time so ParaView opens the series.
 //! Values are written in Rust's shortest round-trip form, so reading them back as f32
@@ -26,6 +27,8 @@ pub struct Particles {
     pub vel: Vec<[f32; 2]>,
     pub pressure: Vec<f32>,
     pub density: Vec<f32>,
+    /// The SPH vorticity ω_i (the colour field's, with `--color-by vorticity`).
+    pub vorticity: Option<Vec<f32>>,
 }
 
 /// The text of a .vtu file for `p` at time `t`.
@@ -55,6 +58,10 @@ pub fn vtu_text(p: &Particles, t: f64) -> String {
     );
     array(&mut s, "Float32", "pressure", 1, p.pressure.iter().map(f32::to_string));
     array(&mut s, "Float32", "density", 1, p.density.iter().map(f32::to_string));
+    if let Some(w) = &p.vorticity {
+        assert_eq!(w.len(), n, "VTK arrays of unequal length");
+        array(&mut s, "Float32", "vorticity", 1, w.iter().map(f32::to_string));
+    }
     array(&mut s, "UInt32", "id", 1, (0..n).map(|i| i.to_string()));
     s.push_str("      </PointData>\n      <Points>\n");
     array(&mut s, "Float32", "Points", 3, p.pos.iter().flat_map(|x| [x[0].to_string(), x[1].to_string(), "0".into()]));
@@ -130,8 +137,12 @@ mod tests {
             vel: vec![[0.1, -0.2], [1e-8, 3.5]],
             pressure: vec![-0.25, 0.0],
             density: vec![1.0001, 0.9999],
+            vorticity: None,
         };
         let text = vtu_text(&p, 0.5);
+        assert!(!text.contains("Name=\"vorticity\""), "{text}");
+        let with = vtu_text(&Particles { vorticity: Some(vec![-2.0, 0.5]), ..p.clone() }, 0.5);
+        assert!(with.contains("Name=\"vorticity\"") && with.contains(" -2 0.5\n"), "{with}");
         assert!(text.contains("<Piece NumberOfPoints=\"2\" NumberOfCells=\"2\">"), "{text}");
         for name in ["velocity", "pressure", "density", "id", "Points", "connectivity", "offsets", "types"] {
             assert!(text.contains(&format!("Name=\"{name}\"")), "{name} missing: {text}");

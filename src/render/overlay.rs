@@ -2,7 +2,9 @@
 //! (src/render/palette.rs): the simulated time (top left) and a colour bar with its
 //! quantity and range (bottom left), on opaque dark panels, in the embedded DejaVu Sans
 //! subset (`plot::backend::font`), antialiased in the palette's text steps. Sizes scale
-//! with the frame; `Layout` says where everything is (tests find the bar there).
+//! with the frame; `Layout` says where everything is (tests find the bar there). Frames
+//! smaller than `MIN_SIZE` get no overlay: its text cannot shrink below a legible size,
+//! so it would cover most of such a frame.
 
 use ab_glyph::{point, Font, PxScale, ScaleFont};
 
@@ -24,7 +26,15 @@ impl Rect {
     }
 }
 
-/// Where the overlay draws in a `size`² frame.
+/// The smallest frame (pixels a side) that the overlay is drawn into.
+pub const MIN_SIZE: u32 = 128;
+
+/// Whether the overlay is drawn into a `size`² frame.
+pub fn fits(size: u32) -> bool {
+    size >= MIN_SIZE
+}
+
+/// Where the overlay draws in a `size`² frame (at least `MIN_SIZE`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Layout {
     /// Text height in pixels.
@@ -230,7 +240,13 @@ mod tests {
 
     #[test]
     fn layout_fits_and_the_bar_shows_the_map() {
-        for size in [64, 128, 257, 1024] {
+        assert!(!fits(MIN_SIZE - 1) && fits(MIN_SIZE));
+        for size in [MIN_SIZE, 257, 1024] {
+            let l = Layout::new(size);
+            let covered = l.time_panel.w * l.time_panel.h + l.bar_panel.w * l.bar_panel.h;
+            assert!(covered * 4 < size * size, "{size}: the overlay covers {covered} of {} pixels", size * size);
+        }
+        for size in [MIN_SIZE, 257, 1024] {
             let l = Layout::new(size);
             for r in [l.time_panel, l.bar_panel, l.bar] {
                 assert!(r.x + r.w <= size && r.y + r.h <= size, "{size}: {r:?} outside the frame");

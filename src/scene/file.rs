@@ -118,6 +118,8 @@ pub fn parse_json(text: &str) -> Result<Vec<SceneEntry>, String> {
         let needle = serde_json::to_string(key).unwrap_or_default();
         let line = text[start..].find(&needle).map(|at| line_of(text, start + at)).unwrap_or(0);
         let value = match value {
+            // A recorded argument that was neither given nor defaulted.
+            serde_json::Value::Null => continue,
             serde_json::Value::Bool(b) => SceneValue::Bool(*b),
             serde_json::Value::String(s) => SceneValue::Text(s.clone()),
             serde_json::Value::Number(n) => SceneValue::Text(n.to_string()),
@@ -259,9 +261,11 @@ pub fn matches_with_scene(cli: &Command, argv: Vec<OsString>) -> Result<ArgMatch
         .map_err(|e| SceneError(format!("scene file {}: {}", path.display(), clap_message(&e))))
 }
 
-/// Every argument of a subcommand's matches with a value (defaults included), by long
-/// name, as given (the raw text, so a number reproduces exactly), flags as booleans;
-/// without `NOT_RECORDED`. Feeding this back as a scene reproduces the parameters.
+/// Every argument of a subcommand, by long name: its value as given or defaulted (the raw
+/// text, so a number reproduces exactly), flags as booleans, and `null` for one neither
+/// given nor defaulted (the program chose, e.g. Δt from its limits); without
+/// `NOT_RECORDED`. Feeding this back as a scene reproduces the parameters (`null`s are
+/// skipped there).
 pub fn effective_arguments(sub: &Command, matches: &ArgMatches) -> serde_json::Map<String, serde_json::Value> {
     let mut out = serde_json::Map::new();
     for arg in sub.get_arguments() {
@@ -281,9 +285,7 @@ pub fn effective_arguments(sub: &Command, matches: &ArgMatches) -> serde_json::M
                 (!parts.is_empty()).then(|| serde_json::Value::String(parts.join(&sep)))
             }),
         };
-        if let Some(v) = value {
-            out.insert(long.to_string(), v);
-        }
+        out.insert(long.to_string(), value.unwrap_or(serde_json::Value::Null));
     }
     out
 }
@@ -374,7 +376,7 @@ mod tests {
         let rec = effective_arguments(c.find_subcommand("render").unwrap(), sub_m);
         assert_eq!(
             serde_json::Value::Object(rec.clone()),
-            serde_json::json!({"particles": "6000", "dt": "0.1", "mode": "a", "sizes": "4,5"})
+            serde_json::json!({"particles": "6000", "dt": "0.1", "mode": "a", "sizes": "4,5", "size": null})
         );
         let text = serde_json::to_string_pretty(&serde_json::json!({"status": "complete", "arguments": rec})).unwrap();
         let entries = parse_json(&text).unwrap();
@@ -382,6 +384,8 @@ mod tests {
         let extra =
             scene_args(&c, c.find_subcommand("render").unwrap(), fresh.subcommand().unwrap().1, &entries).unwrap();
         assert_eq!(extra, ["--dt=0.1", "--mode=a", "--particles=6000", "--sizes=4,5"].map(OsString::from));
+        let unset = parse_json("{\"arguments\": {\"dt\": null, \"mode\": \"b\"}}").unwrap();
+        assert_eq!(unset.iter().map(|e| e.key.as_str()).collect::<Vec<_>>(), ["mode"], "a null is skipped");
         let e = parse_json("{\"arguments\": {\n\"dt\": [1]}}").unwrap_err();
         assert!(e.starts_with("line 2: key `dt`"), "{e}");
     }
