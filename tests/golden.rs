@@ -305,9 +305,12 @@ fn read_json(path: &Path) -> Value {
 fn without_timings(mut j: Value) -> Value {
     let summary = j["summary"].as_object_mut().expect("summary");
     assert!(summary.remove("wall_s").is_some(), "summary has wall_s");
-    summary.remove("gpu_ms_per_substep_median");
+    summary.remove("ms_per_substep_median");
+    summary.remove("ms_per_substep_clock");
     for f in j["frames"].as_array_mut().expect("frames") {
-        f.as_object_mut().unwrap().remove("gpu_ms");
+        let f = f.as_object_mut().unwrap();
+        f.remove("gpu_ms");
+        f.remove("wall_ms");
     }
     j
 }

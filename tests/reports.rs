@@ -34,7 +34,7 @@ fn the_summary_counts_in_the_singular_and_names_its_clock() {
     let one = Scratch::new("reports-one");
     let (j, err) = render(&one, &["--frames", "1", "--size", "32"]);
     let last = err.lines().last().unwrap_or_default();
-    assert!(last.starts_with("1 frame of 256 particles in "), "{err}");
+    assert!(last.starts_with("wrote 1 frame of 256 particles in "), "{err}");
     assert!(last.contains("(PNG files and run.json in "), "{err}");
     assert!(last.contains(": 0.00 Jacobi iterations per substep"), "no substeps: +0.00, {err}");
     assert!(!err.contains("-0.00") && !err.contains("GPU per substep"), "{err}");
@@ -47,7 +47,7 @@ fn the_summary_counts_in_the_singular_and_names_its_clock() {
     let many = Scratch::new("reports-many");
     let (j, err) = render(&many, &["--frames", "6", "--size", "32", "--vtk", "--no-png"]);
     let last = err.lines().last().unwrap_or_default();
-    assert!(last.starts_with("6 frames of 256 particles"), "{err}");
+    assert!(last.starts_with("wrote 6 frames of 256 particles"), "{err}");
     assert!(last.contains("(VTK files and run.json in "), "--no-png writes no PNG: {err}");
     let clock = j["summary"]["ms_per_substep_clock"].as_str().unwrap();
     let ms = j["summary"]["ms_per_substep_median"].as_f64().unwrap();

@@ -392,7 +392,9 @@ fn bench_neighbors_writes_one_csv_row_per_method() {
     assert!(out.status.success());
     let csv = std::fs::read_to_string(dir.join("neighbors.csv")).unwrap();
     let lines: Vec<&str> = csv.lines().collect();
-    assert!(lines[0].starts_with("particles,search,sort,build_ms,reorder_ms,query_ms"), "{}", lines[0]);
+    assert_eq!(lines[0].split(',').collect::<Vec<_>>(), iisph::app::bench::NEIGHBORS_CSV_COLUMNS, "{}", lines[0]);
+    let width = iisph::app::bench::NEIGHBORS_CSV_COLUMNS.len();
+    assert!(lines[1..].iter().all(|l| l.splitn(width, ',').count() == width), "{csv}");
     assert_eq!(lines.len(), 1 + 2 * 6, "{csv}");
     for method in ["grid,bitonic", "grid,radix", "grid,counting", "hash,bitonic", "hash,radix", "hash,counting"] {
         assert!(lines.iter().any(|l| l.starts_with(&format!("100,{method},"))), "{method} missing:\n{csv}");

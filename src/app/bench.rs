@@ -441,10 +441,23 @@ impl Timer {
     }
 }
 
+/// The columns of neighbors.csv, in order.
+pub const NEIGHBORS_CSV_COLUMNS: [&str; 11] = [
+    "particles",
+    "search",
+    "sort",
+    "build_ms",
+    "reorder_ms",
+    "query_ms",
+    "table_entries",
+    "dispatches",
+    "repeats",
+    "timing",
+    "adapter",
+];
+
 fn write_neighbors_csv(path: &Path, rows: &[NeighborRow], adapter: &str, repeats: u32) -> Result<(), AppError> {
-    let mut text = String::from(
-        "particles,search,sort,build_ms,reorder_ms,query_ms,table_entries,dispatches,repeats,timing,adapter\n",
-    );
+    let mut text = NEIGHBORS_CSV_COLUMNS.join(",") + "\n";
     for r in rows {
         text.push_str(&format!(
             "{},{},{},{:.4},{:.4},{:.4},{},{},{},{},\"{}\"\n",

@@ -369,7 +369,7 @@ fn summary_line(opts: &RenderOptions, record: &RunRecord, dir: &Path) -> String 
         _ => String::new(),
     };
     format!(
-        "{} of {} particles in {:.1} s ({files} in {}{video}): {:.2} Jacobi iterations per substep, \
+        "wrote {} of {} particles in {:.1} s ({files} in {}{video}): {:.2} Jacobi iterations per substep, \
          max average density error {:.3} %{timing}",
         count(s.frames_written as u64, "frame"),
         record.parameters.count,
