@@ -52,7 +52,7 @@ pub enum Command {
     /// Measure the solver and the GPU passes and write the tables as CSV (and JSON).
     ///
     /// Solver mode (the default, or --solver): for each particle count, the wall ms of a
-    /// substep, its GPU ms, the Jacobi iterations, the ms per frame without output, with
+    /// substep, its GPU ms (timestamps, where the adapter has them), the Jacobi iterations, the ms per frame without output, with
     /// rendering + readback and with PNG encoding, particle-substeps per second, one
     /// substep pass by pass (timestamps) and the ratio to one bare neighbour pass; writes
     /// DIR/solver.csv and DIR/solver.json. The work per count is bounded at large counts.
@@ -62,7 +62,8 @@ pub enum Command {
     /// thread, and the PNG's bytes; writes DIR/output.csv.
     ///
     /// `--neighbors`: for each particle count and each neighbour search × sort, the median
-    /// GPU milliseconds of one build (keys, sort, cell ranges), of the gather into sorted
+    /// milliseconds (GPU timestamps where the adapter has them, else each pass by the wall
+    /// clock; the `timing` column says which) of one build (keys, sort, cell ranges), of the gather into sorted
     /// order and of one solver-like query pass; writes DIR/neighbors.csv.
     Bench(BenchArgs),
     /// Regenerate the paper's Fig. 2–4 from real runs: PNGs and the CSVs behind them.
