@@ -2,14 +2,14 @@
 //! density against the analytic vortex, pressure against the solver's), colour maps and
 //! ranges in the frames and in run.json, the overlay (present, absent, where `Layout`
 //! says), the VTK series read back with a hand-written reader of the VTK XML format and
-//! held against `Simulation::read_state`, and the MP4 probed with ffprobe.
+//! held against `Simulation::read_state`, and the MP4 demuxed (`mp4`) and decoded
+//! (OpenH264) in-process and held against the PNGs of the same run.
 
 mod common;
 
 use std::path::Path;
-use std::process::Command;
 
-use common::{gpu, iisph, run, stderr, taylor_green, Scratch};
+use common::{gpu, run, stderr, taylor_green, Scratch};
 use iisph::config::SimInput;
 use iisph::gpu::util::read_buffer;
 use iisph::output::snapshot::ParticleSnapshot;
@@ -343,78 +343,251 @@ fn vtk_files_read_back_with_the_simulations_values() {
     }
 }
 
-fn ffprobe(path: &Path) -> Value {
-    let out = Command::new("ffprobe")
-        .args(["-v", "error", "-select_streams", "v:0", "-count_frames", "-show_entries"])
-        .args(["stream=codec_name,pix_fmt,width,height,nb_read_frames,r_frame_rate", "-of", "json"])
-        .arg(path)
-        .output()
-        .expect("ffprobe (from ffmpeg) is needed for the video test: apt-get install ffmpeg (.ci/run does)");
-    assert!(out.status.success(), "ffprobe failed: {}", String::from_utf8_lossy(&out.stderr));
-    serde_json::from_slice::<Value>(&out.stdout).unwrap()["streams"][0].clone()
+/// What `read_video` finds in an MP4.
+struct Video {
+    /// The sample entry's codec and size.
+    codec: String,
+    width: u16,
+    height: u16,
+    /// The track's timescale and its samples' durations.
+    timescale: u32,
+    durations: Vec<u32>,
+    /// The movie's timescale and duration.
+    movie: (u32, u64),
+    /// Every frame decoded: RGB8 (the decoder's BT.601 conversion) and the Y' plane,
+    /// width × height each, top row first.
+    frames: Vec<(Vec<u8>, Vec<u8>)>,
 }
 
+/// Demuxes `path` (exactly one track) and decodes every sample with OpenH264.
+fn read_video(path: &Path) -> Video {
+    let file = std::fs::File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let size = file.metadata().unwrap().len();
+    let mut mp4 = mp4::Mp4Reader::read_header(std::io::BufReader::new(file), size).expect("an MP4 file");
+    assert_eq!(mp4.tracks().len(), 1, "one track");
+    let (&id, track) = mp4.tracks().iter().next().unwrap();
+    let (codec, width, height, timescale) =
+        (track.box_type().unwrap().to_string(), track.width(), track.height(), track.timescale());
+    let annex_b = |nal: &[u8]| [&[0, 0, 0, 1][..], nal].concat();
+    let mut stream = vec![annex_b(track.sequence_parameter_set().unwrap())];
+    stream.push(annex_b(track.picture_parameter_set().unwrap()));
+    let movie = (mp4.timescale(), mp4.moov.mvhd.duration);
+    let count = mp4.sample_count(id).unwrap();
+    let mut durations = Vec::new();
+    let mut decoder = openh264::decoder::Decoder::new().unwrap();
+    for nal in &stream {
+        assert!(decoder.decode(nal).unwrap().is_none(), "a parameter set is no picture");
+    }
+    let mut frames = Vec::new();
+    let rgb = |yuv: &openh264::decoder::DecodedYUV| {
+        use openh264::formats::YUVSource;
+        let (w, h) = yuv.dimensions();
+        assert_eq!((w, h), (width as usize, height as usize), "the decoded picture is cropped to the track's size");
+        let mut out = vec![0; w * h * 3];
+        yuv.write_rgb8(&mut out);
+        let stride = yuv.strides().0;
+        let luma = (0..h).flat_map(|row| yuv.y()[row * stride..row * stride + w].to_vec()).collect();
+        (out, luma)
+    };
+    for k in 1..=count {
+        let sample = mp4.read_sample(id, k).unwrap().expect("a sample");
+        durations.push(sample.duration);
+        // Length-prefixed NAL units, as Annex B for the decoder.
+        let (mut at, mut access_unit) = (0, Vec::new());
+        while at < sample.bytes.len() {
+            let len = u32::from_be_bytes(sample.bytes[at..at + 4].try_into().unwrap()) as usize;
+            access_unit.extend(annex_b(&sample.bytes[at + 4..at + 4 + len]));
+            at += 4 + len;
+        }
+        assert_eq!(at, sample.bytes.len(), "sample {k} is whole NAL units");
+        if let Some(yuv) = decoder.decode(&access_unit).unwrap() {
+            frames.push(rgb(&yuv));
+        }
+    }
+    frames.extend(decoder.flush_remaining().unwrap().iter().map(rgb));
+    Video { codec, width, height, timescale, durations, movie, frames }
+}
+
+/// PSNR in dB of a decoded frame (`stride` pixels a row) against the PNG `png` (its own
+/// size, the top-left corner of the video's picture): over RGB, and over Y' (the PNG's
+/// colours through BT.601 limited range, `yuv::ycbcr`; the full-resolution part of
+/// 4:2:0, so this one measures the codec alone).
+fn psnr((rgb, luma): &(Vec<u8>, Vec<u8>), stride: usize, png: &image::RgbaImage) -> (f64, f64) {
+    let (mut sum_rgb, mut sum_y) = (0.0, 0.0);
+    for (x, y, p) in png.enumerate_pixels() {
+        let at = y as usize * stride + x as usize;
+        for c in 0..3 {
+            sum_rgb += (f64::from(rgb[3 * at + c]) - f64::from(p[c])).powi(2);
+        }
+        let want = iisph::output::video::yuv::ycbcr([p[0], p[1], p[2]])[0];
+        sum_y += (f64::from(luma[at]) - want).powi(2);
+    }
+    let n = f64::from(png.width() * png.height());
+    let db = |mse: f64| 10.0 * (255.0 * 255.0 / mse.max(1e-12)).log10();
+    (db(sum_rgb / (3.0 * n)), db(sum_y / n))
+}
+
+/// The lowest PSNR (dB) of the video's frames against the PNGs, over RGB and over Y'. RGB
+/// is bounded by 4:2:0 itself: thin disc edges of saturated colours lose their chroma.
+const MIN_PSNR_RGB: f64 = 22.0;
+const MIN_PSNR_Y: f64 = 34.0;
+
 #[test]
-fn the_video_is_h264_with_every_frame() {
+fn the_video_is_h264_at_the_exact_rate_and_shows_the_pngs() {
     let dir = Scratch::new("outputs-video");
-    std::fs::create_dir_all(dir.path()).unwrap();
     // Into the run's own folder, which does not exist before the run.
     let out = dir.path().join("run");
     let video = out.join("tg.mp4");
+    let frames = 6;
     let o = run(&[
         "render",
         "--particles",
         "256",
         "--frames",
-        "7",
+        &frames.to_string(),
         "--size",
-        "33",
+        "65",
         "--fps",
-        "24",
+        "30000/1001",
         "--video",
         video.to_str().unwrap(),
-        "--no-png",
         "--out",
         out.to_str().unwrap(),
-        "-q",
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
-    let s = ffprobe(&video);
-    assert_eq!(s["codec_name"], "h264");
-    assert_eq!(s["pix_fmt"], "yuv420p");
-    assert_eq!((s["width"].clone(), s["height"].clone()), (Value::from(34), Value::from(34)), "33² padded to even");
-    assert_eq!(s["nb_read_frames"], "7");
-    assert_eq!(s["r_frame_rate"], "24/1");
+    let err = stderr(&o);
+    let names = format!("(PNG files and run.json in {}, video {} at 30000/1001 fps)", out.display(), video.display());
+    assert!(err.contains(&names), "the summary names the video: {err}");
+    let v = read_video(&video);
+    assert_eq!(v.codec, "avc1");
+    assert_eq!((v.width, v.height), (66, 66), "65² padded to even");
+    assert_eq!(v.durations.len(), frames, "one sample per frame");
+    // 30000/1001 frames per second: timescale 30000, every frame 1001 ticks.
+    assert_eq!(v.timescale, 30000);
+    assert!(v.durations.iter().all(|d| *d == 1001), "{:?}", v.durations);
+    assert_eq!(v.movie, (30000, 1001 * frames as u64), "the movie's duration");
+    assert_eq!(v.frames.len(), frames, "every sample decodes to a picture");
+    for k in [0, frames - 1] {
+        let png = decode(&out.join(format!("frame_{k:05}.png")));
+        let (rgb, y) = psnr(&v.frames[k], 66, &png);
+        eprintln!("video frame {k} against its PNG: PSNR {rgb:.2} dB over RGB, {y:.2} dB over Y'");
+        assert!(
+            rgb >= MIN_PSNR_RGB && y >= MIN_PSNR_Y,
+            "video frame {k} against its PNG: PSNR {rgb:.2} dB over RGB (at least {MIN_PSNR_RGB}), {y:.2} dB over Y' (at least {MIN_PSNR_Y})"
+        );
+    }
     let j = read_json(&out.join("run.json"));
-    assert_eq!(j["summary"]["frames_written"], 7);
-    assert_eq!(j["render"]["png"], false);
+    assert_eq!(j["render"]["video"], video.to_str().unwrap());
+    assert_eq!(j["render"]["fps"], "30000/1001");
+    assert_eq!(j["arguments"]["fps"], "30000/1001");
     let mut names: Vec<String> =
         std::fs::read_dir(&out).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    names.retain(|n| !n.starts_with("frame_"));
     names.sort();
-    assert_eq!(names, ["run.json", "tg.mp4"], "--no-png writes no frame files, and no temporary is left");
+    assert_eq!(names, ["run.json", "tg.mp4"], "no temporary is left");
+}
+
+#[test]
+fn a_video_alone_replaces_only_with_force() {
+    let dir = Scratch::created("outputs-video-alone");
+    let out = dir.path().join("run");
+    let video = dir.path().join("tg.mp4");
+    let args = ["--particles", "256", "--size", "16", "--video", video.to_str().unwrap(), "--no-png"];
+    let o =
+        run(&[&["render"][..], &args, &["--frames", "3", "--fps", "29.97", "--out", out.to_str().unwrap()]].concat());
+    let err = stderr(&o);
+    assert!(o.status.success(), "{err}");
+    let names = format!("(run.json in {}, video {} at 2997/100 fps)", out.display(), video.display());
+    assert!(
+        err.contains("3 frames of 256 particles in ") && err.contains(&names),
+        "the summary names the video and claims no frames in the folder: {err}"
+    );
+    let v = read_video(&video);
+    assert_eq!((v.timescale, v.durations.as_slice()), (2997, &[100, 100, 100][..]), "29.97 = 2997/100");
+    assert_eq!(v.frames.len(), 3);
+    let j = read_json(&out.join("run.json"));
+    assert_eq!(j["summary"]["frames_written"], 3);
+    assert_eq!((j["render"]["png"].clone(), j["render"]["fps"].clone()), (Value::from(false), Value::from("2997/100")));
+    let names: Vec<_> = std::fs::read_dir(&out).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert_eq!(names, ["run.json"], "--no-png writes no frame files");
     let again = dir.path().join("again");
-    let args = ["--particles", "256", "--frames", "1", "--size", "16", "--video", video.to_str().unwrap()];
-    let o = run(&[&["render"][..], &args, &["--out", again.to_str().unwrap(), "-q"]].concat());
+    let once = [&["render"][..], &args, &["--frames", "1", "--out", again.to_str().unwrap(), "-q"]].concat();
+    let o = run(&once);
     assert_eq!(o.status.code(), Some(2), "an existing video is not replaced without --force");
     assert!(stderr(&o).contains("pass --force to replace it") && !again.exists(), "{}", stderr(&o));
-    let o = run(&[&["render"][..], &args, &["--out", again.to_str().unwrap(), "-q", "--force"]].concat());
+    let o = run(&[&once[..], &["--force"]].concat());
     assert!(o.status.success(), "{}", stderr(&o));
-    assert_eq!(ffprobe(&video)["nb_read_frames"], "1", "--force replaced the video");
+    assert_eq!(read_video(&video).durations.len(), 1, "--force replaced the video");
+}
+
+/// Ctrl-C mid-run: the frames so far are closed into a whole video (then renamed), as
+/// many as run.json lists.
+#[cfg(unix)]
+#[test]
+fn an_interrupted_run_closes_its_video_whole() {
+    let dir = Scratch::new("outputs-video-interrupted");
+    let video = dir.path().join("v.mp4");
+    let args =
+        ["render", "--particles", "256", "--frames", "100000", "--size", "32", "--video", video.to_str().unwrap()];
+    let mut child = common::iisph()
+        .args(args)
+        .args(["--out", dir.arg(), "-q"])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let start = std::time::Instant::now();
+    while !dir.path().join("frame_00003.png").exists() {
+        assert!(start.elapsed().as_secs() < 120, "frame 3 never appeared");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    assert!(!video.exists(), "the video appears only when it is whole");
+    let kill = std::process::Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    assert!(kill.success());
+    while child.try_wait().unwrap().is_none() {
+        assert!(start.elapsed().as_secs() < 120, "iisph did not stop");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let o = child.wait_with_output().unwrap();
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(130), "{err}");
+    let kept = read_json(&dir.path().join("run.json"))["frames"].as_array().unwrap().len();
+    assert!(err.contains(&format!("(and {kept} in the video {})", video.display())), "{err}");
+    let v = read_video(&video);
+    assert_eq!((v.durations.len(), v.frames.len()), (kept, kept), "the video holds every kept frame");
+    assert!(!dir.path().join(".v.mp4.tmp").exists(), "no temporary is left");
 }
 
 #[test]
 fn video_and_output_refusals() {
-    let dir = Scratch::new("outputs-no-ffmpeg");
-    let o = iisph()
-        .env("IISPH_FFMPEG", "/nonexistent/ffmpeg")
-        .args(["render", "--particles", "256", "--video", "x.mp4", "--out", dir.arg(), "-q"])
-        .output()
-        .unwrap();
-    let err = stderr(&o);
-    assert_eq!(o.status.code(), Some(2), "{err}");
-    assert!(err.contains("--video needs ffmpeg") && err.contains("/nonexistent/ffmpeg"), "{err}");
-    assert!(!dir.path().exists());
     common::assert_refused("outputs-no-png", &["--no-png"], &["--no-png leaves nothing to write"]);
     common::assert_refused("outputs-bad-range", &["--range", "1:0"], &["--range", "below its high end"]);
+    for name in ["x.avi", "x.MOV", "x"] {
+        common::assert_refused("outputs-video-avi", &["--video", name], &["--video", "only MP4 is written"]);
+    }
     common::assert_refused("outputs-video-dir", &["--video", "/nonexistent-dir/x.mp4"], &["does not exist"]);
+    for fps in ["0", "-1", "inf", "1001", "abc"] {
+        common::assert_refused(
+            "outputs-fps",
+            &["--video", "x.mp4", "--fps", fps],
+            &["--fps", "above 0 and at most 1000"],
+        );
+    }
+    // A folder that cannot be written into (not for root, whom permissions do not stop).
+    let ro = Scratch::created("outputs-video-ro");
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        std::fs::set_permissions(ro.path(), std::fs::Permissions::from_mode(0o555)).unwrap();
+        let probe = ro.path().join("probe");
+        if std::fs::write(&probe, "").is_ok() {
+            let _ = std::fs::remove_file(&probe);
+            eprintln!("skipped the read-only folder: permissions do not stop this user");
+        } else {
+            let file = ro.path().join("x.mp4");
+            common::assert_refused("outputs-video-ro", &["--video", file.to_str().unwrap()], &["cannot write into"]);
+            assert_eq!(std::fs::read_dir(ro.path()).unwrap().count(), 0, "the probe leaves nothing");
+        }
+        std::fs::set_permissions(ro.path(), std::fs::Permissions::from_mode(0o755)).unwrap();
+    }
 }

@@ -3,7 +3,7 @@
 //! particle arrays), `submit` (with the read-back palette indices: the colour range, read
 //! back when automatic, the overlay drawn into the indices, then the sinks — PNG
 //! (`output::frames`, indexed colour, worker threads), VTK (`output::vtk`) and MP4
-//! (`output::video`, the palette's colours piped to ffmpeg)) and `finish`. What
+//! (`output::video`, H.264 encoded on its own thread)) and `finish`. What
 //! `submit(k)` reads on the GPU was copied by `encode(k)` into buffers kept by frame
 //! parity, so frame k may be submitted after frame k + 1 was encoded and submitted.
 
@@ -12,13 +12,12 @@ use std::path::{Path, PathBuf};
 use crate::gpu::Gpu;
 use crate::output::frames::FinishReport;
 use crate::output::snapshot::ParticleSnapshot;
-use crate::output::video::VideoWriter;
+use crate::output::video::{FrameRate, VideoWriter};
 use crate::output::vtk::{self, VtkSeries};
 use crate::output::FrameWriter;
 use crate::render::color::{ColorBy, ColorRange};
 use crate::render::field::ColorField;
 use crate::render::overlay::{self, OverlayText};
-use crate::render::palette::Palette;
 use crate::sim::Simulation;
 
 /// Which outputs a run writes.
@@ -31,14 +30,14 @@ pub struct OutputChoice {
     /// An MP4 file.
     pub video: Option<PathBuf>,
     /// Frames per second of the video.
-    pub fps: u32,
+    pub fps: FrameRate,
     /// The time label and colour bar.
     pub overlay: bool,
 }
 
 impl Default for OutputChoice {
     fn default() -> Self {
-        OutputChoice { png: true, vtk: false, video: None, fps: 60, overlay: true }
+        OutputChoice { png: true, vtk: false, video: None, fps: FrameRate::default(), overlay: true }
     }
 }
 
@@ -46,8 +45,6 @@ pub struct FrameOutputs {
     dir: PathBuf,
     choice: OutputChoice,
     size: u32,
-    /// What the frames' indices mean.
-    palette: Palette,
     png: Option<FrameWriter>,
     vtk: Option<(VtkSeries, ParticleSnapshot)>,
     video: Option<VideoWriter>,
@@ -57,7 +54,7 @@ pub struct FrameOutputs {
 
 impl FrameOutputs {
     /// Starts the sinks for frames of `size`² pixels in `palette` and `particles` particles
-    /// (the folder exists; ffmpeg was checked before).
+    /// (the folder exists; the video's file was checked before).
     pub fn new(
         gpu: &Gpu,
         dir: &Path,
@@ -70,14 +67,13 @@ impl FrameOutputs {
         let palette = colors.palette();
         let vorticity = colors.choice().by == ColorBy::Vorticity;
         let video = match &choice.video {
-            Some(path) => Some(VideoWriter::start(path, size, choice.fps)?),
+            Some(path) => Some(VideoWriter::start(path, size, choice.fps, &palette)?),
             None => None,
         };
         Ok(FrameOutputs {
             dir: dir.to_path_buf(),
             size,
-            png: choice.png.then(|| FrameWriter::new(dir, threads, palette.clone())),
-            palette,
+            png: choice.png.then(|| FrameWriter::new(dir, threads, palette)),
             vtk: choice.vtk.then(|| (VtkSeries::new(dir), ParticleSnapshot::new(gpu, particles, vorticity))),
             video,
             choice,
@@ -131,7 +127,7 @@ impl FrameOutputs {
             series.write(index, t, &snapshot.read(gpu, index, submission)?)?;
         }
         if let Some(video) = &mut self.video {
-            video.push(&self.palette.to_rgba(&pixels))?;
+            video.push(if self.png.is_some() { pixels.clone() } else { std::mem::take(&mut pixels) })?;
         }
         if let Some(png) = &self.png {
             png.submit(index, self.size, self.size, pixels)?;
@@ -140,17 +136,30 @@ impl FrameOutputs {
         Ok(range)
     }
 
-    /// Waits for every sink. `written`: the frames that are whole in every output.
-    pub fn finish(self) -> FinishReport {
-        let mut report = match self.png {
+    /// Waits for every sink and closes the video (whole, with the frames it was given).
+    pub fn finish(self) -> OutputsReport {
+        let FinishReport { written, mut error } = match self.png {
             Some(png) => png.finish_report(),
             None => FinishReport { written: self.submitted.clone(), error: None },
         };
-        if let Some(video) = self.video {
-            if let Err(e) = video.finish() {
-                report.error.get_or_insert(e);
+        let video_frames = self.video.and_then(|video| match video.finish() {
+            Ok(frames) => (frames > 0).then_some(frames),
+            Err(e) => {
+                error.get_or_insert(e);
+                None
             }
-        }
-        report
+        });
+        OutputsReport { written, error, video_frames }
     }
+}
+
+/// What `FrameOutputs::finish` hands back.
+#[derive(Debug)]
+pub struct OutputsReport {
+    /// The frames that are whole in every file output, ascending.
+    pub written: Vec<u32>,
+    /// The first failure of any sink.
+    pub error: Option<anyhow::Error>,
+    /// Frames in the video, when it was written (whole, under its name).
+    pub video_frames: Option<u64>,
 }

@@ -78,7 +78,7 @@ pub fn run(opts: &RenderOptions) -> Result<RenderOutcome, AppError> {
     let dir = opts.out.clone().unwrap_or_else(|| default_run_dir(&PathBuf::from("out"), cfg.count));
     check_out_dir(&dir, opts.force).map_err(AppError::Usage)?;
     if let Some(video) = &out.video {
-        crate::output::video::check(video, out.fps, &dir, opts.force).map_err(AppError::Usage)?;
+        crate::output::video::check(video, opts.size, &dir, opts.force).map_err(AppError::Usage)?;
     }
     // From here on Ctrl-C only sets a flag: before the folder exists the run then stops
     // with nothing written, afterwards it stops after the frame in flight.
@@ -202,6 +202,7 @@ fn render_frames(
             png: opts.outputs.png,
             vtk: opts.outputs.vtk,
             video: opts.outputs.video.as_ref().map(|p| p.display().to_string()),
+            fps: opts.outputs.video.as_ref().map(|_| opts.outputs.fps),
         },
         arguments: opts.arguments.clone(),
         summary: Default::default(),
@@ -325,7 +326,9 @@ fn render_frames(
         (_, Some(e)) => Stop::Failed(e.context("writing frames")),
         (stop, None) => stop,
     };
-    let kept = kept_frames(&record, &dir);
+    let video = opts.outputs.video.as_deref().zip(report.video_frames);
+    let in_folder = opts.outputs.png || opts.outputs.vtk;
+    let kept = kept_frames(&record, &dir, in_folder, video);
     match stop {
         Stop::Done => {
             record.status = "complete".into();
@@ -363,7 +366,8 @@ fn summary_line(opts: &RenderOptions, record: &RunRecord, dir: &Path) -> String 
         (false, true) => "VTK files and run.json",
         (false, false) => "run.json",
     };
-    let video = opts.outputs.video.as_ref().map(|v| format!(", video {}", v.display())).unwrap_or_default();
+    let video = opts.outputs.video.as_ref().map(|v| format!(", video {} at {} fps", v.display(), opts.outputs.fps));
+    let video = video.unwrap_or_default();
     let timing = match (s.ms_per_substep_median, s.ms_per_substep_clock) {
         (Some(ms), Some(clock)) => format!(", {ms:.2} ms {} per substep (median)", clock.describe()),
         _ => String::new(),
@@ -390,17 +394,26 @@ pub(crate) fn count(n: u64, noun: &str) -> String {
     format!("{n} {noun}{}", if n == 1 { "" } else { "s" })
 }
 
-/// "frames 0–12 of 300 are in DIR" (or "no frame was written to DIR").
-fn kept_frames(record: &RunRecord, dir: &Path) -> String {
+/// "13 of 300 frames (0–12) are in DIR" (`in_folder`: PNG or VTK files there), "… in DIR
+/// (and 13 in the video FILE)" or "… in the video FILE" (closed with the frames it was
+/// given), or that no frame is left.
+fn kept_frames(record: &RunRecord, dir: &Path, in_folder: bool, video: Option<(&Path, u64)>) -> String {
+    let places = match (in_folder, video) {
+        (true, None) => dir.display().to_string(),
+        (true, Some((file, n))) => format!("{} (and {n} in the video {})", dir.display(), file.display()),
+        (false, Some((file, _))) => format!("the video {}", file.display()),
+        (false, None) => return format!("no frame is left (run.json is in {})", dir.display()),
+    };
     match (record.frames.first(), record.frames.last()) {
-        (Some(a), Some(b)) => format!(
-            "{} of {} frames ({}–{}) are in {}",
-            record.frames.len(),
-            record.render.frames,
-            a.index,
-            b.index,
-            dir.display()
-        ),
+        (Some(a), Some(b)) => {
+            format!(
+                "{} of {} frames ({}–{}) are in {places}",
+                record.frames.len(),
+                record.render.frames,
+                a.index,
+                b.index
+            )
+        }
         _ => format!("no frame is left in {}", dir.display()),
     }
 }

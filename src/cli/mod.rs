@@ -16,6 +16,7 @@ use crate::config::{
     DEFAULT_WARM_START,
 };
 use crate::gpu::{BackendChoice, GpuOptions};
+use crate::output::video::FrameRate;
 use crate::render::color::{ColorBy, ColorChoice, ColorRange, Colormap};
 use crate::sim::neighbors::NeighborMethod;
 use crate::sim::sort::SortMethod;
@@ -323,12 +324,12 @@ pub struct LookArgs {
     /// pressure, density.
     #[arg(long)]
     pub vtk: bool,
-    /// Also stream the frames to FILE (MP4, H.264, yuv420p) through the system's ffmpeg.
+    /// Also encode the frames into FILE (MP4, H.264, yuv420p), in-process.
     #[arg(long, value_name = "FILE")]
     pub video: Option<PathBuf>,
-    /// Frame rate of --video.
-    #[arg(long, default_value_t = 60, value_parser = values::at_least_one, allow_negative_numbers = true)]
-    pub fps: u32,
+    /// Frame rate of --video: a whole number, a decimal or a ratio (60, 29.97, 30000/1001).
+    #[arg(long, default_value = "60", value_parser = values::frame_rate, allow_negative_numbers = true)]
+    pub fps: FrameRate,
     /// Write no PNG frames (with --video or --vtk).
     #[arg(long)]
     pub no_png: bool,

@@ -4,6 +4,7 @@
 //! `-`, so a negative value reaches its parser instead of reading as an unknown flag.
 
 use crate::config::MIN_SIDE;
+use crate::output::video::rate::{FrameRate, MAX_FPS};
 
 /// The smallest particle count: an `MIN_SIDE` × `MIN_SIDE` lattice.
 pub const MIN_PARTICLES: u32 = MIN_SIDE * MIN_SIDE;
@@ -63,6 +64,44 @@ pub fn fraction(s: &str) -> Result<f64, String> {
     }
 }
 
+/// Decimals a decimal frame rate may have: 10⁹, its denominator, is below 2³².
+const FPS_DECIMALS: usize = 9;
+
+/// A frame rate, exactly: a whole number (`60`), a decimal (`29.97` = 2997/100) or a
+/// ratio of whole numbers (`30000/1001`), above 0 and at most `MAX_FPS`.
+pub fn frame_rate(s: &str) -> Result<FrameRate, String> {
+    let s = s.trim();
+    let range = format!("expected a frame rate above 0 and at most {MAX_FPS} (e.g. 60, 29.97 or 30000/1001)");
+    match s.parse::<f64>() {
+        Ok(v) if !v.is_finite() => return Err(format!("{range}, not {s}")),
+        Ok(v) if v <= 0.0 || v > f64::from(MAX_FPS) => return Err(range),
+        _ if s.starts_with('-') => return Err(range),
+        _ => {}
+    }
+    let digits = |t: &str| -> Option<u64> {
+        (!t.is_empty() && t.len() <= 18 && t.bytes().all(|b| b.is_ascii_digit())).then(|| t.parse().ok())?
+    };
+    let (num, den) = if let Some((num, den)) = s.split_once('/') {
+        (digits(num).ok_or_else(|| range.clone())?, digits(den).ok_or_else(|| range.clone())?)
+    } else {
+        let s = s.strip_prefix('+').unwrap_or(s);
+        let (whole, frac) = s.split_once('.').unwrap_or((s, ""));
+        if frac.len() > FPS_DECIMALS {
+            return Err(format!("{range}: at most {FPS_DECIMALS} decimals (give a ratio instead)"));
+        }
+        // Below MAX_FPS here: the number parsed above (a malformed one fails below).
+        let whole = if whole.is_empty() && !frac.is_empty() { Some(0) } else { digits(whole) };
+        let frac_value = if frac.is_empty() { Some(0) } else { digits(frac) };
+        let (Some(whole), Some(frac_value)) = (whole, frac_value) else { return Err(range) };
+        let scale = 10u64.pow(frac.len() as u32);
+        (whole * scale + frac_value, scale)
+    };
+    if den == 0 {
+        return Err(format!("{range}: a ratio's denominator must be ≥ 1"));
+    }
+    FrameRate::new(num, den).map_err(|e| format!("{range}: {e}"))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -87,5 +126,47 @@ mod tests {
         }
         assert_eq!(fraction("1"), Ok(1.0));
         assert!(fraction("1.01").is_err() && fraction("nan").is_err());
+    }
+
+    #[test]
+    fn frame_rates_are_exact_and_bounded() {
+        let rate = |s: &str| frame_rate(s).map(|r| (r.num(), r.den()));
+        assert_eq!(rate("60"), Ok((60, 1)));
+        assert_eq!(rate("24"), Ok((24, 1)));
+        assert_eq!(rate("29.97"), Ok((2997, 100)));
+        assert_eq!(rate("30000/1001"), Ok((30000, 1001)));
+        assert_eq!(rate("60000/2002"), Ok((30000, 1001)), "reduced");
+        assert_eq!(rate("25.0"), Ok((25, 1)));
+        assert_eq!(rate(".5"), Ok((1, 2)));
+        assert_eq!(rate("+12.5"), Ok((25, 2)));
+        assert_eq!(rate("1000"), Ok((1000, 1)));
+        assert_eq!(rate("0.000000001"), Ok((1, 1_000_000_000)));
+        for (s, why) in [
+            ("0", "above 0"),
+            ("0.0", "above 0"),
+            ("0/1", "above 0"),
+            ("-1", "above 0"),
+            ("-30", "above 0"),
+            ("-1/2", "above 0"),
+            ("30/0", "denominator"),
+            ("inf", "not inf"),
+            ("-inf", "not -inf"),
+            ("NaN", "not NaN"),
+            ("1000.5", "at most 1000"),
+            ("1001", "at most 1000"),
+            ("1001/1", "above 1000"),
+            ("99999999999999999999", "at most 1000"),
+            ("29.9700000001", "decimals"),
+            ("", "e.g. 60"),
+            (".", "e.g. 60"),
+            ("abc", "e.g. 60"),
+            ("6e1", "e.g. 60"),
+            ("1.2.3", "e.g. 60"),
+            ("30/", "e.g. 60"),
+            ("5000000000/5000000001", "below 2³²"),
+        ] {
+            let e = frame_rate(s).expect_err(s);
+            assert!(e.contains(why), "{s:?}: {e}");
+        }
     }
 }

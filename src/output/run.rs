@@ -80,8 +80,8 @@ fn check_creatable(dir: &Path, flag: &str) -> Result<(), String> {
     }
 }
 
-/// Creates and removes a probe file in `dir`.
-fn probe_writable(dir: &Path) -> std::io::Result<()> {
+/// Creates and removes a probe file in `dir` (also for `--video`'s folder).
+pub(crate) fn probe_writable(dir: &Path) -> std::io::Result<()> {
     let probe = dir.join(format!(".iisph-probe-{}.tmp", std::process::id()));
     std::fs::OpenOptions::new().write(true).create_new(true).open(&probe)?;
     std::fs::remove_file(&probe)
@@ -206,6 +206,9 @@ pub struct RenderRecord {
     pub vtk: bool,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub video: Option<String>,
+    /// The video's frame rate, exactly (`"60"`, `"30000/1001"`); only with a video.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fps: Option<crate::output::video::FrameRate>,
 }
 
 /// Totals over the run.
