@@ -1,9 +1,9 @@
 //! `--video FILE` refused before a run starts, so a bad FILE costs no work and leaves
 //! nothing behind: FILE must end in `.mp4` (any case; MP4 is the only container
-//! written), the frames must fit the encoder (`h264::MAX_SIDE`), its folder must exist and take a new file (a probe file is created and
-//! removed) or be the run's own folder, which the run creates (`check_out_dir` has
-//! vetted it), FILE must not be a folder, and an existing FILE is replaced only with
-//! `force`.
+//! written), the frames must fit the encoder (`h264::MAX_SIDE`), its folder must exist
+//! and take a new file (a probe file is created and removed) or be the run's own folder,
+//! which the run creates (`check_out_dir` has vetted it), FILE must not be a folder, and
+//! an existing FILE is replaced only with `force`.
 
 use std::path::Path;
 

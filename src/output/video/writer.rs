@@ -1,8 +1,8 @@
 //! `VideoWriter`: the video off the GPU thread. Frames (palette indices) go through a
 //! bounded queue to one worker thread that converts each to I420 (`yuv`, padded to whole
-//! macroblocks), encodes it (`h264`) and appends it to the MP4 (`mux`), in order. The queue holds `QUEUE` frames,
-//! so the render loop waits only when encoding falls that far behind, and memory stays
-//! flat. The first failure stops the worker; `push` and `finish` hand it back. `finish`
+//! macroblocks), encodes it (`h264`) and appends it to the MP4 (`mux`), in order. The
+//! queue holds `QUEUE` frames, so the render loop waits only when encoding falls that far
+//! behind, and memory stays flat. The first failure stops the worker; `push` and `finish` hand it back. `finish`
 //! closes the file and renames it into place (FILE whole); a writer dropped without
 //! `finish` removes the partial file (FILE absent).
 
