@@ -520,6 +520,22 @@ fn a_video_alone_replaces_only_with_force() {
     assert_eq!(read_video(&video).durations.len(), 1, "--force replaced the video");
 }
 
+/// `--video out/v.mp4` with the default run folder, in a folder without `out/`: the run
+/// creates `out/` (and its run folder in it), so the video's folder is no refusal.
+#[test]
+fn a_video_beside_the_default_run_folder_in_a_fresh_folder() {
+    let cwd = Scratch::created("outputs-video-fresh");
+    let o = common::run_in(
+        Some(cwd.path()),
+        &["render", "--particles", "256", "--frames", "2", "--size", "16", "--video", "out/v.mp4", "-q"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v = read_video(&cwd.path().join("out/v.mp4"));
+    assert_eq!((v.codec.as_str(), v.frames.len()), ("avc1", 2));
+    let runs: Vec<_> = std::fs::read_dir(cwd.path().join("out")).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert_eq!(runs.len(), 2, "the video and the run folder: {runs:?}");
+}
+
 /// Ctrl-C mid-run: the frames so far are closed into a whole video (then renamed), as
 /// many as run.json lists.
 #[cfg(unix)]

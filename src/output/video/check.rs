@@ -1,9 +1,9 @@
 //! `--video FILE` refused before a run starts, so a bad FILE costs no work and leaves
 //! nothing behind: FILE must end in `.mp4` (any case; MP4 is the only container
 //! written), the frames must fit the encoder (`h264::MAX_SIDE`), its folder must exist
-//! and take a new file (a probe file is created and removed) or be the run's own folder,
-//! which the run creates (`check_out_dir` has vetted it), FILE must not be a folder, and
-//! an existing FILE is replaced only with `force`.
+//! and take a new file (a probe file is created and removed) or be the run's own folder
+//! or one above it, which the run creates (`check_out_dir` has vetted them), FILE must
+//! not be a folder, and an existing FILE is replaced only with `force`.
 
 use std::path::Path;
 
@@ -24,7 +24,9 @@ pub fn check(path: &Path, size: u32, run_dir: &Path, force: bool) -> Result<(), 
     }
     let parent = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
     if !parent.is_dir() {
-        if parent == run_dir {
+        // The run creates its folder and the folders above it (`check_out_dir` has vetted
+        // them): `--video out/v.mp4` with the default `--out out/<run>` in a fresh folder.
+        if run_dir.starts_with(parent) {
             return Ok(());
         }
         return Err(format!("--video {shown}: the folder {} does not exist", parent.display()));
@@ -50,6 +52,9 @@ mod tests {
         assert!(check(&dir.join("a.mp4"), 64, &run, false).is_ok());
         assert!(check(&dir.join("a.MP4"), 64, &run, false).is_ok());
         assert!(check(&run.join("a.mp4"), 64, &run, false).is_ok(), "the run's folder, made later");
+        let deep = dir.join("out/run");
+        assert!(check(&dir.join("out/a.mp4"), 64, &deep, false).is_ok(), "a folder above the run's, made later");
+        assert!(check(&dir.join("other/a.mp4"), 64, &deep, false).unwrap_err().contains("does not exist"));
         for (file, why) in
             [("a.avi", "only MP4"), ("a", "only MP4"), ("a.mp4.tmp", "only MP4"), ("missing/a.mp4", "does not exist")]
         {
