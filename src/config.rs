@@ -5,7 +5,8 @@
 use std::fmt;
 
 use crate::kernel::{H_OVER_DX, SUPPORT_OVER_H};
-use crate::scene::taylor_green::{lattice_side, BOX_SIZE};
+use crate::scene::spec::Scene;
+use crate::scene::taylor_green::lattice_side;
 use crate::sim::neighbors::NeighborMethod;
 use crate::sim::sort::SortMethod;
 
@@ -207,15 +208,18 @@ impl SimConfig {
         if input.unsafe_dt && input.dt.is_none() {
             return err("--unsafe-dt needs an explicit --dt".into());
         }
-        let box_size = BOX_SIZE;
-        let dx = box_size / n_side as f64;
+        // The domain, the material and the velocity scale come from the scene; its lattice
+        // is the n × n one of `lattice_side` (`Scene::spacing`).
+        let scene = Scene::taylor_green();
+        let box_size = scene.domain.rect.size()[0];
+        let dx = scene.spacing(input.particles).map_err(|e| ConfigError(e.0))?;
         let h = H_OVER_DX * dx;
         let support = SUPPORT_OVER_H * h;
-        let rho0 = 1.0;
+        let rho0 = scene.rho0;
         let nu = input.viscosity;
         let grid_n = (box_size / support).floor() as u32;
-        // Taylor–Green: the speed never exceeds its initial maximum 1.
-        let v_max = 1.0;
+        // Taylor–Green: the speed never exceeds its initial maximum, the velocity scale.
+        let v_max = scene.velocity_scale;
         let dt_cfl = CFL_LAMBDA * h / v_max;
         let dt_visc = if nu > 0.0 { VISCOUS_C * h * h / nu } else { f64::INFINITY };
         let dt_max = dt_cfl.min(dt_visc);

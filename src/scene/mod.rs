@@ -2,4 +2,5 @@
 
 pub mod file;
 pub mod initial;
+pub mod spec;
 pub mod taylor_green;
