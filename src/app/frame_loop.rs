@@ -1,5 +1,5 @@
 //! One frame of any subcommand that advances the simulation frame by frame (`render`,
-//! `bench`): the frame's substeps plus the caller's own commands (e.g. the render pass)
+//! `validate`, `figures`, `bench`): the frame's substeps plus the caller's own commands (e.g. the render pass)
 //! in one submission, one readback of the solver statistics and the health rows, and the
 //! blow-up check (src/sim/health.rs) — no CPU round trip per substep. A frame whose
 //! adaptive Jacobi cap may have cut a substep short is recomputed (src/sim/frame_start.rs).

@@ -13,6 +13,7 @@ use anyhow::Context;
 use serde::Serialize;
 
 use crate::analysis::error::{decay_rate, velocity_errors, VelocityErrors};
+use crate::app::frame_loop::FrameLoop;
 use crate::app::signals::{self, LastWords};
 use crate::app::AppError;
 use crate::config::{SimConfig, SimInput};
@@ -21,7 +22,7 @@ use crate::output::run::{check_out_dir, prepare_out_dir, write_json_atomic};
 use crate::output::FrameWriter;
 use crate::render::particles::{ParticleRenderer, RenderSettings};
 use crate::scene::initial::taylor_green_state;
-use crate::sim::health::{check_frame, density_error_limit, BlowUp};
+use crate::sim::health::BlowUp;
 use crate::sim::{Simulation, SubstepStat};
 
 /// The columns of metrics.csv, in order.
@@ -137,21 +138,14 @@ pub fn sample_into(
 ) -> anyhow::Result<()> {
     let (x, v) = taylor_green_state(cfg);
     let mut sim = Simulation::new(gpu, cfg, &x, &v);
-    let limit = density_error_limit(cfg.tolerance);
-    let mut substeps_done = 0u64;
+    // The frame loop of `render` and `bench`: substeps, health check, recomputation of a
+    // frame the adaptive Jacobi cap may have cut short, device faults as errors.
+    let mut frame_loop = FrameLoop::new(gpu, cfg);
     for k in 0..=frames {
         if k > 0 && signals::requested() {
             return Err(anyhow::Error::new(Interrupted { t: (k - 1) as f64 * cfg.frame_dt }));
         }
-        let stats = if k > 0 {
-            let frame = sim.run_frame(gpu)?;
-            check_frame(k, substeps_done + 1, cfg.dt, cfg.count, limit, &frame.substeps, &frame.health)
-                .map_err(anyhow::Error::new)?;
-            substeps_done += frame.substeps.len() as u64;
-            frame.substeps
-        } else {
-            Vec::new()
-        };
+        let stats = frame_loop.advance(gpu, &mut sim, k, |_, _| {})?.map(|f| f.substeps).unwrap_or_default();
         let t = k as f64 * cfg.frame_dt;
         let state = sim.read_state(gpu);
         let row = MetricsRow::new(t, velocity_errors(&state.pos, &state.vel, t, cfg.nu), &stats);
