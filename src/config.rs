@@ -4,6 +4,7 @@
 
 use std::fmt;
 
+use crate::cli::values;
 use crate::kernel::{H_OVER_DX, SUPPORT_OVER_H};
 use crate::scene::spec::Scene;
 use crate::scene::taylor_green::lattice_side;
@@ -62,49 +63,79 @@ pub const DEFAULT_REMESH_INTERVAL: u32 = 10;
 /// Default shifting coefficient A in D = A h U Δt (Skillen et al. 2013 use A = 2).
 pub const DEFAULT_SHIFT_COEFFICIENT: f64 = 2.0;
 
-/// What the user asked for (CLI flags or test code).
-#[derive(Clone, Debug)]
+/// What the user asked for: the simulation flags of `render`, `validate` and `bench`
+/// (their help text is these fields' docs), or test code. One definition: the defaults
+/// are the flags' (`Default` parses an empty command line).
+#[derive(clap::Args, Clone, Debug, PartialEq)]
 pub struct SimInput {
+    /// Particle count requested; the lattice is n×n with n = round(√PARTICLES) (6000 → 77×77 = 5929).
+    #[arg(long, default_value_t = 6000, value_parser = values::particles, allow_negative_numbers = true)]
     pub particles: u32,
+    /// Kinematic viscosity ν (box units²/time unit).
+    #[arg(long, default_value_t = 0.1, value_parser = values::non_negative, allow_negative_numbers = true)]
     pub viscosity: f64,
-    /// Explicit Δt per substep; `None` takes the default, lowered if unstable.
+    /// Time step of one substep (time units) [default: 1/300, lowered automatically when
+    /// unstable; an explicit value beyond the CFL/viscous limit is refused].
+    #[arg(long, value_parser = values::positive, allow_negative_numbers = true)]
     pub dt: Option<f64>,
-    pub substeps: u32,
-    pub tolerance: f64,
-    pub max_iterations: u32,
-    /// f of the warm start p⁰ = f·p(t − Δt), in [0, 1]; 0 is Algorithm 1's p⁰ = 0.
-    pub warm_start: f64,
-    pub source_mean: SourceMean,
-    pub remedy: Remedy,
-    pub shift_coefficient: f64,
-    pub remesh_interval: u32,
-    /// Neighbour search (`--neighbors`).
-    pub neighbors: NeighborMethod,
-    /// Sort of the neighbour search (`--sort`).
-    pub sort: SortMethod,
-    /// Accept an explicit `dt` beyond the stability limits (`--unsafe-dt`, for testing
-    /// blow-ups); the run records a note saying so.
+    /// Accept an explicit --dt beyond the stability limit (to test blow-ups: the run stops
+    /// at the first non-finite value or runaway density error, status "failed").
+    #[arg(long, requires = "dt")]
     pub unsafe_dt: bool,
+    /// Physics substeps per rendered frame.
+    #[arg(long, default_value_t = DEFAULT_SUBSTEPS, value_parser = values::at_least_one, allow_negative_numbers = true)]
+    pub substeps: u32,
+    /// Stop the Jacobi iterations when the average density error (Eq. 31) is below this fraction (0.001 = 0.1 %).
+    #[arg(long, default_value_t = 1e-3, value_parser = values::positive, allow_negative_numbers = true)]
+    pub tolerance: f64,
+    /// At most this many Jacobi iterations per substep (at least 2 are always done).
+    #[arg(long, default_value_t = 100, value_parser = values::at_least_two, allow_negative_numbers = true)]
+    pub max_iterations: u32,
+    /// Warm start of the Jacobi loop, p⁰ = f·p(t − dt) with f in [0, 1] (Ihmsen et al. 2014
+    /// use 0.5); 0 is Algorithm 1's p⁰ = 0, the paper's algorithm.
+    #[arg(long, default_value_t = DEFAULT_WARM_START, value_parser = values::fraction, allow_negative_numbers = true)]
+    pub warm_start: f64,
+    /// The box mean of the source term s_i: `keep` is Algorithm 1 as printed; `remove`
+    /// subtracts it (the solvability condition of the periodic pressure equation). Without
+    /// a disorder remedy, `remove` lets particles clump and the run fails near t ≈ 2.
+    #[arg(long, value_enum, default_value_t = SourceMean::Keep)]
+    pub source_mean: SourceMean,
+    /// Particle-disorder remedy: `remesh` puts the particles back on the lattice every
+    /// --remesh-interval substeps (M4' velocity interpolation); `shift` is particle
+    /// shifting; `none` is the paper's plain algorithm (which loses this flow to disorder).
+    #[arg(long, value_enum, default_value_t = Remedy::Remesh)]
+    pub remedy: Remedy,
+    /// Shifting coefficient A in D = A·h·U·dt, U = 1 the initial peak speed (--remedy shift).
+    #[arg(
+        long,
+        default_value_t = DEFAULT_SHIFT_COEFFICIENT,
+        value_parser = values::non_negative,
+        allow_negative_numbers = true
+    )]
+    pub shift_coefficient: f64,
+    /// Substeps between remeshings (--remedy remesh).
+    #[arg(long, default_value_t = DEFAULT_REMESH_INTERVAL, value_parser = values::at_least_one, allow_negative_numbers = true)]
+    pub remesh_interval: u32,
+    /// Neighbour search (paper §7): `grid` is a dense grid over the periodic box, `hash` is
+    /// compact hashing with a table of as many slots as particles. Same neighbours; the physics
+    /// agrees to f32 rounding (the neighbours are summed in another order).
+    #[arg(long, value_enum, default_value_t = NeighborMethod::DEFAULT)]
+    pub neighbors: NeighborMethod,
+    /// Sort of the (cell, particle) pairs: `bitonic` (paper §7.3), `radix` (LSD, 6-bit digits,
+    /// 4-bit on GL; stable) or `counting` (by cell, then by index within each cell). All give
+    /// the same order, so the same bits. `iisph bench --neighbors` measures them.
+    #[arg(long, value_enum, default_value_t = SortMethod::DEFAULT)]
+    pub sort: SortMethod,
 }
 
 impl Default for SimInput {
     fn default() -> Self {
-        SimInput {
-            particles: 6000,
-            viscosity: 0.1,
-            dt: None,
-            substeps: DEFAULT_SUBSTEPS,
-            tolerance: 1e-3,
-            max_iterations: 100,
-            warm_start: DEFAULT_WARM_START,
-            source_mean: SourceMean::Keep,
-            remedy: Remedy::Remesh,
-            shift_coefficient: DEFAULT_SHIFT_COEFFICIENT,
-            remesh_interval: DEFAULT_REMESH_INTERVAL,
-            neighbors: NeighborMethod::DEFAULT,
-            sort: SortMethod::DEFAULT,
-            unsafe_dt: false,
+        #[derive(clap::Parser)]
+        struct Defaults {
+            #[command(flatten)]
+            sim: SimInput,
         }
+        <Defaults as clap::Parser>::try_parse_from(["defaults"]).expect("the flags' defaults parse").sim
     }
 }
 
@@ -295,6 +326,15 @@ impl SimConfig {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_default_input_is_the_flags_defaults() {
+        let d = SimInput::default();
+        assert_eq!((d.particles, d.viscosity, d.dt, d.substeps), (6000, 0.1, None, DEFAULT_SUBSTEPS));
+        assert_eq!((d.tolerance, d.max_iterations, d.warm_start), (1e-3, 100, DEFAULT_WARM_START));
+        assert_eq!((d.source_mean, d.remedy, d.remesh_interval), (SourceMean::Keep, Remedy::Remesh, 10));
+        assert_eq!((d.neighbors, d.sort, d.unsafe_dt), (NeighborMethod::DEFAULT, SortMethod::DEFAULT, false));
+    }
 
     #[test]
     fn default_run_is_stable_and_uses_the_default_dt() {

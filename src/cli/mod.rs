@@ -11,15 +11,10 @@ use clap::{Args, CommandFactory, Parser, Subcommand};
 
 use crate::app::outputs::OutputChoice;
 use crate::app::{self, render::RenderOptions};
-use crate::config::{
-    Remedy, SimInput, SourceMean, DEFAULT_REMESH_INTERVAL, DEFAULT_SHIFT_COEFFICIENT, DEFAULT_SUBSTEPS,
-    DEFAULT_WARM_START,
-};
+use crate::config::{Remedy, SimInput};
 use crate::gpu::{BackendChoice, GpuOptions};
 use crate::output::video::FrameRate;
 use crate::render::color::{ColorBy, ColorChoice, ColorRange, Colormap};
-use crate::sim::neighbors::NeighborMethod;
-use crate::sim::sort::SortMethod;
 
 /// The whole command line, as clap sees it.
 pub fn command() -> clap::Command {
@@ -153,7 +148,7 @@ pub struct BenchArgs {
 #[derive(Args, Debug)]
 pub struct ValidateArgs {
     #[command(flatten)]
-    pub sim: SimArgs,
+    pub sim: SimInput,
     /// Simulated time to reach (time units; rounded up to whole samples of --substeps × dt;
     /// at most 100 000 samples).
     #[arg(long, default_value_t = 5.0, value_parser = values::positive, allow_negative_numbers = true)]
@@ -187,99 +182,16 @@ pub struct GpuArgs {
     pub adapter: Option<String>,
 }
 
-#[derive(Args, Debug)]
-pub struct SimArgs {
-    /// Particle count requested; the lattice is n×n with n = round(√PARTICLES) (6000 → 77×77 = 5929).
-    #[arg(long, default_value_t = 6000, value_parser = values::particles, allow_negative_numbers = true)]
-    pub particles: u32,
-    /// Kinematic viscosity ν (box units²/time unit).
-    #[arg(long, default_value_t = 0.1, value_parser = values::non_negative, allow_negative_numbers = true)]
-    pub viscosity: f64,
-    /// Time step of one substep (time units) [default: 1/300, lowered automatically when
-    /// unstable; an explicit value beyond the CFL/viscous limit is refused].
-    #[arg(long, value_parser = values::positive, allow_negative_numbers = true)]
-    pub dt: Option<f64>,
-    /// Accept an explicit --dt beyond the stability limit (to test blow-ups: the run stops
-    /// at the first non-finite value or runaway density error, status "failed").
-    #[arg(long, requires = "dt")]
-    pub unsafe_dt: bool,
-    /// Physics substeps per rendered frame.
-    #[arg(long, default_value_t = DEFAULT_SUBSTEPS, value_parser = values::at_least_one, allow_negative_numbers = true)]
-    pub substeps: u32,
-    /// Stop the Jacobi iterations when the average density error (Eq. 31) is below this fraction (0.001 = 0.1 %).
-    #[arg(long, default_value_t = 1e-3, value_parser = values::positive, allow_negative_numbers = true)]
-    pub tolerance: f64,
-    /// At most this many Jacobi iterations per substep (at least 2 are always done).
-    #[arg(long, default_value_t = 100, value_parser = values::at_least_two, allow_negative_numbers = true)]
-    pub max_iterations: u32,
-    /// Warm start of the Jacobi loop, p⁰ = f·p(t − dt) with f in [0, 1] (Ihmsen et al. 2014
-    /// use 0.5); 0 is Algorithm 1's p⁰ = 0, the paper's algorithm.
-    #[arg(long, default_value_t = DEFAULT_WARM_START, value_parser = values::fraction, allow_negative_numbers = true)]
-    pub warm_start: f64,
-    /// The box mean of the source term s_i: `keep` is Algorithm 1 as printed; `remove`
-    /// subtracts it (the solvability condition of the periodic pressure equation). Without
-    /// a disorder remedy, `remove` lets particles clump and the run fails near t ≈ 2.
-    #[arg(long, value_enum, default_value_t = SourceMean::Keep)]
-    pub source_mean: SourceMean,
-    /// Particle-disorder remedy: `remesh` puts the particles back on the lattice every
-    /// --remesh-interval substeps (M4' velocity interpolation); `shift` is particle
-    /// shifting; `none` is the paper's plain algorithm (which loses this flow to disorder).
-    #[arg(long, value_enum, default_value_t = Remedy::Remesh)]
-    pub remedy: Remedy,
-    /// Shifting coefficient A in D = A·h·U·dt, U = 1 the initial peak speed (--remedy shift).
-    #[arg(
-        long,
-        default_value_t = DEFAULT_SHIFT_COEFFICIENT,
-        value_parser = values::non_negative,
-        allow_negative_numbers = true
-    )]
-    pub shift_coefficient: f64,
-    /// Substeps between remeshings (--remedy remesh).
-    #[arg(long, default_value_t = DEFAULT_REMESH_INTERVAL, value_parser = values::at_least_one, allow_negative_numbers = true)]
-    pub remesh_interval: u32,
-    /// Neighbour search (paper §7): `grid` is a dense grid over the periodic box, `hash` is
-    /// compact hashing with a table of as many slots as particles. Same neighbours; the physics
-    /// agrees to f32 rounding (the neighbours are summed in another order).
-    #[arg(long, value_enum, default_value_t = NeighborMethod::DEFAULT)]
-    pub neighbors: NeighborMethod,
-    /// Sort of the (cell, particle) pairs: `bitonic` (paper §7.3), `radix` (LSD, 6-bit digits,
-    /// 4-bit on GL; stable) or `counting` (by cell, then by index within each cell). All give
-    /// the same order, so the same bits. `iisph bench --neighbors` measures them.
-    #[arg(long, value_enum, default_value_t = SortMethod::DEFAULT)]
-    pub sort: SortMethod,
-}
-
 impl GpuArgs {
     pub fn options(self) -> GpuOptions {
         GpuOptions { backend: self.backend, adapter: self.adapter }
     }
 }
 
-impl SimArgs {
-    pub fn input(&self) -> SimInput {
-        SimInput {
-            particles: self.particles,
-            viscosity: self.viscosity,
-            dt: self.dt,
-            substeps: self.substeps,
-            tolerance: self.tolerance,
-            max_iterations: self.max_iterations,
-            warm_start: self.warm_start,
-            source_mean: self.source_mean,
-            remedy: self.remedy,
-            shift_coefficient: self.shift_coefficient,
-            remesh_interval: self.remesh_interval,
-            neighbors: self.neighbors,
-            sort: self.sort,
-            unsafe_dt: self.unsafe_dt,
-        }
-    }
-}
-
 #[derive(Args, Debug)]
 pub struct RenderArgs {
     #[command(flatten)]
-    pub sim: SimArgs,
+    pub sim: SimInput,
     /// Frames to write (frame 0 is the initial state, t = 0).
     #[arg(long, default_value_t = 300, value_parser = values::at_least_one, allow_negative_numbers = true)]
     pub frames: u32,
@@ -362,7 +274,7 @@ impl Cli {
     pub fn run(self, arguments: serde_json::Map<String, serde_json::Value>) -> Result<(), app::AppError> {
         match self.command {
             Command::Render(a) => app::render::run(&RenderOptions {
-                sim: a.sim.input(),
+                sim: a.sim.clone(),
                 frames: a.frames,
                 size: a.size,
                 out: a.out,
@@ -399,7 +311,7 @@ impl Cli {
             })
             .map(|_| ()),
             Command::Validate(a) => app::validate::run(&app::validate::ValidateOptions {
-                sim: a.sim.input(),
+                sim: a.sim.clone(),
                 duration: a.duration,
                 out: a.out,
                 force: a.force,
