@@ -13,9 +13,13 @@
 //! f. symplectic Euler and the periodic wrap.
 //!
 //! The passes themselves are public in [`iisph`], the neighbour search in [`neighbors`].
+//! [`walls`] is the same substep with solid and moving walls (Akinci et al. 2012 boundary
+//! particles), gravity and a free surface; with no boundary particles in this periodic
+//! box it gives these numbers bit for bit.
 
 pub mod iisph;
 pub mod neighbors;
+pub mod walls;
 
 pub use neighbors::min_image;
 

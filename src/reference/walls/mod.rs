@@ -1,0 +1,216 @@
+//! The CPU f64 reference of one IISPH substep with solid walls, moving walls, a body
+//! force and a free surface: the oracle that the GPU wall passes are tested against, pass
+//! by pass. Not a user-facing backend.
+//!
+//! Fluid particles (x, v, mass m = ρ0 dx²) move in a [`Domain`] that is periodic or
+//! bounded per axis; boundary particles ([`Boundary`], Akinci et al. 2012) sample the
+//! solids in several layers, each with its solid's velocity v_b and the mass
+//! ψ_b = ρ0 V_b it lends the fluid. Neighbours are found by brute force once per substep
+//! ([`pairs`]); fluid sums run over f (i itself included), boundary sums over b.
+//! [`substep`] runs the passes of the periodic reference ([`crate::reference`]), each
+//! extended by its boundary terms:
+//!
+//! a. density ρ_i = Σ_f m W_if + Σ_b ψ_b W_ib;
+//! b. Morris et al. 1997 viscosity, no-slip at the walls through v_b, and
+//!    v*_i = v_i + Δt (a_i^visc + g);
+//! c. source term (Eq. 23, 27) with the walls' motion:
+//!    s_i = ρ0 − ρ_i − Δt [Σ_f m (v*_i − v*_f)·∇W_if + Σ_b ψ_b (v*_i − v_b)·∇W_ib];
+//! d. diagonal a_ii, the exact coefficient of p_i in (Ap)_i ([`passes::diagonal`]);
+//! e. relaxed Jacobi (Algorithm 1, Eq. 24, 26, 28, 30–31) with the boundary's pressure
+//!    force −γ ψ_b (p_i/ρ_i²) ∇W_ib, γ from [`BoundaryPressure`] ([`solve`]);
+//! f. symplectic Euler, wrapping on periodic axes only.
+//!
+//! With no boundary particles, a periodic square, g = 0 and `free_surface = false` every
+//! pass performs the periodic reference's floating-point operations in the same order
+//! (a boundary sum over nothing adds −0.0), so the results are bit for bit those of
+//! [`crate::reference::substep_from`] (tests/reference_walls.rs).
+//!
+//! ## Free surface: where this departs from Algorithm 1
+//!
+//! With `free_surface = true` (after SPlisHSPlasH `SPlisHSPlasH/IISPH/TimeStepIISPH.cpp`,
+//! `pressureSolveIteration`; TrixiParticles
+//! `src/schemes/fluid/implicit_incompressible_sph/system.jl`, `pressure_update`; PySPH
+//! `pysph/sph/iisph.py`, `PressureSolve`):
+//!
+//! - the relaxed update (Eq. 28) is clamped, p_i ← max(p_i + ω (s_i − (Ap)_i)/a_ii, 0):
+//!   particles at the surface lack neighbours, their ρ* < ρ0 would ask for a tension
+//!   the fluid cannot hold, and the clamp makes the surface p = 0;
+//! - p_i = 0 where |a_ii| ≤ 1e-9 (Δt/h)² (a particle without neighbours enough to be
+//!   pushed; a full particle has |a_ii| of order (Δt/h)²);
+//! - the error of Eq. 31 sums |(Ap)_i − s_i|/ρ0 only over particles with p > 0 but
+//!   divides by the number of ALL fluid particles. Particles held at p = 0 by the clamp
+//!   have a residual that no pressure ≥ 0 can remove, and counting them would never let
+//!   the loop stop. SPlisHSPlasH and TrixiParticles sum the signed error, PySPH and this
+//!   reference its absolute value (Eq. 31).
+//!
+//! As in the periodic reference the error of iteration l is the residual of its iterate
+//! p^(l), measured before its update; "p > 0" is the updated p^(l+1), as SPlisHSPlasH
+//! counts the particles its update leaves with p ≠ 0. (Counting p^(l) > 0 instead would
+//! count nothing in the first iteration from p⁰ = 0 and stop the loop at
+//! `min_iterations`.) Without `free_surface` the solve is Algorithm 1 as in the periodic
+//! reference (no clamp, all particles counted).
+
+pub mod boundary;
+pub mod domain;
+pub mod layout;
+pub mod pairs;
+pub mod passes;
+pub mod solve;
+
+pub use boundary::Boundary;
+pub use domain::Domain;
+
+use super::RefParams;
+use pairs::Neighbors;
+
+/// How a boundary neighbour b enters the pressure force on fluid particle i (Eq. 24 with
+/// j = b): a^p_i gets −γ ψ_b (p_i/ρ_i²) ∇W_ib.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BoundaryPressure {
+    /// γ = 1: the boundary takes the fluid particle's p_i/ρ_i² and adds nothing of its
+    /// own (Akinci et al. 2012; SPlisHSPlasH `computePressureAccels`, PySPH
+    /// `PressureForceBoundary`).
+    FluidPressure,
+    /// γ = 2: pressure mirroring, p_b = p_i and ρ_b = ρ_i in the symmetric form
+    /// −ψ_b (p_i/ρ_i² + p_b/ρ_b²) ∇W_ib (TrixiParticles `PressureMirroring`,
+    /// `calculate_d_ii` in `src/schemes/fluid/implicit_incompressible_sph/system.jl`).
+    Mirrored,
+}
+
+impl BoundaryPressure {
+    /// The factor γ of −γ ψ_b (p_i/ρ_i²) ∇W_ib.
+    pub fn gamma(self) -> f64 {
+        match self {
+            BoundaryPressure::FluidPressure => 1.0,
+            BoundaryPressure::Mirrored => 2.0,
+        }
+    }
+}
+
+/// Which pressure system the Jacobi loop solves near walls.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum WallDiagonal {
+    /// A p = s with A the operator of Eq. 26 including the boundary terms and a_ii its
+    /// exact diagonal (TrixiParticles: boundary neighbours add only d_ii·∇W_ib, after
+    /// Ihmsen et al. 2014 Eq. 16).
+    Exact,
+    /// SPlisHSPlasH's and PySPH's system: their a_ii adds, per boundary neighbour, the
+    /// term of a fluid neighbour, ψ_b (d_ii − d_bi)·∇W_ib with d_bi = −Δt² (m/ρ_i²)∇W_bi
+    /// (SPlisHSPlasH `predictAdvection`, PySPH `ComputeAIIBoundary`), while the
+    /// off-diagonal sum has no p_i; the fixed point then solves (A + E) p = s with
+    /// E_ii = −Δt² (m/ρ_i²) Σ_b ψ_b |∇W_ib|² ([`passes::wall_dji_term`]).
+    WithWallDji,
+}
+
+/// Physical and numerical parameters of one wall reference substep.
+#[derive(Clone, Debug)]
+pub struct WallParams {
+    /// Periodic or bounded extent per axis.
+    pub domain: Domain,
+    /// Smoothing length h (support 2h).
+    pub h: f64,
+    /// Fluid particle mass m (the same for all fluid particles).
+    pub mass: f64,
+    /// Rest density ρ0.
+    pub rho0: f64,
+    /// Kinematic viscosity ν (μ = ρν).
+    pub nu: f64,
+    /// Time step Δt.
+    pub dt: f64,
+    /// Body force per unit mass (gravity), added to v*.
+    pub gravity: [f64; 2],
+    /// Jacobi relaxation ω (Eq. 28).
+    pub omega: f64,
+    /// Stop when the average density error (Eq. 31) falls below this.
+    pub tolerance: f64,
+    /// Run at least this many Jacobi iterations.
+    pub min_iterations: u32,
+    /// Run at most this many Jacobi iterations.
+    pub max_iterations: u32,
+    /// f of the warm start p⁰ = f·p(t − Δt).
+    pub warm_start: f64,
+    /// Pressure force of boundary neighbours.
+    pub boundary_pressure: BoundaryPressure,
+    /// The system solved near walls.
+    pub wall_diagonal: WallDiagonal,
+    /// Clamp p ≥ 0 and count only p > 0 in the error (module doc).
+    pub free_surface: bool,
+}
+
+impl WallParams {
+    /// The parameters of the periodic reference: periodic square, no gravity, no clamp.
+    pub fn periodic(p: &RefParams) -> Self {
+        WallParams {
+            domain: Domain::periodic_square(p.box_size),
+            h: p.h,
+            mass: p.mass,
+            rho0: p.rho0,
+            nu: p.nu,
+            dt: p.dt,
+            gravity: [0.0, 0.0],
+            omega: p.omega,
+            tolerance: p.tolerance,
+            min_iterations: p.min_iterations,
+            max_iterations: p.max_iterations,
+            warm_start: p.warm_start,
+            boundary_pressure: BoundaryPressure::FluidPressure,
+            wall_diagonal: WallDiagonal::Exact,
+            free_surface: false,
+        }
+    }
+}
+
+/// Everything one substep computes, in the order of the passes.
+#[derive(Clone, Debug)]
+pub struct WallStep {
+    /// Density ρ_i at the start positions.
+    pub rho: Vec<f64>,
+    /// Predicted velocity v*_i = v_i + Δt (a_i^visc + g).
+    pub v_star: Vec<[f64; 2]>,
+    /// Source term s_i = ρ0 − ρ*_i (Eq. 23, 27, with the walls' motion).
+    pub s: Vec<f64>,
+    /// Diagonal element a_ii of the system solved.
+    pub a_ii: Vec<f64>,
+    /// Final pressure p_i.
+    pub p: Vec<f64>,
+    /// Jacobi iterations run.
+    pub iterations: u32,
+    /// Average density error (Eq. 31) of the last iteration, before its update.
+    pub avg_density_error: f64,
+    /// Pressure acceleration a^p_i of the final pressure.
+    pub a_p: Vec<[f64; 2]>,
+    /// New positions, wrapped on periodic axes.
+    pub x: Vec<[f64; 2]>,
+    /// New velocities.
+    pub v: Vec<[f64; 2]>,
+}
+
+/// One IISPH substep of the fluid at `x`, `v` against `boundary` (passes a–f above), the
+/// Jacobi loop starting from p⁰ = f·p_prev, f = `params.warm_start`.
+pub fn substep(params: &WallParams, boundary: &Boundary, x: &[[f64; 2]], v: &[[f64; 2]], p_prev: &[f64]) -> WallStep {
+    assert_eq!(x.len(), v.len(), "positions and velocities differ in length");
+    assert_eq!(x.len(), p_prev.len(), "positions and previous pressures differ in length");
+    let nb = Neighbors::find(&params.domain, params.h, x, &boundary.x);
+    let rho = passes::density(params, &nb, boundary);
+    let a_visc = passes::viscous_acceleration(params, &nb, boundary, &rho, v);
+    let v_star = passes::predict_velocity(params, v, &a_visc);
+    let s = passes::source_term(params, &nb, boundary, &rho, &v_star);
+    let system = solve::System::new(params, &nb, boundary, &rho);
+    let p0 = p_prev.iter().map(|p| params.warm_start * p).collect();
+    let result = solve::solve_pressure(params, &system, &s, p0);
+    let a_p = solve::pressure_acceleration(params, &system, &result.p);
+    let (x_new, v_new) = passes::integrate(params, x, &v_star, &a_p);
+    let a_ii = system.a_ii;
+    WallStep {
+        rho,
+        v_star,
+        s,
+        a_ii,
+        p: result.p,
+        iterations: result.iterations,
+        avg_density_error: result.avg_density_error,
+        a_p,
+        x: x_new,
+        v: v_new,
+    }
+}

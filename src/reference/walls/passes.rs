@@ -1,0 +1,186 @@
+//! The passes of one wall substep before and after the pressure solve (a–d and f of
+//! [`super`]), one function per GPU pass, in f64.
+//!
+//! Fluid sums run over `nb.fluid[i]` (i itself included, ∇W_ii = 0), boundary sums over
+//! `nb.boundary[i]` with ψ_b = ρ0 V_b. Each function first does exactly the arithmetic of
+//! its twin in [`crate::reference::iisph`] over the fluid neighbours and then adds the
+//! boundary sum, so that without boundary particles the results are bit for bit the same.
+
+use super::pairs::Neighbors;
+use super::{Boundary, WallParams};
+
+pub(super) fn dot(a: [f64; 2], b: [f64; 2]) -> f64 {
+    a[0] * b[0] + a[1] * b[1]
+}
+
+/// Density (a): ρ_i = Σ_f m W_if + Σ_b ψ_b W_ib.
+pub fn density(params: &WallParams, nb: &Neighbors, boundary: &Boundary) -> Vec<f64> {
+    nb.fluid
+        .iter()
+        .zip(&nb.boundary)
+        .map(|(nf, nw)| {
+            let fluid = params.mass * nf.iter().map(|n| n.w).sum::<f64>();
+            let wall: f64 = nw.iter().map(|n| params.rho0 * boundary.volume[n.j] * n.w).sum();
+            fluid + wall
+        })
+        .collect()
+}
+
+/// Laminar viscosity (b) of Morris et al. 1997 with μ = ρν, no-slip at the walls:
+///
+/// a_i = Σ_{f≠i} m (μ_i+μ_f)/(ρ_i ρ_f) · (x_if·∇W_if)/(|x_if|² + 0.01h²) · (v_i − v_f)
+///     + Σ_b ψ_b (2ν/ρ_i) · (x_ib·∇W_ib)/(|x_ib|² + 0.01h²) · (v_i − v_b).
+///
+/// The boundary term is the fluid term with the boundary particle taking m_b = ψ_b,
+/// ρ_b = ρ_i, μ_b = μ_i and its solid's velocity v_b, as PySPH's
+/// `ViscosityAccelerationBoundary` (`pysph/sph/iisph.py`, 2ν ψ_b/ρ_i): since
+/// x·∇W ≤ 0 it pulls v_i towards the wall's velocity.
+pub fn viscous_acceleration(
+    params: &WallParams,
+    nb: &Neighbors,
+    boundary: &Boundary,
+    rho: &[f64],
+    v: &[[f64; 2]],
+) -> Vec<[f64; 2]> {
+    let eta2 = 0.01 * params.h * params.h;
+    (0..nb.fluid.len())
+        .map(|i| {
+            let mu_i = rho[i] * params.nu;
+            let mut a = [0.0, 0.0];
+            for n in nb.fluid[i].iter().filter(|n| n.j != i) {
+                let j = n.j;
+                let mu_j = rho[j] * params.nu;
+                let f = params.mass * (mu_i + mu_j) / (rho[i] * rho[j]) * dot(n.xij, n.grad_w) / (n.r * n.r + eta2);
+                a[0] += f * (v[i][0] - v[j][0]);
+                a[1] += f * (v[i][1] - v[j][1]);
+            }
+            for n in &nb.boundary[i] {
+                let psi_b = params.rho0 * boundary.volume[n.j];
+                let f = psi_b * 2.0 * params.nu / rho[i] * dot(n.xij, n.grad_w) / (n.r * n.r + eta2);
+                let v_b = boundary.v[n.j];
+                a[0] += f * (v[i][0] - v_b[0]);
+                a[1] += f * (v[i][1] - v_b[1]);
+            }
+            a
+        })
+        .collect()
+}
+
+/// Advection prediction (b): v*_i = v_i + Δt (a_i^visc + g).
+pub fn predict_velocity(params: &WallParams, v: &[[f64; 2]], a_visc: &[[f64; 2]]) -> Vec<[f64; 2]> {
+    let g = params.gravity;
+    v.iter().zip(a_visc).map(|(v, a)| [v[0] + params.dt * (a[0] + g[0]), v[1] + params.dt * (a[1] + g[1])]).collect()
+}
+
+/// Source term (c, Eq. 23, 27) with the walls' motion (SPlisHSPlasH `predictAdvection`,
+/// PySPH `ComputeRhoBoundary`):
+/// s_i = ρ0 − ρ_i − Δt [Σ_f m (v*_i − v*_f)·∇W_if + Σ_b ψ_b (v*_i − v_b)·∇W_ib].
+pub fn source_term(
+    params: &WallParams,
+    nb: &Neighbors,
+    boundary: &Boundary,
+    rho: &[f64],
+    v_star: &[[f64; 2]],
+) -> Vec<f64> {
+    (0..nb.fluid.len())
+        .map(|i| {
+            let fluid: f64 = nb.fluid[i]
+                .iter()
+                .map(|n| {
+                    let vij = [v_star[i][0] - v_star[n.j][0], v_star[i][1] - v_star[n.j][1]];
+                    params.mass * dot(vij, n.grad_w)
+                })
+                .sum();
+            let wall: f64 = nb.boundary[i]
+                .iter()
+                .map(|n| {
+                    let v_b = boundary.v[n.j];
+                    let vib = [v_star[i][0] - v_b[0], v_star[i][1] - v_b[1]];
+                    params.rho0 * boundary.volume[n.j] * dot(vib, n.grad_w)
+                })
+                .sum();
+            params.rho0 - rho[i] - params.dt * (fluid + wall)
+        })
+        .collect()
+}
+
+/// Gradient sums of the diagonal: D_i = Σ_f m ∇W_if, D^b_i = Σ_b ψ_b ∇W_ib and
+/// G_i = Σ_f m |∇W_if|².
+pub fn gradient_sums(params: &WallParams, nb: &Neighbors, boundary: &Boundary) -> Vec<([f64; 2], [f64; 2], f64)> {
+    (0..nb.fluid.len())
+        .map(|i| {
+            let mut d = [0.0, 0.0];
+            let mut g = 0.0;
+            for n in &nb.fluid[i] {
+                d[0] += params.mass * n.grad_w[0];
+                d[1] += params.mass * n.grad_w[1];
+                g += params.mass * dot(n.grad_w, n.grad_w);
+            }
+            let mut d_b = [0.0, 0.0];
+            for n in &nb.boundary[i] {
+                let psi_b = params.rho0 * boundary.volume[n.j];
+                d_b[0] += psi_b * n.grad_w[0];
+                d_b[1] += psi_b * n.grad_w[1];
+            }
+            (d, d_b, g)
+        })
+        .collect()
+}
+
+/// Diagonal element (d): the exact coefficient of p_i in (Ap)_i of
+/// [`super::solve::pressure_laplacian`],
+///
+/// a_ii = −Δt² [(D_i + D^b_i)·(D_i + γ D^b_i) + m G_i] / ρ_i²   (< 0).
+///
+/// Derivation: a^p_i holds p_i as −(p_i/ρ_i²)(D_i + γ D^b_i) (Eq. 24 with the boundary
+/// force), and every fluid neighbour f holds it as +m (p_i/ρ_i²) ∇W_if. (Ap)_i =
+/// Δt² [Σ_f m (a^p_i − a^p_f)·∇W_if + Σ_b ψ_b a^p_i·∇W_ib] (boundary particles are not
+/// moved by pressure) collects −Δt² (p_i/ρ_i²)(D_i + γ D^b_i)·(D_i + D^b_i) from a^p_i
+/// and −Δt² (p_i/ρ_i²) m G_i from the a^p_f. Without boundary neighbours this is Eq. 29
+/// as corrected in DESIGN.md. Boundary neighbours add no d_bi term: b does not move
+/// (TrixiParticles, `calculate_diagonal_elements_and_predicted_density` for boundary
+/// systems; Ihmsen et al. 2014 Eq. 16). [`wall_dji_term`] is the term SPlisHSPlasH and
+/// PySPH add.
+pub fn diagonal(params: &WallParams, nb: &Neighbors, boundary: &Boundary, rho: &[f64]) -> Vec<f64> {
+    let gamma = params.boundary_pressure.gamma();
+    let dt2 = params.dt * params.dt;
+    gradient_sums(params, nb, boundary)
+        .iter()
+        .enumerate()
+        .map(|(i, (d, d_b, g))| {
+            let total = [d[0] + d_b[0], d[1] + d_b[1]];
+            let pressed = [d[0] + gamma * d_b[0], d[1] + gamma * d_b[1]];
+            -dt2 * (dot(total, pressed) + params.mass * g) / (rho[i] * rho[i])
+        })
+        .collect()
+}
+
+/// E_ii = −Δt² (m/ρ_i²) Σ_b ψ_b |∇W_ib|²: the diagonal term that SPlisHSPlasH
+/// (`predictAdvection`, `aii += V_b (d_ii − d_ji)·∇W`) and PySPH (`ComputeAIIBoundary`)
+/// add for boundary neighbours as if b were a fluid particle moved by p_i
+/// ([`super::WallDiagonal::WithWallDji`]).
+pub fn wall_dji_term(params: &WallParams, nb: &Neighbors, boundary: &Boundary, rho: &[f64]) -> Vec<f64> {
+    let dt2 = params.dt * params.dt;
+    (0..nb.fluid.len())
+        .map(|i| {
+            let sum: f64 =
+                nb.boundary[i].iter().map(|n| params.rho0 * boundary.volume[n.j] * dot(n.grad_w, n.grad_w)).sum();
+            -dt2 * params.mass * sum / (rho[i] * rho[i])
+        })
+        .collect()
+}
+
+/// Symplectic Euler (f): v_i = v*_i + Δt a^p_i, then x_i ← x_i + Δt v_i, wrapped on
+/// periodic axes.
+pub fn integrate(
+    params: &WallParams,
+    x: &[[f64; 2]],
+    v_star: &[[f64; 2]],
+    a_p: &[[f64; 2]],
+) -> (Vec<[f64; 2]>, Vec<[f64; 2]>) {
+    let v: Vec<[f64; 2]> =
+        v_star.iter().zip(a_p).map(|(vs, a)| [vs[0] + params.dt * a[0], vs[1] + params.dt * a[1]]).collect();
+    let x =
+        x.iter().zip(&v).map(|(x, v)| params.domain.wrap([x[0] + params.dt * v[0], x[1] + params.dt * v[1]])).collect();
+    (x, v)
+}
