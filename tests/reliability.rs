@@ -404,14 +404,30 @@ fn a_second_sigint_exits_at_once_with_run_json_interrupted() {
     let dir = Scratch::new("sigint-twice");
     // Frames long enough (many particles, VTK files) that the second signal arrives while
     // the first one's frame is still being finished.
-    let args =
-        ["render", "--particles", "6000", "--frames", "100000", "--size", "256", "--vtk", "--out", dir.arg(), "-q"];
+    let video = std::env::temp_dir().join(format!("iisph-test-{}-sigint-twice.mp4", std::process::id()));
+    let args = [
+        "render",
+        "--particles",
+        "6000",
+        "--frames",
+        "100000",
+        "--size",
+        "256",
+        "--vtk",
+        "--video",
+        video.to_str().unwrap(),
+        "--out",
+        dir.arg(),
+        "-q",
+    ];
     let child = spawn_until(&args, &dir.path().join("frame_00003.png"));
     signal_twice(&child, "-INT", Duration::from_millis(5));
     let out = wait(child);
     let err = stderr(&out);
     assert_eq!(out.status.code(), Some(130), "{err}");
     assert!(err.contains("interrupted again: exiting now"), "{err}");
+    let tmp = video.with_file_name(format!(".{}.tmp", video.file_name().unwrap().to_string_lossy()));
+    assert!(!video.exists() && !tmp.exists(), "the unclosed video leaves neither FILE nor its temporary");
     let j = run_json(dir.path());
     assert_eq!(j["status"], "interrupted", "never left at running: {j:#}");
     let frames = j["frames"].as_array().unwrap();

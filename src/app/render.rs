@@ -249,6 +249,7 @@ fn render_frames(
     let journal = Arc::new(Mutex::new(record));
     let _last_words = {
         let (journal, dir, json) = (journal.clone(), dir.clone(), json.clone());
+        let video = opts.outputs.video.clone();
         LastWords::new(move || {
             let mut record = lock(&journal);
             if record.status == "running" {
@@ -256,6 +257,10 @@ fn render_frames(
                 record.keep_frames_on_disk(&dir, None);
                 record.summarize(started.elapsed().as_secs_f64(), clock);
                 let _ = write_json_atomic(&json, &*record);
+                // The video is not closed: its temporary file goes, FILE stays absent.
+                if let Some(video) = &video {
+                    let _ = std::fs::remove_file(crate::output::atomic::temp_path(video));
+                }
             }
         })
     };
