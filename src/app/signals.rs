@@ -4,9 +4,8 @@
 //! `"status": "interrupted"` (exit code 130). A second signal exits at once with 130,
 //! after the run's "last words" (`LastWords`: run.json or validate.json brought up to
 //! what is on disk, status "interrupted"; an unclosed video's temporary removed), so the
-//! record never stays at "running". The
-//! frames already on disk are whole; a PNG being written may leave its
-//! `.frame_NNNNN.png.tmp`, which a later `--force` run removes.
+//! record never stays at "running". The frames already on disk are whole; a PNG being
+//! written may leave its `.frame_NNNNN.png.tmp`, which a later `--force` run removes.
 //!
 //! Invariant: a command writes its record under the same lock its last words take, and
 //! marks it final there, so the last words never overwrite a finished record.
