@@ -22,6 +22,11 @@ pub fn say(quiet: bool, line: &str) {
     }
 }
 
+/// "1 frame", "2 frames": a count with its noun in the singular or the plural.
+pub fn count(n: u64, noun: &str) -> String {
+    format!("{n} {noun}{}", if n == 1 { "" } else { "s" })
+}
+
 /// stderr for the logger: failed writes are dropped as in `error`.
 pub struct Stderr;
 

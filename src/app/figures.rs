@@ -312,7 +312,7 @@ pub fn run(opts: &FiguresOptions) -> Result<FiguresOutcome, AppError> {
                 if skipped.is_empty() { String::new() } else { format!("; not made: {}", skipped.join(", ")) };
             return Err(AppError::Interrupted(format!(
                 "{why}: wrote {} of the finished runs to {}{left_out}",
-                crate::app::render::count(files.len() as u64, "file"),
+                crate::app::console::count(files.len() as u64, "file"),
                 opts.out.display()
             )));
         }
@@ -324,7 +324,7 @@ pub fn run(opts: &FiguresOptions) -> Result<FiguresOutcome, AppError> {
     debug_assert!(skipped.is_empty(), "a whole set of runs makes every figure");
     say(&format!(
         "wrote {} to {} in {wall_s:.1} s",
-        crate::app::render::count(files.len() as u64, "file"),
+        crate::app::console::count(files.len() as u64, "file"),
         opts.out.display()
     ));
     Ok(FiguresOutcome { runs, files, wall_s })

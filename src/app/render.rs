@@ -247,23 +247,7 @@ fn render_frames(
     let timestamps = gpu.device.features().contains(wgpu::Features::TIMESTAMP_QUERY);
     let clock = SubstepClock::for_adapter(&gpu.info, timestamps);
     let journal = Arc::new(Mutex::new(record));
-    let _last_words = {
-        let (journal, dir, json) = (journal.clone(), dir.clone(), json.clone());
-        let video = opts.outputs.video.clone();
-        LastWords::new(move || {
-            let mut record = lock(&journal);
-            if record.status == "running" {
-                record.status = "interrupted".into();
-                record.keep_frames_on_disk(&dir, None);
-                record.summarize(started.elapsed().as_secs_f64(), clock);
-                let _ = write_json_atomic(&json, &*record);
-                // The video is not closed: its temporary file goes, FILE stays absent.
-                if let Some(video) = &video {
-                    let _ = std::fs::remove_file(crate::output::atomic::temp_path(video));
-                }
-            }
-        })
-    };
+    let _last_words = last_words(&journal, &dir, opts.outputs.video.clone(), started, clock);
     let bar = progress_bar(opts);
     let mut last_completed: Option<Instant> = None;
     let stop = (|| {
@@ -380,7 +364,7 @@ fn summary_line(opts: &RenderOptions, record: &RunRecord, dir: &Path) -> String 
     format!(
         "wrote {} of {} particles in {:.1} s ({files} in {}{video}): {:.2} Jacobi iterations per substep, \
          max average density error {:.3} %{timing}",
-        count(s.frames_written as u64, "frame"),
+        crate::app::console::count(s.frames_written as u64, "frame"),
         record.parameters.count,
         s.wall_s,
         dir.display(),
@@ -389,14 +373,34 @@ fn summary_line(opts: &RenderOptions, record: &RunRecord, dir: &Path) -> String 
     )
 }
 
+/// What a second signal does before the process exits: a record still "running" becomes
+/// "interrupted", lists the frames on disk and is written; the unclosed video's temporary
+/// file goes (FILE stays absent).
+fn last_words(
+    journal: &Arc<Mutex<RunRecord>>,
+    dir: &Path,
+    video: Option<PathBuf>,
+    started: Instant,
+    clock: SubstepClock,
+) -> LastWords {
+    let (journal, dir) = (Arc::clone(journal), dir.to_path_buf());
+    LastWords::new(move || {
+        let mut record = lock(&journal);
+        if record.status == "running" {
+            record.status = "interrupted".into();
+            record.keep_frames_on_disk(&dir, None);
+            record.summarize(started.elapsed().as_secs_f64(), clock);
+            let _ = write_json_atomic(&dir.join("run.json"), &*record);
+            if let Some(video) = &video {
+                let _ = std::fs::remove_file(crate::output::atomic::temp_path(video));
+            }
+        }
+    })
+}
+
 /// The record, also after a panic elsewhere while it was held.
 fn lock(journal: &Mutex<RunRecord>) -> std::sync::MutexGuard<'_, RunRecord> {
     journal.lock().unwrap_or_else(|e| e.into_inner())
-}
-
-/// "1 frame", "2 frames".
-pub(crate) fn count(n: u64, noun: &str) -> String {
-    format!("{n} {noun}{}", if n == 1 { "" } else { "s" })
 }
 
 /// "13 of 300 frames (0–12) are in DIR" (`in_folder`: PNG or VTK files there), "… in DIR
