@@ -34,7 +34,7 @@ pub fn install() -> Result<(), String> {
                     if let Some(words) = words {
                         words();
                     }
-                    std::process::exit(i32::from(EXIT_INTERRUPTED));
+                    exit_now(i32::from(EXIT_INTERRUPTED));
                 }
                 crate::app::console::error(
                     "\ninterrupted: finishing the frame in flight (interrupt again to exit at once)",
@@ -43,6 +43,20 @@ pub fn install() -> Result<(), String> {
             .map_err(|e| format!("cannot install the Ctrl-C handler: {e}"))
         })
         .clone()
+}
+
+/// Ends the process at once from the handler's thread. On Unix `_exit`: `exit` would run
+/// the C atexit handlers (the GL driver's teardown among them) while the main thread is
+/// still inside the driver, which can corrupt its heap and abort instead of exiting.
+fn exit_now(code: i32) -> ! {
+    #[cfg(unix)]
+    // SAFETY: `_exit` takes a plain status and never returns; nothing is left to unwind
+    // that the last words have not already written (the files are renamed into place).
+    unsafe {
+        libc::_exit(code)
+    }
+    #[cfg(not(unix))]
+    std::process::exit(code)
 }
 
 /// Whether a signal arrived since the last `reset`.
