@@ -558,8 +558,7 @@ fn an_interrupted_run_closes_its_video_whole() {
         std::thread::sleep(std::time::Duration::from_millis(20));
     }
     assert!(!video.exists(), "the video appears only when it is whole");
-    let kill = std::process::Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
-    assert!(kill.success());
+    common::send_signal(child.id(), libc::SIGINT);
     while child.try_wait().unwrap().is_none() {
         assert!(start.elapsed().as_secs() < 120, "iisph did not stop");
         std::thread::sleep(std::time::Duration::from_millis(20));

@@ -18,7 +18,7 @@ mod common;
 use common::{assert_refused, iisph, run, run_in, stderr, Scratch};
 
 use std::path::Path;
-use std::process::{Child, Command, Output, Stdio};
+use std::process::{Child, Output, Stdio};
 use std::time::{Duration, Instant};
 
 use iisph::app::frame_loop::{FrameError, FrameLoop};
@@ -293,11 +293,10 @@ fn wait(mut child: Child) -> Output {
 }
 
 #[cfg(unix)]
-fn interrupt_mid_run(test: &str, signal: &str) {
+fn interrupt_mid_run(test: &str, signal: i32) {
     let dir = Scratch::new(test);
     let child = start_long_run(&dir, 3);
-    let status = Command::new("kill").args([signal, &child.id().to_string()]).status().expect("kill");
-    assert!(status.success());
+    common::send_signal(child.id(), signal);
     let out = wait(child);
     let err = stderr(&out);
     assert_eq!(out.status.code(), Some(130), "{err}");
@@ -316,13 +315,13 @@ fn interrupt_mid_run(test: &str, signal: &str) {
 #[cfg(unix)]
 #[test]
 fn sigint_finishes_the_frame_writes_interrupted_and_exits_130() {
-    interrupt_mid_run("sigint", "-INT");
+    interrupt_mid_run("sigint", libc::SIGINT);
 }
 
 #[cfg(unix)]
 #[test]
 fn sigterm_is_an_interruption_too() {
-    interrupt_mid_run("sigterm", "-TERM");
+    interrupt_mid_run("sigterm", libc::SIGTERM);
 }
 
 #[test]
@@ -365,8 +364,7 @@ fn sigint_stops_validate_with_the_rows_so_far_and_exits_130() {
     let json = dir.path().join("validate.json");
     let child = spawn_until(&["validate", "--particles", "400", "--duration", "1000", "--out", dir.arg(), "-q"], &json);
     std::thread::sleep(Duration::from_millis(1500));
-    let status = Command::new("kill").args(["-INT", &child.id().to_string()]).status().expect("kill");
-    assert!(status.success());
+    common::send_signal(child.id(), libc::SIGINT);
     let out = wait(child);
     let err = stderr(&out);
     assert_eq!(out.status.code(), Some(130), "{err}");
@@ -388,13 +386,12 @@ fn assert_summary_of_rows(j: &Value, csv: &str) {
 
 /// Sends `signal` twice, `gap` apart, to `child`.
 #[cfg(unix)]
-fn signal_twice(child: &Child, signal: &str, gap: Duration) {
+fn signal_twice(child: &Child, signal: i32, gap: Duration) {
     for k in 0..2 {
         if k > 0 {
             std::thread::sleep(gap);
         }
-        let status = Command::new("kill").args([signal, &child.id().to_string()]).status().expect("kill");
-        assert!(status.success());
+        common::send_signal(child.id(), signal);
     }
 }
 
@@ -421,7 +418,7 @@ fn a_second_sigint_exits_at_once_with_run_json_interrupted() {
         "-q",
     ];
     let child = spawn_until(&args, &dir.path().join("frame_00003.png"));
-    signal_twice(&child, "-INT", Duration::from_millis(5));
+    signal_twice(&child, libc::SIGINT, Duration::from_millis(5));
     let out = wait(child);
     let err = stderr(&out);
     assert_eq!(out.status.code(), Some(130), "{err}");
@@ -445,7 +442,7 @@ fn a_second_sigint_leaves_validate_json_interrupted_with_its_summary() {
     let json = dir.path().join("validate.json");
     let child = spawn_until(&["validate", "--particles", "400", "--duration", "1000", "--out", dir.arg(), "-q"], &json);
     std::thread::sleep(Duration::from_millis(1500));
-    signal_twice(&child, "-INT", Duration::from_millis(5));
+    signal_twice(&child, libc::SIGINT, Duration::from_millis(5));
     let out = wait(child);
     assert_eq!(out.status.code(), Some(130), "{}", stderr(&out));
     let j: Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
@@ -478,8 +475,7 @@ fn sigint_stops_figures_keeping_what_the_finished_runs_make() {
         }
     }
     assert!(seen.contains("[2/"), "figures never started its second run: {seen}");
-    let status = Command::new("kill").args(["-INT", &child.id().to_string()]).status().expect("kill");
-    assert!(status.success());
+    common::send_signal(child.id(), libc::SIGINT);
     let rest: Vec<String> = lines.map_while(Result::ok).collect();
     let code = child.wait().unwrap().code();
     let err = seen + &rest.join("\n");

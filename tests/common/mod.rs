@@ -201,3 +201,11 @@ pub fn assert_refused(test: &str, args: &[&str], needles: &[&str]) -> String {
     assert!(out.stdout.is_empty(), "nothing on stdout for a refused run");
     err
 }
+
+/// Sends `signal` (e.g. `libc::SIGINT`) to the process `pid`, which must exist.
+#[cfg(unix)]
+pub fn send_signal(pid: u32, signal: i32) {
+    // SAFETY: kill(2) takes plain integers and touches no memory of this process.
+    let r = unsafe { libc::kill(pid as libc::pid_t, signal) };
+    assert_eq!(r, 0, "kill({pid}, {signal}): {}", std::io::Error::last_os_error());
+}
