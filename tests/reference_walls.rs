@@ -1,15 +1,13 @@
 //! The CPU f64 wall reference (src/reference/walls): its periodic special case against the
 //! periodic reference, the exactness of a_ii with boundary neighbours, Akinci volumes,
-//! moving walls, the free-surface clamp, and the hydrostatic tank for each boundary
-//! pressure treatment (`cargo test --release --test reference_walls -- --nocapture`
-//! prints the measured numbers).
+//! moving walls (the hydrostatic tank and the free-surface clamp are in
+//! tests/hydrostatic_tank.rs; `cargo test --release --test reference_walls --
+//! --nocapture` prints the measured numbers).
 
 use iisph::kernel::H_OVER_DX;
 use iisph::reference::walls::pairs::Neighbors;
 use iisph::reference::walls::solve::{pressure_acceleration, pressure_laplacian, System};
-use iisph::reference::walls::{
-    self, layout, passes, Boundary, BoundaryPressure, Domain, WallDiagonal, WallParams, WallStep,
-};
+use iisph::reference::walls::{self, layout, passes, Boundary, BoundaryPressure, Domain, WallDiagonal, WallParams};
 use iisph::reference::{substep_from, RefParams};
 use iisph::scene::taylor_green::{initial_positions, Lattice, BOX_SIZE};
 use rand::rngs::SmallRng;
@@ -221,181 +219,28 @@ fn a_moving_lid_drives_the_flow() {
     assert!(top[1] < 0.1 * u && bottom[1] < 0.1 * u, "{top:?} {bottom:?}");
 }
 
-/// The hydrostatic tank: n × n fluid particles of spacing dx = 1/n (H = W = 1) in an open
-/// tank of 3 wall layers, g = 1 ramped on over t_ramp = 1 as PySPH's
-/// `examples/hydrostatic_tank.py` (0.5 (sin((t/t_ramp − ½)π) + 1)), ν = √(gH) H / 100.
-struct Tank {
-    params: WallParams,
-    boundary: Boundary,
-    x: Vec<[f64; 2]>,
-    v: Vec<[f64; 2]>,
-    p: Vec<f64>,
-    t: f64,
-}
-
-const G: f64 = 1.0;
-const T_RAMP: f64 = 1.0;
-
-impl Tank {
-    fn new(n: usize, bp: BoundaryPressure, diag: WallDiagonal, akinci: bool) -> Self {
-        let dx = 1.0 / n as f64;
-        let domain = Domain::bounded();
-        let mut params = params(domain, dx, (G * 1.0f64).sqrt() / 100.0, 0.005);
-        params.boundary_pressure = bp;
-        params.wall_diagonal = diag;
-        // Gravity compresses only the particles at the bottom within one substep; the
-        // hydrostatic field must come from a converged global solve, not from density
-        // drift, hence a tight tolerance, a full warm start and many iterations.
-        params.tolerance = 1e-6;
-        params.warm_start = 1.0;
-        params.max_iterations = 1000;
-        let x_b = layout::open_tank(n, 3 * n / 2, 3, dx);
-        let boundary = if akinci {
-            Boundary::resting(&domain, params.h, x_b)
+#[test]
+fn extrapolated_boundary_pressures_continue_a_hydrostatic_field() {
+    // Adami et al. 2012 Eq. 27 is exact for p = ρ0 g (H − y) and ρ_f = ρ0: each fluid
+    // neighbour's p_f + ρ0 g (y_f − y_b) is p at the boundary particle.
+    let (nx, dx, g, top) = (12, 0.1, 2.0, 0.8);
+    let domain = Domain { period: [Some(nx as f64 * dx), None] };
+    let mut p = params(domain, dx, 0.0, 0.01);
+    p.gravity = [0.0, -g];
+    p.boundary_pressure = BoundaryPressure::Extrapolated;
+    let fluid = layout::lattice([0.0, 0.0], nx, 8, dx);
+    let boundary =
+        Boundary::with_volume(layout::lattice([0.0, -3.0 * dx], nx, 3, dx), vec![[0.0, 0.0]; 3 * nx], dx * dx);
+    let nb = Neighbors::find(&domain, p.h, &fluid, &boundary.x);
+    let rho = vec![1.0; fluid.len()];
+    let sys = System::new(&p, &nb, &boundary, &rho);
+    let pf: Vec<f64> = fluid.iter().map(|x| g * (top - x[1])).collect();
+    let p_b = sys.boundary_pressures(&pf);
+    for (x_b, p_b) in boundary.x.iter().zip(&p_b) {
+        if x_b[1] > -2.0 * dx {
+            assert!((p_b - g * (top - x_b[1])).abs() < 1e-12, "y_b = {}: p_b = {p_b}", x_b[1]);
         } else {
-            let v_b = vec![[0.0, 0.0]; x_b.len()];
-            Boundary::with_volume(x_b, v_b, dx * dx)
-        };
-        let x = layout::lattice([0.0, 0.0], n, n, dx);
-        let (v, p) = (vec![[0.0, 0.0]; x.len()], vec![0.0; x.len()]);
-        Tank { params, boundary, x, v, p, t: 0.0 }
-    }
-
-    fn step(&mut self) -> WallStep {
-        let ramp =
-            if self.t < T_RAMP { 0.5 * (((self.t / T_RAMP) - 0.5) * std::f64::consts::PI).sin() + 0.5 } else { 1.0 };
-        self.params.gravity = [0.0, -G * ramp];
-        let step = walls::substep(&self.params, &self.boundary, &self.x, &self.v, &self.p);
-        self.x.clone_from(&step.x);
-        self.v.clone_from(&step.v);
-        self.p.clone_from(&step.p);
-        self.t += self.params.dt;
-        step
-    }
-
-    /// Relative L2 error of p against ρ0 g (H − y), H = 1.
-    fn pressure_rel_l2(&self) -> f64 {
-        let (mut num, mut den) = (0.0, 0.0);
-        for (x, p) in self.x.iter().zip(&self.p) {
-            let p_ref = self.params.rho0 * G * (1.0 - x[1]);
-            num += (p - p_ref) * (p - p_ref);
-            den += p_ref * p_ref;
-        }
-        (num / den).sqrt()
-    }
-
-    fn max_speed(&self) -> f64 {
-        self.v.iter().map(|v| (v[0] * v[0] + v[1] * v[1]).sqrt()).fold(0.0, f64::max)
-    }
-
-    /// Fluid particles beyond a wall surface (y < 0, x < 0 or x > W), and beyond the
-    /// centre line of a wall's first layer (half a spacing further).
-    fn penetrations(&self) -> (usize, usize) {
-        let beyond = |d: f64| self.x.iter().filter(|x| x[1] < -d || x[0] < -d || x[0] > 1.0 + d).count();
-        let dx = self.params.mass.sqrt();
-        (beyond(0.0), beyond(0.5 * dx))
-    }
-}
-
-struct TankResult {
-    rel_l2: f64,
-    speed: f64,
-    penetrations: usize,
-    deep: usize,
-    clamped: usize,
-    negative: usize,
-    iterations: f64,
-}
-
-fn run_tank(bp: BoundaryPressure, diag: WallDiagonal, akinci: bool, substeps: usize) -> TankResult {
-    let mut tank = Tank::new(20, bp, diag, akinci);
-    let (mut penetrations, mut deep, mut negative, mut iterations) = (0, 0, 0, 0u64);
-    let mut clamped = 0;
-    for _ in 0..substeps {
-        let step = tank.step();
-        let (beyond, far) = tank.penetrations();
-        penetrations = penetrations.max(beyond);
-        deep = deep.max(far);
-        negative += step.p.iter().filter(|p| **p < 0.0).count();
-        clamped = step.p.iter().filter(|p| **p == 0.0).count();
-        iterations += step.iterations as u64;
-    }
-    let r = TankResult {
-        rel_l2: tank.pressure_rel_l2(),
-        speed: tank.max_speed() / (G * 1.0f64).sqrt(),
-        penetrations,
-        deep,
-        clamped,
-        negative,
-        iterations: iterations as f64 / substeps as f64,
-    };
-    println!(
-        "hydrostatic 20x20, {bp:?}/{diag:?}, {} volumes, t = {:.2}: pressure_rel_l2 {:.4}, max |v|/sqrt(gH) {:.2e}, \
-         beyond the wall surface {} (beyond its first layer {}), p = 0 at the end {}, negative p {}, mean iterations {:.1}",
-        if akinci { "Akinci" } else { "lattice" },
-        tank.t,
-        r.rel_l2,
-        r.speed,
-        r.penetrations,
-        r.deep,
-        r.clamped,
-        r.negative,
-        r.iterations
-    );
-    r
-}
-
-fn check_tank(r: &TankResult, rel_l2: f64) {
-    assert_eq!(r.deep, 0, "a particle passed the first wall layer");
-    assert_eq!(r.negative, 0);
-    assert!(r.speed < 0.1, "not at rest: max |v|/sqrt(gH) = {}", r.speed);
-    assert!(r.rel_l2 < rel_l2, "pressure_rel_l2 {}", r.rel_l2);
-}
-
-// Measured (lattice volumes, t = 5, 1000 substeps): FluidPressure 0.569 (max |v| 0.017
-// sqrt(gH), none beyond the wall surface), Mirrored 0.349 (0.042 sqrt(gH), 2 beyond the
-// wall surface, none beyond its first layer), FluidPressure/WithWallDji 0.605.
-#[test]
-fn hydrostatic_tank_fluid_pressure() {
-    let r = run_tank(BoundaryPressure::FluidPressure, WallDiagonal::Exact, false, 1000);
-    check_tank(&r, 0.8);
-    assert_eq!(r.penetrations, 0);
-}
-
-#[test]
-fn hydrostatic_tank_mirrored() {
-    let r = run_tank(BoundaryPressure::Mirrored, WallDiagonal::Exact, false, 1000);
-    check_tank(&r, 0.5);
-}
-
-/// All treatments, also on Akinci volumes, for the record (slow: ~1 min):
-/// `cargo test --release --test reference_walls -- --ignored --nocapture`.
-#[test]
-#[ignore]
-fn hydrostatic_tank_all_treatments_and_volumes() {
-    for akinci in [false, true] {
-        for (bp, diag) in TREATMENTS {
-            run_tank(bp, diag, akinci, 1000);
+            assert_eq!(*p_b, 0.0, "no fluid neighbours");
         }
     }
-}
-
-#[test]
-fn the_clamp_keeps_p_non_negative_and_zero_at_the_surface() {
-    let mut tank = Tank::new(12, BoundaryPressure::FluidPressure, WallDiagonal::Exact, false);
-    tank.t = T_RAMP;
-    let mut step = tank.step();
-    for _ in 0..20 {
-        step = tank.step();
-        assert!(step.p.iter().all(|p| *p >= 0.0));
-    }
-    let n = 12;
-    let top = &step.p[n * (n - 1)..];
-    assert!(top.iter().filter(|p| **p == 0.0).count() >= n / 2, "top row p = {top:?}");
-    assert!(step.p[..n].iter().all(|p| *p > 0.0), "bottom row p = {:?}", &step.p[..n]);
-    // Without neighbours: p = 0 and a free flight.
-    let p = params(Domain::bounded(), 0.1, 0.1, 0.01);
-    let lone = walls::substep(&p, &Boundary::empty(), &[[0.5, 0.5]], &[[1.0, 0.0]], &[3.0]);
-    assert_eq!(lone.p, vec![0.0]);
-    assert!((lone.x[0][0] - 0.51).abs() < 1e-15);
 }

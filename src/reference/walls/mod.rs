@@ -17,7 +17,9 @@
 //!    s_i = ρ0 − ρ_i − Δt [Σ_f m (v*_i − v*_f)·∇W_if + Σ_b ψ_b (v*_i − v_b)·∇W_ib];
 //! d. diagonal a_ii, the exact coefficient of p_i in (Ap)_i ([`passes::diagonal`]);
 //! e. relaxed Jacobi (Algorithm 1, Eq. 24, 26, 28, 30–31) with the boundary's pressure
-//!    force −γ ψ_b (p_i/ρ_i²) ∇W_ib, γ from [`BoundaryPressure`] ([`solve`]);
+//!    force −γ ψ_b (p_i/ρ_i²) ∇W_ib, γ from [`BoundaryPressure`], or with boundary
+//!    pressures p_b extrapolated from the fluid ([`extrapolate`]) −ψ_b (p_i/ρ_i² +
+//!    p_b/ρ0²) ∇W_ib ([`solve`]);
 //! f. symplectic Euler, wrapping on periodic axes only.
 //!
 //! With no boundary particles, a periodic square, g = 0 and `free_surface = false` every
@@ -52,6 +54,7 @@
 
 pub mod boundary;
 pub mod domain;
+pub mod extrapolate;
 pub mod layout;
 pub mod pairs;
 pub mod passes;
@@ -75,14 +78,23 @@ pub enum BoundaryPressure {
     /// −ψ_b (p_i/ρ_i² + p_b/ρ_b²) ∇W_ib (TrixiParticles `PressureMirroring`,
     /// `calculate_d_ii` in `src/schemes/fluid/implicit_incompressible_sph/system.jl`).
     Mirrored,
+    /// p_b extrapolated from the fluid with the hydrostatic term (Adami et al. 2012 Eq. 27,
+    /// [`extrapolate`]) in the symmetric form −ψ_b (p_i/ρ_i² + p_b/ρ0²) ∇W_ib (ρ_b = ρ0,
+    /// the incompressible wall), p_b recomputed from every Jacobi iterate. The diagonal
+    /// takes p_b as given (γ = 1): p_b depends on p_i only through its Shepard weight, and
+    /// the off-diagonal sum holds that dependence, so the fixed point solves A p = s
+    /// exactly whatever a_ii is.
+    Extrapolated,
 }
 
 impl BoundaryPressure {
-    /// The factor γ of −γ ψ_b (p_i/ρ_i²) ∇W_ib.
+    /// The factor γ of −γ ψ_b (p_i/ρ_i²) ∇W_ib (with `Extrapolated`, of the p_i term
+    /// alone, the one the diagonal takes).
     pub fn gamma(self) -> f64 {
         match self {
             BoundaryPressure::FluidPressure => 1.0,
             BoundaryPressure::Mirrored => 2.0,
+            BoundaryPressure::Extrapolated => 1.0,
         }
     }
 }
@@ -173,6 +185,9 @@ pub struct WallStep {
     pub a_ii: Vec<f64>,
     /// Final pressure p_i.
     pub p: Vec<f64>,
+    /// Boundary pressures p_b of the final pressure ([`BoundaryPressure::Extrapolated`];
+    /// empty otherwise).
+    pub p_boundary: Vec<f64>,
     /// Jacobi iterations run.
     pub iterations: u32,
     /// Average density error (Eq. 31) of the last iteration, before its update.
@@ -199,6 +214,7 @@ pub fn substep(params: &WallParams, boundary: &Boundary, x: &[[f64; 2]], v: &[[f
     let p0 = p_prev.iter().map(|p| params.warm_start * p).collect();
     let result = solve::solve_pressure(params, &system, &s, p0);
     let a_p = solve::pressure_acceleration(params, &system, &result.p);
+    let p_boundary = system.boundary_pressures(&result.p);
     let (x_new, v_new) = passes::integrate(params, x, &v_star, &a_p);
     let a_ii = system.a_ii;
     WallStep {
@@ -207,6 +223,7 @@ pub fn substep(params: &WallParams, boundary: &Boundary, x: &[[f64; 2]], v: &[[f
         s,
         a_ii,
         p: result.p,
+        p_boundary,
         iterations: result.iterations,
         avg_density_error: result.avg_density_error,
         a_p,

@@ -3,15 +3,19 @@
 //! [`super`]).
 //!
 //! Boundary particles carry no pressure unknown: their pressure force on fluid particle i
-//! is −γ ψ_b (p_i/ρ_i²) ∇W_ib ([`super::BoundaryPressure`]), and they are not moved by
-//! pressure, so (Ap)_i gains Δt² Σ_b ψ_b a^p_i·∇W_ib and nothing else. Invariant: with
-//! [`super::WallDiagonal::Exact`], `a_ii[i]` equals (A e_i)_i, the operator applied to a
-//! unit pressure at i alone; with `WithWallDji` the operator is A + E and a_ii includes
-//! E_ii.
+//! is −γ ψ_b (p_i/ρ_i²) ∇W_ib, or −ψ_b (p_i/ρ_i² + p_b/ρ0²) ∇W_ib with p_b extrapolated
+//! from the current iterate ([`super::BoundaryPressure`], [`super::extrapolate`]), and
+//! they are not moved by pressure, so (Ap)_i gains Δt² Σ_b ψ_b a^p_i·∇W_ib and nothing
+//! else. Invariant: with [`super::WallDiagonal::Exact`] and `FluidPressure` or `Mirrored`,
+//! `a_ii[i]` equals (A e_i)_i, the operator applied to a unit pressure at i alone; with
+//! `WithWallDji` the operator is A + E and a_ii includes E_ii. With `Extrapolated` the
+//! operator is affine (p_b holds the gravity term) and a_ii leaves out p_b's dependence on
+//! p_i.
 
+use super::extrapolate::Extrapolation;
 use super::pairs::Neighbors;
 use super::passes::{diagonal, dot, wall_dji_term};
-use super::{Boundary, WallDiagonal, WallParams};
+use super::{Boundary, BoundaryPressure, WallDiagonal, WallParams};
 
 /// The pressure system of one substep: what the Jacobi loop reads.
 #[derive(Clone, Debug)]
@@ -26,6 +30,8 @@ pub struct System<'a> {
     pub a_ii: Vec<f64>,
     /// Extra diagonal E_ii of `WithWallDji`; empty for `Exact`.
     pub e: Vec<f64>,
+    /// The map p ↦ p_b of [`BoundaryPressure::Extrapolated`]; `None` otherwise.
+    pub extrapolation: Option<Extrapolation>,
 }
 
 impl<'a> System<'a> {
@@ -39,14 +45,24 @@ impl<'a> System<'a> {
         for (a, e) in a_ii.iter_mut().zip(&e) {
             *a += e;
         }
-        System { nb, boundary, rho, a_ii, e }
+        let extrapolation = (params.boundary_pressure == BoundaryPressure::Extrapolated)
+            .then(|| Extrapolation::new(params, nb, boundary.len(), rho));
+        System { nb, boundary, rho, a_ii, e, extrapolation }
+    }
+
+    /// The boundary pressures p_b of the fluid pressures `p` (empty unless extrapolated).
+    pub fn boundary_pressures(&self, p: &[f64]) -> Vec<f64> {
+        self.extrapolation.as_ref().map_or_else(Vec::new, |e| e.pressures(p))
     }
 }
 
 /// Pressure acceleration (Eq. 24 with boundary neighbours):
-/// a^p_i = −Σ_f m (p_i/ρ_i² + p_f/ρ_f²) ∇W_if − γ Σ_b ψ_b (p_i/ρ_i²) ∇W_ib.
+/// a^p_i = −Σ_f m (p_i/ρ_i² + p_f/ρ_f²) ∇W_if − γ Σ_b ψ_b (p_i/ρ_i²) ∇W_ib, or with
+/// extrapolated boundary pressures − Σ_b ψ_b (p_i/ρ_i² + p_b/ρ0²) ∇W_ib.
 pub fn pressure_acceleration(params: &WallParams, sys: &System, p: &[f64]) -> Vec<[f64; 2]> {
     let gamma = params.boundary_pressure.gamma();
+    let p_b = sys.boundary_pressures(p);
+    let rho0_2 = params.rho0 * params.rho0;
     let rho = sys.rho;
     (0..sys.nb.fluid.len())
         .map(|i| {
@@ -58,7 +74,11 @@ pub fn pressure_acceleration(params: &WallParams, sys: &System, p: &[f64]) -> Ve
                 a[1] += f * n.grad_w[1];
             }
             for n in &sys.nb.boundary[i] {
-                let f = -gamma * params.rho0 * sys.boundary.volume[n.j] * pi;
+                let psi_b = params.rho0 * sys.boundary.volume[n.j];
+                let f = match p_b.get(n.j) {
+                    Some(p_b) => -psi_b * (pi + p_b / rho0_2),
+                    None => -gamma * psi_b * pi,
+                };
                 a[0] += f * n.grad_w[0];
                 a[1] += f * n.grad_w[1];
             }
