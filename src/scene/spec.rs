@@ -350,11 +350,14 @@ fn cells(rect: &Rect, dx: f64) -> [u32; 2] {
 
 /// Appends the cell-centred lattice min + ((i + 0.5) dx, (j + 0.5) dx), j outer.
 fn lattice(min: [f64; 2], dx: f64, nx: u32, ny: u32, out: &mut Vec<[f64; 2]>) {
-    for j in 0..ny {
-        for i in 0..nx {
-            out.push([min[0] + (i as f64 + 0.5) * dx, min[1] + (j as f64 + 0.5) * dx]);
-        }
-    }
+    out.extend(lattice_points(min, nx as usize, ny as usize, dx));
+}
+
+/// The cell-centred points (x0 + (i + ½)dx, y0 + (j + ½)dx) for i < nx, j < ny, row by
+/// row (j outer): the lattice every fluid block and solid layer is placed on.
+pub fn lattice_points(origin: [f64; 2], nx: usize, ny: usize, dx: f64) -> impl Iterator<Item = [f64; 2]> {
+    (0..ny)
+        .flat_map(move |j| (0..nx).map(move |i| [origin[0] + (i as f64 + 0.5) * dx, origin[1] + (j as f64 + 0.5) * dx]))
 }
 
 #[cfg(test)]

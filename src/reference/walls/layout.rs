@@ -6,11 +6,10 @@
 //! so a fluid block and the walls around it continue one lattice and a wall surface lies
 //! half a spacing beyond its first layer.
 
-/// Cell-centred points (x0 + (i + ½)dx, y0 + (j + ½)dx) for i < nx, j < ny, row by row.
+/// Cell-centred points (x0 + (i + ½)dx, y0 + (j + ½)dx) for i < nx, j < ny, row by row:
+/// the scenes' lattice (`scene::spec::lattice_points`).
 pub fn lattice(origin: [f64; 2], nx: usize, ny: usize, dx: f64) -> Vec<[f64; 2]> {
-    (0..ny)
-        .flat_map(|j| (0..nx).map(move |i| [origin[0] + (i as f64 + 0.5) * dx, origin[1] + (j as f64 + 0.5) * dx]))
-        .collect()
+    crate::scene::spec::lattice_points(origin, nx, ny, dx).collect()
 }
 
 /// The walls of an open tank whose fluid region is [0, nx·dx] × [0, ny·dx]: a bottom of
