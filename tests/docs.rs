@@ -43,25 +43,40 @@ fn documents() -> Vec<PathBuf> {
 /// becomes a space; newlines stay, so positions and line numbers are kept).
 fn strip_code(text: &str) -> String {
     let mut out = String::with_capacity(text.len());
-    let mut fence: Option<(char, usize)> = None;
+    let mut fence = Fence::default();
     for line in text.split_inclusive('\n') {
-        let trimmed = line.trim_start();
-        let marker = trimmed.chars().next().filter(|c| *c == '`' || *c == '~');
-        let run = marker.map_or(0, |m| trimmed.chars().take_while(|c| *c == m).count());
-        match (fence, marker) {
-            (None, Some(m)) if run >= 3 => {
-                fence = Some((m, run));
-                out.push_str(&blank(line));
-            }
-            (Some((m, n)), Some(c)) if c == m && run >= n && trimmed[run..].trim().is_empty() => {
-                fence = None;
-                out.push_str(&blank(line));
-            }
-            (Some(_), _) => out.push_str(&blank(line)),
-            (None, _) => out.push_str(line),
+        if fence.in_code(line) {
+            out.push_str(&blank(line));
+        } else {
+            out.push_str(line);
         }
     }
     strip_code_spans(&out)
+}
+
+/// Tracks fenced code blocks (``` or ~~~, three or more, closed by at least as many of
+/// the same character on a line of its own) line by line.
+#[derive(Default)]
+struct Fence(Option<(char, usize)>);
+
+impl Fence {
+    /// Whether `line` belongs to a fenced block, its opening and closing fences included.
+    fn in_code(&mut self, line: &str) -> bool {
+        let trimmed = line.trim_start();
+        let marker = trimmed.chars().next().filter(|c| *c == '`' || *c == '~');
+        let run = marker.map_or(0, |m| trimmed.chars().take_while(|c| *c == m).count());
+        match (self.0, marker) {
+            (None, Some(m)) if run >= 3 => {
+                self.0 = Some((m, run));
+                true
+            }
+            (Some((m, n)), Some(c)) if c == m && run >= n && trimmed[run..].trim().is_empty() => {
+                self.0 = None;
+                true
+            }
+            (open, _) => open.is_some(),
+        }
+    }
 }
 
 /// Every character of `s` but newlines as a space.
@@ -203,23 +218,12 @@ fn anchors(text: &str) -> Vec<String> {
     let mut seen: HashMap<String, usize> = HashMap::new();
     let mut out = Vec::new();
     // Fences only: a heading's own code spans are part of its text.
-    let mut fence: Option<(char, usize)> = None;
+    let mut fence = Fence::default();
     for line in text.lines() {
-        let trimmed = line.trim_start();
-        let marker = trimmed.chars().next().filter(|c| *c == '`' || *c == '~');
-        let run = marker.map_or(0, |m| trimmed.chars().take_while(|c| *c == m).count());
-        match (fence, marker) {
-            (None, Some(m)) if run >= 3 => {
-                fence = Some((m, run));
-                continue;
-            }
-            (Some((m, n)), Some(c)) if c == m && run >= n && trimmed[run..].trim().is_empty() => {
-                fence = None;
-                continue;
-            }
-            (Some(_), _) => continue,
-            _ => {}
+        if fence.in_code(line) {
+            continue;
         }
+        let trimmed = line.trim_start();
         if line.len() - trimmed.len() > 3 {
             continue;
         }

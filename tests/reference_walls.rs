@@ -9,7 +9,7 @@ use iisph::reference::walls::pairs::Neighbors;
 use iisph::reference::walls::solve::{pressure_acceleration, pressure_laplacian, System};
 use iisph::reference::walls::{self, layout, passes, Boundary, BoundaryPressure, Domain, WallDiagonal, WallParams};
 use iisph::reference::{substep_from, RefParams};
-use iisph::scene::taylor_green::{initial_positions, Lattice, BOX_SIZE};
+use iisph::scene::taylor_green::{initial_positions, Lattice};
 use rand::rngs::SmallRng;
 use rand::{Rng, SeedableRng};
 
@@ -52,19 +52,7 @@ fn jitter(x: &mut [[f64; 2]], amount: f64, seed: u64) {
 fn without_boundary_particles_the_periodic_reference_is_reproduced_bit_for_bit() {
     let n = 16;
     let dx = Lattice::new(n).dx;
-    let rp = RefParams {
-        box_size: BOX_SIZE,
-        h: H_OVER_DX * dx,
-        mass: dx * dx,
-        rho0: 1.0,
-        nu: 0.1,
-        dt: 0.01,
-        omega: 0.5,
-        tolerance: 1e-3,
-        min_iterations: 2,
-        max_iterations: 100,
-        warm_start: 0.5,
-    };
+    let rp = RefParams::taylor_green_lattice(n);
     let wp = WallParams::periodic(&rp);
     let mut x = initial_positions(n);
     jitter(&mut x, 0.2 * dx, 3);

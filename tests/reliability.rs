@@ -360,10 +360,7 @@ fn validate_stops_at_a_blow_up_with_the_rows_before_it() {
 #[test]
 fn sigint_stops_validate_with_the_rows_so_far_and_exits_130() {
     let dir = Scratch::new("validate-sigint");
-    // validate.json says "running" once the sampling starts; let it sample a while.
-    let json = dir.path().join("validate.json");
-    let child = spawn_until(&["validate", "--particles", "400", "--duration", "1000", "--out", dir.arg(), "-q"], &json);
-    std::thread::sleep(Duration::from_millis(1500));
+    let (child, json) = start_long_validate(&dir);
     common::send_signal(child.id(), libc::SIGINT);
     let out = wait(child);
     let err = stderr(&out);
@@ -375,6 +372,16 @@ fn sigint_stops_validate_with_the_rows_so_far_and_exits_130() {
     let csv = std::fs::read_to_string(dir.path().join("metrics.csv")).unwrap();
     assert!(csv.lines().count() >= 3, "t = 0 and at least one frame were sampled: {csv}");
     assert_summary_of_rows(&j, &csv);
+}
+
+/// Starts a long `validate` into `dir` and lets it sample a while (validate.json says
+/// "running" once the sampling starts); returns the child and validate.json's path.
+#[cfg(unix)]
+fn start_long_validate(dir: &Scratch) -> (Child, std::path::PathBuf) {
+    let json = dir.path().join("validate.json");
+    let child = spawn_until(&["validate", "--particles", "400", "--duration", "1000", "--out", dir.arg(), "-q"], &json);
+    std::thread::sleep(Duration::from_millis(1500));
+    (child, json)
 }
 
 /// validate.json's summary covers exactly metrics.csv's rows.
@@ -439,9 +446,7 @@ fn a_second_sigint_exits_at_once_with_run_json_interrupted() {
 #[test]
 fn a_second_sigint_leaves_validate_json_interrupted_with_its_summary() {
     let dir = Scratch::new("validate-sigint-twice");
-    let json = dir.path().join("validate.json");
-    let child = spawn_until(&["validate", "--particles", "400", "--duration", "1000", "--out", dir.arg(), "-q"], &json);
-    std::thread::sleep(Duration::from_millis(1500));
+    let (child, json) = start_long_validate(&dir);
     signal_twice(&child, libc::SIGINT, Duration::from_millis(5));
     let out = wait(child);
     assert_eq!(out.status.code(), Some(130), "{}", stderr(&out));

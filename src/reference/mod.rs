@@ -50,6 +50,27 @@ pub struct RefParams {
     pub warm_start: f64,
 }
 
+impl RefParams {
+    /// The Taylor–Green box with an n × n lattice (m = ρ0 dx², ρ0 = 1, ν = 0.1), Δt = 0.01
+    /// and the solver's defaults but a warm start of 0.5: the tests' usual setting.
+    pub fn taylor_green_lattice(n: u32) -> RefParams {
+        let lat = crate::scene::taylor_green::Lattice::new(n);
+        RefParams {
+            box_size: crate::scene::taylor_green::BOX_SIZE,
+            h: crate::kernel::H_OVER_DX * lat.dx,
+            mass: lat.dx * lat.dx,
+            rho0: 1.0,
+            nu: 0.1,
+            dt: 0.01,
+            omega: 0.5,
+            tolerance: 1e-3,
+            min_iterations: 2,
+            max_iterations: 100,
+            warm_start: 0.5,
+        }
+    }
+}
+
 /// Everything one substep computes, in the order of the passes.
 #[derive(Clone, Debug)]
 pub struct RefStep {
@@ -109,27 +130,13 @@ pub fn substep_from(params: &RefParams, x: &[[f64; 2]], v: &[[f64; 2]], p_prev: 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::kernel::H_OVER_DX;
     use crate::scene::taylor_green::{initial_positions, Lattice, BOX_SIZE};
     use rand::rngs::SmallRng;
     use rand::{Rng, SeedableRng};
     use std::f64::consts::PI;
 
     fn lattice_params(n: u32) -> RefParams {
-        let lat = Lattice::new(n);
-        RefParams {
-            box_size: BOX_SIZE,
-            h: H_OVER_DX * lat.dx,
-            mass: lat.dx * lat.dx,
-            rho0: 1.0,
-            nu: 0.1,
-            dt: 0.01,
-            omega: 0.5,
-            tolerance: 1e-3,
-            min_iterations: 2,
-            max_iterations: 100,
-            warm_start: 0.5,
-        }
+        RefParams::taylor_green_lattice(n)
     }
 
     fn perturbed(n: u32, amount: f64, seed: u64) -> Vec<[f64; 2]> {
