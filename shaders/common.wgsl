@@ -7,10 +7,11 @@
 struct Params {
     n: u32,              // particle count
     n_padded: u32,       // sort length (power of two ≥ n, ≥ 512)
-    grid_n: u32,         // cells per box side (cell size = box_size / grid_n ≥ support)
     max_iterations: u32, // Jacobi iteration cap
-    box_size: f32,       // L of the periodic box [0, L]²
-    cell_size: f32,      // L / grid_n
+    min_iterations: u32, // at least this many Jacobi iterations
+    box_size: vec2<f32>, // the domain [0, L_x] × [0, L_y] (the period on periodic axes)
+    grid_n: vec2<u32>,   // cells per axis of the dense grid and of the periodic wrap
+    cell_size: f32,      // cell side d ≥ support (periodic: L / grid_n)
     h: f32,              // smoothing length
     support: f32,        // support radius 2h
     mass: f32,           // m = ρ0·dx²
@@ -19,16 +20,13 @@ struct Params {
     dt: f32,             // Δt of one substep
     omega: f32,          // Jacobi relaxation ω (Eq. 28)
     tolerance: f32,      // stop when ρ_avg,err < tolerance (Eq. 31)
-    min_iterations: u32, // at least this many Jacobi iterations
     sigma: f32,          // kernel normalisation 10/(7π h²)
     eps_visc: f32,       // 0.01 h² (Morris et al. 1997 regulariser)
-    search: u32,         // neighbour search: SEARCH_HASH bit (else dense grid), SEARCH_UNBOUNDED bit
+    search: u32,         // neighbour search: SEARCH_HASH bit (else dense grid), SEARCH_OPEN_X/Y bits
     hash_size: u32,      // m, the hash table's slots (compact hash); cell_range has m + 1 entries
     warm_start: f32,     // f of the Jacobi warm start p⁰ = f·p(t − Δt) (0: Algorithm 1's p⁰ = 0)
     nb_row: u32,         // u32 per particle of the neighbour lists (iisph.wgsl), 0: no lists
-    _pad1: u32,
-    _pad2: u32,
-    _pad3: u32,
+    _pad: u32,
 }
 
 @group(0) @binding(0) var<uniform> params: Params;
@@ -72,8 +70,9 @@ fn grad_w(xij: vec2<f32>, r: f32) -> vec2<f32> {
 }
 
 // Bits of `params.search` (twins in src/sim/neighbors.rs).
-const SEARCH_HASH: u32 = 1u;      // compact hashing: keys and cell_range are hash slots
-const SEARCH_UNBOUNDED: u32 = 2u; // no periodic box: no minimum image, no cell wrap (hash only)
+const SEARCH_HASH: u32 = 1u;   // compact hashing: keys and cell_range are hash slots
+const SEARCH_OPEN_X: u32 = 2u; // x is bounded: no minimum image, no cell wrap in x (hash only)
+const SEARCH_OPEN_Y: u32 = 4u; // y is bounded, likewise
 
 // Primes of the spatial hash (paper §7.1.1; Teschner et al. 2003).
 const HASH_P1: u32 = 73856093u;
@@ -83,8 +82,9 @@ fn search_hash() -> bool {
     return (params.search & SEARCH_HASH) != 0u;
 }
 
-fn search_periodic() -> bool {
-    return (params.search & SEARCH_UNBOUNDED) == 0u;
+// Per axis, whether it wraps around.
+fn periodic_axes() -> vec2<bool> {
+    return vec2<bool>((params.search & SEARCH_OPEN_X) == 0u, (params.search & SEARCH_OPEN_Y) == 0u);
 }
 
 // The texel of particle j in the texture mirrors of per-particle values (src/sim/mirror.rs;
@@ -94,27 +94,25 @@ fn texel(j: u32) -> vec2<u32> {
     return vec2<u32>(j % MIRROR_WIDTH, j / MIRROR_WIDTH);
 }
 
-// Periodic minimum image of a difference vector (the difference itself when unbounded).
+// Minimum image of a difference vector on the periodic axes (the difference itself on
+// bounded ones).
 fn min_image(d: vec2<f32>) -> vec2<f32> {
-    if (!search_periodic()) {
-        return d;
-    }
-    return d - params.box_size * round(d / params.box_size);
+    let wrapped = d - params.box_size * round(d / params.box_size);
+    return select(d, wrapped, periodic_axes());
 }
 
-// Cell coordinates of a position. Periodic: clamped into [0, grid_n)² (positions are in
-// [0, L)²). Unbounded: ⌊x/d⌋ as i32, any sign, carried bit for bit in a vec2<u32>.
+// Cell coordinates of a position. A periodic axis clamps into [0, grid_n) (positions are
+// in [0, L)); a bounded one gives ⌊x/d⌋ as i32, any sign (hash only), carried bit for bit
+// in a vec2<u32>.
 fn cell_of(x: vec2<f32>) -> vec2<u32> {
     let c = vec2<i32>(floor(x / params.cell_size));
-    if (!search_periodic()) {
-        return bitcast<vec2<u32>>(c);
-    }
-    let g = i32(params.grid_n);
-    return vec2<u32>(clamp(c, vec2<i32>(0), vec2<i32>(g - 1)));
+    let g = vec2<i32>(params.grid_n);
+    let wrapped = clamp(c, vec2<i32>(0), g - vec2<i32>(1));
+    return bitcast<vec2<u32>>(select(c, wrapped, periodic_axes()));
 }
 
 fn cell_index(c: vec2<u32>) -> u32 {
-    return c.y * params.grid_n + c.x;
+    return c.y * params.grid_n.x + c.x;
 }
 
 // Compact-hash slot of the cell with (signed) coordinates c:
@@ -137,13 +135,13 @@ fn table_len() -> u32 {
     if (search_hash()) {
         return params.hash_size + 1u;
     }
-    return params.grid_n * params.grid_n;
+    return params.grid_n.x * params.grid_n.y;
 }
 
 // The 9 hash slots around cell c that a query visits (query.wgsl; the grid's query takes
 // its 3×3 cells as three rows instead).
 //
-// The slots of the 9 cells (wrapped first when periodic, so a cell and its periodic
+// The slots of the 9 cells (wrapped first on periodic axes, so a cell and its periodic
 // image are one cell). Two of the 9 may hash to one slot; such a repeat is replaced by
 // slot m, which is always empty, so every slot — and so every particle — is visited at
 // most once. A visited slot may also hold particles of far cells that collide in the
@@ -154,13 +152,11 @@ fn table_len() -> u32 {
 fn hash_slots(c: vec2<u32>) -> array<u32, 9> {
     var cells: array<u32, 9>;
     let ci = bitcast<vec2<i32>>(c);
-    let g = i32(params.grid_n);
-    let periodic = search_periodic();
+    let g = vec2<i32>(params.grid_n);
+    let periodic = periodic_axes();
     for (var k = 0u; k < 9u; k++) {
-        var nc = ci + vec2<i32>(i32(k % 3u) - 1, i32(k / 3u) - 1);
-        if (periodic) {
-            nc = (nc + vec2<i32>(g)) % vec2<i32>(g);
-        }
+        let nc0 = ci + vec2<i32>(i32(k % 3u) - 1, i32(k / 3u) - 1);
+        let nc = select(nc0, (nc0 + g) % g, periodic);
         var slot = hash_cell(nc);
         for (var j = 0u; j < k; j++) {
             if (cells[j] == slot) {

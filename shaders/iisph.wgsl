@@ -707,13 +707,14 @@ fn remesh(@builtin(global_invocation_id) gid: vec3<u32>) {
 }
 
 // Symplectic Euler with the final pressure: v = v* + Δt a^p, x = x + Δt v, then the
-// particle shift d = (δr, δv) if any, wrapped into [0, L)².
+// particle shift d = (δr, δv) if any, wrapped into [0, L) on the periodic axes.
 fn advance(i: u32, d: vec4<f32>) {
     let v = v_star[i] + params.dt * a_p[i];
     var x = pos[i] + params.dt * v + d.xy;
     let l = params.box_size;
-    x = x - l * floor(x / l);
-    x = select(x, vec2<f32>(0.0), x >= vec2<f32>(l));
+    var wrapped = x - l * floor(x / l);
+    wrapped = select(wrapped, vec2<f32>(0.0), wrapped >= l);
+    x = select(x, wrapped, periodic_axes());
     vel[i] = v + d.zw;
     pos[i] = x;
 }

@@ -59,21 +59,22 @@ fn query_run(c: vec2<u32>, slots: array<u32, 9>, r: u32) -> Run {
         run.left = range.y - range.x;
         return run;
     }
+    // The dense grid exists on the fully periodic domain only.
     let g = params.grid_n;
     let box = params.box_size;
-    let base = ((c.y + g + r - 1u) % g) * g;
-    let left = (c.x + g - 1u) % g;
-    let right = (c.x + 1u) % g;
+    let base = ((c.y + g.y + r - 1u) % g.y) * g.x;
+    let left = (c.x + g.x - 1u) % g.x;
+    let right = (c.x + 1u) % g.x;
     run.j = cell_range[base + left].x;
     let stop = cell_range[base + right].y;
     run.left = stop - run.j;
     // Row c.y + r − 1 below the first or above the last: its image is a box lower/higher.
-    let sy = select(select(0.0, box, c.y + r == g + 1u), -box, c.y + r == 0u);
-    run.shift = vec2<f32>(select(0.0, -box, c.x == 0u), sy);
-    run.shift2 = vec2<f32>(select(0.0, box, c.x == g - 1u), sy);
+    let sy = select(select(0.0, box.y, c.y + r == g.y + 1u), -box.y, c.y + r == 0u);
+    run.shift = vec2<f32>(select(0.0, -box.x, c.x == 0u), sy);
+    run.shift2 = vec2<f32>(select(0.0, box.x, c.x == g.x - 1u), sy);
     if (left > right) {
         // Cells left … g − 1, then 0 … right.
-        run.wrap_at = cell_range[base + g - 1u].y;
+        run.wrap_at = cell_range[base + g.x - 1u].y;
         run.wrap_to = cell_range[base].x;
         run.left = (run.wrap_at - run.j) + (stop - run.wrap_to);
         if (run.j == run.wrap_at) {

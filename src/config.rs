@@ -6,7 +6,8 @@ use std::fmt;
 
 use crate::cli::values;
 use crate::kernel::{H_OVER_DX, SUPPORT_OVER_H};
-use crate::scene::spec::Scene;
+use crate::scene::builtin::Flow;
+use crate::scene::spec::{Scene, Side};
 use crate::scene::taylor_green::lattice_side;
 use crate::sim::neighbors::NeighborMethod;
 use crate::sim::sort::SortMethod;
@@ -68,6 +69,10 @@ pub const DEFAULT_SHIFT_COEFFICIENT: f64 = 2.0;
 /// are the flags' (`Default` parses an empty command line).
 #[derive(clap::Args, Clone, Debug, PartialEq)]
 pub struct SimInput {
+    /// The scene: `taylor-green` (the periodic vortex), `hydrostatic` (a tank at rest) or
+    /// `dam-break`. `--scene NAME` sets it together with the scene's numerical defaults.
+    #[arg(long, value_enum, default_value_t = Flow::TaylorGreen)]
+    pub flow: Flow,
     /// Particle count requested; the lattice is n×n with n = round(√PARTICLES) (6000 → 77×77 = 5929).
     #[arg(long, default_value_t = 6000, value_parser = values::particles, allow_negative_numbers = true)]
     pub particles: u32,
@@ -154,11 +159,22 @@ impl std::error::Error for ConfigError {}
 /// The validated parameters of a run (SI-free units of the paper: box [0, 2π]², ρ0 = 1).
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct SimConfig {
+    /// The scene simulated.
+    pub flow: Flow,
+    /// Its geometry and material.
+    #[serde(skip)]
+    pub scene: Scene,
     pub requested_particles: u32,
-    /// Lattice side n: round(√particles); the run has n² particles.
+    /// Side n of the n × n lattice that fills a periodic square (Taylor–Green; remeshing
+    /// rebuilds it); 0 for other scenes.
     pub n_side: u32,
+    /// Fluid particles.
     pub count: u32,
-    pub box_size: f64,
+    /// Boundary particles of the solids.
+    pub boundary_count: u32,
+    /// Whether the fluid has a free surface (a bounded side without a wall): the Jacobi
+    /// update clamps p ≥ 0 and the error counts only particles with p > 0.
+    pub free_surface: bool,
     pub dx: f64,
     /// Smoothing length h = 1.3 dx.
     pub h: f64,
@@ -179,8 +195,9 @@ pub struct SimConfig {
     pub max_iterations: u32,
     /// f of the Jacobi warm start p⁰ = f·p(t − Δt) (0: Algorithm 1's p⁰ = 0).
     pub warm_start: f64,
-    /// Grid cells per side: the largest count whose cell is ≥ the support.
-    pub grid_n: u32,
+    /// Grid cells per axis: on a periodic axis the largest count whose cell is ≥ the
+    /// support; on a bounded one as many cells of that size as cover the domain.
+    pub grid: [u32; 2],
     pub cell_size: f64,
     /// Largest stable Δt (min of CFL and viscous limits).
     pub dt_max: f64,
@@ -199,6 +216,34 @@ pub struct SimConfig {
 }
 
 impl SimConfig {
+    /// The domain's extent per axis.
+    pub fn domain_size(&self) -> [f64; 2] {
+        self.scene.domain.rect.size()
+    }
+
+    /// The side L of a periodic square domain (Taylor–Green); panics for other scenes.
+    pub fn periodic_box(&self) -> f64 {
+        let [lx, ly] = self.domain_size();
+        assert!(
+            self.scene.domain.periodic == [true, true] && lx == ly,
+            "scene {} is not a periodic square",
+            self.scene.name
+        );
+        lx
+    }
+
+    /// Whether the scene has solids (boundary particles).
+    pub fn has_walls(&self) -> bool {
+        self.boundary_count > 0
+    }
+
+    /// `params.search`: the method's bit and a bit per bounded axis.
+    pub fn search_bits(&self) -> u32 {
+        use crate::sim::neighbors::{SEARCH_OPEN_X, SEARCH_OPEN_Y};
+        let p = self.scene.domain.periodic;
+        self.neighbors.search_bits() | if p[0] { 0 } else { SEARCH_OPEN_X } | if p[1] { 0 } else { SEARCH_OPEN_Y }
+    }
+
     pub fn new(input: &SimInput) -> Result<SimConfig, ConfigError> {
         let err = |m: String| Err(ConfigError(m));
         let min_count = MIN_SIDE * MIN_SIDE;
@@ -229,32 +274,85 @@ impl SimConfig {
         if input.max_iterations < MIN_ITERATIONS {
             return err(format!("--max-iterations must be ≥ {MIN_ITERATIONS}, got {}", input.max_iterations));
         }
-        let n_side = lattice_side(input.particles);
-        if u64::from(n_side) * u64::from(n_side) > u64::from(u32::MAX) {
-            return err(format!(
-                "--particles {} needs a {n_side}×{n_side} lattice, beyond 32-bit particle indices",
-                input.particles
-            ));
-        }
         if input.unsafe_dt && input.dt.is_none() {
             return err("--unsafe-dt needs an explicit --dt".into());
         }
-        // The domain, the material and the velocity scale come from the scene; its lattice
-        // is the n × n one of `lattice_side` (`Scene::spacing`).
-        let scene = Scene::taylor_green();
-        let box_size = scene.domain.rect.size()[0];
+        // The domain, the material, the body force and the velocity scale come from the
+        // scene; its lattice spacing from the particle count (`Scene::spacing`; for
+        // Taylor–Green the n × n lattice of `lattice_side`).
+        let scene = input.flow.scene();
+        let periodic_square = scene.domain.periodic == [true, true] && scene.fluid == [scene.domain.rect];
+        if periodic_square {
+            let n_side = lattice_side(input.particles);
+            if u64::from(n_side) * u64::from(n_side) > u64::from(u32::MAX) {
+                return err(format!(
+                    "--particles {} needs a {n_side}×{n_side} lattice, beyond 32-bit particle indices",
+                    input.particles
+                ));
+            }
+        }
+        if u64::from(input.particles) > u64::from(u32::MAX / 2) {
+            return err(format!("--particles {} is beyond 32-bit particle indices", input.particles));
+        }
         let dx = scene.spacing(input.particles).map_err(|e| ConfigError(e.0))?;
+        let resolved = scene.resolve(dx).map_err(|e| ConfigError(e.0))?;
+        let count = u32::try_from(resolved.fluid.len()).map_err(|_| ConfigError("too many particles".into()))?;
+        let n_side = if periodic_square { resolved.block_sides[0][0] } else { 0 };
         let h = H_OVER_DX * dx;
         let support = SUPPORT_OVER_H * h;
         let rho0 = scene.rho0;
         let nu = input.viscosity;
-        let grid_n = (box_size / support).floor() as u32;
-        // Taylor–Green: the speed never exceeds its initial maximum, the velocity scale.
+        let size = scene.domain.rect.size();
+        // One cell size for both axes: the first periodic axis's L / ⌊L / support⌋, else
+        // the support.
+        let cell_size =
+            (0..2).find(|&a| scene.domain.periodic[a]).map_or(support, |a| size[a] / (size[a] / support).floor());
+        let grid = [0, 1].map(|a| {
+            if scene.domain.periodic[a] {
+                (size[a] / support).floor() as u32
+            } else {
+                (size[a] / cell_size).ceil().max(1.0) as u32
+            }
+        });
+        if scene.domain.periodic == [true, true]
+            && (size[0] / grid[0] as f64 - size[1] / grid[1] as f64).abs() > 1e-12 * size[0]
+        {
+            return err("a periodic domain needs square cells: its sides must hold the same cell size".into());
+        }
+        if input.neighbors == NeighborMethod::Grid && scene.domain.periodic != [true, true] {
+            return err(format!(
+                "--neighbors grid needs a fully periodic domain; scene {} has bounded axes: use --neighbors hash",
+                scene.name
+            ));
+        }
+        if input.remedy == Remedy::Remesh && n_side == 0 {
+            return err(format!(
+                "--remedy remesh needs a periodic box filled by the particle lattice; scene {} is not: use --remedy none or shift",
+                scene.name
+            ));
+        }
+        let free_surface = (0..2).any(|a| {
+            !scene.domain.periodic[a]
+                && [(0, [Side::Left, Side::Bottom][a]), (1, [Side::Right, Side::Top][a])]
+                    .iter()
+                    .any(|(_, side)| !scene.walls.iter().any(|w| w.side == *side))
+        });
+        // The velocity scale bounds the speed (Taylor–Green: it never exceeds its initial
+        // maximum; with gravity the free-fall speed of the scene's height); the body force
+        // adds Δt ≤ ¼ √(h/|g|) (Monaghan 1992).
         let v_max = scene.velocity_scale;
         let dt_cfl = CFL_LAMBDA * h / v_max;
         let dt_visc = if nu > 0.0 { VISCOUS_C * h * h / nu } else { f64::INFINITY };
-        let dt_max = dt_cfl.min(dt_visc);
-        let which = if dt_cfl <= dt_visc { "CFL" } else { "viscous" };
+        let g = scene.gravity[0].hypot(scene.gravity[1]);
+        let dt_force = if g > 0.0 { 0.25 * (h / g).sqrt() } else { f64::INFINITY };
+        let dt_max = dt_cfl.min(dt_visc).min(dt_force);
+        let which = if dt_max == dt_cfl {
+            "CFL"
+        } else if dt_max == dt_visc {
+            "viscous"
+        } else {
+            "body-force"
+        };
         let (dt, substeps, dt_note) = match input.dt {
             Some(dt) => {
                 if !(dt > 0.0 && dt.is_finite()) {
@@ -262,9 +360,8 @@ impl SimConfig {
                 }
                 if dt > dt_max && !input.unsafe_dt {
                     return err(format!(
-                        "--dt {dt} exceeds the {which} stability limit for {} particles (h = {h:.5}, ν = {nu}): \
-                         the largest stable dt is {dt_max:.6e}",
-                        n_side * n_side
+                        "--dt {dt} exceeds the {which} stability limit for {count} particles (h = {h:.5}, ν = {nu}): \
+                         the largest stable dt is {dt_max:.6e}"
                     ));
                 }
                 // --unsafe-dt: let it through, and say so in the run's record.
@@ -291,10 +388,13 @@ impl SimConfig {
             }
         };
         Ok(SimConfig {
+            flow: input.flow,
             requested_particles: input.particles,
             n_side,
-            count: n_side * n_side,
-            box_size,
+            count,
+            boundary_count: resolved.boundary.len() as u32,
+            free_surface,
+            scene,
             dx,
             h,
             support,
@@ -309,8 +409,8 @@ impl SimConfig {
             min_iterations: MIN_ITERATIONS,
             max_iterations: input.max_iterations,
             warm_start: input.warm_start,
-            grid_n,
-            cell_size: box_size / grid_n as f64,
+            grid,
+            cell_size,
             dt_max,
             dt_note,
             source_mean: input.source_mean,
@@ -343,7 +443,7 @@ mod tests {
         assert_eq!(c.count, 5929);
         assert_eq!(c.substeps, 5);
         assert!((c.frame_dt - 1.0 / 60.0).abs() < 1e-12);
-        assert!(c.cell_size >= c.support && c.grid_n >= 3);
+        assert!(c.cell_size >= c.support && c.grid[0] >= 3 && c.grid == [c.grid[0]; 2]);
     }
 
     #[test]

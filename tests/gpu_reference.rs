@@ -25,7 +25,7 @@ fn max_abs(v: impl Iterator<Item = f64>) -> f64 {
 /// 1024 randomly perturbed lattice particles and a random smooth velocity field.
 fn perturbed_state(cfg: &SimConfig, seed: u64) -> (Vec<[f32; 2]>, Vec<[f32; 2]>) {
     let mut rng = rand::rngs::SmallRng::seed_from_u64(seed);
-    let l = cfg.box_size;
+    let l = cfg.periodic_box();
     let n = cfg.n_side as usize;
     let mut x = Vec::new();
     for j in 0..n {
@@ -51,7 +51,7 @@ fn perturbed_state(cfg: &SimConfig, seed: u64) -> (Vec<[f32; 2]>, Vec<[f32; 2]>)
 
 fn ref_params(cfg: &SimConfig) -> RefParams {
     RefParams {
-        box_size: cfg.box_size,
+        box_size: cfg.periodic_box(),
         h: cfg.h,
         mass: cfg.mass,
         rho0: cfg.rho0,
@@ -86,7 +86,7 @@ fn fixed_iterations_config(iterations: u32, warm_start: f64) -> SimConfig {
 fn one_substep_matches_the_f64_reference_pass_by_pass() {
     let iterations = 20;
     let cfg = fixed_iterations_config(iterations, 0.5);
-    let l = cfg.box_size;
+    let l = cfg.periodic_box();
     let (x, v) = perturbed_state(&cfg, 2024);
 
     let gpu = &common::gpu();
@@ -141,7 +141,7 @@ fn one_substep_matches_the_f64_reference_pass_by_pass() {
 fn warm_started_substep_matches_the_reference() {
     let iterations = 5;
     let cfg = fixed_iterations_config(iterations, 0.5);
-    let l = cfg.box_size;
+    let l = cfg.periodic_box();
     let (x, v) = perturbed_state(&cfg, 77);
     let gpu = &common::gpu();
     let mut sim = Simulation::new(gpu, &cfg, &x, &v);
@@ -183,7 +183,7 @@ fn warm_started_substep_matches_the_reference() {
 fn crowded_particles_fall_back_to_the_cell_walk_and_match_the_reference() {
     let cfg = fixed_iterations_config(20, 0.0);
     let (mut x, v) = perturbed_state(&cfg, 5);
-    let c = (cfg.box_size / 2.0) as f32;
+    let c = (cfg.periodic_box() / 2.0) as f32;
     let radius = 4.0 * cfg.dx as f32;
     for p in &mut x {
         let d = [p[0] - c, p[1] - c];
@@ -193,7 +193,7 @@ fn crowded_particles_fall_back_to_the_cell_walk_and_match_the_reference() {
     }
     let (x64, v64) = (to_f64(&x), to_f64(&v));
     let counts: Vec<usize> =
-        iisph::reference::neighbors::brute_force(&x64, cfg.box_size, cfg.h).iter().map(|n| n.len()).collect();
+        iisph::reference::neighbors::brute_force(&x64, cfg.periodic_box(), cfg.h).iter().map(|n| n.len()).collect();
     let crowded = counts.iter().filter(|&&k| k > 31).count();
     assert!(crowded > 0 && crowded < counts.len() / 4, "{crowded} crowded particles: the test needs both kinds");
 

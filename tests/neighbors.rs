@@ -32,14 +32,14 @@ fn check_with(particles: u32, x: &[[f32; 2]], neighbors: NeighborMethod, sort: S
     let mut sim = Simulation::new(gpu, &cfg, x, &v);
     let got = neighbour_lists(gpu, &mut sim, 512);
     let x64: Vec<[f64; 2]> = x.iter().map(|p| [p[0] as f64, p[1] as f64]).collect();
-    let want = brute_force(&x64, cfg.box_size, cfg.h);
+    let want = brute_force(&x64, cfg.periodic_box(), cfg.h);
     let mut compared = 0usize;
     for (i, (g, w)) in got.iter().zip(&want).enumerate() {
         let w_ids: Vec<u32> = w.iter().map(|n| n.j as u32).collect();
         for &j in g.iter().filter(|j| !w_ids.contains(j)).chain(w_ids.iter().filter(|j| !g.contains(j))) {
             let d = [
-                iisph::reference::min_image(x64[i][0] - x64[j as usize][0], cfg.box_size),
-                iisph::reference::min_image(x64[i][1] - x64[j as usize][1], cfg.box_size),
+                iisph::reference::min_image(x64[i][0] - x64[j as usize][0], cfg.periodic_box()),
+                iisph::reference::min_image(x64[i][1] - x64[j as usize][1], cfg.periodic_box()),
             ];
             let r = d[0].hypot(d[1]);
             assert!(
@@ -65,12 +65,12 @@ fn random_periodic_particles_match_brute_force() {
 #[test]
 fn particles_on_cell_borders_and_box_edges_match_brute_force() {
     let cfg = SimConfig::new(&SimInput { particles: 400, ..Default::default() }).unwrap();
-    let l = cfg.box_size as f32;
+    let l = cfg.periodic_box() as f32;
     let c = cfg.cell_size as f32;
     let below_l = f32::from_bits(l.to_bits() - 1);
     let mut x: Vec<[f32; 2]> = Vec::new();
     // Exactly on cell borders (both axes), on the box edges 0 and just below L.
-    for k in 0..cfg.grid_n {
+    for k in 0..cfg.grid[0] {
         x.push([k as f32 * c, 0.0]);
         x.push([0.0, k as f32 * c]);
         x.push([k as f32 * c, below_l]);
@@ -83,8 +83,8 @@ fn particles_on_cell_borders_and_box_edges_match_brute_force() {
     let mut rng = rand::rngs::SmallRng::seed_from_u64(11);
     while x.len() < 400 {
         // Near borders: a cell corner plus a tiny offset either way, wrapped.
-        let kx = rng.random_range(0..cfg.grid_n) as f32 * c;
-        let ky = rng.random_range(0..cfg.grid_n) as f32 * c;
+        let kx = rng.random_range(0..cfg.grid[0]) as f32 * c;
+        let ky = rng.random_range(0..cfg.grid[0]) as f32 * c;
         let e: f32 = rng.random_range(-1e-4..1e-4);
         x.push([(kx + e).rem_euclid(l).min(below_l), (ky - e).rem_euclid(l).min(below_l)]);
     }

@@ -1,7 +1,7 @@
 //! Scene files end to end: a run.json fed back with `--scene` reproduces the run's frames
 //! byte for byte, a validate.json its metrics; the command line overrides the file; unknown keys, wrong types and
 //! refused values are errors naming the key and the line (exit code 2, nothing written);
-//! assets/scenes/taylor_green.toml sets every flag of `render` and `validate` to the
+//! assets/scenes/taylor-green.toml sets every flag of `render` and `validate` to the
 //! program's own default (read from the CLI definition) and runs.
 
 mod common;
@@ -172,7 +172,7 @@ fn same_value(a: &str, b: &str) -> bool {
 #[test]
 fn the_shipped_scene_holds_every_flag_with_the_programs_default_and_runs() {
     use iisph::scene::file::{parse_toml, SceneValue};
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenes/taylor_green.toml");
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenes/taylor-green.toml");
     let text = std::fs::read_to_string(&path).unwrap();
     let entries = parse_toml(&text).unwrap();
     // Keys without a default are there commented out: `# key = example`.
@@ -196,9 +196,9 @@ fn the_shipped_scene_holds_every_flag_with_the_programs_default_and_runs() {
                 arg.get_default_values().iter().map(|v| v.to_string_lossy().into_owned()).collect();
             match (default.as_slice(), entry) {
                 ([], None) => {
-                    assert!(commented.contains(&long), "taylor_green.toml does not document `{long}` of {command}")
+                    assert!(commented.contains(&long), "taylor-green.toml does not document `{long}` of {command}")
                 }
-                ([], Some(e)) => panic!("taylor_green.toml sets `{long}` (line {}), which has no default", e.line),
+                ([], Some(e)) => panic!("taylor-green.toml sets `{long}` (line {}), which has no default", e.line),
                 ([want], Some(e)) => {
                     let got = match &e.value {
                         SceneValue::Bool(b) => b.to_string(),
@@ -206,11 +206,11 @@ fn the_shipped_scene_holds_every_flag_with_the_programs_default_and_runs() {
                     };
                     assert!(
                         same_value(&got, want),
-                        "taylor_green.toml line {}: `{long}` = {got}, but `iisph {command}` defaults to {want}",
+                        "taylor-green.toml line {}: `{long}` = {got}, but `iisph {command}` defaults to {want}",
                         e.line
                     );
                 }
-                (_, None) => panic!("taylor_green.toml does not set `{long}` of {command} (default {default:?})"),
+                (_, None) => panic!("taylor-green.toml does not set `{long}` of {command} (default {default:?})"),
                 (_, Some(e)) => panic!("`{long}` (line {}) has several defaults {default:?}", e.line),
             }
             checked += 1;

@@ -103,7 +103,7 @@ fn periodic(lattice: u32, n: usize, method: NeighborMethod, hash_size: u32) -> S
     let cfg = SimConfig::new(&SimInput { particles: lattice, neighbors: method, ..Default::default() }).unwrap();
     let n = n as u32;
     let p = SimParams { n, n_padded: padded_len(n), hash_size, ..SimParams::new(&cfg) };
-    Setup { p, periodic: Some(cfg.box_size) }
+    Setup { p, periodic: Some(cfg.periodic_box()) }
 }
 
 fn unbounded(n: usize, h: f32, hash_size: u32) -> Setup {
@@ -129,13 +129,13 @@ fn cpu_key(p: &SimParams, x: [f32; 2]) -> Option<u32> {
         }
         c[k] = q.floor() as i64;
         if p.search & SEARCH_UNBOUNDED == 0 {
-            c[k] = c[k].clamp(0, p.grid_n as i64 - 1);
+            c[k] = c[k].clamp(0, p.grid_n[k] as i64 - 1);
         }
     }
     Some(if p.search & SEARCH_HASH != 0 {
         hash_cell(c[0] as i32, c[1] as i32, p.hash_size)
     } else {
-        (c[1] * p.grid_n as i64 + c[0]) as u32
+        (c[1] * p.grid_n[0] as i64 + c[0]) as u32
     })
 }
 
@@ -218,7 +218,7 @@ fn forced_hash_collisions_with_tiny_tables() {
         let setup = periodic(1024, 700, NeighborMethod::Hash, m);
         check(&setup, &x, &format!("periodic hash, m = {m}"));
         // The collision paths are really taken: some particle's 9 cells repeat a slot.
-        let g = setup.p.grid_n as i32;
+        let g = setup.p.grid_n[0] as i32;
         let repeats = (0..g * g).any(|c| {
             let mut slots: Vec<u32> = (0..9)
                 .map(|k| hash_cell((c % g + k % 3 - 1).rem_euclid(g), (c / g + k / 3 - 1).rem_euclid(g), m))
@@ -333,7 +333,7 @@ fn every_search_and_sort_gives_the_same_physics() {
                 common::taylor_green(SimInput { particles: 1024, neighbors, sort, ..Default::default() });
             let stats = sim.step(gpu, 20);
             let iterations: Vec<u32> = stats.iter().map(|s| s.iterations).collect();
-            runs.push((neighbors, sort, cfg.box_size, sim.read_state(gpu).pos, iterations));
+            runs.push((neighbors, sort, cfg.periodic_box(), sim.read_state(gpu).pos, iterations));
         }
     }
     let (_, _, l, ref x0, _) = runs[0];

@@ -284,7 +284,7 @@ impl NeighborBench {
         let device = &gpu.device;
         let cfg = SimConfig { neighbors: method, sort, ..cfg.clone() };
         let (mut x, v) = taylor_green_state(&cfg);
-        jitter(&mut x, 0.25 * cfg.dx as f32, cfg.box_size as f32);
+        jitter(&mut x, 0.25 * cfg.dx as f32, cfg.periodic_box() as f32);
         let oom = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
         let p = SimParams::new(&cfg);
         let params = wgpu::util::DeviceExt::create_buffer_init(

@@ -344,7 +344,7 @@ fn simulate(
             gpu,
             RenderSettings {
                 size: panel_px,
-                box_size: cfg.box_size as f32,
+                box_size: cfg.periodic_box() as f32,
                 disc_diameter: cfg.dx as f32,
                 speed_range: SPEED_RANGE,
             },
@@ -469,7 +469,7 @@ fn write_figures(
             title: &title,
             cols: 3,
             panel_px: spec.panel_px,
-            box_size: cfg0.box_size,
+            box_size: cfg0.periodic_box(),
             colorbar_label: "speed |v|  (units of U₀)",
             range: SPEED_RANGE,
         };

@@ -132,8 +132,12 @@ pub(crate) fn build_gpu_state(
     let invalid = gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
     let (x, v) = taylor_green_state(cfg);
     let sim = Simulation::new(gpu, cfg, &x, &v);
-    let settings =
-        RenderSettings { size, box_size: cfg.box_size as f32, disc_diameter: cfg.dx as f32, ..Default::default() };
+    let settings = RenderSettings {
+        size,
+        box_size: cfg.domain_size()[0].max(cfg.domain_size()[1]) as f32,
+        disc_diameter: cfg.dx as f32,
+        ..Default::default()
+    };
     let renderer = ParticleRenderer::new(gpu, settings);
     let colors = ColorField::new(gpu, &sim, color, vtk);
     let binds = [0, 1].map(|k| {

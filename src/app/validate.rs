@@ -388,7 +388,12 @@ fn run_samples(
     };
     let renderer = ParticleRenderer::new(
         gpu,
-        RenderSettings { size, box_size: cfg.box_size as f32, disc_diameter: cfg.dx as f32, ..Default::default() },
+        RenderSettings {
+            size,
+            box_size: cfg.periodic_box() as f32,
+            disc_diameter: cfg.dx as f32,
+            ..Default::default()
+        },
     );
     let writer = FrameWriter::new(dir, 2, ParticleRenderer::speed_palette());
     sample_into(gpu, cfg, frames, rows, |k, sim, row| {

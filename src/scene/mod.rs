@@ -1,5 +1,6 @@
 //! Scenes: initial particle sets and, where one exists, the analytic solution.
 
+pub mod builtin;
 pub mod file;
 pub mod initial;
 pub mod spec;

@@ -117,6 +117,8 @@ pub struct Scene {
     pub obstacles: Vec<Obstacle>,
     /// Body force per unit mass (gravity).
     pub gravity: [f64; 2],
+    /// Time over which the body force is ramped on smoothly (`builtin::ramp`); 0: at once.
+    pub gravity_ramp: f64,
     pub rho0: f64,
     /// Kinematic viscosity ν.
     pub viscosity: f64,
@@ -176,6 +178,7 @@ impl Scene {
             walls: Vec::new(),
             obstacles: Vec::new(),
             gravity: [0.0, 0.0],
+            gravity_ramp: 0.0,
             rho0: 1.0,
             viscosity: 0.1,
             velocity_scale: 1.0,
@@ -258,6 +261,7 @@ impl Scene {
         let scalars = [
             ("gravity", self.gravity[0]),
             ("gravity", self.gravity[1]),
+            ("gravity_ramp", self.gravity_ramp),
             ("rho0", self.rho0),
             ("viscosity", self.viscosity),
             ("velocity_scale", self.velocity_scale),
@@ -274,6 +278,12 @@ impl Scene {
         }
         if self.velocity_scale <= 0.0 {
             return fail(format!("velocity_scale must be > 0, got {}", self.velocity_scale));
+        }
+        if self.gravity_ramp < 0.0 {
+            return fail(format!("gravity_ramp must be ≥ 0, got {}", self.gravity_ramp));
+        }
+        if self.domain.rect.min != [0.0, 0.0] {
+            return fail(format!("the domain must start at the origin, got {:?}", self.domain.rect.min));
         }
         if self.end_time <= 0.0 {
             return fail(format!("end_time must be > 0, got {}", self.end_time));
@@ -374,6 +384,7 @@ mod tests {
             walls: [Side::Left, Side::Right, Side::Bottom].map(|side| Wall { side, velocity: 0.0 }).to_vec(),
             obstacles: Vec::new(),
             gravity: [0.0, -9.81],
+            gravity_ramp: 0.0,
             rho0: 1000.0,
             viscosity: 1e-6,
             velocity_scale: (2.0f64 * 9.81 * 2.0).sqrt(),

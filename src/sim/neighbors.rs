@@ -34,8 +34,12 @@ use crate::sim::workgroups;
 
 /// `params.search` bit: compact hashing (else the dense grid). Twin of common.wgsl.
 pub const SEARCH_HASH: u32 = 1;
-/// `params.search` bit: no periodic box — no minimum image, no cell wrap (hash only).
-pub const SEARCH_UNBOUNDED: u32 = 2;
+/// `params.search` bit: x is bounded — no minimum image, no cell wrap in x (hash only).
+pub const SEARCH_OPEN_X: u32 = 2;
+/// `params.search` bit: y is bounded, likewise.
+pub const SEARCH_OPEN_Y: u32 = 4;
+/// `params.search` bits of a domain bounded on both axes.
+pub const SEARCH_UNBOUNDED: u32 = SEARCH_OPEN_X | SEARCH_OPEN_Y;
 /// Primes of the spatial hash (paper §7.1.1).
 pub const HASH_P1: u32 = 73_856_093;
 pub const HASH_P2: u32 = 19_349_663;
@@ -83,7 +87,7 @@ pub fn table_len(p: &SimParams) -> u32 {
     if p.search & SEARCH_HASH != 0 {
         p.hash_size + 1
     } else {
-        p.grid_n * p.grid_n
+        p.grid_n[0] * p.grid_n[1]
     }
 }
 
@@ -139,13 +143,13 @@ impl NeighborSearch {
         sort: SortMethod,
     ) -> NeighborSearch {
         let hash = p.search & SEARCH_HASH != 0;
-        assert!(hash || p.search & SEARCH_UNBOUNDED == 0, "the dense grid needs the periodic box");
+        assert!(hash || p.search & SEARCH_UNBOUNDED == 0, "the dense grid needs a fully periodic domain");
         assert!(!hash || p.hash_size >= 1, "a hash table needs at least one slot");
         assert!(p.n >= 1);
         let method = if hash { NeighborMethod::Hash } else { NeighborMethod::Grid };
         let module = module_with_common(device, "neighbors.wgsl", include_str!("../../shaders/neighbors.wgsl"));
         let table_len = table_len(p);
-        let key_bound = if hash { p.hash_size } else { p.grid_n * p.grid_n };
+        let key_bound = if hash { p.hash_size } else { p.grid_n[0] * p.grid_n[1] };
         let pairs = storage_init(device, "pairs", &vec![0xff; 8 * sort.buffer_len(p.n) as usize]);
         let cell_range = storage(device, "cell_range", 8 * table_len as u64);
         let pair_sort = PairSort::new(device, sort, params, &pairs, p, key_bound, Some(&cell_range));

@@ -13,9 +13,12 @@ pub const NB_ROW: u32 = 32;
 pub struct SimParams {
     pub n: u32,
     pub n_padded: u32,
-    pub grid_n: u32,
     pub max_iterations: u32,
-    pub box_size: f32,
+    pub min_iterations: u32,
+    /// The domain [0, L_x] × [0, L_y]: the period on periodic axes.
+    pub box_size: [f32; 2],
+    /// Cells per axis of the dense grid and of the periodic wrap.
+    pub grid_n: [u32; 2],
     pub cell_size: f32,
     pub h: f32,
     pub support: f32,
@@ -25,10 +28,10 @@ pub struct SimParams {
     pub dt: f32,
     pub omega: f32,
     pub tolerance: f32,
-    pub min_iterations: u32,
     pub sigma: f32,
     pub eps_visc: f32,
-    /// Neighbour search bits (`SEARCH_HASH`, `SEARCH_UNBOUNDED` in src/sim/neighbors.rs).
+    /// Neighbour search bits (`SEARCH_HASH`, `SEARCH_OPEN_X`, `SEARCH_OPEN_Y` in
+    /// src/sim/neighbors.rs).
     pub search: u32,
     /// m, the compact hash table's slots (`cell_range` holds m + 1 entries).
     pub hash_size: u32,
@@ -37,7 +40,7 @@ pub struct SimParams {
     /// u32 per particle of the neighbour lists (`NB_ROW`), or 0 where the device cannot
     /// hold them: every pass then walks the 3×3 cells (src/sim/iisph.rs).
     pub nb_row: u32,
-    pub _pad: [u32; 3],
+    pub _pad: u32,
 }
 
 const _: () = assert!(std::mem::size_of::<SimParams>() == 96);
@@ -52,9 +55,10 @@ impl SimParams {
         SimParams {
             n: cfg.count,
             n_padded: padded_len(cfg.count),
-            grid_n: cfg.grid_n,
             max_iterations: cfg.max_iterations,
-            box_size: cfg.box_size as f32,
+            min_iterations: cfg.min_iterations,
+            box_size: cfg.domain_size().map(|l| l as f32),
+            grid_n: cfg.grid,
             cell_size: cfg.cell_size as f32,
             h: cfg.h as f32,
             support: cfg.support as f32,
@@ -64,15 +68,14 @@ impl SimParams {
             dt: cfg.dt as f32,
             omega: cfg.omega as f32,
             tolerance: cfg.tolerance as f32,
-            min_iterations: cfg.min_iterations,
             sigma: kernel::sigma(cfg.h) as f32,
             eps_visc: (0.01 * cfg.h * cfg.h) as f32,
-            search: cfg.neighbors.search_bits(),
+            search: cfg.search_bits(),
             // Paper §7.2: a table of as many slots as particles.
             hash_size: cfg.count.max(1),
             warm_start: cfg.warm_start as f32,
             nb_row: NB_ROW,
-            _pad: [0; 3],
+            _pad: 0,
         }
     }
 }

@@ -1,0 +1,118 @@
+//! The built-in scenes by name (`--flow NAME`, or `--scene NAME`, which also applies the
+//! scene's numerical defaults from its file under assets/scenes/): the periodic
+//! Taylor–Green vortex, a tank at rest and the Martin & Moyce / Koshizuka & Oka dam break.
+//! Lengths in metres, times in seconds and ρ0 = 1000 kg/m³ for the scenes with gravity;
+//! Taylor–Green keeps the paper's units (box [0, 2π]², ρ0 = 1).
+
+use crate::scene::spec::{Domain, InitialVelocity, Rect, Reference, Scene, Side, Wall};
+
+/// The names `--flow` takes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Flow {
+    /// The 2D Taylor–Green vortex in the periodic box [0, 2π]² (paper §8.1).
+    TaylorGreen,
+    /// Water at rest in an open tank 1 m wide and 1 m deep, gravity ramped on over 0.5 s.
+    Hydrostatic,
+    /// A water column a = 1 m wide and 2a high collapsing in a tank 4a long (Martin &
+    /// Moyce 1952; Koshizuka & Oka 1996).
+    DamBreak,
+}
+
+impl Flow {
+    pub const ALL: [Flow; 3] = [Flow::TaylorGreen, Flow::Hydrostatic, Flow::DamBreak];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Flow::TaylorGreen => "taylor-green",
+            Flow::Hydrostatic => "hydrostatic",
+            Flow::DamBreak => "dam-break",
+        }
+    }
+
+    pub fn by_name(name: &str) -> Option<Flow> {
+        Flow::ALL.into_iter().find(|f| f.name() == name)
+    }
+
+    /// The scene's geometry and material.
+    pub fn scene(self) -> Scene {
+        match self {
+            Flow::TaylorGreen => Scene::taylor_green(),
+            Flow::Hydrostatic => hydrostatic(),
+            Flow::DamBreak => dam_break(),
+        }
+    }
+
+    /// The scene file of `--scene NAME` (assets/scenes/NAME.toml): the flow and the
+    /// numerical defaults measured best for it.
+    pub fn scene_file(self) -> &'static str {
+        match self {
+            Flow::TaylorGreen => include_str!("../../assets/scenes/taylor-green.toml"),
+            Flow::Hydrostatic => include_str!("../../assets/scenes/hydrostatic.toml"),
+            Flow::DamBreak => include_str!("../../assets/scenes/dam-break.toml"),
+        }
+    }
+}
+
+/// Standard gravity, m/s².
+pub const G: f64 = 9.81;
+
+/// Resting walls on the given sides.
+fn walls(sides: &[Side]) -> Vec<Wall> {
+    sides.iter().map(|&side| Wall { side, velocity: 0.0 }).collect()
+}
+
+/// A tank 1 m wide holding water H = 1 m deep at rest, open at the top (domain 1.25 m
+/// high), gravity ramped on over 0.5 s; at rest the pressure is ρ0 g (H − y).
+pub fn hydrostatic() -> Scene {
+    let depth = 1.0;
+    Scene {
+        name: "hydrostatic".into(),
+        domain: Domain { rect: Rect { min: [0.0, 0.0], max: [1.0, 1.25 * depth] }, periodic: [false, false] },
+        fluid: vec![Rect { min: [0.0, 0.0], max: [1.0, depth] }],
+        walls: walls(&[Side::Left, Side::Right, Side::Bottom]),
+        obstacles: Vec::new(),
+        gravity: [0.0, -G],
+        gravity_ramp: 0.5,
+        rho0: 1000.0,
+        // ν = √(gH) H / 100, as the CPU reference's tank (tests/hydrostatic_tank.rs).
+        viscosity: (G * depth).sqrt() * depth / 100.0,
+        velocity_scale: (G * depth).sqrt(),
+        end_time: 2.0,
+        initial_velocity: InitialVelocity::Rest,
+        reference: Reference::None,
+        wall_layers: 3,
+    }
+}
+
+/// The dam break: a column a wide and 2a high against the left wall of a tank 4a long
+/// (domain 3a high, open at the top), water at rest released at t = 0.
+pub fn dam_break() -> Scene {
+    let a = 1.0;
+    Scene {
+        name: "dam-break".into(),
+        domain: Domain { rect: Rect { min: [0.0, 0.0], max: [4.0 * a, 3.0 * a] }, periodic: [false, false] },
+        fluid: vec![Rect { min: [0.0, 0.0], max: [a, 2.0 * a] }],
+        walls: walls(&[Side::Left, Side::Right, Side::Bottom]),
+        obstacles: Vec::new(),
+        gravity: [0.0, -G],
+        gravity_ramp: 0.0,
+        rho0: 1000.0,
+        viscosity: 1e-4,
+        // The free-fall speed from the column's top, √(2 g 2a).
+        velocity_scale: (2.0 * G * 2.0 * a).sqrt(),
+        end_time: 2.5,
+        initial_velocity: InitialVelocity::Rest,
+        reference: Reference::None,
+        wall_layers: 3,
+    }
+}
+
+/// The gravity ramp of the hydrostatic tank (PySPH `examples/hydrostatic_tank.py`):
+/// g(t) = g · ½ (sin((t/T − ½)π) + 1) for t < T, then g; T = 0: g from the start.
+pub fn ramp(t: f64, duration: f64) -> f64 {
+    if duration <= 0.0 || t >= duration {
+        return 1.0;
+    }
+    0.5 * ((t / duration - 0.5) * std::f64::consts::PI).sin() + 0.5
+}
