@@ -38,7 +38,8 @@ struct Stat {
 // barrier as one fibre per 8 lanes for the whole shader.
 @group(0) @binding(10) var<storage, read_write> err_abs: array<f32>;
 @group(0) @binding(11) var<storage, read_write> state: SolverState;
-@group(0) @binding(12) var<storage, read_write> indirect: array<u32, 3>;
+// [fluid workgroups, 1, 1, 0, boundary workgroups, 1, 1, 0] of the loop's passes.
+@group(0) @binding(12) var<storage, read_write> indirect: array<u32, 8>;
 // Indirect arguments of iteration l's `finalize` (16-byte entries): zero workgroups until
 // iteration l's a^p pass runs and arms it, so once the loop has converged the remaining
 // finalize dispatches are empty like the loop's passes (a dispatch cannot clear its own
@@ -86,6 +87,181 @@ struct Remedy {
 // layer 0 holds particle i's count (or NB_END) and layers 1 … count its neighbours.
 @group(0) @binding(31) var nbr_tex: texture_2d_array<u32>;
 @group(0) @binding(32) var nbr_out: texture_storage_2d_array<r32uint, write>;
+
+// The scene's solids, free surface and body force (src/sim/solids.rs). Boundary particles
+// (Akinci et al. 2012) do not move: they are sorted once by their own grid of cells
+// (`scene.grid` cells of `scene.cell` from `scene.origin`, row-major), cell k holding
+// [solid_start[k], solid_start[k + 1]). They lend the fluid's sums the mass ψ_b = ρ0 V_b
+// and carry their solid's velocity v_b; p_b is extrapolated from the fluid each Jacobi
+// iteration (`solid_pressure`, Adami et al. 2012 Eq. 27). With scene.n = 0 (a periodic
+// box) no pass reads them, and every pass does the arithmetic it does without solids.
+struct Scene {
+    n: u32,             // boundary particles
+    free_surface: u32,  // 1: clamp p ≥ 0 and count only p > 0 in Eq. 31
+    grid: vec2<u32>,    // boundary cells per axis
+    origin: vec2<f32>,  // lower corner of the boundary grid
+    gravity: vec2<f32>, // body force per unit mass of this frame
+    cell: vec2<f32>,    // boundary cell size per axis (≥ the support)
+    isolated: f32,      // |a_ii| at or below which a free-surface particle gets p = 0
+    _pad: f32,
+}
+
+@group(0) @binding(20) var<uniform> scene: Scene;
+@group(0) @binding(33) var solid_xv: texture_2d<f32>;    // (x_b, v_b)
+@group(0) @binding(34) var solid_psi: texture_2d<f32>;   // ψ_b = ρ0 V_b
+@group(0) @binding(35) var solid_start: texture_2d<u32>; // first boundary particle of each cell
+@group(0) @binding(36) var solid_p: texture_2d<f32>;     // p_b of the current iterate
+@group(0) @binding(37) var solid_p_out: texture_storage_2d<r32float, write>;
+
+// [first, end) of the boundary particles in cell k (0 … 8, row by row) of the 3×3 around
+// x's boundary cell; empty outside the grid (wrapped on periodic axes).
+fn solid_range(x: vec2<f32>, k: u32) -> vec2<u32> {
+    let c = vec2<i32>(floor((x - scene.origin) / scene.cell)) + vec2<i32>(i32(k % 3u) - 1, i32(k / 3u) - 1);
+    let g = vec2<i32>(scene.grid);
+    let w = select(c, (c % g + g) % g, periodic_axes());
+    if (any(w < vec2<i32>(0)) || any(w >= g)) {
+        return vec2<u32>(0u, 0u);
+    }
+    let cell = u32(w.y) * scene.grid.x + u32(w.x);
+    return vec2<u32>(textureLoad(solid_start, texel(cell), 0).x, textureLoad(solid_start, texel(cell + 1u), 0).x);
+}
+
+// A boundary neighbour b of a fluid particle: x_ib = x_i − x_b (minimum image), ∇W_ib,
+// W_ib, and b's texel (x_b, v_b).
+struct SolidNeighbor {
+    b: u32,
+    xib: vec2<f32>,
+    r2: f32,
+    xv: vec4<f32>,
+}
+
+// Boundary particle b seen from x_i, and whether it is within the support.
+fn solid_neighbor(xi: vec2<f32>, b: u32, h2: f32) -> SolidNeighbor {
+    let xv = textureLoad(solid_xv, texel(b), 0);
+    let xib = min_image(xi - xv.xy);
+    return SolidNeighbor(b, xib, dot(xib, xib), xv);
+}
+
+fn psi_of(b: u32) -> f32 {
+    return textureLoad(solid_psi, texel(b), 0).x;
+}
+
+// Σ_b ψ_b W_ib (the boundary part of the density).
+fn solid_density(xi: vec2<f32>, h2: f32) -> f32 {
+    var sum = 0.0;
+    for (var k = 0u; k < 9u; k++) {
+        let range = solid_range(xi, k);
+        for (var b = range.x; b < range.y; b++) {
+            let nb = solid_neighbor(xi, b, h2);
+            if (nb.r2 < h2) {
+                sum += psi_of(b) * kernel_w(sqrt(nb.r2));
+            }
+        }
+    }
+    return sum;
+}
+
+// No-slip viscosity of the solids, the fluid term with m_b = ψ_b, ρ_b = ρ_i and v_b:
+// Σ_b ψ_b (2ν/ρ_i) (x_ib·∇W_ib)/(|x_ib|² + 0.01h²) (v_i − v_b) (PySPH
+// `ViscosityAccelerationBoundary`; the reference's `viscous_acceleration`).
+fn solid_viscosity(xi: vec2<f32>, vi: vec2<f32>, rhoi: f32, h2: f32) -> vec2<f32> {
+    var a = vec2<f32>(0.0);
+    for (var k = 0u; k < 9u; k++) {
+        let range = solid_range(xi, k);
+        for (var b = range.x; b < range.y; b++) {
+            let nb = solid_neighbor(xi, b, h2);
+            if (nb.r2 < h2) {
+                let gw = grad_w(nb.xib, sqrt(nb.r2));
+                a += psi_of(b) * 2.0 * params.nu / rhoi * dot(nb.xib, gw) / (nb.r2 + params.eps_visc) * (vi - nb.xv.zw);
+            }
+        }
+    }
+    return a;
+}
+
+// (Σ_b ψ_b (v*_i − v_b)·∇W_ib, D^b_i = Σ_b ψ_b ∇W_ib): the solids' part of the source
+// term (the wall's velocity drives the flow) and of the diagonal.
+fn solid_source(xi: vec2<f32>, vsi: vec2<f32>, h2: f32) -> vec3<f32> {
+    var div = 0.0;
+    var d = vec2<f32>(0.0);
+    for (var k = 0u; k < 9u; k++) {
+        let range = solid_range(xi, k);
+        for (var b = range.x; b < range.y; b++) {
+            let nb = solid_neighbor(xi, b, h2);
+            if (nb.r2 < h2) {
+                let gw = psi_of(b) * grad_w(nb.xib, sqrt(nb.r2));
+                div += dot(vsi - nb.xv.zw, gw);
+                d += gw;
+            }
+        }
+    }
+    return vec3<f32>(div, d);
+}
+
+// −Σ_b ψ_b (q_i + p_b/ρ0²) ∇W_ib: the solids' pressure force (Eq. 24 with j = b, ρ_b = ρ0).
+fn solid_pressure_accel(xi: vec2<f32>, qi: f32, h2: f32) -> vec2<f32> {
+    var a = vec2<f32>(0.0);
+    let inv_rho0_2 = 1.0 / (params.rho0 * params.rho0);
+    for (var k = 0u; k < 9u; k++) {
+        let range = solid_range(xi, k);
+        for (var b = range.x; b < range.y; b++) {
+            let nb = solid_neighbor(xi, b, h2);
+            if (nb.r2 < h2) {
+                let pb = textureLoad(solid_p, texel(b), 0).x;
+                a -= psi_of(b) * (qi + pb * inv_rho0_2) * grad_w(nb.xib, sqrt(nb.r2));
+            }
+        }
+    }
+    return a;
+}
+
+// Σ_b ψ_b a^p_i·∇W_ib: the solids' part of (Ap)_i (Eq. 26; pressure does not move them).
+fn solid_laplacian(xi: vec2<f32>, api: vec2<f32>, h2: f32) -> f32 {
+    var sum = 0.0;
+    for (var k = 0u; k < 9u; k++) {
+        let range = solid_range(xi, k);
+        for (var b = range.x; b < range.y; b++) {
+            let nb = solid_neighbor(xi, b, h2);
+            if (nb.r2 < h2) {
+                sum += psi_of(b) * dot(api, grad_w(nb.xib, sqrt(nb.r2)));
+            }
+        }
+    }
+    return sum;
+}
+
+// Boundary pressures of the current iterate (Adami et al. 2012 Eq. 27, the walls at rest
+// or in uniform motion: a_b = 0):
+// p_b = [Σ_f p_f W_bf + Σ_f ρ_f g·(x_b − x_f) W_bf] / Σ_f W_bf over the fluid
+// neighbours f of b, 0 without any, clamped at 0 with a free surface (a wall above the
+// surface would otherwise pull the fluid onto it). Indirect: empty once converged.
+@compute @workgroup_size(WG)
+fn solid_pressure(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let b = gid.x;
+    if (b >= scene.n) {
+        return;
+    }
+    let xb = textureLoad(solid_xv, texel(b), 0).xy;
+    let h2 = params.support * params.support;
+    var w_sum = 0.0;
+    var p_sum = 0.0;
+    var nb = cells_around(xb);
+    for (var f = next_in_cells(&nb); f != NB_END; f = next_in_cells(&nb)) {
+        let xbf = min_image(xb - xv_of(f).xy);
+        let r2 = dot(xbf, xbf);
+        if (r2 < h2) {
+            let w = kernel_w(sqrt(r2));
+            let rhof = textureLoad(rho_tex, texel(f), 0).x;
+            w_sum += w;
+            p_sum += (p[f] + rhof * dot(scene.gravity, xbf)) * w;
+        }
+    }
+    var pb = select(0.0, p_sum / w_sum, w_sum > 0.0);
+    if (scene.free_surface != 0u) {
+        pb = max(pb, 0.0);
+    }
+    textureStore(solid_p_out, texel(b), vec4<f32>(pb, 0.0, 0.0, 0.0));
+}
 
 // Entry k of particle i's list (k in list_of(i)).
 fn nbr_at(i: u32, k: u32) -> u32 {
@@ -190,7 +366,10 @@ fn density(@builtin(global_invocation_id) gid: vec3<u32>) {
             run_next(&run);
         }
     }
-    let rhoi = params.mass * sum;
+    var rhoi = params.mass * sum;
+    if (scene.n > 0u) {
+        rhoi += solid_density(xi, h2);
+    }
     rho[i] = rhoi;
     textureStore(rho_out, texel(i), vec4<f32>(rhoi, 0.0, 0.0, 0.0));
     if (params.nb_row > 0u) {
@@ -223,6 +402,12 @@ fn predict(@builtin(global_invocation_id) gid: vec3<u32>) {
         for (var j = next_in_cells(&nb); j != NB_END; j = next_in_cells(&nb)) {
             add_viscosity(&a, i, xi, vi, rhoi, j, xv_of(j), h2);
         }
+    }
+    if (scene.n > 0u) {
+        a += solid_viscosity(xi, vi, rhoi, h2);
+    }
+    if (any(scene.gravity != vec2<f32>(0.0))) {
+        a += scene.gravity;
     }
     let vsi = vi + params.dt * a;
     v_star[i] = vsi;
@@ -284,7 +469,7 @@ fn source_first(@builtin(global_invocation_id) gid: vec3<u32>) {
     let xi = pos[i];
     let d = source_terms(i, xi);
     sd[i] = d;
-    update_pressure(i, xi, d, 0.0); // from p_i = p⁰, which `predict` wrote
+    _ = update_pressure(i, xi, d, 0.0); // from p_i = p⁰, which `predict` wrote
 }
 
 // (s_i, a_ii, ρ_i², 0) of particle i (see `source`).
@@ -309,8 +494,15 @@ fn source_terms(i: u32, xi: vec2<f32>) -> vec4<f32> {
     let g = sums.g;
     let m = params.mass;
     let rhoi = rho[i];
-    let si = params.rho0 - rhoi - params.dt * m * div;
+    var si = params.rho0 - rhoi - params.dt * m * div;
     d *= m;
+    if (scene.n > 0u) {
+        // s_i − Δt Σ_b ψ_b (v*_i − v_b)·∇W_ib; a_ii with D_i + D^b_i (the reference's
+        // `diagonal`, γ = 1: p_b is taken as given).
+        let solid = solid_source(xi, vi, h2);
+        si -= params.dt * solid.x;
+        d += solid.yz;
+    }
     let rho2 = rhoi * rhoi;
     return vec4<f32>(si, -params.dt * params.dt * (dot(d, d) + m * m * g) / rho2, rho2, 0.0);
 }
@@ -403,6 +595,9 @@ fn begin_substep(t: u32) {
     indirect[0] = workgroups_for_particles();
     indirect[1] = 1u;
     indirect[2] = 1u;
+    indirect[4] = (scene.n + WG - 1u) / WG;
+    indirect[5] = 1u;
+    indirect[6] = 1u;
 }
 
 // Periodic compatibility (optional, `--source-mean remove`): in a closed periodic box
@@ -445,7 +640,10 @@ fn pressure_accel(@builtin(global_invocation_id) gid: vec3<u32>) {
             add_accel(&a, xi, pi_term, textureLoad(q_tex, texel(j), 0), h2);
         }
     }
-    let api = params.mass * a;
+    var api = params.mass * a;
+    if (scene.n > 0u) {
+        api += solid_pressure_accel(xi, pi_term, h2);
+    }
     a_p[i] = api;
     textureStore(ap_out, texel(i), vec4<f32>(api, xi));
 }
@@ -482,7 +680,11 @@ fn jacobi(@builtin(global_invocation_id) gid: vec3<u32>) {
                 add_ap(&sum, xi, api, textureLoad(ap_tex, texel(j), 0), h2);
             }
         }
-        relax(i, xi, params.dt * params.dt * params.mass * sum);
+        if (scene.n > 0u) {
+            relax(i, xi, params.dt * params.dt * (params.mass * sum + solid_laplacian(xi, api, h2)));
+        } else {
+            relax(i, xi, params.dt * params.dt * params.mass * sum);
+        }
     }
 }
 
@@ -509,11 +711,13 @@ fn jacobi_first(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
 }
 
-// The update of Eq. 28 of particle i (at x_i) given (Ap)_i = ap, and its |ρ_err,i| (Eq. 30).
+// The update of Eq. 28 of particle i (at x_i) given (Ap)_i = ap, and its |ρ_err,i| (Eq. 30);
+// with a free surface only a particle left with p > 0 counts (its error is 0 otherwise).
 fn relax(i: u32, xi: vec2<f32>, ap: f32) {
     let d = sd[i];
-    update_pressure(i, xi, d, ap);
-    err_abs[i] = density_error(ap, d.x);
+    let pi = update_pressure(i, xi, d, ap);
+    let counted = scene.free_surface == 0u || pi > 0.0;
+    err_abs[i] = select(0.0, density_error(ap, d.x), counted);
 }
 
 // |ρ_err,i| = |(Ap)_i − s_i|/ρ0 (Eq. 30).
@@ -522,15 +726,29 @@ fn density_error(ap: f32, si: f32) -> f32 {
 }
 
 // p_i ← p_i + ω (s_i − (Ap)_i)/a_ii (Eq. 28) and q_i = p_i/ρ_i², given d = (s_i, a_ii, ρ_i², 0);
-// q_i goes into its mirror with x_i.
-fn update_pressure(i: u32, xi: vec2<f32>, d: vec4<f32>, ap: f32) {
+// q_i goes into its mirror with x_i. With a free surface p_i ← max(…, 0), and p_i = 0
+// where |a_ii| ≤ scene.isolated (too few neighbours to push against). Returns p_i.
+fn update_pressure(i: u32, xi: vec2<f32>, d: vec4<f32>, ap: f32) -> f32 {
+    if (scene.free_surface != 0u) {
+        var pi = 0.0;
+        if (abs(d.y) > scene.isolated) {
+            pi = max(p[i] + params.omega * (d.x - ap) / d.y, 0.0);
+        }
+        p[i] = pi;
+        let qi = pi / d.z;
+        q[i] = qi;
+        textureStore(q_out, texel(i), vec4<f32>(qi, 0.0, xi));
+        return pi;
+    }
     if (abs(d.y) > 1e-30) {
         let pi = p[i] + params.omega * (d.x - ap) / d.y;
         p[i] = pi;
         let qi = pi / d.z;
         q[i] = qi;
         textureStore(q_out, texel(i), vec4<f32>(qi, 0.0, xi));
+        return pi;
     }
+    return p[i];
 }
 
 // Sums the particles' errors in a fixed order (deterministic) and applies the stop
@@ -581,6 +799,7 @@ fn conclude(total: vec2<f32>) {
     if ((l >= params.min_iterations && avg < params.tolerance) || l >= params.max_iterations) {
         state.converged = 1u;
         indirect[0] = 0u;
+        indirect[4] = 0u;
     }
     stats[state.slot] = Stat(l, avg, state.s_mean, total.y);
 }

@@ -8,7 +8,6 @@ use crate::cli::values;
 use crate::kernel::{H_OVER_DX, SUPPORT_OVER_H};
 use crate::scene::builtin::Flow;
 use crate::scene::spec::{Scene, Side};
-use crate::scene::taylor_green::lattice_side;
 use crate::sim::neighbors::NeighborMethod;
 use crate::sim::sort::SortMethod;
 
@@ -170,6 +169,8 @@ pub struct SimConfig {
     pub n_side: u32,
     /// Fluid particles.
     pub count: u32,
+    /// Particles per side of each fluid block.
+    pub blocks: Vec<[u32; 2]>,
     /// Boundary particles of the solids.
     pub boundary_count: u32,
     /// Whether the fluid has a free surface (a bounded side without a wall): the Jacobi
@@ -232,6 +233,16 @@ impl SimConfig {
         lx
     }
 
+    /// How the fluid is placed: "77×77 lattice", or its blocks and the boundary particles.
+    pub fn layout(&self) -> String {
+        let blocks: Vec<String> = self.blocks.iter().map(|[nx, ny]| format!("{nx}×{ny}")).collect();
+        if self.boundary_count == 0 {
+            format!("{} lattice", blocks.join(" + "))
+        } else {
+            format!("{} lattice, {} boundary particles", blocks.join(" + "), self.boundary_count)
+        }
+    }
+
     /// Whether the scene has solids (boundary particles).
     pub fn has_walls(&self) -> bool {
         self.boundary_count > 0
@@ -282,22 +293,20 @@ impl SimConfig {
         // Taylor–Green the n × n lattice of `lattice_side`).
         let scene = input.flow.scene();
         let periodic_square = scene.domain.periodic == [true, true] && scene.fluid == [scene.domain.rect];
-        if periodic_square {
-            let n_side = lattice_side(input.particles);
-            if u64::from(n_side) * u64::from(n_side) > u64::from(u32::MAX) {
-                return err(format!(
-                    "--particles {} needs a {n_side}×{n_side} lattice, beyond 32-bit particle indices",
-                    input.particles
-                ));
-            }
-        }
-        if u64::from(input.particles) > u64::from(u32::MAX / 2) {
-            return err(format!("--particles {} is beyond 32-bit particle indices", input.particles));
-        }
         let dx = scene.spacing(input.particles).map_err(|e| ConfigError(e.0))?;
-        let resolved = scene.resolve(dx).map_err(|e| ConfigError(e.0))?;
-        let count = u32::try_from(resolved.fluid.len()).map_err(|_| ConfigError("too many particles".into()))?;
-        let n_side = if periodic_square { resolved.block_sides[0][0] } else { 0 };
+        let (blocks, boundary_count) = scene.counts(dx).map_err(|e| ConfigError(e.0))?;
+        let count: u64 = blocks.iter().map(|[nx, ny]| u64::from(*nx) * u64::from(*ny)).sum();
+        if count > u64::from(u32::MAX) || boundary_count > u64::from(u32::MAX) {
+            let what = if periodic_square {
+                let n = blocks[0][0];
+                format!("a {n}×{n} lattice")
+            } else {
+                format!("{count} fluid and {boundary_count} boundary particles")
+            };
+            return err(format!("--particles {} needs {what}, beyond 32-bit particle indices", input.particles));
+        }
+        let count = count as u32;
+        let n_side = if periodic_square { blocks[0][0] } else { 0 };
         let h = H_OVER_DX * dx;
         let support = SUPPORT_OVER_H * h;
         let rho0 = scene.rho0;
@@ -392,7 +401,8 @@ impl SimConfig {
             requested_particles: input.particles,
             n_side,
             count,
-            boundary_count: resolved.boundary.len() as u32,
+            blocks,
+            boundary_count: boundary_count as u32,
             free_surface,
             scene,
             dx,

@@ -24,7 +24,7 @@ use std::time::{Duration, Instant};
 use iisph::app::frame_loop::{FrameError, FrameLoop};
 use iisph::config::{SimConfig, SimInput, SourceMean};
 use iisph::gpu::{Gpu, GpuOptions};
-use iisph::scene::initial::taylor_green_state;
+use iisph::scene::initial::initial_state;
 use iisph::sim::Simulation;
 use serde_json::Value;
 
@@ -551,7 +551,7 @@ fn a_lost_device_is_an_error_not_a_panic() {
     common::setup_env();
     let gpu = Gpu::new(&GpuOptions::default()).expect("an adapter");
     let cfg = SimConfig::new(&SimInput { particles: 256, ..Default::default() }).unwrap();
-    let (x, v) = taylor_green_state(&cfg);
+    let (x, v) = initial_state(&cfg);
     let mut sim = Simulation::new(&gpu, &cfg, &x, &v);
     let mut frames = FrameLoop::new(&gpu, &cfg);
     assert!(frames.advance(&gpu, &mut sim, 0, |_, _| {}).unwrap().is_none());
@@ -591,7 +591,7 @@ fn soak_100k_substeps() {
     let input = SimInput { particles, substeps: per_frame, source_mean, ..Default::default() };
     let cfg = SimConfig::new(&input).unwrap();
     let gpu = &common::gpu();
-    let (x, v) = taylor_green_state(&cfg);
+    let (x, v) = initial_state(&cfg);
     let mut sim = Simulation::new(gpu, &cfg, &x, &v);
     let mut frames = FrameLoop::new(gpu, &cfg);
     // Momentum scale: Σ m |v| at t = 0 (the exact total momentum is 0).

@@ -18,7 +18,7 @@ use anyhow::Context;
 use crate::app::AppError;
 use crate::config::{SimConfig, SimInput};
 use crate::gpu::{Gpu, GpuOptions};
-use crate::scene::initial::taylor_green_state;
+use crate::scene::initial::initial_state;
 use crate::sim::neighbors::{NeighborMethod, NeighborSearch};
 use crate::sim::params::SimParams;
 use crate::sim::particles::ParticleBuffers;
@@ -283,7 +283,7 @@ impl NeighborBench {
     fn new(gpu: &Gpu, cfg: &SimConfig, method: NeighborMethod, sort: SortMethod) -> Result<NeighborBench, AppError> {
         let device = &gpu.device;
         let cfg = SimConfig { neighbors: method, sort, ..cfg.clone() };
-        let (mut x, v) = taylor_green_state(&cfg);
+        let (mut x, v) = initial_state(&cfg);
         jitter(&mut x, 0.25 * cfg.dx as f32, cfg.periodic_box() as f32);
         let oom = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
         let p = SimParams::new(&cfg);

@@ -25,7 +25,7 @@ use crate::render::color::ColorChoice;
 use crate::render::field::ColorField;
 use crate::render::particles::{ParticleRenderer, RenderSettings};
 use crate::render::target::padded_bytes_per_row;
-use crate::scene::initial::taylor_green_state;
+use crate::scene::initial::initial_state;
 use crate::sim::health::BlowUp;
 use crate::sim::Simulation;
 
@@ -130,7 +130,7 @@ pub(crate) fn build_gpu_state(
 ) -> Result<GpuState, String> {
     let oom = gpu.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
     let invalid = gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
-    let (x, v) = taylor_green_state(cfg);
+    let (x, v) = initial_state(cfg);
     let sim = Simulation::new(gpu, cfg, &x, &v);
     let settings = RenderSettings {
         size,
@@ -223,13 +223,7 @@ fn render_frames(
         say(opts, &format!("note: {note}"));
     }
     if cfg.count != cfg.requested_particles {
-        say(
-            opts,
-            &format!(
-                "particles: {} requested, {} used ({}×{} lattice)",
-                cfg.requested_particles, cfg.count, cfg.n_side, cfg.n_side
-            ),
-        );
+        say(opts, &format!("particles: {} requested, {} used ({})", cfg.requested_particles, cfg.count, cfg.layout()));
     }
     if let Some(note) = &cfg.dt_note {
         say(opts, &format!("note: {note}"));

@@ -21,7 +21,7 @@ use crate::gpu::{Gpu, GpuOptions};
 use crate::output::run::{check_out_dir, prepare_out_dir, write_json_atomic};
 use crate::output::FrameWriter;
 use crate::render::particles::{ParticleRenderer, RenderSettings};
-use crate::scene::initial::taylor_green_state;
+use crate::scene::initial::initial_state;
 use crate::sim::health::BlowUp;
 use crate::sim::{Simulation, SubstepStat};
 
@@ -136,7 +136,7 @@ pub fn sample_into(
     rows: &mut Vec<MetricsRow>,
     mut on_sample: impl FnMut(u32, &Simulation, &MetricsRow) -> anyhow::Result<()>,
 ) -> anyhow::Result<()> {
-    let (x, v) = taylor_green_state(cfg);
+    let (x, v) = initial_state(cfg);
     let mut sim = Simulation::new(gpu, cfg, &x, &v);
     // The frame loop of `render` and `bench`: substeps, health check, recomputation of a
     // frame the adaptive Jacobi cap may have cut short, device faults as errors.

@@ -162,8 +162,9 @@ pub struct ValidateArgs {
     /// Also write a PNG of every sample, SIZE×SIZE pixels (frame_NNNNN.png, speed on viridis).
     #[arg(long, value_name = "SIZE", value_parser = values::at_least_one, allow_negative_numbers = true)]
     pub png_size: Option<u32>,
-    /// Read parameters from a scene file (TOML, or a validate.json or run.json); flags given here win.
-    #[arg(long, value_name = "FILE")]
+    /// A built-in scene (taylor-green, hydrostatic, dam-break: its file under assets/scenes/)
+    /// or a scene file (TOML, or a validate.json or run.json); flags given here win.
+    #[arg(long, value_name = "NAME|FILE")]
     pub scene: Option<PathBuf>,
     #[command(flatten)]
     pub gpu: GpuArgs,
@@ -209,9 +210,10 @@ pub struct RenderArgs {
     /// No progress bar or summary (errors are still printed).
     #[arg(short, long)]
     pub quiet: bool,
-    /// Read parameters from a scene file (TOML: keys are these long flags; or a run.json,
-    /// whose "arguments" reproduce that run); flags given on the command line win.
-    #[arg(long, value_name = "FILE")]
+    /// A built-in scene (taylor-green, hydrostatic, dam-break: its file under assets/scenes/)
+    /// or a scene file (TOML: keys are these long flags; or a run.json, whose "arguments"
+    /// reproduce that run); flags given on the command line win.
+    #[arg(long, value_name = "NAME|FILE")]
     pub scene: Option<PathBuf>,
     #[command(flatten)]
     pub look: LookArgs,

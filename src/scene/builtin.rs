@@ -75,8 +75,8 @@ pub fn hydrostatic() -> Scene {
         gravity: [0.0, -G],
         gravity_ramp: 0.5,
         rho0: 1000.0,
-        // ν = √(gH) H / 100, as the CPU reference's tank (tests/hydrostatic_tank.rs).
-        viscosity: (G * depth).sqrt() * depth / 100.0,
+        // ν ≈ √(gH) H / 100, as the CPU reference's tank (tests/hydrostatic_tank.rs).
+        viscosity: 0.0313209,
         velocity_scale: (G * depth).sqrt(),
         end_time: 2.0,
         initial_velocity: InitialVelocity::Rest,

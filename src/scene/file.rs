@@ -52,9 +52,24 @@ pub struct SceneEntry {
     pub section: Option<String>,
 }
 
-/// Reads a scene file: TOML, or JSON (a `.json` file: run.json's `arguments` object, or a
+/// Reads a scene: a built-in scene's file by name (`hydrostatic`, …, where no such file
+/// exists), or a scene file: TOML, or JSON (a `.json` file: run.json's `arguments` object, or a
 /// flat object of keys).
 pub fn load(path: &Path) -> Result<Vec<SceneEntry>, SceneError> {
+    if !path.exists() {
+        if let Some(flow) = path.to_str().and_then(crate::scene::builtin::Flow::by_name) {
+            return parse_toml(flow.scene_file())
+                .map_err(|e| SceneError(format!("built-in scene {}: {e}", flow.name())));
+        }
+        if path.extension().is_none() && path.components().count() == 1 {
+            let names: Vec<&str> = crate::scene::builtin::Flow::ALL.iter().map(|f| f.name()).collect();
+            return Err(SceneError(format!(
+                "no scene file {} and no built-in scene of that name (built-in: {})",
+                path.display(),
+                names.join(", ")
+            )));
+        }
+    }
     let text = std::fs::read_to_string(path)
         .map_err(|e| SceneError(format!("cannot read scene file {}: {e}", path.display())))?;
     let is_json = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("json"));

@@ -203,6 +203,17 @@ impl Scene {
         Ok(width / n)
     }
 
+    /// Checks the scene and counts its particles at spacing `dx` without placing them:
+    /// (fluid particles per block, boundary particles), what `resolve` would make.
+    pub fn counts(&self, dx: f64) -> Result<(Vec<[u32; 2]>, u64), SceneSpecError> {
+        self.validate(dx)?;
+        let blocks = self.fluid.iter().map(|b| cells(b, dx)).collect();
+        let area = |[nx, ny]: [u32; 2]| u64::from(nx) * u64::from(ny);
+        let walls: u64 = self.walls.iter().map(|w| area(cells(&self.wall_layer_rect(w, dx).0, dx))).sum();
+        let obstacles: u64 = self.obstacles.iter().map(|o| area(cells(&o.rect, dx))).sum();
+        Ok((blocks, walls + obstacles))
+    }
+
     /// Checks the scene and places its particles at spacing `dx`.
     pub fn resolve(&self, dx: f64) -> Result<Resolved, SceneSpecError> {
         self.validate(dx)?;

@@ -29,6 +29,7 @@ use crate::gpu::shader::module_with_query;
 use crate::gpu::util::{bind_group_with, compute_pipeline, storage, Resource};
 use crate::sim::params::SimParams;
 use crate::sim::particles::ParticleBuffers;
+use crate::sim::solids::Solids;
 use crate::sim::workgroups;
 
 /// One dispatch of the substep (for `encode_stage`: `iisph bench` times them one by one).
@@ -65,6 +66,11 @@ pub enum Stage {
     /// `Begin` and `Finalize(0)` after `SourceFirst`, in one workgroup: the errors
     /// |s_i|/ρ0 and the box mean of s_i from s_i (direct: iteration 0 always works).
     FinalizeFirst,
+    /// The boundary pressures p_b of the current iterate (indirect: zero workgroups once
+    /// converged; scenes with solids only).
+    SolidPressure,
+    /// p_b of the final pressure (direct), before `AccelFinal`.
+    SolidPressureFinal,
     /// a^p of the final pressure (direct).
     AccelFinal,
     /// Symplectic Euler (with the shift, under `--remedy shift`).
@@ -96,7 +102,11 @@ pub struct IisphSolver {
     shift: Pass,
     integrate_shifted: Pass,
     remesh: Pass,
-    /// [workgroups, 1, 1] of the loop passes; zero once converged.
+    solid_pressure: Pass,
+    /// Boundary particles (0: no solids, no `SolidPressure` stages).
+    solids: u32,
+    /// [workgroups, 1, 1, 0] of the loop's particle passes and, at byte 16, of its
+    /// boundary pass; zero once converged.
     pub indirect: wgpu::Buffer,
     /// [x, 1, 1, 0] per iteration l, the indirect arguments of iteration l's finalize:
     /// x = 0 from `solver_begin` (or `finalize_first`) until iteration l's a^p pass sets it
@@ -121,17 +131,18 @@ pub struct IisphSolver {
 }
 
 impl IisphSolver {
-    /// `stat_slots`: substeps per frame (rows of `stats`); `cfg` says whether the box mean
-    /// of s_i is removed and which disorder remedy runs.
+    /// `cfg` gives the substeps per frame (rows of `stats`), whether the box mean of s_i is
+    /// removed and which disorder remedy runs.
     pub fn new(
         device: &wgpu::Device,
         p: &SimParams,
         params: &wgpu::Buffer,
         particles: &ParticleBuffers,
         cell_range: &wgpu::Buffer,
-        stat_slots: u32,
+        solids: &Solids,
         cfg: &SimConfig,
     ) -> IisphSolver {
+        let stat_slots = cfg.substeps;
         let module = module_with_query(device, "iisph.wgsl", include_str!("../../shaders/iisph.wgsl"), p.n);
         let err_abs = storage(device, "density errors", 4 * u64::from(p.n));
         let nbr = crate::sim::mirror::neighbour_lists(device, p.n, p.nb_row);
@@ -159,7 +170,7 @@ impl IisphSolver {
         let stats = storage(device, "stats", STAT_BYTES * stat_slots as u64);
         let indirect = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("jacobi indirect"),
-            size: 16,
+            size: 32,
             usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::INDIRECT,
             mapped_at_creation: false,
         });
@@ -186,6 +197,10 @@ impl IisphSolver {
                             25 | 29 => Some(&mirrors.q.view),
                             26 | 30 => Some(&mirrors.a_p.view),
                             31 | 32 => Some(&nbr.view),
+                            33 => Some(&solids.xv.view),
+                            34 => Some(&solids.psi.view),
+                            35 => Some(&solids.start.view),
+                            36 | 37 => Some(&solids.pressure.view),
                             _ => None,
                         };
                         if let Some(view) = texture {
@@ -212,6 +227,7 @@ impl IisphSolver {
                             17 => &other.vel,
                             18 => &other.id,
                             19 => &other.p,
+                            20 => &solids.uniform,
                             21 => &fin_indirect,
                             _ => unreachable!("iisph.wgsl has no binding {k}"),
                         };
@@ -223,21 +239,23 @@ impl IisphSolver {
             Pass { pipeline, binds }
         };
         IisphSolver {
-            density: make("density", &[0, 1, 3, 4, 22, 27, 32]),
-            predict: make("predict", &[0, 1, 2, 3, 4, 5, 7, 8, 22, 23, 28, 29, 31]),
-            source: make("source", &[0, 1, 3, 4, 5, 6, 24, 31]),
-            source_first: make("source_first", &[0, 1, 3, 4, 5, 6, 7, 8, 24, 29, 31]),
-            begin: make("solver_begin", &[0, 6, 11, 12, 21]),
+            density: make("density", &[0, 1, 3, 4, 20, 22, 27, 32, 33, 34, 35]),
+            predict: make("predict", &[0, 1, 2, 3, 4, 5, 7, 8, 20, 22, 23, 28, 29, 31, 33, 34, 35]),
+            source: make("source", &[0, 1, 3, 4, 5, 6, 20, 24, 31, 33, 34, 35]),
+            source_first: make("source_first", &[0, 1, 3, 4, 5, 6, 7, 8, 20, 24, 29, 31, 33, 34, 35]),
+            begin: make("solver_begin", &[0, 6, 11, 12, 20, 21]),
             center: make("center_source", &[0, 6, 11]),
-            accel: make("pressure_accel", &[0, 1, 3, 7, 9, 11, 21, 25, 30, 31]),
-            jacobi: make("jacobi", &[0, 1, 3, 6, 7, 8, 9, 10, 26, 29, 31]),
-            jacobi_first: make("jacobi_first", &[0, 1, 6, 7, 8, 10, 29]),
+            accel: make("pressure_accel", &[0, 1, 3, 7, 9, 11, 20, 21, 25, 30, 31, 33, 34, 35, 36]),
+            jacobi: make("jacobi", &[0, 1, 3, 6, 7, 8, 9, 10, 20, 26, 29, 31, 33, 34, 35]),
+            jacobi_first: make("jacobi_first", &[0, 1, 6, 7, 8, 10, 20, 29]),
             finalize: make("finalize", &[0, 10, 11, 12, 13]),
-            finalize_first: make("finalize_first", &[0, 6, 11, 12, 13, 21]),
+            finalize_first: make("finalize_first", &[0, 6, 11, 12, 13, 20, 21]),
             integrate: make("integrate", &[0, 1, 2, 5, 9]),
             shift: make("shift_particles", &[0, 1, 2, 3, 4, 14, 15, 31]),
             integrate_shifted: make("integrate_shifted", &[0, 1, 2, 5, 9, 14]),
             remesh: make("remesh", &[0, 3, 8, 15, 16, 17, 18, 19, 22]),
+            solid_pressure: make("solid_pressure", &[0, 3, 8, 20, 22, 23, 33, 37]),
+            solids: solids.count,
             indirect,
             fin_indirect,
             stats,
@@ -248,7 +266,9 @@ impl IisphSolver {
             n: p.n,
             max_iterations: p.max_iterations,
             remove_source_mean: cfg.source_mean == SourceMean::Remove,
-            cold_start: cfg.warm_start == 0.0,
+            // From p⁰ = 0 iteration 0 needs no neighbours only where nothing else exerts a
+            // pressure (no p_b) and no clamp changes its update.
+            cold_start: cfg.warm_start == 0.0 && solids.count == 0 && !cfg.free_surface,
             shifting: cfg.remedy == Remedy::Shift,
         }
     }
@@ -283,6 +303,9 @@ impl IisphSolver {
             for stage in self.iteration_stages(l) {
                 self.encode_stage(pass, stage, b);
             }
+        }
+        if self.solids > 0 {
+            self.encode_stage(pass, Stage::SolidPressureFinal, b);
         }
         self.encode_stage(pass, Stage::AccelFinal, b);
         self.encode_stage(pass, Stage::Integrate, b);
@@ -328,6 +351,12 @@ impl IisphSolver {
                 pass.dispatch_workgroups_indirect(&self.fin_indirect, 16 * u64::from(l));
             }
             Stage::FinalizeFirst => Self::run(pass, &self.finalize_first, b, 1),
+            Stage::SolidPressure => {
+                pass.set_pipeline(&self.solid_pressure.pipeline);
+                pass.set_bind_group(0, &self.solid_pressure.binds[b], &[]);
+                pass.dispatch_workgroups_indirect(&self.indirect, 16);
+            }
+            Stage::SolidPressureFinal => Self::run(pass, &self.solid_pressure, b, workgroups(self.solids.max(1))),
             Stage::AccelFinal => Self::run(pass, &self.accel, b, g),
             Stage::Integrate => {
                 Self::run(pass, if self.shifting { &self.integrate_shifted } else { &self.integrate }, b, g)
@@ -342,6 +371,7 @@ impl IisphSolver {
         let (update, finalize): (&[Stage], Stage) = match (l == 0 && self.cold_start, self.first_in_source()) {
             (true, true) => (&[], Stage::FinalizeFirst),
             (true, false) => (&[Stage::JacobiFirst], Stage::Finalize(l)),
+            (false, _) if self.solids > 0 => (&[Stage::SolidPressure, Stage::Accel, Stage::Jacobi], Stage::Finalize(l)),
             (false, _) => (&[Stage::Accel, Stage::Jacobi], Stage::Finalize(l)),
         };
         update.iter().copied().chain([finalize])

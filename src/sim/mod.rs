@@ -16,6 +16,7 @@ pub mod params;
 pub mod particles;
 pub mod query;
 pub mod radix;
+pub mod solids;
 pub mod sort;
 pub mod step;
 

@@ -14,6 +14,7 @@ use crate::sim::iisph::{IisphSolver, STAT_BYTES};
 use crate::sim::neighbors::NeighborSearch;
 use crate::sim::params::SimParams;
 use crate::sim::particles::ParticleBuffers;
+use crate::sim::solids::Solids;
 
 /// Solver statistics of one substep.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
@@ -41,6 +42,10 @@ pub struct Simulation {
     pub particles: ParticleBuffers,
     pub search: NeighborSearch,
     pub solver: IisphSolver,
+    /// The boundary particles and the scene's per-frame uniform (body force).
+    pub solids: Solids,
+    /// Δt, for the time of the body force's ramp.
+    dt: f64,
     /// The per-substep blow-up check (src/sim/health.rs).
     pub health: HealthCheck,
     /// Parity of the next substep: set `parity` is its source.
@@ -102,7 +107,8 @@ impl Simulation {
         let particles = ParticleBuffers::new(device, x, v);
         let search = NeighborSearch::new(device, &params, &params_buffer, &particles, cfg.sort);
         let stat_slots = cfg.substeps;
-        let solver = IisphSolver::new(device, &params, &params_buffer, &particles, &search.cell_range, stat_slots, cfg);
+        let solids = Solids::new(device, &gpu.queue, cfg);
+        let solver = IisphSolver::new(device, &params, &params_buffer, &particles, &search.cell_range, &solids, cfg);
         let health = HealthCheck::new(device, &params_buffer, &particles, params.n, stat_slots);
         let stats_staging = [0, 1].map(|_| {
             device.create_buffer(&wgpu::BufferDescriptor {
@@ -118,6 +124,8 @@ impl Simulation {
             particles,
             search,
             solver,
+            solids,
+            dt: cfg.dt,
             health,
             parity: 0,
             stat_slots,
@@ -140,8 +148,11 @@ impl Simulation {
         self.parity
     }
 
-    /// Rewinds the statistics rows; call before recording a frame's substeps.
+    /// Rewinds the statistics rows and sets the body force for the substeps recorded next
+    /// (at the middle of a frame from the current time); call before recording a frame's
+    /// substeps.
     pub fn reset_stats(&self, gpu: &Gpu) {
+        self.solids.set_time(&gpu.queue, (self.substep as f64 + 0.5 * f64::from(self.stat_slots)) * self.dt);
         // SolverState.next_slot is the 5th u32 (byte 16).
         gpu.queue.write_buffer(&self.solver.state, 16, bytemuck::bytes_of(&0u32));
         self.health.reset(&gpu.queue);

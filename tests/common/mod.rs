@@ -16,7 +16,7 @@ use std::sync::OnceLock;
 
 use iisph::config::{SimConfig, SimInput};
 use iisph::gpu::{Gpu, GpuOptions};
-use iisph::scene::initial::taylor_green_state;
+use iisph::scene::initial::initial_state;
 use iisph::sim::Simulation;
 use parking_lot::{ReentrantMutex, ReentrantMutexGuard};
 
@@ -77,7 +77,7 @@ pub fn gpu() -> GpuLease {
 /// A Taylor–Green simulation with `particles` and the given overrides.
 pub fn taylor_green(input: SimInput) -> (SimConfig, Simulation) {
     let cfg = SimConfig::new(&input).expect("valid config");
-    let (x, v) = taylor_green_state(&cfg);
+    let (x, v) = initial_state(&cfg);
     let sim = Simulation::new(&gpu(), &cfg, &x, &v);
     (cfg, sim)
 }

@@ -1,0 +1,200 @@
+//! The scene's solids on the GPU (`struct Scene` and the `solid_*` textures of
+//! shaders/iisph.wgsl): boundary particles after Akinci et al. 2012, sorted once on the
+//! host into a grid of their own, with their solid's velocity v_b and the mass
+//! ψ_b = ρ0 V_b they lend the fluid; the texture of the boundary pressures p_b that the
+//! `solid_pressure` pass extrapolates from the fluid each Jacobi iteration; and the
+//! per-frame uniform with the free-surface flag and the body force (ramped on over the
+//! scene's `gravity_ramp`).
+//!
+//! Invariants: boundary particles never move (a moving lid moves along itself: only v_b
+//! is non-zero), so their grid and volumes hold for the whole run; every boundary
+//! particle lies in a cell of the grid, whose cells are at least the support on every
+//! axis (on a periodic axis the fluid's cells, wrapped), so a fluid particle finds all
+//! boundary particles within its support in the 3×3 boundary cells around it.
+//!
+//! V_b is the lattice volume dx², as PySPH's `examples/hydrostatic_tank.py` sets it: on
+//! walls of several layers Akinci's 1/Σ_k W_bk over-weights the layer facing the fluid,
+//! which then rests at ρ ≈ 1.07 ρ0 (src/reference/walls/boundary.rs).
+
+use crate::config::SimConfig;
+use crate::scene::builtin::ramp;
+use crate::sim::mirror::MIRROR_WIDTH;
+
+/// Mirror of `struct Scene` in iisph.wgsl (48 bytes).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct SceneUniform {
+    pub n: u32,
+    pub free_surface: u32,
+    pub grid: [u32; 2],
+    pub origin: [f32; 2],
+    pub gravity: [f32; 2],
+    pub cell: [f32; 2],
+    pub isolated: f32,
+    pub _pad: f32,
+}
+
+const _: () = assert!(std::mem::size_of::<SceneUniform>() == 48);
+
+/// A texture of one texel per item, `MIRROR_WIDTH` per row (common.wgsl `texel`).
+pub struct ItemTexture {
+    _texture: wgpu::Texture,
+    pub view: wgpu::TextureView,
+}
+
+impl ItemTexture {
+    /// `data` holds `texel_bytes` per item; a shader may also write it (`writable`).
+    fn new(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        label: &str,
+        format: wgpu::TextureFormat,
+        texel_bytes: usize,
+        data: &[u8],
+        writable: bool,
+    ) -> ItemTexture {
+        let items = data.len() / texel_bytes;
+        let rows = items.div_ceil(MIRROR_WIDTH as usize).max(1);
+        let mut usage = wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST;
+        if writable {
+            usage |= wgpu::TextureUsages::STORAGE_BINDING;
+        }
+        let size = wgpu::Extent3d { width: MIRROR_WIDTH, height: rows as u32, depth_or_array_layers: 1 };
+        let texture = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some(label),
+            size,
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format,
+            usage,
+            view_formats: &[],
+        });
+        let mut padded = data.to_vec();
+        padded.resize(rows * MIRROR_WIDTH as usize * texel_bytes, 0);
+        queue.write_texture(
+            texture.as_image_copy(),
+            &padded,
+            wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(MIRROR_WIDTH * texel_bytes as u32),
+                rows_per_image: Some(rows as u32),
+            },
+            size,
+        );
+        let view = texture.create_view(&Default::default());
+        ItemTexture { _texture: texture, view }
+    }
+}
+
+/// The solids of one simulation (none for a periodic box: `count` = 0 and one-texel
+/// placeholders, which no pass reads).
+pub struct Solids {
+    /// Boundary particles.
+    pub count: u32,
+    /// `struct Scene`.
+    pub uniform: wgpu::Buffer,
+    base: SceneUniform,
+    gravity: [f64; 2],
+    gravity_ramp: f64,
+    /// (x_b, v_b), in boundary-cell order.
+    pub xv: ItemTexture,
+    /// ψ_b = ρ0 V_b.
+    pub psi: ItemTexture,
+    /// First boundary particle of each boundary cell, and the count after the last.
+    pub start: ItemTexture,
+    /// p_b, written by `solid_pressure`.
+    pub pressure: ItemTexture,
+    /// Positions and velocities in boundary-cell order (output: VTK, rendering).
+    pub particles: Vec<([f32; 2], [f32; 2])>,
+}
+
+impl Solids {
+    pub fn new(device: &wgpu::Device, queue: &wgpu::Queue, cfg: &SimConfig) -> Solids {
+        let resolved = cfg.scene.resolve(cfg.dx).expect("SimConfig holds a valid scene");
+        let size = cfg.domain_size();
+        let periodic = cfg.scene.domain.periodic;
+        let xs: Vec<[f64; 2]> = resolved.boundary.iter().map(|b| b.x).collect();
+        // Per axis: a periodic axis takes the fluid's wrapped cells; a bounded one cells a
+        // little larger than the support from just below the lowest boundary particle.
+        let mut origin = [0.0f64; 2];
+        let mut cell = [cfg.cell_size; 2];
+        let mut grid = cfg.grid;
+        for a in 0..2 {
+            if periodic[a] {
+                cell[a] = size[a] / f64::from(cfg.grid[a]);
+                continue;
+            }
+            cell[a] = 1.001 * cfg.support;
+            let lo = xs.iter().map(|x| x[a]).fold(0.0f64, f64::min);
+            let hi = xs.iter().map(|x| x[a]).fold(size[a], f64::max);
+            origin[a] = lo - 0.25 * cell[a];
+            grid[a] = ((hi - origin[a]) / cell[a]).floor() as u32 + 1;
+        }
+        let cell_of = |x: [f64; 2]| -> usize {
+            let c = [0, 1].map(|a| (((x[a] - origin[a]) / cell[a]).floor().max(0.0) as u32).min(grid[a] - 1));
+            (c[1] * grid[0] + c[0]) as usize
+        };
+        let cells = (grid[0] as usize) * (grid[1] as usize);
+        let mut order: Vec<usize> = (0..xs.len()).collect();
+        order.sort_by_key(|&b| (cell_of(xs[b]), b));
+        let mut start = vec![0u32; cells + 1];
+        for &b in &order {
+            start[cell_of(xs[b]) + 1] += 1;
+        }
+        for k in 0..cells {
+            start[k + 1] += start[k];
+        }
+        let particles: Vec<([f32; 2], [f32; 2])> = order
+            .iter()
+            .map(|&b| {
+                let p = resolved.boundary[b];
+                (p.x.map(|v| v as f32), p.v.map(|v| v as f32))
+            })
+            .collect();
+        let xv: Vec<[f32; 4]> = particles.iter().map(|(x, v)| [x[0], x[1], v[0], v[1]]).collect();
+        let psi = vec![(cfg.rho0 * cfg.dx * cfg.dx) as f32; particles.len()];
+        let n = particles.len() as u32;
+        use wgpu::TextureFormat::{R32Float, R32Uint, Rgba32Float};
+        let base = SceneUniform {
+            n,
+            free_surface: u32::from(cfg.free_surface),
+            grid,
+            origin: origin.map(|v| v as f32),
+            gravity: [0.0; 2],
+            cell: cell.map(|v| v as f32),
+            isolated: (1e-9 * (cfg.dt / cfg.h) * (cfg.dt / cfg.h)) as f32,
+            _pad: 0.0,
+        };
+        let uniform = wgpu::util::DeviceExt::create_buffer_init(
+            device,
+            &wgpu::util::BufferInitDescriptor {
+                label: Some("scene"),
+                contents: bytemuck::bytes_of(&base),
+                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            },
+        );
+        let solids = Solids {
+            count: n,
+            uniform,
+            base,
+            gravity: cfg.scene.gravity,
+            gravity_ramp: cfg.scene.gravity_ramp,
+            xv: ItemTexture::new(device, queue, "solid x, v", Rgba32Float, 16, bytemuck::cast_slice(&xv), false),
+            psi: ItemTexture::new(device, queue, "solid psi", R32Float, 4, bytemuck::cast_slice(&psi), false),
+            start: ItemTexture::new(device, queue, "solid cells", R32Uint, 4, bytemuck::cast_slice(&start), false),
+            pressure: ItemTexture::new(device, queue, "solid p", R32Float, 4, &vec![0u8; 4 * n as usize], true),
+            particles,
+        };
+        solids.set_time(queue, 0.0);
+        solids
+    }
+
+    /// The body force at time t (the ramp of `builtin::ramp`), for the substeps recorded
+    /// next: writes the uniform, which takes effect at the next submission.
+    pub fn set_time(&self, queue: &wgpu::Queue, t: f64) {
+        let f = ramp(t, self.gravity_ramp);
+        let u = SceneUniform { gravity: self.gravity.map(|g| (f * g) as f32), ..self.base };
+        queue.write_buffer(&self.uniform, 0, bytemuck::bytes_of(&u));
+    }
+}

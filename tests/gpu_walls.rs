@@ -1,0 +1,127 @@
+//! One GPU substep with solid walls, gravity and a free surface (f32) against the CPU f64
+//! wall reference (src/reference/walls), pass by pass: a small dam-break column, its
+//! lattice perturbed and given a random smooth velocity, so that every wall term (density,
+//! no-slip viscosity, the source term, the diagonal, the extrapolated boundary pressure,
+//! the clamp) is exercised.
+//!
+//! Tolerances are f32 round-off, about ten times what lavapipe measured (in brackets):
+//! ρ within 2e-6 relative [2.0e-7]; a_ii within 4e-6 relative [4.0e-7]; s_i within 2e-6
+//! ρ0 [2.3e-7]; the solve's pressure within 1e-4 of max p [6.3e-6] (the clamp's decisions
+//! near p = 0 may differ by round-off, each moving p by less than that); velocities within
+//! 1e-4 m/s [9.5e-6]; positions within 1e-6 m [6.8e-8].
+mod common;
+
+use iisph::config::{Remedy, SimConfig, SimInput};
+use iisph::reference::walls::{self, Boundary, BoundaryPressure, Domain, WallDiagonal, WallParams};
+use iisph::scene::builtin::Flow;
+use iisph::sim::neighbors::NeighborMethod;
+use iisph::sim::{Field, Simulation};
+use rand::{Rng, SeedableRng};
+
+fn max_abs(v: impl Iterator<Item = f64>) -> f64 {
+    v.fold(0.0, |a, b| a.max(b.abs()))
+}
+
+fn to_f64(v: &[[f32; 2]]) -> Vec<[f64; 2]> {
+    v.iter().map(|p| [p[0] as f64, p[1] as f64]).collect()
+}
+
+fn config(iterations: u32) -> SimConfig {
+    let input = SimInput {
+        flow: Flow::DamBreak,
+        particles: 400,
+        neighbors: NeighborMethod::Hash,
+        remedy: Remedy::None,
+        warm_start: 0.5,
+        viscosity: 0.01,
+        tolerance: 1e-12,
+        max_iterations: iterations,
+        ..Default::default()
+    };
+    SimConfig::new(&input).unwrap()
+}
+
+/// The column's lattice, each particle moved by up to 0.15 dx (kept inside the tank),
+/// with a random smooth velocity of up to about 1 m/s.
+fn perturbed(cfg: &SimConfig, seed: u64) -> (Vec<[f32; 2]>, Vec<[f32; 2]>) {
+    let mut rng = rand::rngs::SmallRng::seed_from_u64(seed);
+    let (x0, _) = iisph::scene::initial::initial_state(cfg);
+    let d = cfg.dx as f32;
+    let x: Vec<[f32; 2]> = x0
+        .iter()
+        .map(|p| [p[0] + rng.random_range(-0.15..0.15) * d, p[1] + rng.random_range(-0.15..0.15) * d])
+        .collect();
+    let a: [f32; 4] = std::array::from_fn(|_| rng.random_range(-0.5..0.5));
+    let v =
+        x.iter().map(|p| [a[0] * (3.0 * p[1]).sin() + a[1] * p[0], a[2] * (2.0 * p[0]).cos() + a[3] * p[1]]).collect();
+    (x, v)
+}
+
+#[test]
+fn one_wall_substep_matches_the_f64_reference_pass_by_pass() {
+    let iterations = 20;
+    let cfg = config(iterations);
+    assert!(cfg.has_walls() && cfg.free_surface);
+    let (x, v) = perturbed(&cfg, 7);
+
+    let gpu = &common::gpu();
+    let mut sim = Simulation::new(gpu, &cfg, &x, &v);
+    let stats = sim.step(gpu, 1);
+    assert_eq!(stats[0].iterations, iterations);
+    let rho = sim.read_scalar(gpu, Field::Density);
+    let a_ii = sim.read_scalar(gpu, Field::Diagonal);
+    let s = sim.read_scalar(gpu, Field::Source);
+    let p = sim.read_scalar(gpu, Field::Pressure);
+    let state = sim.read_state(gpu);
+
+    // The GPU's boundary particles (f32 positions) with the lattice volume dx².
+    let (xb, vb): (Vec<[f32; 2]>, Vec<[f32; 2]>) = sim.solids.particles.iter().copied().unzip();
+    let boundary = Boundary::with_volume(to_f64(&xb), to_f64(&vb), cfg.dx * cfg.dx);
+    let params = WallParams {
+        domain: Domain::bounded(),
+        h: cfg.h,
+        mass: cfg.mass,
+        rho0: cfg.rho0,
+        nu: cfg.nu,
+        dt: cfg.dt,
+        gravity: cfg.scene.gravity,
+        omega: cfg.omega,
+        tolerance: cfg.tolerance,
+        min_iterations: cfg.min_iterations,
+        max_iterations: cfg.max_iterations,
+        warm_start: cfg.warm_start,
+        boundary_pressure: BoundaryPressure::Extrapolated,
+        wall_diagonal: WallDiagonal::Exact,
+        free_surface: true,
+    };
+    let n = x.len();
+    let r = walls::substep(&params, &boundary, &to_f64(&x), &to_f64(&v), &vec![0.0; n]);
+    assert_eq!(r.iterations, iterations);
+    let rel = |gpu: &[f32], cpu: &[f64]| max_abs((0..n).map(|i| gpu[i] as f64 - cpu[i])) / max_abs(cpu.iter().copied());
+    let d_rho = rel(&rho, &r.rho);
+    let d_aii = rel(&a_ii, &r.a_ii);
+    let d_s = max_abs((0..n).map(|i| s[i] as f64 - r.s[i])) / cfg.rho0;
+    let d_p = rel(&p, &r.p);
+    let pairs = || (0..n).flat_map(|i| (0..2).map(move |k| (i, k)));
+    let d_v = max_abs(pairs().map(|(i, k)| state.vel[i][k] as f64 - r.v[i][k]));
+    let d_x = max_abs(pairs().map(|(i, k)| state.pos[i][k] as f64 - r.x[i][k]));
+    let clamped = r.p.iter().filter(|&&p| p == 0.0).count();
+    eprintln!(
+        "{n} fluid, {} boundary particles; max errors: rho {d_rho:.2e} rel, a_ii {d_aii:.2e} rel, s {d_s:.2e} ρ0, \
+         p {d_p:.2e} rel (max p {:.3e}, {clamped} clamped), v {d_v:.2e}, x {d_x:.2e}; average density error: \
+         reference {:.3e}, GPU {:.3e}",
+        boundary.len(),
+        max_abs(r.p.iter().copied()),
+        r.avg_density_error,
+        stats[0].avg_density_error
+    );
+    assert!(clamped > 0 && clamped < n, "the free surface clamps some particles, not all ({clamped} of {n})");
+    assert!(d_rho < 2e-6, "density {d_rho}");
+    assert!(d_aii < 4e-6, "a_ii {d_aii}");
+    assert!(d_s < 2e-6, "source {d_s}");
+    assert!(d_p < 1e-4, "pressure {d_p}");
+    assert!(d_v < 1e-4, "velocity {d_v}");
+    assert!(d_x < 1e-6, "position {d_x}");
+    let d_err = (stats[0].avg_density_error as f64 - r.avg_density_error).abs() / r.avg_density_error;
+    assert!(d_err < 2e-2, "average density error {} vs {}", stats[0].avg_density_error, r.avg_density_error);
+}
