@@ -103,7 +103,7 @@ struct Scene {
     gravity: vec2<f32>, // body force per unit mass of this frame
     cell: vec2<f32>,    // boundary cell size per axis (≥ the support)
     isolated: f32,      // |a_ii| at or below which a free-surface particle gets p = 0
-    _pad: f32,
+    smooth_warm: u32,   // 1: the warm start takes the Shepard average of p(t − Δt)
 }
 
 @group(0) @binding(20) var<uniform> scene: Scene;
@@ -349,7 +349,9 @@ fn density(@builtin(global_invocation_id) gid: vec3<u32>) {
     let slots = query_slots(c);
     let h2 = params.support * params.support;
     var sum = 0.0;
+    var p_sum = 0.0;
     var count = 0u;
+    let smoothed = scene.smooth_warm != 0u;
     for (var r = 0u; r < query_runs(); r++) {
         var run = query_run(c, slots, r);
         while (run.left > 0u) {
@@ -357,7 +359,11 @@ fn density(@builtin(global_invocation_id) gid: vec3<u32>) {
             let xij = run_image(run, xi - xv_of(j).xy);
             let r2 = dot(xij, xij);
             if (r2 < h2) {
-                sum += kernel_w(sqrt(r2));
+                let w = kernel_w(sqrt(r2));
+                sum += w;
+                if (smoothed) {
+                    p_sum += p[j] * w;
+                }
                 if (count + 1u < params.nb_row) {
                     textureStore(nbr_out, texel(i), count + 1u, vec4<u32>(j, 0u, 0u, 0u));
                 }
@@ -365,6 +371,12 @@ fn density(@builtin(global_invocation_id) gid: vec3<u32>) {
             }
             run_next(&run);
         }
+    }
+    if (smoothed) {
+        // The Shepard average p̄_i = Σ_j p_j W_ij / Σ_j W_ij of the last substep's
+        // pressure, which `predict` takes in place of p_i for the warm start (q_i holds it
+        // until then: `predict` reads q_i before it writes it).
+        q[i] = p_sum / sum;
     }
     var rhoi = params.mass * sum;
     if (scene.n > 0u) {
@@ -415,7 +427,11 @@ fn predict(@builtin(global_invocation_id) gid: vec3<u32>) {
     // p⁰ = f·p(t − Δt): f = 0 is Algorithm 1, line 4; Ihmsen et al. 2014 (the IISPH
     // paper, [6]) start from f = 0.5 of the last substep's pressure, which the neighbour
     // search carried along with its particle (only then: from p⁰ = 0 it does not).
-    let p0 = params.warm_start * p[i];
+    // With scene.smooth_warm the warm start takes the Shepard average of p(t − Δt) that
+    // `density` left in q_i: it damps the odd–even mode of the pressure (rows of the
+    // lattice alternating about the hydrostatic field), which the relaxed Jacobi barely
+    // sees and a plain warm start carries from substep to substep.
+    let p0 = params.warm_start * select(p[i], q[i], scene.smooth_warm != 0u);
     p[i] = p0;
     let qi = p0 / (rhoi * rhoi);
     q[i] = qi;
@@ -502,6 +518,9 @@ fn source_terms(i: u32, xi: vec2<f32>) -> vec4<f32> {
         let solid = solid_source(xi, vi, h2);
         si -= params.dt * solid.x;
         d += solid.yz;
+    }
+    if (scene.free_surface != 0u) {
+        si = min(si, 0.0);
     }
     let rho2 = rhoi * rhoi;
     return vec4<f32>(si, -params.dt * params.dt * (dot(d, d) + m * m * g) / rho2, rho2, 0.0);

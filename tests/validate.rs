@@ -12,9 +12,10 @@ fn final_l1(particles: u32, remedy: Remedy, duration: f64) -> (f64, f64) {
     let worst = rows.iter().map(|r| r.avg_density_error).fold(0.0, f64::max);
     eprintln!(
         "{particles} particles, {remedy:?}, t = {:.3}: l1 = {:.4e}, worst ρ_avg,err = {worst:.3e}",
-        last.t, last.errors.l1
+        last.t,
+        last.errors().l1
     );
-    (last.errors.l1, worst)
+    (last.errors().l1, worst)
 }
 
 /// The plain algorithm (`--remedy none`) follows the flow while the particles are still

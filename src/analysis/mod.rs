@@ -1,4 +1,6 @@
-//! Error metrics of a simulated state against the analytic Taylor–Green solution, and the
-//! summary statistics the program reports.
+//! Error metrics of a simulated state against the analytic Taylor–Green solution and the
+//! hydrostatic field, the fluid's containment by the solids, and the summary statistics
+//! the program reports.
 pub mod error;
 pub mod stats;
+pub mod tank;

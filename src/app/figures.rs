@@ -282,8 +282,8 @@ pub fn run(opts: &FiguresOptions) -> Result<FiguresOutcome, AppError> {
             (None, Some(last)) => say(&format!(
                 "    t = {}: rmse {:.3e}, l1 {:.2} %, {:.2} Jacobi iterations per substep on average, {wall_s:.1} s",
                 fmt_time(last.t),
-                last.errors.rmse,
-                100.0 * last.errors.l1,
+                last.errors().rmse,
+                100.0 * last.errors().l1,
                 crate::analysis::stats::mean(rows.iter().skip(1).map(|r| r.iterations))
             )),
             (None, None) => {}
@@ -430,7 +430,7 @@ fn write_figures(
         let mut panels = Vec::new();
         for s in &mine {
             let r = &runs[s.run];
-            let rmse = r.rows.get(s.frame as usize).map(|row| row.errors.rmse).unwrap_or(f64::NAN);
+            let rmse = r.rows.get(s.frame as usize).map(|row| row.errors().rmse).unwrap_or(f64::NAN);
             let _ = writeln!(
                 csv,
                 "{},{},{},{},{},{},{:.6},{:.6e}",
@@ -499,7 +499,7 @@ fn write_figures(
         for r in runs {
             match r.rows.get(k) {
                 Some(row) => {
-                    let _ = write!(csv, ",{:.6e}", row.errors.rmse);
+                    let _ = write!(csv, ",{:.6e}", row.errors().rmse);
                 }
                 None => csv.push(','),
             }
@@ -519,7 +519,7 @@ fn write_figures(
             color,
             dashed: none,
             stroke: 2,
-            points: r.rows.iter().map(|row| (row.t, row.errors.rmse)).collect(),
+            points: r.rows.iter().map(|row| (row.t, row.errors().rmse)).collect(),
         });
     }
     let t_end = spec.duration;
@@ -530,7 +530,7 @@ fn write_figures(
         stroke: 1,
         points: (0..=100).map(|i| t_end * i as f64 / 100.0).map(|t| (t, (-2.0 * nu * t).exp())).collect(),
     });
-    let positive = runs.iter().flat_map(|r| r.rows.iter().filter(|row| row.t > 0.0).map(|row| row.errors.rmse));
+    let positive = runs.iter().flat_map(|r| r.rows.iter().filter(|row| row.t > 0.0).map(|row| row.errors().rmse));
     let lo = positive.clone().filter(|v| *v > 0.0 && v.is_finite()).fold(f64::INFINITY, f64::min);
     let hi = positive.filter(|v| v.is_finite()).fold(1.0f64, f64::max);
     let lo = if lo.is_finite() { lo / 1.6 } else { 1e-4 };

@@ -13,6 +13,7 @@ use anyhow::Context;
 use serde::Serialize;
 
 use crate::analysis::error::{decay_rate, velocity_errors, VelocityErrors};
+use crate::analysis::tank::{containment, hydrostatic_rel_l2, max_speed};
 use crate::app::frame_loop::FrameLoop;
 use crate::app::signals::{self, LastWords};
 use crate::app::AppError;
@@ -21,12 +22,18 @@ use crate::gpu::{Gpu, GpuOptions};
 use crate::output::run::{check_out_dir, prepare_out_dir, write_json_atomic};
 use crate::output::FrameWriter;
 use crate::render::particles::{ParticleRenderer, RenderSettings};
+use crate::scene::builtin::{ramp, Flow};
 use crate::scene::initial::initial_state;
 use crate::sim::health::BlowUp;
-use crate::sim::{Simulation, SubstepStat};
+use crate::sim::{Field, Simulation, SubstepStat};
 
-/// The columns of metrics.csv, in order.
+/// The columns of metrics.csv of the Taylor–Green vortex, in order.
 pub const CSV_HEADER: &str = "t,rmse,rmse_rel,l1,linf,vmax,vmax_exact,avg_density_error,max_density_error,iterations";
+
+/// The columns of metrics.csv of a scene with solids, in order (`pressure_rel_l2` empty
+/// where the scene has no hydrostatic reference).
+pub const SOLIDS_CSV_HEADER: &str =
+    "t,max_speed,pressure_rel_l2,fluid_particles_lost,wall_penetrations,avg_density_error,max_density_error,iterations";
 
 #[derive(Clone, Debug)]
 pub struct ValidateOptions {
@@ -44,12 +51,34 @@ pub struct ValidateOptions {
     pub arguments: serde_json::Map<String, serde_json::Value>,
 }
 
+/// What a scene with solids is measured by at each sample.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct SolidsMetrics {
+    /// max_i |v_i|.
+    pub max_speed: f64,
+    /// Relative L2 error of p against ρ0 g(t) (H − y) (`hydrostatic` only).
+    pub pressure_rel_l2: Option<f64>,
+    /// Fluid particles outside the domain through a side without a wall.
+    pub fluid_particles_lost: u64,
+    /// Fluid particles outside the domain through a wall.
+    pub wall_penetrations: u64,
+}
+
+/// What a sample measures of the flow: the velocity errors against the analytic
+/// Taylor–Green field, or the metrics of a scene with solids.
+#[derive(Clone, Copy, Debug, Serialize)]
+#[serde(untagged)]
+pub enum FlowMetrics {
+    TaylorGreen(VelocityErrors),
+    Solids(SolidsMetrics),
+}
+
 /// One row of metrics.csv: the state after a frame's substeps.
 #[derive(Clone, Copy, Debug, Serialize)]
 pub struct MetricsRow {
     pub t: f64,
     #[serde(flatten)]
-    pub errors: VelocityErrors,
+    pub metrics: FlowMetrics,
     /// max over the frame's substeps of ρ_avg,err (Eq. 31) at the solver's exit.
     pub avg_density_error: f64,
     /// max over the frame's substeps and particles of |ρ_err,i| (Eq. 30).
@@ -59,32 +88,73 @@ pub struct MetricsRow {
 }
 
 impl MetricsRow {
-    fn new(t: f64, errors: VelocityErrors, stats: &[SubstepStat]) -> MetricsRow {
+    fn new(t: f64, metrics: FlowMetrics, stats: &[SubstepStat]) -> MetricsRow {
         MetricsRow {
             t,
-            errors,
+            metrics,
             avg_density_error: stats.iter().map(|s| s.avg_density_error as f64).fold(0.0, f64::max),
             max_density_error: stats.iter().map(|s| s.max_density_error as f64).fold(0.0, f64::max),
             iterations: crate::analysis::stats::mean(stats.iter().map(|s| s.iterations as f64)),
         }
     }
 
-    pub fn csv_line(&self) -> String {
-        let e = &self.errors;
-        format!(
-            "{:.6},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.3}",
-            self.t,
-            e.rmse,
-            e.rmse_rel,
-            e.l1,
-            e.linf,
-            e.vmax,
-            e.vmax_exact,
-            self.avg_density_error,
-            self.max_density_error,
-            self.iterations
-        )
+    /// The Taylor–Green velocity errors; panics for another scene's row.
+    pub fn errors(&self) -> &VelocityErrors {
+        match &self.metrics {
+            FlowMetrics::TaylorGreen(e) => e,
+            FlowMetrics::Solids(_) => panic!("a row of a scene with solids has no Taylor–Green errors"),
+        }
     }
+
+    pub fn csv_line(&self) -> String {
+        let tail = format!("{:.6e},{:.6e},{:.3}", self.avg_density_error, self.max_density_error, self.iterations);
+        match &self.metrics {
+            FlowMetrics::TaylorGreen(e) => format!(
+                "{:.6},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{tail}",
+                self.t, e.rmse, e.rmse_rel, e.l1, e.linf, e.vmax, e.vmax_exact
+            ),
+            FlowMetrics::Solids(m) => format!(
+                "{:.6},{:.6e},{},{},{},{tail}",
+                self.t,
+                m.max_speed,
+                m.pressure_rel_l2.map(|e| format!("{e:.6e}")).unwrap_or_default(),
+                m.fluid_particles_lost,
+                m.wall_penetrations
+            ),
+        }
+    }
+
+    /// Whether the sampled state is finite.
+    fn is_finite(&self) -> bool {
+        match &self.metrics {
+            FlowMetrics::TaylorGreen(e) => e.rmse.is_finite(),
+            FlowMetrics::Solids(m) => m.max_speed.is_finite(),
+        }
+    }
+}
+
+/// The summary of the flow's own metrics.
+#[derive(Clone, Debug, Serialize)]
+#[serde(untagged)]
+pub enum FlowSummary {
+    TaylorGreen {
+        final_rmse: f64,
+        final_l1: f64,
+        final_linf: f64,
+        /// Least-squares slope of ln(vmax) against t; the exact value is −2ν.
+        decay_rate: Option<f64>,
+        decay_rate_exact: f64,
+    },
+    Solids {
+        /// At the last sample (`hydrostatic` only).
+        pressure_rel_l2: Option<f64>,
+        /// At the last sample.
+        max_speed: f64,
+        /// The most at any sample.
+        fluid_particles_lost: u64,
+        /// The most at any sample.
+        wall_penetrations: u64,
+    },
 }
 
 /// What `validate` prints and keeps.
@@ -92,12 +162,8 @@ impl MetricsRow {
 pub struct ValidationSummary {
     pub particles: u32,
     pub t_end: f64,
-    pub final_rmse: f64,
-    pub final_l1: f64,
-    pub final_linf: f64,
-    /// Least-squares slope of ln(vmax) against t; the exact value is −2ν.
-    pub decay_rate: Option<f64>,
-    pub decay_rate_exact: f64,
+    #[serde(flatten)]
+    pub flow: FlowSummary,
     pub worst_avg_density_error: f64,
     pub mean_iterations: f64,
     pub wall_s: f64,
@@ -147,15 +213,35 @@ pub fn sample_into(
         }
         let stats = frame_loop.advance(gpu, &mut sim, k, |_, _| {})?.map(|f| f.substeps).unwrap_or_default();
         let t = k as f64 * cfg.frame_dt;
-        let state = sim.read_state(gpu);
-        let row = MetricsRow::new(t, velocity_errors(&state.pos, &state.vel, t, cfg.nu), &stats);
-        if !row.errors.rmse.is_finite() {
+        let row = MetricsRow::new(t, flow_metrics(gpu, cfg, &sim, t), &stats);
+        if !row.is_finite() {
             anyhow::bail!("the velocity became non-finite by t = {t:.4} (frame {k})");
         }
         rows.push(row);
         on_sample(k, &sim, &row)?;
     }
     Ok(())
+}
+
+/// The flow's metrics of the current state at time t.
+fn flow_metrics(gpu: &Gpu, cfg: &SimConfig, sim: &Simulation, t: f64) -> FlowMetrics {
+    let state = sim.read_state(gpu);
+    if cfg.flow == Flow::TaylorGreen {
+        return FlowMetrics::TaylorGreen(velocity_errors(&state.pos, &state.vel, t, cfg.nu));
+    }
+    let pressure_rel_l2 = (cfg.flow == Flow::Hydrostatic).then(|| {
+        let p = sim.read_scalar(gpu, Field::Pressure);
+        let g = cfg.scene.gravity[0].hypot(cfg.scene.gravity[1]) * ramp(t, cfg.scene.gravity_ramp);
+        let depth = cfg.scene.fluid.iter().map(|b| b.max[1]).fold(f64::MIN, f64::max);
+        hydrostatic_rel_l2(&state.pos, &p, cfg.rho0, g, depth)
+    });
+    let c = containment(&cfg.scene, &state.pos);
+    FlowMetrics::Solids(SolidsMetrics {
+        max_speed: max_speed(&state.vel),
+        pressure_rel_l2,
+        fluid_particles_lost: c.lost,
+        wall_penetrations: c.penetrations,
+    })
 }
 
 /// A signal (Ctrl-C) stopped the sampling after the sample at `t`.
@@ -172,9 +258,9 @@ impl std::fmt::Display for Interrupted {
 
 impl std::error::Error for Interrupted {}
 
-/// metrics.csv text.
-pub fn metrics_csv(rows: &[MetricsRow]) -> String {
-    let mut s = String::from(CSV_HEADER);
+/// metrics.csv text of the rows of `flow`.
+pub fn metrics_csv(flow: Flow, rows: &[MetricsRow]) -> String {
+    let mut s = String::from(if flow == Flow::TaylorGreen { CSV_HEADER } else { SOLIDS_CSV_HEADER });
     s.push('\n');
     for r in rows {
         let _ = writeln!(s, "{}", r.csv_line());
@@ -184,17 +270,37 @@ pub fn metrics_csv(rows: &[MetricsRow]) -> String {
 
 pub fn summarize(cfg: &SimConfig, rows: &[MetricsRow], wall_s: f64) -> ValidationSummary {
     let last = rows.last().expect("at least the t = 0 row");
-    let t: Vec<f64> = rows.iter().map(|r| r.t).collect();
-    let vmax: Vec<f64> = rows.iter().map(|r| r.errors.vmax).collect();
     let stepped = &rows[1.min(rows.len() - 1)..];
+    let flow = match &last.metrics {
+        FlowMetrics::TaylorGreen(e) => {
+            let t: Vec<f64> = rows.iter().map(|r| r.t).collect();
+            let vmax: Vec<f64> = rows.iter().map(|r| r.errors().vmax).collect();
+            FlowSummary::TaylorGreen {
+                final_rmse: e.rmse,
+                final_l1: e.l1,
+                final_linf: e.linf,
+                decay_rate: decay_rate(&t, &vmax),
+                decay_rate_exact: -2.0 * cfg.nu,
+            }
+        }
+        FlowMetrics::Solids(m) => {
+            let most = |f: fn(&SolidsMetrics) -> u64| {
+                rows.iter()
+                    .filter_map(|r| if let FlowMetrics::Solids(m) = &r.metrics { Some(f(m)) } else { None })
+                    .max()
+            };
+            FlowSummary::Solids {
+                pressure_rel_l2: m.pressure_rel_l2,
+                max_speed: m.max_speed,
+                fluid_particles_lost: most(|m| m.fluid_particles_lost).unwrap_or(0),
+                wall_penetrations: most(|m| m.wall_penetrations).unwrap_or(0),
+            }
+        }
+    };
     ValidationSummary {
         particles: cfg.count,
         t_end: last.t,
-        final_rmse: last.errors.rmse,
-        final_l1: last.errors.l1,
-        final_linf: last.errors.linf,
-        decay_rate: decay_rate(&t, &vmax),
-        decay_rate_exact: -2.0 * cfg.nu,
+        flow,
         worst_avg_density_error: rows.iter().map(|r| r.avg_density_error).fold(0.0, f64::max),
         mean_iterations: crate::analysis::stats::mean(stepped.iter().map(|r| r.iterations)),
         wall_s,
@@ -236,7 +342,7 @@ impl Journal {
     fn write(&mut self, dir: &Path, status: &'static str, wall_s: f64) -> anyhow::Result<()> {
         self.record.status = status;
         self.record.summary = (!self.rows.is_empty()).then(|| summarize(&self.record.parameters, &self.rows, wall_s));
-        crate::output::atomic::write(&dir.join("metrics.csv"), metrics_csv(&self.rows))?;
+        crate::output::atomic::write(&dir.join("metrics.csv"), metrics_csv(self.record.parameters.flow, &self.rows))?;
         write_json_atomic(&dir.join("validate.json"), &self.record)
     }
 }
@@ -354,20 +460,31 @@ pub fn run(opts: &ValidateOptions) -> Result<ValidateOutcome, AppError> {
     }
     j.write(&opts.out, "complete", wall_s)?;
     let summary = j.record.summary.clone().expect("a complete run has sampled t = 0");
-    say(&format!(
-        "t = {:.4}: rmse {:.4e}, l1 {:.3} %, linf {:.3} %, vmax decay rate {} (exact {:.5}), worst average density error {:.4} %, {:.2} iterations per substep, {:.1} s; wrote {}",
+    say(&format!("{}; wrote {}", describe(&summary), csv.display()));
+    Ok(ValidateOutcome { rows, summary })
+}
+
+/// The line `validate` prints at the end.
+fn describe(summary: &ValidationSummary) -> String {
+    let flow = match &summary.flow {
+        FlowSummary::TaylorGreen { final_rmse, final_l1, final_linf, decay_rate, decay_rate_exact } => format!(
+            "rmse {final_rmse:.4e}, l1 {:.3} %, linf {:.3} %, vmax decay rate {} (exact {decay_rate_exact:.5})",
+            100.0 * final_l1,
+            100.0 * final_linf,
+            decay_rate.map(|r| format!("{r:.5}")).unwrap_or_else(|| "n/a".into()),
+        ),
+        FlowSummary::Solids { pressure_rel_l2, max_speed, fluid_particles_lost, wall_penetrations } => format!(
+            "{}max speed {max_speed:.3e}, {fluid_particles_lost} fluid particles lost, {wall_penetrations} through a wall",
+            pressure_rel_l2.map(|e| format!("pressure error {:.3} % (relative L2), ", 100.0 * e)).unwrap_or_default()
+        ),
+    };
+    format!(
+        "t = {:.4}: {flow}, worst average density error {:.4} %, {:.2} iterations per substep, {:.1} s",
         summary.t_end,
-        summary.final_rmse,
-        100.0 * summary.final_l1,
-        100.0 * summary.final_linf,
-        summary.decay_rate.map(|r| format!("{r:.5}")).unwrap_or_else(|| "n/a".into()),
-        summary.decay_rate_exact,
         100.0 * summary.worst_avg_density_error,
         summary.mean_iterations,
-        summary.wall_s,
-        csv.display()
-    ));
-    Ok(ValidateOutcome { rows, summary })
+        summary.wall_s
+    )
 }
 
 /// The sampling, with `sampled` told of each row as it is taken.
@@ -390,7 +507,7 @@ fn run_samples(
         gpu,
         RenderSettings {
             size,
-            box_size: cfg.periodic_box() as f32,
+            box_size: cfg.domain_size()[0].max(cfg.domain_size()[1]) as f32,
             disc_diameter: cfg.dx as f32,
             ..Default::default()
         },

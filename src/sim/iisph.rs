@@ -239,7 +239,7 @@ impl IisphSolver {
             Pass { pipeline, binds }
         };
         IisphSolver {
-            density: make("density", &[0, 1, 3, 4, 20, 22, 27, 32, 33, 34, 35]),
+            density: make("density", &[0, 1, 3, 4, 7, 8, 20, 22, 27, 32, 33, 34, 35]),
             predict: make("predict", &[0, 1, 2, 3, 4, 5, 7, 8, 20, 22, 23, 28, 29, 31, 33, 34, 35]),
             source: make("source", &[0, 1, 3, 4, 5, 6, 20, 24, 31, 33, 34, 35]),
             source_first: make("source_first", &[0, 1, 3, 4, 5, 6, 7, 8, 20, 24, 29, 31, 33, 34, 35]),

@@ -31,7 +31,8 @@ pub struct SceneUniform {
     pub gravity: [f32; 2],
     pub cell: [f32; 2],
     pub isolated: f32,
-    pub _pad: f32,
+    /// 1: the warm start takes the Shepard average of the last pressure.
+    pub smooth_warm: u32,
 }
 
 const _: () = assert!(std::mem::size_of::<SceneUniform>() == 48);
@@ -164,7 +165,7 @@ impl Solids {
             gravity: [0.0; 2],
             cell: cell.map(|v| v as f32),
             isolated: (1e-9 * (cfg.dt / cfg.h) * (cfg.dt / cfg.h)) as f32,
-            _pad: 0.0,
+            smooth_warm: u32::from(cfg.free_surface && cfg.warm_start > 0.0),
         };
         let uniform = wgpu::util::DeviceExt::create_buffer_init(
             device,
