@@ -26,8 +26,14 @@ struct Params {
     hash_size: u32,      // m, the hash table's slots (compact hash); cell_range has m + 1 entries
     warm_start: f32,     // f of the Jacobi warm start p⁰ = f·p(t − Δt) (0: Algorithm 1's p⁰ = 0)
     nb_row: u32,         // u32 per particle of the neighbour lists (iisph.wgsl), 0: no lists
-    _pad: u32,
+    walls: u32,          // the domain's sides with a wall: WALL_LEFT | WALL_RIGHT | WALL_BOTTOM | WALL_TOP
 }
+
+// Bits of `params.walls` (twins in src/sim/params.rs).
+const WALL_LEFT: u32 = 1u;
+const WALL_RIGHT: u32 = 2u;
+const WALL_BOTTOM: u32 = 4u;
+const WALL_TOP: u32 = 8u;
 
 @group(0) @binding(0) var<uniform> params: Params;
 

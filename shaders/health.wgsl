@@ -4,7 +4,9 @@
 // largest finite speed, in one workgroup (`health_row`: invocation t takes particles t,
 // t + SWG, … in turn, then a fixed tree combines the SWG results; no pass over all
 // particles with a barrier, which lavapipe runs as one fibre per 8 lanes) and appends the
-// row to `rows` at `counter.next_slot` (reset by the host before each frame). Integer
+// row to `rows` at `counter.next_slot` (reset by the host before each frame). It also
+// counts the fluid particles outside the domain on a bounded axis: through a side with a
+// wall (a leak) or without one (lost, e.g. over an open top). Integer
 // counts and fixed-order sums: the rows are deterministic. No CPU round trip: the rows are
 // copied out with the frame's solver statistics.
 
@@ -16,6 +18,8 @@ struct HealthRow {
     momentum: vec2<f32>,  // Σ m v
     max_speed: f32,       // largest finite |v|
     kinetic: f32,         // Σ ½ m |v|²
+    lost: u32,            // outside the domain through a side without a wall
+    leaked: u32,          // outside the domain through a wall
 }
 
 struct Counter {
@@ -34,20 +38,38 @@ struct Counter {
 
 var<workgroup> wg_count: array<vec4<u32>, SWG>;
 var<workgroup> wg_sum: array<vec4<f32>, SWG>; // momentum.xy, max speed, kinetic energy
+var<workgroup> wg_out: array<vec2<u32>, SWG>; // lost, leaked
 
 // Infinity or NaN, by the exponent bits (comparisons such as x != x may be folded away).
 fn non_finite(x: f32) -> bool {
     return (bitcast<u32>(x) & 0x7f800000u) == 0x7f800000u;
 }
 
-// Tree reduction of (counts, sums) over the workgroup; the result is in slot 0.
-fn reduce(t: u32, c: vec4<u32>, f: vec4<f32>) {
+// Where x lies: (0, 0) inside the domain or on a periodic axis; (1, 0) outside through a
+// side without a wall; (0, 1) through a wall (on either axis).
+fn outside(x: vec2<f32>) -> vec2<u32> {
+    let open = !periodic_axes();
+    let low = open & (x < vec2<f32>(0.0));
+    let high = open & (x > params.box_size);
+    if (!any(low | high)) {
+        return vec2<u32>(0u);
+    }
+    let w = params.walls;
+    let walled = (low.x && (w & WALL_LEFT) != 0u) || (high.x && (w & WALL_RIGHT) != 0u)
+        || (low.y && (w & WALL_BOTTOM) != 0u) || (high.y && (w & WALL_TOP) != 0u);
+    return select(vec2<u32>(1u, 0u), vec2<u32>(0u, 1u), walled);
+}
+
+// Tree reduction of (counts, sums, outside) over the workgroup; the result is in slot 0.
+fn reduce(t: u32, c: vec4<u32>, f: vec4<f32>, o: vec2<u32>) {
     wg_count[t] = c;
     wg_sum[t] = f;
+    wg_out[t] = o;
     workgroupBarrier();
     for (var stride = SWG / 2u; stride > 0u; stride >>= 1u) {
         if (t < stride) {
             wg_count[t] += wg_count[t + stride];
+            wg_out[t] += wg_out[t + stride];
             let a = wg_sum[t];
             let b = wg_sum[t + stride];
             wg_sum[t] = vec4<f32>(a.xy + b.xy, max(a.z, b.z), a.w + b.w);
@@ -56,8 +78,8 @@ fn reduce(t: u32, c: vec4<u32>, f: vec4<f32>) {
     }
 }
 
-fn row_of(c: vec4<u32>, f: vec4<f32>) -> HealthRow {
-    return HealthRow(c.x, c.y, c.z, c.w, f.xy, f.z, f.w);
+fn row_of(c: vec4<u32>, f: vec4<f32>, o: vec2<u32>) -> HealthRow {
+    return HealthRow(c.x, c.y, c.z, c.w, f.xy, f.z, f.w, o.x, o.y);
 }
 
 @compute @workgroup_size(SWG)
@@ -66,8 +88,10 @@ fn health_row(@builtin(local_invocation_id) lid: vec3<u32>) {
     let m = params.mass;
     var c = vec4<u32>(0u);
     var f = vec4<f32>(0.0);
+    var o = vec2<u32>(0u);
     for (var i = t; i < params.n; i += SWG) {
         let x = pos[i];
+        o += outside(x);
         let v = vel[i];
         c += vec4<u32>(
             u32(non_finite(x.x) || non_finite(x.y)),
@@ -79,11 +103,11 @@ fn health_row(@builtin(local_invocation_id) lid: vec3<u32>) {
         let speed = sqrt(v2);
         f = vec4<f32>(f.xy + m * v, max(f.z, select(speed, 0.0, non_finite(speed))), f.w + 0.5 * m * v2);
     }
-    reduce(t, c, f);
+    reduce(t, c, f, o);
     if (t == 0u) {
         let slot = counter.next_slot;
         if (slot < arrayLength(&rows)) {
-            rows[slot] = row_of(wg_count[0], wg_sum[0]);
+            rows[slot] = row_of(wg_count[0], wg_sum[0], wg_out[0]);
         }
         counter.next_slot = slot + 1u;
     }

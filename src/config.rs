@@ -24,6 +24,8 @@ pub const VISCOUS_C: f64 = 0.125;
 pub const MIN_SIDE: u32 = 8;
 /// Relaxation ω of the Jacobi update (Eq. 28).
 pub const OMEGA: f64 = 0.5;
+/// With an adaptive Δt a frame takes at most this many times the first frame's substeps.
+pub const ADAPTIVE_SUBSTEP_FACTOR: u32 = 8;
 /// Minimum Jacobi iterations per substep.
 pub const MIN_ITERATIONS: u32 = 2;
 
@@ -190,6 +192,12 @@ pub struct SimConfig {
     pub substeps: u32,
     /// Simulated time per frame, dt × substeps.
     pub frame_dt: f64,
+    /// Whether Δt adapts each frame to the CFL condition on the measured speed (scenes
+    /// with gravity or solids, without an explicit --dt): `dt` and `substeps` are then
+    /// the first frame's, from the velocity scale.
+    pub adaptive_dt: bool,
+    /// The most substeps one frame may take (`substeps` unless Δt adapts).
+    pub max_substeps: u32,
     pub omega: f64,
     pub tolerance: f64,
     pub min_iterations: u32,
@@ -241,6 +249,22 @@ impl SimConfig {
         } else {
             format!("{} lattice, {} boundary particles", blocks.join(" + "), self.boundary_count)
         }
+    }
+
+    /// The substeps and Δt of a frame whose fluid reaches at most speed `v` (the last
+    /// frame's largest speed plus what the body force adds over two frames, as the next
+    /// frame is recorded before the last one is read): the fewest substeps whose Δt meets
+    /// the CFL, viscous and body-force limits, at most `max_substeps`. The frame time is
+    /// exact: Δt = frame_dt / substeps.
+    pub fn frame_substeps(&self, v: f64) -> (u32, f64) {
+        let g = self.scene.gravity[0].hypot(self.scene.gravity[1]);
+        let v = v + 2.0 * g * self.frame_dt;
+        let dt_cfl = if v > 0.0 { CFL_LAMBDA * self.h / v } else { f64::INFINITY };
+        let dt_visc = if self.nu > 0.0 { VISCOUS_C * self.h * self.h / self.nu } else { f64::INFINITY };
+        let dt_force = if g > 0.0 { 0.25 * (self.h / g).sqrt() } else { f64::INFINITY };
+        let limit = dt_cfl.min(dt_visc).min(dt_force).min(self.frame_dt);
+        let n = ((self.frame_dt / limit) * (1.0 - 1e-12)).ceil().clamp(1.0, f64::from(self.max_substeps)) as u32;
+        (n, self.frame_dt / f64::from(n))
     }
 
     /// Whether the scene has solids (boundary particles).
@@ -396,6 +420,7 @@ impl SimConfig {
                 }
             }
         };
+        let adaptive_dt = input.dt.is_none() && (scene.gravity != [0.0, 0.0] || boundary_count > 0);
         Ok(SimConfig {
             flow: input.flow,
             requested_particles: input.particles,
@@ -414,6 +439,8 @@ impl SimConfig {
             dt,
             substeps,
             frame_dt: dt * substeps as f64,
+            adaptive_dt,
+            max_substeps: if adaptive_dt { ADAPTIVE_SUBSTEP_FACTOR * substeps } else { substeps },
             omega: OMEGA,
             tolerance: input.tolerance,
             min_iterations: MIN_ITERATIONS,

@@ -57,24 +57,9 @@ fn perturbed(cfg: &SimConfig, seed: u64) -> (Vec<[f32; 2]>, Vec<[f32; 2]>) {
     (x, v)
 }
 
-#[test]
-fn one_wall_substep_matches_the_f64_reference_pass_by_pass() {
-    let iterations = 20;
-    let cfg = config(iterations);
-    assert!(cfg.has_walls() && cfg.free_surface);
-    let (x, v) = perturbed(&cfg, 7);
-
-    let gpu = &common::gpu();
-    let mut sim = Simulation::new(gpu, &cfg, &x, &v);
-    let stats = sim.step(gpu, 1);
-    assert_eq!(stats[0].iterations, iterations);
-    let rho = sim.read_scalar(gpu, Field::Density);
-    let a_ii = sim.read_scalar(gpu, Field::Diagonal);
-    let s = sim.read_scalar(gpu, Field::Source);
-    let p = sim.read_scalar(gpu, Field::Pressure);
-    let state = sim.read_state(gpu);
-
-    // The GPU's boundary particles (f32 positions) with the lattice volume dx².
+/// The reference's parameters for `cfg` and the GPU's boundary particles (f32 positions)
+/// with the lattice volume dx².
+fn reference_of(cfg: &SimConfig, sim: &Simulation) -> (WallParams, Boundary) {
     let (xb, vb): (Vec<[f32; 2]>, Vec<[f32; 2]>) = sim.solids.particles.iter().copied().unzip();
     let boundary = Boundary::with_volume(to_f64(&xb), to_f64(&vb), cfg.dx * cfg.dx);
     let params = WallParams {
@@ -94,6 +79,27 @@ fn one_wall_substep_matches_the_f64_reference_pass_by_pass() {
         wall_diagonal: WallDiagonal::Exact,
         free_surface: true,
     };
+    (params, boundary)
+}
+
+#[test]
+fn one_wall_substep_matches_the_f64_reference_pass_by_pass() {
+    let iterations = 20;
+    let cfg = config(iterations);
+    assert!(cfg.has_walls() && cfg.free_surface);
+    let (x, v) = perturbed(&cfg, 7);
+
+    let gpu = &common::gpu();
+    let mut sim = Simulation::new(gpu, &cfg, &x, &v);
+    let stats = sim.step(gpu, 1);
+    assert_eq!(stats[0].iterations, iterations);
+    let rho = sim.read_scalar(gpu, Field::Density);
+    let a_ii = sim.read_scalar(gpu, Field::Diagonal);
+    let s = sim.read_scalar(gpu, Field::Source);
+    let p = sim.read_scalar(gpu, Field::Pressure);
+    let state = sim.read_state(gpu);
+
+    let (params, boundary) = reference_of(&cfg, &sim);
     let n = x.len();
     let r = walls::substep(&params, &boundary, &to_f64(&x), &to_f64(&v), &vec![0.0; n]);
     assert_eq!(r.iterations, iterations);
@@ -124,4 +130,32 @@ fn one_wall_substep_matches_the_f64_reference_pass_by_pass() {
     assert!(d_x < 1e-6, "position {d_x}");
     let d_err = (stats[0].avg_density_error as f64 - r.avg_density_error).abs() / r.avg_density_error;
     assert!(d_err < 2e-2, "average density error {} vs {}", stats[0].avg_density_error, r.avg_density_error);
+}
+
+/// The warm start of the second substep, p⁰ = f·(Shepard average of p(t − Δt)): GPU and
+/// reference both start from the GPU's state and pressure after one substep, so only the
+/// second substep's arithmetic is compared.
+#[test]
+fn the_smoothed_warm_start_matches_the_reference() {
+    let cfg = config(20);
+    let (x, v) = perturbed(&cfg, 11);
+    let gpu = &common::gpu();
+    let mut sim = Simulation::new(gpu, &cfg, &x, &v);
+    sim.step(gpu, 1);
+    let state = sim.read_state(gpu);
+    let p1 = sim.read_scalar(gpu, Field::Pressure);
+    sim.step(gpu, 1);
+    let p2 = sim.read_scalar(gpu, Field::Pressure);
+    let after = sim.read_state(gpu);
+
+    let (params, boundary) = reference_of(&cfg, &sim);
+    let p_prev: Vec<f64> = p1.iter().map(|&p| p as f64).collect();
+    let r = walls::substep(&params, &boundary, &to_f64(&state.pos), &to_f64(&state.vel), &p_prev);
+    let n = x.len();
+    let d_p = max_abs((0..n).map(|i| p2[i] as f64 - r.p[i])) / max_abs(r.p.iter().copied());
+    let (gpu_v, ref_v) = (&after.vel, &r.v);
+    let d_v = max_abs((0..n).flat_map(|i| (0..2).map(move |k| gpu_v[i][k] as f64 - ref_v[i][k])));
+    eprintln!("second substep: p {d_p:.2e} rel, v {d_v:.2e}");
+    assert!(d_p < 1e-4, "pressure {d_p}");
+    assert!(d_v < 1e-4, "velocity {d_v}");
 }

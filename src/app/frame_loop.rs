@@ -10,7 +10,7 @@ use std::sync::{Arc, Mutex};
 
 use crate::config::SimConfig;
 use crate::gpu::Gpu;
-use crate::sim::health::{check_frame, density_error_limit, BlowUp};
+use crate::sim::health::{check_frame, density_error_limit, BlowUp, FramePlace};
 use crate::sim::{FrameStats, Simulation};
 
 /// Why a frame did not complete.
@@ -54,7 +54,8 @@ pub enum Completion {
 pub struct FrameLoop {
     /// Substeps done so far in the run.
     substeps_done: u64,
-    dt: f64,
+    /// Simulated time per frame (frame k starts at (k − 1)·frame_dt).
+    frame_dt: f64,
     count: u32,
     limit: f64,
     /// The device-lost reason or the first uncaptured GPU error, set by wgpu's callbacks.
@@ -84,7 +85,7 @@ impl FrameLoop {
         }));
         FrameLoop {
             substeps_done: 0,
-            dt: cfg.dt,
+            frame_dt: cfg.frame_dt,
             count: cfg.count,
             limit: density_error_limit(cfg.tolerance),
             gpu_fault,
@@ -177,8 +178,13 @@ impl FrameLoop {
         }
         let first = self.substeps_done + 1;
         self.substeps_done += stats.substeps.len() as u64;
-        check_frame(index, first, self.dt, self.count, self.limit, &stats.substeps, &stats.health)
-            .map_err(FrameError::BlowUp)?;
+        let at = FramePlace {
+            frame: index,
+            first_run_substep: first,
+            t_start: f64::from(index - 1) * self.frame_dt,
+            dt: stats.dt,
+        };
+        check_frame(at, self.count, self.limit, &stats.substeps, &stats.health).map_err(FrameError::BlowUp)?;
         sim.accept_frame(&stats);
         Ok(Completion::Checked(Some(stats)))
     }

@@ -270,6 +270,7 @@ fn render_frames(
                 Err(FrameError::Gpu(e)) => return Stop::Failed(e),
             };
             let CompletedFrame { index, pixels, stats, submission } = frame;
+            let bounded = cfg.scene.domain.periodic != [true, true];
             // The interval between completions measures a frame in the overlapped loop's
             // steady state; a flushed frame was computed during its predecessor's
             // interval, so it has none.
@@ -287,6 +288,9 @@ fn render_frames(
                 t,
                 file: writer.frame_file(index),
                 substeps: stats.as_ref().map(|s| s.substeps.clone()).unwrap_or_default(),
+                dt: stats.as_ref().map(|s| s.dt),
+                fluid_particles_lost: bounded
+                    .then(|| stats.as_ref().and_then(|s| s.health.last()).map_or(0, |h| h.lost)),
                 gpu_ms: stats.and_then(|s| s.gpu_ms).filter(|_| clock == SubstepClock::GpuTimestamps),
                 wall_ms,
                 color_range: Some(range),
@@ -359,9 +363,13 @@ fn summary_line(opts: &RenderOptions, record: &RunRecord, dir: &Path) -> String 
         (Some(ms), Some(clock)) => format!(", {ms:.2} ms {} per substep (median)", clock.describe()),
         _ => String::new(),
     };
+    let lost = match s.fluid_particles_lost {
+        Some(n) if n > 0 => format!(", {} left the domain", crate::app::console::count(u64::from(n), "fluid particle")),
+        _ => String::new(),
+    };
     format!(
         "wrote {} of {} particles in {:.1} s ({files} in {}{video}): {:.2} Jacobi iterations per substep, \
-         max average density error {:.3} %{timing}",
+         max average density error {:.3} %{timing}{lost}",
         crate::app::console::count(s.frames_written as u64, "frame"),
         record.parameters.count,
         s.wall_s,

@@ -12,6 +12,7 @@ use std::time::Instant;
 use anyhow::Context;
 use serde::Serialize;
 
+use crate::analysis::dam_break;
 use crate::analysis::error::{decay_rate, velocity_errors, VelocityErrors};
 use crate::analysis::tank::{containment, hydrostatic_rel_l2, max_speed};
 use crate::app::frame_loop::FrameLoop;
@@ -32,14 +33,18 @@ pub const CSV_HEADER: &str = "t,rmse,rmse_rel,l1,linf,vmax,vmax_exact,avg_densit
 
 /// The columns of metrics.csv of a scene with solids, in order (`pressure_rel_l2` empty
 /// where the scene has no hydrostatic reference).
-pub const SOLIDS_CSV_HEADER: &str =
-    "t,max_speed,pressure_rel_l2,fluid_particles_lost,wall_penetrations,avg_density_error,max_density_error,iterations";
+pub const SOLIDS_CSV_HEADER: &str = "t,max_speed,pressure_rel_l2,x_front,fluid_particles_lost,wall_penetrations,\
+avg_density_error,max_density_error,iterations";
+
+/// The columns of front.csv (`dam-break`): the surge front x_front and Z = x_front/a
+/// against t and T = t·√(2g/a).
+pub const FRONT_CSV_HEADER: &str = "t,T,x_front,Z";
 
 #[derive(Clone, Debug)]
 pub struct ValidateOptions {
     pub sim: SimInput,
-    /// Simulated time to reach (rounded up to whole frames).
-    pub duration: f64,
+    /// Simulated time to reach (rounded up to whole frames); `None`: the scene's end time.
+    pub duration: Option<f64>,
     pub out: PathBuf,
     pub force: bool,
     pub gpu: GpuOptions,
@@ -58,6 +63,8 @@ pub struct SolidsMetrics {
     pub max_speed: f64,
     /// Relative L2 error of p against ρ0 g(t) (H − y) (`hydrostatic` only).
     pub pressure_rel_l2: Option<f64>,
+    /// The surge front, the wall behind the column at x = 0 (`dam-break` only).
+    pub x_front: Option<f64>,
     /// Fluid particles outside the domain through a side without a wall.
     pub fluid_particles_lost: u64,
     /// Fluid particles outside the domain through a wall.
@@ -114,10 +121,11 @@ impl MetricsRow {
                 self.t, e.rmse, e.rmse_rel, e.l1, e.linf, e.vmax, e.vmax_exact
             ),
             FlowMetrics::Solids(m) => format!(
-                "{:.6},{:.6e},{},{},{},{tail}",
+                "{:.6},{:.6e},{},{},{},{},{tail}",
                 self.t,
                 m.max_speed,
                 m.pressure_rel_l2.map(|e| format!("{e:.6e}")).unwrap_or_default(),
+                m.x_front.map(|x| format!("{x:.6e}")).unwrap_or_default(),
                 m.fluid_particles_lost,
                 m.wall_penetrations
             ),
@@ -147,7 +155,14 @@ pub enum FlowSummary {
     },
     Solids {
         /// At the last sample (`hydrostatic` only).
+        #[serde(skip_serializing_if = "Option::is_none")]
         pressure_rel_l2: Option<f64>,
+        /// Mean |Z − Z_exp|/Z_exp against Koshizuka & Oka 1996 (`dam-break` only).
+        #[serde(skip_serializing_if = "Option::is_none")]
+        front_rel_error_ko: Option<f64>,
+        /// Mean |Z − Z_exp|/Z_exp against Martin & Moyce 1952, a = 2.25 in (`dam-break`).
+        #[serde(skip_serializing_if = "Option::is_none")]
+        front_rel_error_mm: Option<f64>,
         /// At the last sample.
         max_speed: f64,
         /// The most at any sample.
@@ -235,10 +250,12 @@ fn flow_metrics(gpu: &Gpu, cfg: &SimConfig, sim: &Simulation, t: f64) -> FlowMet
         let depth = cfg.scene.fluid.iter().map(|b| b.max[1]).fold(f64::MIN, f64::max);
         hydrostatic_rel_l2(&state.pos, &p, cfg.rho0, g, depth)
     });
+    let x_front = (cfg.flow == Flow::DamBreak).then(|| dam_break::front(&state.pos, cfg.dx));
     let c = containment(&cfg.scene, &state.pos);
     FlowMetrics::Solids(SolidsMetrics {
         max_speed: max_speed(&state.vel),
         pressure_rel_l2,
+        x_front,
         fluid_particles_lost: c.lost,
         wall_penetrations: c.penetrations,
     })
@@ -289,8 +306,20 @@ pub fn summarize(cfg: &SimConfig, rows: &[MetricsRow], wall_s: f64) -> Validatio
                     .filter_map(|r| if let FlowMetrics::Solids(m) = &r.metrics { Some(f(m)) } else { None })
                     .max()
             };
+            let front = front_series(cfg, rows);
+            let z_wall = cfg.domain_size()[0] / column_width(cfg);
+            let error = |series: &str| {
+                (!front.is_empty())
+                    .then(|| {
+                        let run: Vec<(f64, f64)> = front.iter().map(|f| (f.1, f.3)).collect();
+                        dam_break::front_rel_error(&run, &dam_break::experiment(series), z_wall)
+                    })
+                    .flatten()
+            };
             FlowSummary::Solids {
                 pressure_rel_l2: m.pressure_rel_l2,
+                front_rel_error_ko: error("ko"),
+                front_rel_error_mm: error("mm_2.25"),
                 max_speed: m.max_speed,
                 fluid_particles_lost: most(|m| m.fluid_particles_lost).unwrap_or(0),
                 wall_penetrations: most(|m| m.wall_penetrations).unwrap_or(0),
@@ -305,6 +334,34 @@ pub fn summarize(cfg: &SimConfig, rows: &[MetricsRow], wall_s: f64) -> Validatio
         mean_iterations: crate::analysis::stats::mean(stepped.iter().map(|r| r.iterations)),
         wall_s,
     }
+}
+
+/// The width a of the dam break's column (its first fluid block).
+fn column_width(cfg: &SimConfig) -> f64 {
+    cfg.scene.fluid[0].size()[0]
+}
+
+/// (t, T, x_front, Z) of each sample with a front (`dam-break`), T = t·√(2g/a).
+pub fn front_series(cfg: &SimConfig, rows: &[MetricsRow]) -> Vec<(f64, f64, f64, f64)> {
+    let a = column_width(cfg);
+    let g = cfg.scene.gravity[0].hypot(cfg.scene.gravity[1]);
+    rows.iter()
+        .filter_map(|r| match &r.metrics {
+            FlowMetrics::Solids(SolidsMetrics { x_front: Some(x), .. }) => {
+                Some((r.t, r.t * (2.0 * g / a).sqrt(), *x, x / a))
+            }
+            _ => None,
+        })
+        .collect()
+}
+
+/// front.csv text.
+pub fn front_csv(cfg: &SimConfig, rows: &[MetricsRow]) -> String {
+    let mut s = format!("{FRONT_CSV_HEADER}\n");
+    for (t, big_t, x, z) in front_series(cfg, rows) {
+        let _ = writeln!(s, "{t:.6},{big_t:.6},{x:.6e},{z:.6e}");
+    }
+    s
 }
 
 /// The most samples one run takes: beyond it `--duration` is refused (a run that long
@@ -342,7 +399,11 @@ impl Journal {
     fn write(&mut self, dir: &Path, status: &'static str, wall_s: f64) -> anyhow::Result<()> {
         self.record.status = status;
         self.record.summary = (!self.rows.is_empty()).then(|| summarize(&self.record.parameters, &self.rows, wall_s));
-        crate::output::atomic::write(&dir.join("metrics.csv"), metrics_csv(self.record.parameters.flow, &self.rows))?;
+        let cfg = &self.record.parameters;
+        crate::output::atomic::write(&dir.join("metrics.csv"), metrics_csv(cfg.flow, &self.rows))?;
+        if cfg.flow == Flow::DamBreak {
+            crate::output::atomic::write(&dir.join("front.csv"), front_csv(cfg, &self.rows))?;
+        }
         write_json_atomic(&dir.join("validate.json"), &self.record)
     }
 }
@@ -353,24 +414,25 @@ fn lock(journal: &Mutex<Journal>) -> MutexGuard<'_, Journal> {
 
 pub fn run(opts: &ValidateOptions) -> Result<ValidateOutcome, AppError> {
     let cfg = SimConfig::new(&opts.sim).map_err(|e| AppError::Usage(e.0))?;
-    if !(opts.duration > 0.0 && opts.duration.is_finite()) {
-        return Err(AppError::Usage(format!("--duration must be > 0, got {}", opts.duration)));
+    let duration = opts.duration.unwrap_or(cfg.scene.end_time);
+    if !(duration > 0.0 && duration.is_finite()) {
+        return Err(AppError::Usage(format!("--duration must be > 0, got {duration}")));
     }
     if opts.png_size == Some(0) {
         return Err(AppError::Usage("--png-size must be ≥ 1 pixel".into()));
     }
-    let needed = (opts.duration / cfg.frame_dt).ceil();
+    let needed = (duration / cfg.frame_dt).ceil();
     if needed > f64::from(MAX_SAMPLES) {
         return Err(AppError::Usage(format!(
             "--duration {} needs {needed:.0} samples (one per frame of {} substeps, t = {:.5} apart); one run \
              takes at most {MAX_SAMPLES}: choose --duration ≤ {:.0}",
-            opts.duration,
+            duration,
             cfg.substeps,
             cfg.frame_dt,
             f64::from(MAX_SAMPLES) * cfg.frame_dt
         )));
     }
-    let frames = frames_for(opts.duration, &cfg);
+    let frames = frames_for(duration, &cfg);
     check_out_dir(&opts.out, opts.force).map_err(AppError::Usage)?;
     // From here on Ctrl-C only sets a flag: the sampling stops after the frame it is in,
     // keeping the rows so far (as `render` keeps its frames).
@@ -411,7 +473,7 @@ pub fn run(opts: &ValidateOptions) -> Result<ValidateOutcome, AppError> {
         status: "running",
         adapter: gpu.adapter_description(),
         parameters: cfg.clone(),
-        duration: opts.duration,
+        duration,
         arguments: opts.arguments.clone(),
         summary: None,
         error: None,
@@ -473,9 +535,19 @@ fn describe(summary: &ValidationSummary) -> String {
             100.0 * final_linf,
             decay_rate.map(|r| format!("{r:.5}")).unwrap_or_else(|| "n/a".into()),
         ),
-        FlowSummary::Solids { pressure_rel_l2, max_speed, fluid_particles_lost, wall_penetrations } => format!(
-            "{}max speed {max_speed:.3e}, {fluid_particles_lost} fluid particles lost, {wall_penetrations} through a wall",
-            pressure_rel_l2.map(|e| format!("pressure error {:.3} % (relative L2), ", 100.0 * e)).unwrap_or_default()
+        FlowSummary::Solids {
+            pressure_rel_l2,
+            front_rel_error_ko,
+            front_rel_error_mm,
+            max_speed,
+            fluid_particles_lost,
+            wall_penetrations,
+        } => format!(
+            "{}{}{}max speed {max_speed:.3e}, {fluid_particles_lost} fluid particles lost, {wall_penetrations} through \
+             a wall",
+            pressure_rel_l2.map(|e| format!("pressure error {:.3} % (relative L2), ", 100.0 * e)).unwrap_or_default(),
+            front_rel_error_ko.map(|e| format!("front {:.2} % off Koshizuka & Oka, ", 100.0 * e)).unwrap_or_default(),
+            front_rel_error_mm.map(|e| format!("{:.2} % off Martin & Moyce, ", 100.0 * e)).unwrap_or_default(),
         ),
     };
     format!(

@@ -149,10 +149,10 @@ pub struct BenchArgs {
 pub struct ValidateArgs {
     #[command(flatten)]
     pub sim: SimInput,
-    /// Simulated time to reach (time units; rounded up to whole samples of --substeps × dt;
-    /// at most 100 000 samples).
-    #[arg(long, default_value_t = 5.0, value_parser = values::positive, allow_negative_numbers = true)]
-    pub duration: f64,
+    /// Simulated time to reach (time units; rounded up to whole samples of one frame each;
+    /// at most 100 000 samples) [default: the scene's end time: 5 for Taylor–Green].
+    #[arg(long, value_parser = values::positive, allow_negative_numbers = true)]
+    pub duration: Option<f64>,
     /// Output folder for metrics.csv and validate.json; must be empty or new unless --force.
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,

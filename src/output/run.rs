@@ -170,6 +170,14 @@ pub struct FrameRecord {
     pub file: String,
     /// The substeps that led from the previous frame to this one (none for frame 0).
     pub substeps: Vec<SubstepStat>,
+    /// Δt of those substeps (the frame time over their count; it adapts to the speed in
+    /// scenes with gravity or solids). None for frame 0.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub dt: Option<f64>,
+    /// Fluid particles outside the domain through a side without a wall after the last
+    /// substep (scenes with a bounded axis only; a particle through a wall stops the run).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fluid_particles_lost: Option<u32>,
     /// GPU time of those substeps (timestamp queries), on a GPU that has them (not on a
     /// CPU adapter such as lavapipe or llvmpipe, whose timestamps count host work too).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -231,6 +239,10 @@ pub struct Summary {
     /// Frames recorded again because a substep reached the adaptive Jacobi cap
     /// (src/sim/frame_start.rs; the results are those of recording every iteration).
     pub frames_redone: u64,
+    /// The most fluid particles outside the domain at any frame (scenes with a bounded
+    /// axis only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fluid_particles_lost: Option<u32>,
     pub wall_s: f64,
 }
 
@@ -332,6 +344,7 @@ impl RunRecord {
             ms_per_substep_median: median,
             ms_per_substep_clock: median.map(|_| clock),
             frames_redone: self.summary.frames_redone,
+            fluid_particles_lost: self.frames.iter().filter_map(|f| f.fluid_particles_lost).max(),
             wall_s,
         };
     }

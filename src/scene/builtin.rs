@@ -78,7 +78,7 @@ pub fn hydrostatic() -> Scene {
         // ν ≈ √(gH) H / 100, as the CPU reference's tank (tests/hydrostatic_tank.rs).
         viscosity: 0.0313209,
         velocity_scale: (G * depth).sqrt(),
-        end_time: 2.0,
+        end_time: 1.5,
         initial_velocity: InitialVelocity::Rest,
         reference: Reference::None,
         wall_layers: 3,

@@ -13,7 +13,7 @@ use crate::sim::particles::ParticleBuffers;
 use crate::sim::step::SubstepStat;
 
 /// Bytes of `struct HealthRow` in health.wgsl.
-pub const HEALTH_BYTES: u64 = 32;
+pub const HEALTH_BYTES: u64 = 40;
 
 /// Average density error (Eq. 31, as a fraction) beyond which a substep counts as blown
 /// up, unless ten times the tolerance is larger. The plain algorithm's worst measured
@@ -40,6 +40,10 @@ pub struct SubstepHealth {
     pub max_speed: f32,
     /// Kinetic energy Σ ½ m |v|².
     pub kinetic: f32,
+    /// Fluid particles outside the domain through a side without a wall.
+    pub lost: u32,
+    /// Fluid particles outside the domain through a wall (a leak: a failure).
+    pub leaked: u32,
 }
 
 impl SubstepHealth {
@@ -58,6 +62,8 @@ impl SubstepHealth {
                 momentum: [float(c, 4), float(c, 5)],
                 max_speed: float(c, 6),
                 kinetic: float(c, 7),
+                lost: word(c, 8),
+                leaked: word(c, 9),
             })
             .collect()
     }
@@ -72,6 +78,8 @@ pub enum Quantity {
     Pressure,
     Density,
     DensityError,
+    /// Fluid particles through a wall.
+    Leak,
 }
 
 impl fmt::Display for Quantity {
@@ -82,6 +90,7 @@ impl fmt::Display for Quantity {
             Quantity::Pressure => "pressure",
             Quantity::Density => "density",
             Quantity::DensityError => "average density error",
+            Quantity::Leak => "fluid through a wall",
         })
     }
 }
@@ -106,7 +115,7 @@ pub struct BlowUp {
 impl fmt::Display for BlowUp {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let what = match self.quantity {
-            Quantity::DensityError => format!("{} {}", self.quantity, self.detail),
+            Quantity::DensityError | Quantity::Leak => format!("{} {}", self.quantity, self.detail),
             q => format!("non-finite {q} in {}", self.detail),
         };
         write!(
@@ -123,31 +132,40 @@ impl fmt::Display for BlowUp {
 
 impl std::error::Error for BlowUp {}
 
-/// The first failed substep of frame `frame` (whose first substep is run substep
-/// `first_run_substep`, 1-based), or `Ok`. `dt`: Δt of a substep; `count`: particles.
+/// Where a frame's substeps lie in the run.
+#[derive(Clone, Copy, Debug)]
+pub struct FramePlace {
+    /// The frame's index.
+    pub frame: u32,
+    /// The run substep (1-based) of its first substep.
+    pub first_run_substep: u64,
+    /// Simulated time at the frame's start.
+    pub t_start: f64,
+    /// Δt of its substeps.
+    pub dt: f64,
+}
+
+/// The first failed substep of the frame at `at`, or `Ok`. `count`: particles.
 pub fn check_frame(
-    frame: u32,
-    first_run_substep: u64,
-    dt: f64,
+    at: FramePlace,
     count: u32,
     limit: f64,
     stats: &[SubstepStat],
     health: &[SubstepHealth],
 ) -> Result<(), BlowUp> {
     let solver: Vec<(u32, f32)> = stats.iter().map(|s| (s.iterations, s.avg_density_error)).collect();
-    check_rows(frame, first_run_substep, dt, count, limit, &solver, health)
+    check_rows(at, count, limit, &solver, health)
 }
 
 /// `check_frame` on (Jacobi iterations, average density error) per substep.
 pub fn check_rows(
-    frame: u32,
-    first_run_substep: u64,
-    dt: f64,
+    at: FramePlace,
     count: u32,
     limit: f64,
     stats: &[(u32, f32)],
     health: &[SubstepHealth],
 ) -> Result<(), BlowUp> {
+    let FramePlace { frame, first_run_substep, t_start, dt } = at;
     let per_frame = stats.len().max(health.len()) as u32;
     for k in 0..per_frame as usize {
         let run_substep = first_run_substep + k as u64;
@@ -156,7 +174,7 @@ pub fn check_rows(
             substep: k as u32 + 1,
             substeps_per_frame: per_frame,
             run_substep,
-            t: run_substep as f64 * dt,
+            t: t_start + (k + 1) as f64 * dt,
             quantity,
             detail,
         };
@@ -170,6 +188,9 @@ pub fn check_rows(
                 if n > 0 {
                     return Err(fail(q, format!("{n} of {count} particles")));
                 }
+            }
+            if h.leaked > 0 {
+                return Err(fail(Quantity::Leak, format!("({} of {count} particles)", h.leaked)));
             }
         }
         if let Some(&(iterations, e)) = stats.get(k) {
@@ -303,8 +324,9 @@ mod tests {
         let good = SubstepHealth::default();
         let bad = SubstepHealth { bad_vel: 3, bad_p: 1, ..Default::default() };
         let stats = [OK; 5];
-        assert_eq!(check_rows(4, 16, 0.01, 400, 0.05, &stats, &[good; 5]), Ok(()));
-        let e = check_rows(4, 16, 0.01, 400, 0.05, &stats, &[good, good, bad, bad, good]).unwrap_err();
+        let at = FramePlace { frame: 4, first_run_substep: 16, t_start: 0.15, dt: 0.01 };
+        assert_eq!(check_rows(at, 400, 0.05, &stats, &[good; 5]), Ok(()));
+        let e = check_rows(at, 400, 0.05, &stats, &[good, good, bad, bad, good]).unwrap_err();
         assert_eq!((e.frame, e.substep, e.run_substep, e.quantity), (4, 3, 18, Quantity::Velocity));
         let text = e.to_string();
         assert!(text.contains("frame 4, substep 3 of 5") && text.contains("non-finite velocity in 3 of 400"), "{text}");
@@ -315,11 +337,12 @@ mod tests {
     fn density_error_past_the_limit_or_nan_fails() {
         let mut stats = [OK; 3];
         stats[1].1 = 0.2;
-        let e = check_rows(1, 1, 0.1, 64, 0.05, &stats, &[]).unwrap_err();
+        let at = FramePlace { frame: 1, first_run_substep: 1, t_start: 0.0, dt: 0.1 };
+        let e = check_rows(at, 64, 0.05, &stats, &[]).unwrap_err();
         assert_eq!((e.substep, e.quantity), (2, Quantity::DensityError));
         assert!(e.to_string().contains("20 % (Eq. 31, after 2 Jacobi iterations) exceeds the limit 5 %"), "{e}");
         stats[0].1 = f32::NAN;
-        assert_eq!(check_rows(1, 1, 0.1, 64, 0.05, &stats, &[]).unwrap_err().substep, 1);
+        assert_eq!(check_rows(at, 64, 0.05, &stats, &[]).unwrap_err().substep, 1);
         assert_eq!(density_error_limit(1e-3), DENSITY_ERROR_LIMIT);
         assert_eq!(density_error_limit(0.1), 1.0);
     }
@@ -333,6 +356,9 @@ mod tests {
         for f in [0.5f32, -0.25, 2.0, 8.0] {
             bytes.extend_from_slice(&f.to_le_bytes());
         }
+        for w in [5u32, 6] {
+            bytes.extend_from_slice(&w.to_le_bytes());
+        }
         let h = SubstepHealth::parse(&bytes, 1);
         assert_eq!(
             h,
@@ -343,7 +369,9 @@ mod tests {
                 bad_rho: 4,
                 momentum: [0.5, -0.25],
                 max_speed: 2.0,
-                kinetic: 8.0
+                kinetic: 8.0,
+                lost: 5,
+                leaked: 6,
             }]
         );
     }

@@ -131,7 +131,7 @@ pub struct IisphSolver {
 }
 
 impl IisphSolver {
-    /// `cfg` gives the substeps per frame (rows of `stats`), whether the box mean of s_i is
+    /// `cfg` gives the most substeps per frame (rows of `stats`), whether the box mean of s_i is
     /// removed and which disorder remedy runs.
     pub fn new(
         device: &wgpu::Device,
@@ -142,7 +142,7 @@ impl IisphSolver {
         solids: &Solids,
         cfg: &SimConfig,
     ) -> IisphSolver {
-        let stat_slots = cfg.substeps;
+        let stat_slots = cfg.max_substeps;
         let module = module_with_query(device, "iisph.wgsl", include_str!("../../shaders/iisph.wgsl"), p.n);
         let err_abs = storage(device, "density errors", 4 * u64::from(p.n));
         let nbr = crate::sim::mirror::neighbour_lists(device, p.n, p.nb_row);

@@ -3,6 +3,7 @@
 
 use crate::config::SimConfig;
 use crate::kernel;
+use crate::scene::spec::Side;
 
 /// u32 per particle of the neighbour lists: a count, then up to `NB_ROW − 1` indices.
 pub const NB_ROW: u32 = 32;
@@ -40,8 +41,15 @@ pub struct SimParams {
     /// u32 per particle of the neighbour lists (`NB_ROW`), or 0 where the device cannot
     /// hold them: every pass then walks the 3×3 cells (src/sim/iisph.rs).
     pub nb_row: u32,
-    pub _pad: u32,
+    /// The domain's sides with a wall (`WALL_LEFT` …).
+    pub walls: u32,
 }
+
+/// Bits of `SimParams::walls` (twins in common.wgsl).
+pub const WALL_LEFT: u32 = 1;
+pub const WALL_RIGHT: u32 = 2;
+pub const WALL_BOTTOM: u32 = 4;
+pub const WALL_TOP: u32 = 8;
 
 const _: () = assert!(std::mem::size_of::<SimParams>() == 96);
 
@@ -75,7 +83,14 @@ impl SimParams {
             hash_size: cfg.count.max(1),
             warm_start: cfg.warm_start as f32,
             nb_row: NB_ROW,
-            _pad: 0,
+            walls: cfg.scene.walls.iter().fold(0, |bits, w| {
+                bits | match w.side {
+                    Side::Left => WALL_LEFT,
+                    Side::Right => WALL_RIGHT,
+                    Side::Bottom => WALL_BOTTOM,
+                    Side::Top => WALL_TOP,
+                }
+            }),
         }
     }
 }

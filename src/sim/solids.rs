@@ -164,7 +164,7 @@ impl Solids {
             origin: origin.map(|v| v as f32),
             gravity: [0.0; 2],
             cell: cell.map(|v| v as f32),
-            isolated: (1e-9 * (cfg.dt / cfg.h) * (cfg.dt / cfg.h)) as f32,
+            isolated: isolated_a_ii(cfg, cfg.dt),
             smooth_warm: u32::from(cfg.free_surface && cfg.warm_start > 0.0),
         };
         let uniform = wgpu::util::DeviceExt::create_buffer_init(
@@ -191,6 +191,13 @@ impl Solids {
         solids
     }
 
+    /// A new Δt (what the free surface's isolation threshold depends on), with the body
+    /// force at time t.
+    pub fn set_dt(&mut self, queue: &wgpu::Queue, cfg: &SimConfig, dt: f64, t: f64) {
+        self.base.isolated = isolated_a_ii(cfg, dt);
+        self.set_time(queue, t);
+    }
+
     /// The body force at time t (the ramp of `builtin::ramp`), for the substeps recorded
     /// next: writes the uniform, which takes effect at the next submission.
     pub fn set_time(&self, queue: &wgpu::Queue, t: f64) {
@@ -198,4 +205,10 @@ impl Solids {
         let u = SceneUniform { gravity: self.gravity.map(|g| (f * g) as f32), ..self.base };
         queue.write_buffer(&self.uniform, 0, bytemuck::bytes_of(&u));
     }
+}
+
+/// |a_ii| at or below which a free-surface particle has no neighbours enough to push
+/// against: 1e-9 (Δt/h)² (a full particle's |a_ii| is of order (Δt/h)²).
+fn isolated_a_ii(cfg: &SimConfig, dt: f64) -> f32 {
+    (1e-9 * (dt / cfg.h) * (dt / cfg.h)) as f32
 }

@@ -44,8 +44,14 @@ pub struct Simulation {
     pub solver: IisphSolver,
     /// The boundary particles and the scene's per-frame uniform (body force).
     pub solids: Solids,
-    /// Δt, for the time of the body force's ramp.
-    dt: f64,
+    /// The run's parameters (the adaptive Δt's limits).
+    cfg: SimConfig,
+    /// Simulated time at the start of the next frame (the body force's ramp).
+    time: f64,
+    /// Substeps and Δt of the next frame (`encode_frame`).
+    next: (u32, f64),
+    /// Substeps and Δt recorded into each staging slot.
+    slot_steps: [(u32, f64); 2],
     /// The per-substep blow-up check (src/sim/health.rs).
     pub health: HealthCheck,
     /// Parity of the next substep: set `parity` is its source.
@@ -70,6 +76,8 @@ pub struct Simulation {
 /// What the host learns about a frame after its submission.
 #[derive(Clone, Debug)]
 pub struct FrameStats {
+    /// Δt of the frame's substeps.
+    pub dt: f64,
     pub substeps: Vec<SubstepStat>,
     /// GPU milliseconds of the frame's substeps (timestamp queries), if available.
     pub gpu_ms: Option<f64>,
@@ -101,12 +109,12 @@ impl Simulation {
             &wgpu::util::BufferInitDescriptor {
                 label: Some("params"),
                 contents: bytemuck::bytes_of(&params),
-                usage: wgpu::BufferUsages::UNIFORM,
+                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             },
         );
         let particles = ParticleBuffers::new(device, x, v);
         let search = NeighborSearch::new(device, &params, &params_buffer, &particles, cfg.sort);
-        let stat_slots = cfg.substeps;
+        let stat_slots = cfg.max_substeps;
         let solids = Solids::new(device, &gpu.queue, cfg);
         let solver = IisphSolver::new(device, &params, &params_buffer, &particles, &search.cell_range, &solids, cfg);
         let health = HealthCheck::new(device, &params_buffer, &particles, params.n, stat_slots);
@@ -125,7 +133,10 @@ impl Simulation {
             search,
             solver,
             solids,
-            dt: cfg.dt,
+            cfg: cfg.clone(),
+            time: 0.0,
+            next: (cfg.substeps, cfg.dt),
+            slot_steps: [(cfg.substeps, cfg.dt); 2],
             health,
             parity: 0,
             stat_slots,
@@ -152,7 +163,7 @@ impl Simulation {
     /// (at the middle of a frame from the current time); call before recording a frame's
     /// substeps.
     pub fn reset_stats(&self, gpu: &Gpu) {
-        self.solids.set_time(&gpu.queue, (self.substep as f64 + 0.5 * f64::from(self.stat_slots)) * self.dt);
+        self.solids.set_time(&gpu.queue, self.time + 0.5 * self.cfg.frame_dt);
         // SolverState.next_slot is the 5th u32 (byte 16).
         gpu.queue.write_buffer(&self.solver.state, 16, bytemuck::bytes_of(&0u32));
         self.health.reset(&gpu.queue);
@@ -200,10 +211,13 @@ impl Simulation {
     /// recomputed — while frame k + 1 runs.
     pub fn encode_frame(&mut self, gpu: &Gpu, encoder: &mut wgpu::CommandEncoder, slot: usize) {
         self.reset_stats(gpu);
+        let (count, dt) = self.next;
+        self.set_dt(gpu, dt);
+        self.slot_steps[slot] = (count, dt);
         let cap = self.cap.next();
         let start = StartState { parity: self.parity, substep: self.substep, cap };
         self.starts.encode_save(encoder, slot, &self.particles.sets[self.parity], start);
-        self.encode_substeps(encoder, self.stat_slots, cap);
+        self.encode_substeps(encoder, count, cap);
         let staging = &self.stats_staging[slot];
         encoder.copy_buffer_to_buffer(&self.solver.stats, 0, staging, 0, staging.size());
         self.health.encode_copy(encoder, slot);
@@ -221,20 +235,39 @@ impl Simulation {
         submission: Option<wgpu::SubmissionIndex>,
     ) -> anyhow::Result<FrameStats> {
         let stats = try_map_and_read_after(&gpu.device, &self.stats_staging[slot], submission.clone())?;
-        let substeps = parse_stats(&stats, self.stat_slots);
+        let (count, dt) = self.slot_steps[slot];
+        let substeps = parse_stats(&stats, count);
         let cap = self.starts.state(slot).map_or(self.params.max_iterations, |s| s.cap);
         Ok(FrameStats {
+            dt,
             cut_short: substeps.iter().any(|s| self.cap.cut_short(cap, s.iterations)),
             cap,
             substeps,
-            health: self.health.read(&gpu.device, slot, submission.clone())?,
+            health: self.health.read(&gpu.device, slot, submission.clone())?.into_iter().take(count as usize).collect(),
             gpu_ms: self.timer.as_ref().map(|t| t.try_read_ms(gpu, slot, submission)).transpose()?,
         })
     }
 
-    /// After a frame was read and kept: the next frames' cap follows its iterations.
+    /// After a frame was read and kept: the next frames' cap follows its iterations, the
+    /// clock advances by one frame, and an adaptive Δt follows the frame's largest speed.
     pub fn accept_frame(&mut self, stats: &FrameStats) {
         self.cap.observe(stats.substeps.iter().map(|s| s.iterations).max().unwrap_or(0));
+        self.time += self.cfg.frame_dt;
+        if self.cfg.adaptive_dt {
+            let v = stats.health.iter().map(|h| f64::from(h.max_speed)).fold(0.0, f64::max);
+            self.next = self.cfg.frame_substeps(v);
+        }
+    }
+
+    /// Sets Δt for the substeps recorded next (the uniform changes at the next
+    /// submission; a frame already submitted keeps its Δt).
+    fn set_dt(&mut self, gpu: &Gpu, dt: f64) {
+        let dt = dt as f32;
+        if dt != self.params.dt {
+            self.params.dt = dt;
+            gpu.queue.write_buffer(&self.params_buffer, 0, bytemuck::bytes_of(&self.params));
+            self.solids.set_dt(&gpu.queue, &self.cfg, f64::from(dt), self.time + 0.5 * self.cfg.frame_dt);
+        }
     }
 
     /// Puts the simulation back where the frame recorded into `slot` started (its state is
@@ -286,9 +319,9 @@ impl Simulation {
         self.cap = IterationCap::with_next(self.params.max_iterations, iterations);
     }
 
-    /// Substeps per frame.
+    /// Substeps of the next frame.
     pub fn substeps_per_frame(&self) -> u32 {
-        self.stat_slots
+        self.next.0
     }
 
     /// Runs `count` substeps now, every Jacobi iteration recorded, and returns their

@@ -34,6 +34,10 @@
 //! `src/schemes/fluid/implicit_incompressible_sph/system.jl`, `pressure_update`; PySPH
 //! `pysph/sph/iisph.py`, `PressureSolve`):
 //!
+//! - the source term is clamped, s_i ← min(s_i, 0) (ρ*_i ← max(ρ*_i, ρ0)): a surface
+//!   particle's kernel deficiency is not a density error to correct, and left in s it
+//!   sets up an odd–even pressure pattern below the surface;
+//! - the warm start takes the Shepard average of the last pressure ([`warm_start`]);
 //! - the relaxed update (Eq. 28) is clamped, p_i ← max(p_i + ω (s_i − (Ap)_i)/a_ii, 0):
 //!   particles at the surface lack neighbours, their ρ* < ρ0 would ask for a tension
 //!   the fluid cannot hold, and the clamp makes the surface p = 0;
@@ -200,6 +204,22 @@ pub struct WallStep {
     pub v: Vec<[f64; 2]>,
 }
 
+/// The Jacobi loop's first iterate p⁰ = f·p(t − Δt); with the free surface and f > 0,
+/// f times the Shepard average Σ_f p_f W_if / Σ_f W_if over the fluid neighbours (i
+/// included), which damps the odd–even pressure mode a plain warm start carries along.
+pub fn warm_start(params: &WallParams, nb: &Neighbors, p_prev: &[f64]) -> Vec<f64> {
+    if !(params.free_surface && params.warm_start > 0.0) {
+        return p_prev.iter().map(|p| params.warm_start * p).collect();
+    }
+    nb.fluid
+        .iter()
+        .map(|list| {
+            let (pw, w) = list.iter().fold((0.0, 0.0), |(pw, w), n| (pw + p_prev[n.j] * n.w, w + n.w));
+            params.warm_start * pw / w
+        })
+        .collect()
+}
+
 /// One IISPH substep of the fluid at `x`, `v` against `boundary` (passes a–f above), the
 /// Jacobi loop starting from p⁰ = f·p_prev, f = `params.warm_start`.
 pub fn substep(params: &WallParams, boundary: &Boundary, x: &[[f64; 2]], v: &[[f64; 2]], p_prev: &[f64]) -> WallStep {
@@ -211,7 +231,7 @@ pub fn substep(params: &WallParams, boundary: &Boundary, x: &[[f64; 2]], v: &[[f
     let v_star = passes::predict_velocity(params, v, &a_visc);
     let s = passes::source_term(params, &nb, boundary, &rho, &v_star);
     let system = solve::System::new(params, &nb, boundary, &rho);
-    let p0 = p_prev.iter().map(|p| params.warm_start * p).collect();
+    let p0 = warm_start(params, &nb, p_prev);
     let result = solve::solve_pressure(params, &system, &s, p0);
     let a_p = solve::pressure_acceleration(params, &system, &result.p);
     let p_boundary = system.boundary_pressures(&result.p);

@@ -74,7 +74,8 @@ pub fn predict_velocity(params: &WallParams, v: &[[f64; 2]], a_visc: &[[f64; 2]]
 
 /// Source term (c, Eq. 23, 27) with the walls' motion (SPlisHSPlasH `predictAdvection`,
 /// PySPH `ComputeRhoBoundary`):
-/// s_i = ρ0 − ρ_i − Δt [Σ_f m (v*_i − v*_f)·∇W_if + Σ_b ψ_b (v*_i − v_b)·∇W_ib].
+/// s_i = ρ0 − ρ_i − Δt [Σ_f m (v*_i − v*_f)·∇W_if + Σ_b ψ_b (v*_i − v_b)·∇W_ib],
+/// at most 0 with the free surface ([`super`]).
 pub fn source_term(
     params: &WallParams,
     nb: &Neighbors,
@@ -99,7 +100,12 @@ pub fn source_term(
                     params.rho0 * boundary.volume[n.j] * dot(vib, n.grad_w)
                 })
                 .sum();
-            params.rho0 - rho[i] - params.dt * (fluid + wall)
+            let s = params.rho0 - rho[i] - params.dt * (fluid + wall);
+            if params.free_surface {
+                s.min(0.0)
+            } else {
+                s
+            }
         })
         .collect()
 }
