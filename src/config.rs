@@ -70,10 +70,16 @@ pub const DEFAULT_SHIFT_COEFFICIENT: f64 = 2.0;
 /// are the flags' (`Default` parses an empty command line).
 #[derive(clap::Args, Clone, Debug, PartialEq)]
 pub struct SimInput {
-    /// The scene: `taylor-green` (the periodic vortex), `hydrostatic` (a tank at rest) or
-    /// `dam-break`. `--scene NAME` sets it together with the scene's numerical defaults.
-    #[arg(long, value_enum, default_value_t = Flow::TaylorGreen)]
+    /// The scene: `taylor-green` (the periodic vortex), `hydrostatic` (a tank at rest),
+    /// `dam-break`, or `custom` (a scene file's own geometry). `--scene NAME` sets it with
+    /// the scene's geometry and numerical defaults (its viscosity among them), which is how
+    /// it is meant to be chosen.
+    #[arg(long, value_enum, default_value_t = Flow::TaylorGreen, hide = true)]
     pub flow: Flow,
+    /// The scene's geometry as JSON: what a scene file's `[geometry]` table sets (in place
+    /// of the built-in geometry of --flow; src/scene/geometry.rs).
+    #[arg(long, hide = true, value_parser = crate::scene::geometry::parse)]
+    pub geometry: Option<String>,
     /// Particle count requested; the lattice is n×n with n = round(√PARTICLES) (6000 → 77×77 = 5929).
     #[arg(long, default_value_t = 6000, value_parser = values::particles, allow_negative_numbers = true)]
     pub particles: u32,
@@ -315,7 +321,18 @@ impl SimConfig {
         // The domain, the material, the body force and the velocity scale come from the
         // scene; its lattice spacing from the particle count (`Scene::spacing`; for
         // Taylor–Green the n × n lattice of `lattice_side`).
-        let scene = input.flow.scene();
+        let scene = match &input.geometry {
+            Some(json) => crate::scene::geometry::scene_from_json(
+                input.flow.name(),
+                json,
+                input.viscosity,
+                input.flow.scene_reference(),
+            )
+            .map_err(ConfigError)?,
+            None => input.flow.scene().ok_or_else(|| {
+                ConfigError("a custom scene needs its geometry: a scene file with a [geometry] table".into())
+            })?,
+        };
         let periodic_square = scene.domain.periodic == [true, true] && scene.fluid == [scene.domain.rect];
         let dx = scene.spacing(input.particles).map_err(|e| ConfigError(e.0))?;
         let (blocks, boundary_count) = scene.counts(dx).map_err(|e| ConfigError(e.0))?;

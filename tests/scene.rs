@@ -188,7 +188,8 @@ fn the_shipped_scene_holds_every_flag_with_the_programs_default_and_runs() {
         let mut checked = 0;
         for arg in sub.get_arguments() {
             let Some(long) = arg.get_long() else { continue };
-            if long == "scene" || long == "help" {
+            // The geometry is the built-in scene's (`every_built_in_scene_file_holds_its_geometry`).
+            if long == "scene" || long == "help" || long == "geometry" {
                 continue;
             }
             let entry = entries.iter().find(|e| e.key == long && e.section.as_deref().is_none_or(|s| s == command));
@@ -228,4 +229,89 @@ fn the_shipped_scene_holds_every_flag_with_the_programs_default_and_runs() {
     let v = Scratch::new("scene-example-validate");
     let o = run(&["validate", "--scene", scene, "--particles", "256", "--duration", "0.02", "--out", v.arg()]);
     assert!(o.status.success(), "{}", stderr(&o));
+}
+
+#[test]
+fn every_built_in_scene_file_holds_its_geometry() {
+    use iisph::scene::builtin::Flow;
+    use iisph::scene::file::{parse_toml, SceneValue};
+    use iisph::scene::geometry::scene_from_json;
+    for flow in Flow::ALL {
+        let text = flow.scene_file().unwrap();
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("assets/scenes/{}.toml", flow.name()));
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), text, "{} is the file --scene reads", path.display());
+        let entries = parse_toml(text).unwrap();
+        let value = |key: &str| {
+            entries.iter().find(|e| e.key == key && e.section.is_none()).map(|e| match &e.value {
+                SceneValue::Text(t) => t.clone(),
+                SceneValue::Bool(b) => b.to_string(),
+            })
+        };
+        assert_eq!(value("flow").as_deref(), Some(flow.name()), "{}: flow", path.display());
+        let viscosity: f64 = value("viscosity").unwrap().parse().unwrap();
+        let json = value("geometry").unwrap_or_else(|| panic!("{}: no [geometry]", path.display()));
+        let scene = scene_from_json(flow.name(), &json, viscosity, flow.scene_reference()).unwrap();
+        assert_eq!(scene, flow.scene().unwrap(), "{}: the geometry is the built-in scene's", path.display());
+    }
+}
+
+#[test]
+fn a_custom_scene_file_runs_its_own_geometry_and_bad_geometry_is_refused_with_the_key() {
+    let dir = Scratch::new("custom-scene");
+    std::fs::create_dir_all(dir.path()).unwrap();
+    let file = dir.path().join("pool.toml");
+    let scene = |geometry: &str| {
+        format!(
+            "flow = \"custom\"\nparticles = 400\nneighbors = \"hash\"\nremedy = \"none\"\nwarm-start = 0.5\n\
+             viscosity = 0.001\n[geometry]\n{geometry}\n"
+        )
+    };
+    let good = "domain = { size = [2.0, 1.0] }\nfluid = [{ min = [0.0, 0.0], max = [1.0, 0.5] }]\n\
+                walls = [{ side = \"left\" }, { side = \"right\" }, { side = \"bottom\" }]\n\
+                gravity = [0.0, -9.81]\nrho0 = 1000.0\nvelocity-scale = 3.2\nend-time = 1.0";
+    std::fs::write(&file, scene(good)).unwrap();
+    let out = dir.path().join("run");
+    let o = run(&[
+        "render",
+        "--scene",
+        file.to_str().unwrap(),
+        "--frames",
+        "2",
+        "--size",
+        "32",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let j = read_json(&out.join("run.json"));
+    assert_eq!(j["parameters"]["count"], 28 * 14, "{}", j["parameters"]);
+    assert!(j["parameters"]["boundary_count"].as_u64().unwrap() > 0);
+    // Every bad scene: exit code 2, nothing written, the message names the key.
+    let cases: [(&str, String, &str); 7] = [
+        ("unknown key", good.replace("rho0", "colour = 1\nrho0"), "colour"),
+        ("non-finite", good.replace("rho0 = 1000.0", "rho0 = nan"), "geometry.rho0"),
+        ("outside", good.replace("max = [1.0, 0.5]", "max = [3.0, 0.5]"), "fluid[0]"),
+        ("empty block", good.replace("max = [1.0, 0.5]", "max = [0.0, 0.5]"), "fluid[0]"),
+        ("periodic wall", good.replace("size = [2.0, 1.0]", "size = [2.0, 1.0], periodic = [true, false]"), "periodic"),
+        (
+            "tiny domain",
+            good.replace("size = [2.0, 1.0]", "size = [0.05, 1.0], periodic = [true, false]")
+                .replace("{ side = \"left\" }, { side = \"right\" }, ", "")
+                .replace("max = [1.0, 0.5]", "max = [0.05, 0.5]"),
+            "three kernel supports",
+        ),
+        (
+            "overlap",
+            good.replace("fluid = [", "obstacles = [{ min = [0.5, 0.0], max = [0.7, 0.3] }]\nfluid = ["),
+            "overlaps obstacles[0]",
+        ),
+    ];
+    for (what, geometry, needle) in cases {
+        std::fs::write(&file, scene(&geometry)).unwrap();
+        let out = dir.path().join(format!("bad-{}", what.replace(' ', "-")));
+        let o = run(&["render", "--scene", file.to_str().unwrap(), "--frames", "1", "--out", out.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(2), "{what}: {}", stderr(&o));
+        assert!(stderr(&o).contains(needle), "{what}: the message names {needle:?}: {}", stderr(&o));
+        assert!(!out.exists(), "{what}: nothing written");
+    }
 }

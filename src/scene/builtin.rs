@@ -17,9 +17,12 @@ pub enum Flow {
     /// A water column a = 1 m wide and 2a high collapsing in a tank 4a long (Martin &
     /// Moyce 1952; Koshizuka & Oka 1996).
     DamBreak,
+    /// A scene file's own geometry (its `[geometry]` table), without a reference.
+    Custom,
 }
 
 impl Flow {
+    /// The built-in scenes (those with a geometry of their own).
     pub const ALL: [Flow; 3] = [Flow::TaylorGreen, Flow::Hydrostatic, Flow::DamBreak];
 
     pub fn name(self) -> &'static str {
@@ -27,6 +30,7 @@ impl Flow {
             Flow::TaylorGreen => "taylor-green",
             Flow::Hydrostatic => "hydrostatic",
             Flow::DamBreak => "dam-break",
+            Flow::Custom => "custom",
         }
     }
 
@@ -34,22 +38,33 @@ impl Flow {
         Flow::ALL.into_iter().find(|f| f.name() == name)
     }
 
-    /// The scene's geometry and material.
-    pub fn scene(self) -> Scene {
+    /// The scene's geometry and material (`None` for `Custom`, whose geometry is the
+    /// scene file's).
+    pub fn scene(self) -> Option<Scene> {
         match self {
-            Flow::TaylorGreen => Scene::taylor_green(),
-            Flow::Hydrostatic => hydrostatic(),
-            Flow::DamBreak => dam_break(),
+            Flow::TaylorGreen => Some(Scene::taylor_green()),
+            Flow::Hydrostatic => Some(hydrostatic()),
+            Flow::DamBreak => Some(dam_break()),
+            Flow::Custom => None,
         }
     }
 
-    /// The scene file of `--scene NAME` (assets/scenes/NAME.toml): the flow and the
-    /// numerical defaults measured best for it.
-    pub fn scene_file(self) -> &'static str {
+    /// What `validate` compares the flow with.
+    pub fn scene_reference(self) -> Reference {
         match self {
-            Flow::TaylorGreen => include_str!("../../assets/scenes/taylor-green.toml"),
-            Flow::Hydrostatic => include_str!("../../assets/scenes/hydrostatic.toml"),
-            Flow::DamBreak => include_str!("../../assets/scenes/dam-break.toml"),
+            Flow::TaylorGreen => Reference::TaylorGreen,
+            _ => Reference::None,
+        }
+    }
+
+    /// The scene file of `--scene NAME` (assets/scenes/NAME.toml): the flow, its geometry
+    /// and the numerical defaults measured best for it (`None` for `Custom`).
+    pub fn scene_file(self) -> Option<&'static str> {
+        match self {
+            Flow::TaylorGreen => Some(include_str!("../../assets/scenes/taylor-green.toml")),
+            Flow::Hydrostatic => Some(include_str!("../../assets/scenes/hydrostatic.toml")),
+            Flow::DamBreak => Some(include_str!("../../assets/scenes/dam-break.toml")),
+            Flow::Custom => None,
         }
     }
 }

@@ -57,9 +57,10 @@ pub struct SceneEntry {
 /// flat object of keys).
 pub fn load(path: &Path) -> Result<Vec<SceneEntry>, SceneError> {
     if !path.exists() {
-        if let Some(flow) = path.to_str().and_then(crate::scene::builtin::Flow::by_name) {
-            return parse_toml(flow.scene_file())
-                .map_err(|e| SceneError(format!("built-in scene {}: {e}", flow.name())));
+        if let Some((flow, text)) =
+            path.to_str().and_then(crate::scene::builtin::Flow::by_name).and_then(|f| Some((f, f.scene_file()?)))
+        {
+            return parse_toml(text).map_err(|e| SceneError(format!("built-in scene {}: {e}", flow.name())));
         }
         if path.extension().is_none() && path.components().count() == 1 {
             let names: Vec<&str> = crate::scene::builtin::Flow::ALL.iter().map(|f| f.name()).collect();
@@ -81,7 +82,12 @@ fn line_of(text: &str, offset: usize) -> usize {
     text[..offset.min(text.len())].matches('\n').count() + 1
 }
 
-/// TOML: top-level `key = value` lines and `[subcommand]` sections of them.
+/// The table of a scene file that describes the scene's geometry (src/scene/geometry.rs),
+/// carried as the JSON text of the hidden `--geometry`.
+pub const GEOMETRY: &str = "geometry";
+
+/// TOML: top-level `key = value` lines, `[subcommand]` sections of them and the
+/// `[geometry]` table (one entry: its JSON text).
 pub fn parse_toml(text: &str) -> Result<Vec<SceneEntry>, String> {
     let doc =
         toml_edit::ImDocument::parse(text).map_err(|e| format!("not valid TOML: {}", e.to_string().trim_end()))?;
@@ -89,7 +95,11 @@ pub fn parse_toml(text: &str) -> Result<Vec<SceneEntry>, String> {
     let root = doc.as_table();
     for (key, item) in root.iter() {
         let line = root.key(key).and_then(|k| k.span()).map(|s| line_of(text, s.start)).unwrap_or(0);
-        if let Some(table) = item.as_table() {
+        if key == GEOMETRY {
+            let json = crate::scene::geometry::toml_to_json(item, GEOMETRY).map_err(|e| format!("line {line}: {e}"))?;
+            let value = SceneValue::Text(json.to_string());
+            entries.push(SceneEntry { key: key.to_string(), value, line, section: None });
+        } else if let Some(table) = item.as_table() {
             for (inner, item) in table.iter() {
                 let line = table.key(inner).and_then(|k| k.span()).map(|s| line_of(text, s.start)).unwrap_or(line);
                 let value = toml_value(inner, item, line)?;

@@ -2,6 +2,7 @@
 
 pub mod builtin;
 pub mod file;
+pub mod geometry;
 pub mod initial;
 pub mod spec;
 pub mod taylor_green;

@@ -194,6 +194,12 @@ impl Scene {
     /// For a square block this is the n × n lattice nearest to `particles`.
     pub fn spacing(&self, particles: u32) -> Result<f64, SceneSpecError> {
         let first = self.fluid.first().ok_or_else(|| SceneSpecError(format!("scene {}: no fluid", self.name)))?;
+        if let Some((k, b)) = self.fluid.iter().enumerate().find(|(_, b)| !(b.size()[0] > 0.0 && b.size()[1] > 0.0)) {
+            return Err(SceneSpecError(format!(
+                "scene {}: fluid[{k}] {:?} … {:?} is empty (no area)",
+                self.name, b.min, b.max
+            )));
+        }
         let area: f64 = self.fluid.iter().map(|b| b.size()[0] * b.size()[1]).sum();
         let width = first.size()[0];
         if !(area > 0.0 && area.is_finite() && particles > 0) {

@@ -1,0 +1,180 @@
+//! A scene's geometry from a scene file's `[geometry]` table: the domain, the fluid
+//! blocks, the walls and obstacles, the body force and the material, carried on the
+//! command line as one JSON text (the hidden `--geometry`, which run.json records, so a
+//! run.json reproduces a scene from a file) and turned into a [`Scene`] here. Unknown
+//! keys, wrong types and non-finite numbers are refused with the key; what the scene
+//! then means (a fluid block inside the domain, …) is checked by `Scene::resolve`.
+
+use serde::Deserialize;
+
+use crate::scene::spec::{Domain, InitialVelocity, Obstacle, Rect, Reference, Scene, Side, Wall};
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "kebab-case")]
+struct GeometrySpec {
+    domain: DomainSpec,
+    fluid: Vec<RectSpec>,
+    #[serde(default)]
+    walls: Vec<WallSpec>,
+    #[serde(default)]
+    obstacles: Vec<ObstacleSpec>,
+    #[serde(default)]
+    gravity: [f64; 2],
+    #[serde(default)]
+    gravity_ramp: f64,
+    rho0: f64,
+    velocity_scale: f64,
+    end_time: f64,
+    #[serde(default = "default_layers")]
+    wall_layers: u32,
+    #[serde(default)]
+    initial_velocity: VelocitySpec,
+}
+
+fn default_layers() -> u32 {
+    3
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct DomainSpec {
+    size: [f64; 2],
+    #[serde(default)]
+    periodic: [bool; 2],
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RectSpec {
+    min: [f64; 2],
+    max: [f64; 2],
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct WallSpec {
+    side: SideSpec,
+    #[serde(default)]
+    velocity: f64,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ObstacleSpec {
+    min: [f64; 2],
+    max: [f64; 2],
+    #[serde(default)]
+    velocity: [f64; 2],
+}
+
+#[derive(Deserialize, Clone, Copy)]
+#[serde(rename_all = "lowercase")]
+enum SideSpec {
+    Left,
+    Right,
+    Bottom,
+    Top,
+}
+
+#[derive(Deserialize, Default, Clone, Copy)]
+#[serde(rename_all = "kebab-case")]
+enum VelocitySpec {
+    #[default]
+    Rest,
+    TaylorGreen,
+}
+
+/// The scene named `name` with `viscosity` described by the JSON text `json` (the
+/// `[geometry]` table).
+pub fn scene_from_json(name: &str, json: &str, viscosity: f64, reference: Reference) -> Result<Scene, String> {
+    let g: GeometrySpec = serde_json::from_str(json).map_err(|e| format!("geometry: {e}"))?;
+    let rect = |r: &RectSpec| Rect { min: r.min, max: r.max };
+    Ok(Scene {
+        name: name.to_string(),
+        domain: Domain { rect: Rect { min: [0.0, 0.0], max: g.domain.size }, periodic: g.domain.periodic },
+        fluid: g.fluid.iter().map(rect).collect(),
+        walls: g
+            .walls
+            .iter()
+            .map(|w| Wall {
+                side: match w.side {
+                    SideSpec::Left => Side::Left,
+                    SideSpec::Right => Side::Right,
+                    SideSpec::Bottom => Side::Bottom,
+                    SideSpec::Top => Side::Top,
+                },
+                velocity: w.velocity,
+            })
+            .collect(),
+        obstacles: g
+            .obstacles
+            .iter()
+            .map(|o| Obstacle { rect: Rect { min: o.min, max: o.max }, velocity: o.velocity })
+            .collect(),
+        gravity: g.gravity,
+        gravity_ramp: g.gravity_ramp,
+        rho0: g.rho0,
+        viscosity,
+        velocity_scale: g.velocity_scale,
+        end_time: g.end_time,
+        initial_velocity: match g.initial_velocity {
+            VelocitySpec::Rest => InitialVelocity::Rest,
+            VelocitySpec::TaylorGreen => InitialVelocity::TaylorGreen,
+        },
+        reference,
+        wall_layers: g.wall_layers,
+    })
+}
+
+/// The value parser of `--geometry`: the JSON text, once it reads as a geometry.
+pub fn parse(text: &str) -> Result<String, String> {
+    scene_from_json("check", text, 0.0, Reference::None).map(|_| text.to_string())
+}
+
+/// A TOML value as JSON (the `[geometry]` table of a scene file), refusing non-finite
+/// numbers and dates with the key path.
+pub fn toml_to_json(item: &toml_edit::Item, path: &str) -> Result<serde_json::Value, String> {
+    match item {
+        toml_edit::Item::Table(t) => {
+            let mut map = serde_json::Map::new();
+            for (k, v) in t.iter() {
+                map.insert(k.to_string(), toml_to_json(v, &format!("{path}.{k}"))?);
+            }
+            Ok(serde_json::Value::Object(map))
+        }
+        toml_edit::Item::Value(v) => value_to_json(v, path),
+        toml_edit::Item::ArrayOfTables(a) => a
+            .iter()
+            .enumerate()
+            .map(|(i, t)| toml_to_json(&toml_edit::Item::Table(t.clone()), &format!("{path}[{i}]")))
+            .collect::<Result<Vec<_>, _>>()
+            .map(serde_json::Value::Array),
+        toml_edit::Item::None => Ok(serde_json::Value::Null),
+    }
+}
+
+fn value_to_json(v: &toml_edit::Value, path: &str) -> Result<serde_json::Value, String> {
+    use toml_edit::Value;
+    Ok(match v {
+        Value::String(s) => serde_json::Value::String(s.value().clone()),
+        Value::Integer(i) => serde_json::Value::from(*i.value()),
+        Value::Float(f) => {
+            let x = *f.value();
+            serde_json::Number::from_f64(x)
+                .map(serde_json::Value::Number)
+                .ok_or_else(|| format!("`{path}` must be a finite number, got {x}"))?
+        }
+        Value::Boolean(b) => serde_json::Value::Bool(*b.value()),
+        Value::Datetime(_) => return Err(format!("`{path}`: a date is not a geometry value")),
+        Value::Array(a) => serde_json::Value::Array(
+            a.iter().enumerate().map(|(i, v)| value_to_json(v, &format!("{path}[{i}]"))).collect::<Result<_, _>>()?,
+        ),
+        Value::InlineTable(t) => {
+            let mut map = serde_json::Map::new();
+            for (k, v) in t.iter() {
+                map.insert(k.to_string(), value_to_json(v, &format!("{path}.{k}"))?);
+            }
+            serde_json::Value::Object(map)
+        }
+    })
+}
