@@ -27,6 +27,10 @@ struct Params {
     warm_start: f32,     // f of the Jacobi warm start p⁰ = f·p(t − Δt) (0: Algorithm 1's p⁰ = 0)
     nb_row: u32,         // u32 per particle of the neighbour lists (iisph.wgsl), 0: no lists
     walls: u32,          // the domain's sides with a wall: WALL_LEFT | WALL_RIGHT | WALL_BOTTOM | WALL_TOP
+    leak_margin: f32,    // dx/2: a fluid particle this far beyond a wall is inside the solid
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
 }
 
 // Bits of `params.walls` (twins in src/sim/params.rs).

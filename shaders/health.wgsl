@@ -46,18 +46,23 @@ fn non_finite(x: f32) -> bool {
 }
 
 // Where x lies: (0, 0) inside the domain or on a periodic axis; (1, 0) outside through a
-// side without a wall; (0, 1) through a wall (on either axis).
+// side without a wall (over an open top, say, and then perhaps beside a wall below it);
+// (0, 1) inside a wall: beyond its surface by more than params.leak_margin (past the
+// centres of its first row of boundary particles; a particle pressed against a wall may
+// dip below its surface by less), and through no open side.
 fn outside(x: vec2<f32>) -> vec2<u32> {
     let open = !periodic_axes();
-    let low = open & (x < vec2<f32>(0.0));
-    let high = open & (x > params.box_size);
-    if (!any(low | high)) {
-        return vec2<u32>(0u);
-    }
+    let m = params.leak_margin;
     let w = params.walls;
-    let walled = (low.x && (w & WALL_LEFT) != 0u) || (high.x && (w & WALL_RIGHT) != 0u)
-        || (low.y && (w & WALL_BOTTOM) != 0u) || (high.y && (w & WALL_TOP) != 0u);
-    return select(vec2<u32>(1u, 0u), vec2<u32>(0u, 1u), walled);
+    let l = params.box_size;
+    let gone = (open.x && x.x < 0.0 && (w & WALL_LEFT) == 0u) || (open.x && x.x > l.x && (w & WALL_RIGHT) == 0u)
+        || (open.y && x.y < 0.0 && (w & WALL_BOTTOM) == 0u) || (open.y && x.y > l.y && (w & WALL_TOP) == 0u);
+    if (gone) {
+        return vec2<u32>(1u, 0u);
+    }
+    let walled = (open.x && x.x < -m && (w & WALL_LEFT) != 0u) || (open.x && x.x > l.x + m && (w & WALL_RIGHT) != 0u)
+        || (open.y && x.y < -m && (w & WALL_BOTTOM) != 0u) || (open.y && x.y > l.y + m && (w & WALL_TOP) != 0u);
+    return vec2<u32>(0u, u32(walled));
 }
 
 // Tree reduction of (counts, sums, outside) over the workgroup; the result is in slot 0.

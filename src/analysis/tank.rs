@@ -5,40 +5,45 @@
 use crate::scene::spec::{Scene, Side};
 
 /// Fluid particles outside the domain's box, by the side they crossed: through a side
-/// without a wall (`lost`: over an open top, say) or through a wall (`penetrations`: a
-/// leak, which the boundary must prevent). Periodic axes wrap and lose nothing; a
-/// particle outside on both axes counts once, as a penetration if either side has a wall.
+/// without a wall (`lost`: over an open top, say, and then perhaps beside a wall below
+/// it) or into a wall through no open side (`penetrations`: a centre more than half a
+/// spacing beyond the wall's surface, past the centres of its first row of boundary
+/// particles — a leak, which the boundary must prevent; a particle pressed against the
+/// wall may dip below its surface by less). Periodic axes wrap and lose nothing. Twin of
+/// `outside` in shaders/health.wgsl.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
 pub struct Containment {
     pub lost: u64,
     pub penetrations: u64,
 }
 
-/// The containment of the fluid at `pos` in `scene`'s domain.
-pub fn containment(scene: &Scene, pos: &[[f32; 2]]) -> Containment {
+/// The containment of the fluid at `pos` in `scene`'s domain at spacing `dx`.
+pub fn containment(scene: &Scene, pos: &[[f32; 2]], dx: f64) -> Containment {
     let r = scene.domain.rect;
     let walled = |side: Side| scene.walls.iter().any(|w| w.side == side);
+    let margin = 0.5 * dx;
     let mut c = Containment::default();
     for x in pos {
-        let mut crossed: Option<bool> = None;
+        let (mut inside_wall, mut gone) = (false, false);
         for axis in 0..2 {
             if scene.domain.periodic[axis] {
                 continue;
             }
             let v = f64::from(x[axis]);
-            let side = if v < r.min[axis] {
-                [Side::Left, Side::Bottom][axis]
-            } else if v > r.max[axis] || v.is_nan() {
-                [Side::Right, Side::Top][axis]
-            } else {
-                continue;
-            };
-            crossed = Some(crossed.unwrap_or(false) || walled(side));
+            for (beyond, side) in
+                [(r.min[axis] - v, [Side::Left, Side::Bottom][axis]), (v - r.max[axis], [Side::Right, Side::Top][axis])]
+            {
+                if walled(side) {
+                    inside_wall |= beyond > margin;
+                } else {
+                    gone |= beyond > 0.0;
+                }
+            }
         }
-        match crossed {
-            Some(true) => c.penetrations += 1,
-            Some(false) => c.lost += 1,
-            None => {}
+        if gone {
+            c.lost += 1;
+        } else if inside_wall {
+            c.penetrations += 1;
         }
     }
     c
@@ -72,11 +77,13 @@ mod tests {
     use crate::scene::builtin::hydrostatic;
 
     #[test]
-    fn leaving_over_the_open_top_is_lost_and_through_a_wall_a_penetration() {
+    fn leaving_over_the_open_top_is_lost_and_into_a_wall_a_penetration() {
         let scene = hydrostatic();
         let top = scene.domain.rect.max[1] as f32;
-        let pos = [[0.5, 0.5], [0.5, top + 0.1], [-0.01, 0.5], [1.01, top + 1.0], [0.5, -0.2]];
-        assert_eq!(containment(&scene, &pos), Containment { lost: 1, penetrations: 3 });
+        let pos = [[0.5, 0.5], [0.5, top + 0.1], [-0.01, 0.5], [1.01, top + 1.0], [0.5, -0.2], [-0.03, 0.5], [1.03, 0.2]];
+        // dx = 0.04: 0.01 beyond the left wall is within half a spacing, 0.03 is not; above
+        // the top, beside the right wall, is lost.
+        assert_eq!(containment(&scene, &pos, 0.04), Containment { lost: 2, penetrations: 3 });
     }
 
     #[test]

@@ -251,7 +251,7 @@ fn flow_metrics(gpu: &Gpu, cfg: &SimConfig, sim: &Simulation, t: f64) -> FlowMet
         hydrostatic_rel_l2(&state.pos, &p, cfg.rho0, g, depth)
     });
     let x_front = (cfg.flow == Flow::DamBreak).then(|| dam_break::front(&state.pos, cfg.dx));
-    let c = containment(&cfg.scene, &state.pos);
+    let c = containment(&cfg.scene, &state.pos, cfg.dx);
     FlowMetrics::Solids(SolidsMetrics {
         max_speed: max_speed(&state.vel),
         pressure_rel_l2,

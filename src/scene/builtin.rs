@@ -101,12 +101,13 @@ pub fn hydrostatic() -> Scene {
 }
 
 /// The dam break: a column a wide and 2a high against the left wall of a tank 4a long
-/// (domain 3a high, open at the top), water at rest released at t = 0.
+/// and 4a high (as PySPH's `dam_break_2d.py`; open at the top), water at rest released at
+/// t = 0.
 pub fn dam_break() -> Scene {
     let a = 1.0;
     Scene {
         name: "dam-break".into(),
-        domain: Domain { rect: Rect { min: [0.0, 0.0], max: [4.0 * a, 3.0 * a] }, periodic: [false, false] },
+        domain: Domain { rect: Rect { min: [0.0, 0.0], max: [4.0 * a, 4.0 * a] }, periodic: [false, false] },
         fluid: vec![Rect { min: [0.0, 0.0], max: [a, 2.0 * a] }],
         walls: walls(&[Side::Left, Side::Right, Side::Bottom]),
         obstacles: Vec::new(),

@@ -8,7 +8,7 @@ use crate::scene::spec::Side;
 /// u32 per particle of the neighbour lists: a count, then up to `NB_ROW − 1` indices.
 pub const NB_ROW: u32 = 32;
 
-/// Mirror of `struct Params` in common.wgsl (96 bytes, field for field).
+/// Mirror of `struct Params` in common.wgsl (112 bytes, field for field).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct SimParams {
@@ -43,6 +43,10 @@ pub struct SimParams {
     pub nb_row: u32,
     /// The domain's sides with a wall (`WALL_LEFT` …).
     pub walls: u32,
+    /// dx/2: a fluid particle whose centre lies this far beyond a wall's surface has
+    /// passed the centres of the wall's first row of boundary particles (a leak).
+    pub leak_margin: f32,
+    pub _pad: [u32; 3],
 }
 
 /// Bits of `SimParams::walls` (twins in common.wgsl).
@@ -51,7 +55,7 @@ pub const WALL_RIGHT: u32 = 2;
 pub const WALL_BOTTOM: u32 = 4;
 pub const WALL_TOP: u32 = 8;
 
-const _: () = assert!(std::mem::size_of::<SimParams>() == 96);
+const _: () = assert!(std::mem::size_of::<SimParams>() == 112);
 
 /// Sort length: a power of two ≥ n and ≥ one 512-pair block.
 pub fn padded_len(n: u32) -> u32 {
@@ -91,6 +95,8 @@ impl SimParams {
                     Side::Top => WALL_TOP,
                 }
             }),
+            leak_margin: (0.5 * cfg.dx) as f32,
+            _pad: [0; 3],
         }
     }
 }
