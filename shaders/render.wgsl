@@ -1,23 +1,27 @@
 //! Particle rendering (after palette.wgsl): one triangle (three vertices) per particle, read
 //! straight from the simulation's `pos`/`vel` storage buffers, drawn as a hard-edged disc
-//! in the palette index of its speed on the fixed scale of `params` (mode 0), or in the
-//! per-slot index the colour pass computed (mode 1; src/render/field.rs). The target is
-//! `R8Unorm` holding palette indices (src/render/palette.rs): index k is stored as k / 255.
+//! in the palette index of its speed on the fixed scale of `params` (mode 0), in the
+//! per-slot index the colour pass computed (mode 1; src/render/field.rs), or in one fixed
+//! index (mode 2: the solids). The target is `R8Unorm` holding palette indices
+//! (src/render/palette.rs): index k is stored as k / 255.
 
 struct Params {
-    // World → NDC: ndc = world * ndc_scale + ndc_offset maps the periodic box [0, L]² onto
-    // the frame, which lies inside the target texture with a margin (src/render/target.rs).
-    ndc_scale: f32,
+    // World → NDC, per axis: ndc = world * ndc_scale + ndc_offset maps the view onto the
+    // frame (src/render/mapping.rs), which lies inside the target texture with a margin
+    // (src/render/target.rs).
+    ndc_scale: vec2<f32>,
+    ndc_offset: vec2<f32>,
     // Disc radius in world units (already clamped to a visible minimum by the host).
     radius: f32,
     // Speeds mapped to the colour map's ends; outside is clamped.
     speed_lo: f32,
     speed_hi: f32,
-    // 0: index of |vel| on [speed_lo, speed_hi]; 1: index = colors[i].
+    // 0: index of |vel| on [speed_lo, speed_hi]; 1: index = colors[i]; 2: index = fixed.
     mode: u32,
-    ndc_offset: f32,
+    fixed: u32,
     _pad1: u32,
     _pad2: u32,
+    _pad3: u32,
 }
 
 // √3 rounded up in f32, so that the triangle's sides stay outside the unit disc.
@@ -57,13 +61,15 @@ fn vs_main(@builtin(vertex_index) index: u32) -> VsOut {
         vertex == 0u,
     );
     let world = pos[particle] + corner * params.radius;
-    // y up: y = 0 is the bottom edge of the frame. Every corner lies inside the clip
+    // y up: the view's bottom is at the frame's bottom. Every corner lies inside the clip
     // volume (the margin), which keeps lavapipe's draw off its clipping path.
-    let ndc = world * params.ndc_scale + vec2<f32>(params.ndc_offset);
+    let ndc = world * params.ndc_scale + params.ndc_offset;
 
     var entry: u32;
     if (params.mode == 1u) {
         entry = colors[particle];
+    } else if (params.mode == 2u) {
+        entry = params.fixed;
     } else {
         entry = map_index(length(vel[particle]), params.speed_lo, params.speed_hi);
     }

@@ -70,7 +70,7 @@ type Frame = (u32, Vec<u8>, Option<FrameStats>);
 fn overlapped_run(cut: &[u32]) -> (Vec<Frame>, ParticleState, u64) {
     let gpu = &common::gpu();
     let (cfg, mut sim): (SimConfig, Simulation) = common::taylor_green(input());
-    let settings = RenderSettings { size: 64, ..Default::default() };
+    let settings = RenderSettings { width: 64, height: 64, ..Default::default() };
     let renderer = ParticleRenderer::new(gpu, settings);
     let binds = [0, 1].map(|k| {
         let (pos, vel) = sim.set_buffers(k);

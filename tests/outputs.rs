@@ -183,7 +183,7 @@ fn the_overlay_is_drawn_where_the_layout_says_unless_turned_off() {
         (j_on["render"]["overlay"].clone(), j_off["render"]["overlay"].clone()),
         (Value::Bool(true), Value::Bool(false))
     );
-    let l = Layout::new(size);
+    let l = Layout::new(size, size);
     let mut time_labels = Vec::new();
     for k in 0..2 {
         let name = format!("frame_{k:05}.png");
@@ -485,6 +485,41 @@ fn the_video_is_h264_at_the_exact_rate_and_shows_the_pngs() {
     names.retain(|n| !n.starts_with("frame_"));
     names.sort();
     assert_eq!(names, ["run.json", "tg.mp4"], "no temporary is left");
+}
+
+/// Frames of the 4 × 3 dam break: `--size 101` makes them 101 × 76 (the short side rounded
+/// to even for the video), the video 102 × 76 (the odd long side padded), showing the PNGs.
+#[test]
+fn a_video_of_a_wide_scene_has_the_frames_size() {
+    let dir = Scratch::new("outputs-video-wide");
+    let out = dir.path().join("run");
+    let video = out.join("db.mp4");
+    let o = run(&[
+        "render",
+        "--scene",
+        "dam-break",
+        "--particles",
+        "400",
+        "--frames",
+        "2",
+        "--size",
+        "101",
+        "--video",
+        video.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "-q",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v = read_video(&video);
+    assert_eq!((v.width, v.height), (102, 76));
+    assert_eq!(v.frames.len(), 2);
+    for k in 0..2 {
+        let png = decode(&out.join(format!("frame_{k:05}.png")));
+        assert_eq!(png.dimensions(), (101, 76));
+        let (rgb, y) = psnr(&v.frames[k], 102, &png);
+        assert!(rgb >= MIN_PSNR_RGB && y >= MIN_PSNR_Y, "video frame {k}: PSNR {rgb:.2} dB (RGB), {y:.2} dB (Y')");
+    }
 }
 
 #[test]

@@ -15,7 +15,7 @@ use iisph::gpu::{util, BackendChoice, Gpu, GpuError, GpuOptions};
 use iisph::output::FrameWriter;
 use iisph::render::palette::{self, Palette};
 use iisph::render::particles::MIN_DIAMETER_PX;
-use iisph::render::{ParticleRenderer, RenderSettings};
+use iisph::render::{ParticleRenderer, RenderSettings, ViewRect};
 
 const L: f32 = TAU;
 
@@ -41,7 +41,7 @@ fn p(x: f32, y: f32, vx: f32, vy: f32) -> P {
 }
 
 fn settings(size: u32, disc_diameter: f32) -> RenderSettings {
-    RenderSettings { size, box_size: L, disc_diameter, speed_range: [0.0, 1.0] }
+    RenderSettings::square(size, L, disc_diameter)
 }
 
 fn open(backend: Option<BackendChoice>) -> Result<Gpu, GpuError> {
@@ -74,8 +74,8 @@ fn render_indices(gpu: &Gpu, renderer: &ParticleRenderer, particles: &[P], count
     renderer.encode(&mut encoder, &bind, count);
     gpu.queue.submit([encoder.finish()]);
     let frame = renderer.read_frame(gpu);
-    let size = renderer.size() as usize;
-    assert_eq!(frame.len(), size * size, "tightly packed palette indices");
+    let (w, h) = renderer.dimensions();
+    assert_eq!(frame.len(), (w * h) as usize, "tightly packed palette indices");
     frame
 }
 
@@ -100,8 +100,9 @@ fn assert_pixel(frame: &[u8], size: u32, col: u32, row: u32, want: [u8; 3], tol:
 /// Returns how many pixels were inside a disc.
 #[track_caller]
 fn check_discs(frame: &[u8], s: &RenderSettings, discs: &[([f32; 2], [u8; 3])], tol: u8) -> usize {
-    let size = s.size;
-    let px = s.box_size / size as f32;
+    assert!(s.width == s.height && s.view == ViewRect::square(L), "a square frame of the box");
+    let size = s.width;
+    let px = L / size as f32;
     let r = 0.5 * s.disc_diameter.max(MIN_DIAMETER_PX * px);
     let margin = 0.75 * px;
     let mut inside = 0;

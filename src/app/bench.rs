@@ -156,7 +156,8 @@ pub fn run(opts: &BenchOptions) -> Result<BenchOutcome, AppError> {
         crate::app::frame_loop::check_particles(cfg, &gpu.limits).map_err(AppError::Usage)?;
     }
     if frames {
-        crate::app::render::check_frame_size(opts.size, &gpu.limits).map_err(AppError::Usage)?;
+        let given = format!("--size {}", opts.size);
+        crate::app::render::check_frame_size(&given, (opts.size, opts.size), &gpu.limits).map_err(AppError::Usage)?;
     }
     std::fs::create_dir_all(&opts.out)
         .with_context(|| format!("cannot create the output folder {}", opts.out.display()))

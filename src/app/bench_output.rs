@@ -72,10 +72,10 @@ pub fn run(
 /// The three parts of one count, `repeats` rounds after a warm-up round.
 fn measure(gpu: &Gpu, cfg: &SimConfig, size: u32, repeats: u32) -> Result<OutputRow, AppError> {
     let GpuState { mut sim, renderer, colors, binds } =
-        build_gpu_state(gpu, cfg, size, ColorChoice::default(), false).map_err(AppError::Usage)?;
+        build_gpu_state(gpu, cfg, (size, size), ColorChoice::default(), false, true).map_err(AppError::Usage)?;
     // Off the lattice, as in a run (one substep: the draw does not depend on how far).
     sim.step(gpu, 1);
-    let palette = colors.palette();
+    let palette = renderer.palette(colors.choice().map);
     let (mut draw, mut readback, mut png) = (Vec::new(), Vec::new(), Vec::new());
     let mut png_bytes = 0;
     for round in 0..=repeats {

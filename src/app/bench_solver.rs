@@ -288,7 +288,7 @@ fn measure(
 ) -> Result<SolverRow, AppError> {
     let cfg = &bench_config(default, &plan)?;
     let GpuState { mut sim, renderer, colors, binds } =
-        build_gpu_state(gpu, cfg, size, ColorChoice::default(), false).map_err(AppError::Usage)?;
+        build_gpu_state(gpu, cfg, (size, size), ColorChoice::default(), false, true).map_err(AppError::Usage)?;
     let draw = Draw { renderer: &renderer, colors: &colors, binds: &binds };
     let mut iterations: Vec<u32> = Vec::new();
     let mut gpu_ms = Vec::new();
@@ -322,7 +322,7 @@ fn measure(
     for round in 0..plan.rounds {
         for turn in 0..3 {
             let mode = (round + turn) as usize % 3;
-            let writer = (mode == 2).then(|| FrameWriter::new(scratch, threads, colors.palette()));
+            let writer = (mode == 2).then(|| FrameWriter::new(scratch, threads, renderer.palette(colors.choice().map)));
             let draw = (mode > 0).then_some(draw);
             let t = loop_frames(gpu, &mut sim, cfg, draw, plan.frames, writer, &mut iterations, &mut gpu_ms)?;
             ms[mode].push(t);
@@ -422,8 +422,8 @@ fn loop_frames(
             start = Some(Instant::now());
         } else if let (Some(w), Some(d)) = (&writer, draw) {
             // The frames after the first: one readback and one PNG per interval.
-            let size = d.renderer.size();
-            w.submit(frame.index, size, size, frame.pixels).map_err(AppError::Runtime)?;
+            let (width, height) = d.renderer.dimensions();
+            w.submit(frame.index, width, height, frame.pixels).map_err(AppError::Runtime)?;
         }
     }
     if let Some(w) = writer {

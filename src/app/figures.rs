@@ -343,10 +343,8 @@ fn simulate(
         ParticleRenderer::new(
             gpu,
             RenderSettings {
-                size: panel_px,
-                box_size: cfg.periodic_box() as f32,
-                disc_diameter: cfg.dx as f32,
                 speed_range: SPEED_RANGE,
+                ..RenderSettings::square(panel_px, cfg.periodic_box() as f32, cfg.dx as f32)
             },
         )
     });

@@ -18,6 +18,8 @@ use crate::output::FrameWriter;
 use crate::render::color::{ColorBy, ColorRange};
 use crate::render::field::ColorField;
 use crate::render::overlay::{self, OverlayText};
+use crate::render::palette::Palette;
+use crate::render::ParticleRenderer;
 use crate::sim::Simulation;
 
 /// Which outputs a run writes.
@@ -44,7 +46,10 @@ impl Default for OutputChoice {
 pub struct FrameOutputs {
     dir: PathBuf,
     choice: OutputChoice,
-    size: u32,
+    /// Frame width and height in pixels.
+    frame: (u32, u32),
+    /// What the frames' indices mean (the overlay's text steps among them).
+    palette: Palette,
     png: Option<FrameWriter>,
     vtk: Option<(VtkSeries, ParticleSnapshot)>,
     video: Option<VideoWriter>,
@@ -53,27 +58,30 @@ pub struct FrameOutputs {
 }
 
 impl FrameOutputs {
-    /// Starts the sinks for frames of `size`² pixels in `palette` and `particles` particles
-    /// (the folder exists; the video's file was checked before).
+    /// Starts the sinks for the frames of `renderer` (its size and palette) of `particles`
+    /// particles coloured by `colors` (the folder exists; the video's file was checked
+    /// before).
     pub fn new(
         gpu: &Gpu,
         dir: &Path,
-        size: u32,
+        renderer: &ParticleRenderer,
         particles: u32,
         colors: &ColorField,
         choice: OutputChoice,
         threads: usize,
     ) -> anyhow::Result<FrameOutputs> {
-        let palette = colors.palette();
+        let frame = renderer.dimensions();
+        let palette = renderer.palette(colors.choice().map);
         let vorticity = colors.choice().by == ColorBy::Vorticity;
         let video = match &choice.video {
-            Some(path) => Some(VideoWriter::start(path, size, choice.fps, &palette)?),
+            Some(path) => Some(VideoWriter::start(path, frame, choice.fps, &palette)?),
             None => None,
         };
         Ok(FrameOutputs {
             dir: dir.to_path_buf(),
-            size,
-            png: choice.png.then(|| FrameWriter::new(dir, threads, palette)),
+            frame,
+            png: choice.png.then(|| FrameWriter::new(dir, threads, palette.clone())),
+            palette,
             vtk: choice.vtk.then(|| (VtkSeries::new(dir), ParticleSnapshot::new(gpu, particles, vorticity))),
             video,
             choice,
@@ -119,9 +127,10 @@ impl FrameOutputs {
             ColorRange::Fixed(lo, hi) => [lo, hi],
             ColorRange::Auto => colors.read_range(gpu, index, submission.clone())?,
         };
-        if self.choice.overlay && overlay::fits(self.size) {
+        let (width, height) = self.frame;
+        if self.choice.overlay && overlay::fits(width, height) {
             let text = OverlayText { t, quantity: choice.by.name(), range };
-            overlay::draw(&mut pixels, self.size, &text);
+            overlay::draw(&mut pixels, width, height, &text, &self.palette);
         }
         if let Some((series, snapshot)) = &mut self.vtk {
             series.write(index, t, &snapshot.read(gpu, index, submission)?)?;
@@ -130,7 +139,7 @@ impl FrameOutputs {
             video.push(if self.png.is_some() { pixels.clone() } else { std::mem::take(&mut pixels) })?;
         }
         if let Some(png) = &self.png {
-            png.submit(index, self.size, self.size, pixels)?;
+            png.submit(index, width, height, pixels)?;
         }
         self.submitted.push(index);
         Ok(range)

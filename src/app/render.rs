@@ -25,6 +25,7 @@ use crate::render::color::ColorChoice;
 use crate::render::field::ColorField;
 use crate::render::particles::{ParticleRenderer, RenderSettings};
 use crate::render::target::padded_bytes_per_row;
+use crate::render::{FrameSize, ViewRect};
 use crate::scene::initial::initial_state;
 use crate::sim::health::BlowUp;
 use crate::sim::Simulation;
@@ -34,7 +35,8 @@ use crate::sim::Simulation;
 pub struct RenderOptions {
     pub sim: SimInput,
     pub frames: u32,
-    pub size: u32,
+    /// `--size`: resolved against the scene's domain (`FrameSize::resolve`).
+    pub size: FrameSize,
     /// `None`: a new folder under `out/`.
     pub out: Option<PathBuf>,
     pub force: bool,
@@ -42,6 +44,8 @@ pub struct RenderOptions {
     pub quiet: bool,
     /// What the discs' colour shows.
     pub color: ColorChoice,
+    /// Draw the solids (grey, beneath the fluid).
+    pub walls: bool,
     /// PNG, VTK, video, overlay.
     pub outputs: OutputChoice,
     /// The command line's arguments for run.json (`scene::file::effective_arguments`).
@@ -68,17 +72,18 @@ pub fn run(opts: &RenderOptions) -> Result<RenderOutcome, AppError> {
     if opts.frames == 0 {
         return Err(AppError::Usage("--frames must be ≥ 1".into()));
     }
-    if opts.size == 0 {
+    if !opts.size.is_valid() {
         return Err(AppError::Usage("--size must be ≥ 1 pixel".into()));
     }
     let out = &opts.outputs;
     if !out.png && !out.vtk && out.video.is_none() {
         return Err(AppError::Usage("--no-png leaves nothing to write: add --video FILE.mp4 or --vtk".into()));
     }
+    let frame = opts.size.resolve(cfg.domain_size(), out.video.is_some());
     let dir = opts.out.clone().unwrap_or_else(|| default_run_dir(&PathBuf::from("out"), cfg.count));
     check_out_dir(&dir, opts.force).map_err(AppError::Usage)?;
     if let Some(video) = &out.video {
-        crate::output::video::check(video, opts.size, &dir, opts.force).map_err(AppError::Usage)?;
+        crate::output::video::check(video, frame, &dir, opts.force).map_err(AppError::Usage)?;
     }
     // From here on Ctrl-C only sets a flag: before the folder exists the run then stops
     // with nothing written, afterwards it stops after the frame in flight.
@@ -87,8 +92,9 @@ pub fn run(opts: &RenderOptions) -> Result<RenderOutcome, AppError> {
     }
     signals::reset();
     let gpu = Gpu::new(&opts.gpu).map_err(|e| AppError::Usage(e.to_string()))?;
-    check_device_limits(opts, &cfg, &gpu)?;
-    let state = build_gpu_state(&gpu, &cfg, opts.size, opts.color, opts.outputs.vtk).map_err(AppError::Usage)?;
+    check_device_limits(opts, frame, &cfg, &gpu)?;
+    let state =
+        build_gpu_state(&gpu, &cfg, frame, opts.color, opts.outputs.vtk, opts.walls).map_err(AppError::Usage)?;
     if signals::requested() {
         return Err(AppError::Interrupted("interrupted before the run started; nothing was written".into()));
     }
@@ -97,48 +103,78 @@ pub fn run(opts: &RenderOptions) -> Result<RenderOutcome, AppError> {
 }
 
 /// The frame size and particle count against the opened device's limits.
-fn check_device_limits(opts: &RenderOptions, cfg: &SimConfig, gpu: &Gpu) -> Result<(), AppError> {
-    check_frame_size(opts.size, &gpu.limits).map_err(AppError::Usage)?;
+fn check_device_limits(opts: &RenderOptions, frame: (u32, u32), cfg: &SimConfig, gpu: &Gpu) -> Result<(), AppError> {
+    check_frame_size(&format!("--size {}", opts.size), frame, &gpu.limits).map_err(AppError::Usage)?;
     frame_loop::check_particles(cfg, &gpu.limits).map_err(AppError::Usage)
 }
 
-/// A `size`² frame against the device's texture and buffer limits.
-pub fn check_frame_size(size: u32, limits: &wgpu::Limits) -> Result<(), String> {
+/// A `width` × `height` frame against the device's texture and buffer limits; `given` is
+/// how the command line asked for it (`--size 1024`), for the message.
+pub fn check_frame_size(given: &str, (width, height): (u32, u32), limits: &wgpu::Limits) -> Result<(), String> {
     let max_size = limits.max_texture_dimension_2d;
-    if size > max_size {
-        return Err(format!("--size {size} exceeds this adapter's largest texture, {max_size}"));
+    if width.max(height) > max_size {
+        let frame = if width == height { String::new() } else { format!(" ({width}×{height} px)") };
+        return Err(format!("{given}{frame} exceeds this adapter's largest texture, {max_size}"));
     }
-    let readback = u64::from(padded_bytes_per_row(size)) * u64::from(size);
+    let readback = u64::from(padded_bytes_per_row(width)) * u64::from(height);
     if readback > limits.max_buffer_size {
         return Err(format!(
-            "--size {size}: a frame's readback buffer ({readback} bytes) exceeds this adapter's max_buffer_size {}",
+            "{given}: a frame's readback buffer ({readback} bytes) exceeds this adapter's max_buffer_size {}",
             limits.max_buffer_size
         ));
     }
     Ok(())
 }
 
+/// The world rectangle a scene's frames show: its domain, grown to hold every solid's
+/// discs (the walls lie outside the domain), whether or not they are drawn.
+pub fn scene_view(cfg: &SimConfig, solids: &[([f32; 2], [f32; 2])]) -> ViewRect {
+    let domain = ViewRect::from_size(cfg.domain_size().map(|s| s as f32));
+    domain.covering(solids.iter().map(|(x, _)| *x), 0.5 * cfg.dx as f32)
+}
+
+/// The renderer of a scene's `frame` (width, height): its view (`scene_view`), discs of
+/// the lattice spacing, speeds on [0, the scene's velocity scale]; with `walls`, the
+/// solids drawn beneath the fluid.
+pub fn scene_renderer(
+    gpu: &Gpu,
+    cfg: &SimConfig,
+    sim: &Simulation,
+    frame: (u32, u32),
+    walls: bool,
+) -> ParticleRenderer {
+    let settings = RenderSettings {
+        width: frame.0,
+        height: frame.1,
+        view: scene_view(cfg, &sim.solids.particles),
+        disc_diameter: cfg.dx as f32,
+        speed_range: [0.0, cfg.scene.velocity_scale as f32],
+    };
+    let mut renderer = ParticleRenderer::new(gpu, settings);
+    if walls {
+        let positions: Vec<[f32; 2]> = sim.solids.particles.iter().map(|(x, _)| *x).collect();
+        renderer.set_solids(gpu, &positions);
+    }
+    renderer
+}
+
 /// The simulation and the renderer, with wgpu's validation and out-of-memory errors
 /// caught (a device that cannot hold the buffers is a usage error, not a panic).
-/// `vtk`: the colour pass also computes the density (the VTK files carry it).
+/// `vtk`: the colour pass also computes the density (the VTK files carry it); `walls`:
+/// the solids are drawn.
 pub(crate) fn build_gpu_state(
     gpu: &Gpu,
     cfg: &SimConfig,
-    size: u32,
+    frame: (u32, u32),
     color: ColorChoice,
     vtk: bool,
+    walls: bool,
 ) -> Result<GpuState, String> {
     let oom = gpu.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
     let invalid = gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
     let (x, v) = initial_state(cfg);
     let sim = Simulation::new(gpu, cfg, &x, &v);
-    let settings = RenderSettings {
-        size,
-        box_size: cfg.domain_size()[0].max(cfg.domain_size()[1]) as f32,
-        disc_diameter: cfg.dx as f32,
-        ..Default::default()
-    };
-    let renderer = ParticleRenderer::new(gpu, settings);
+    let renderer = scene_renderer(gpu, cfg, &sim, frame, walls);
     let colors = ColorField::new(gpu, &sim, color, vtk);
     let binds = [0, 1].map(|k| {
         let (pos, vel) = sim.set_buffers(k);
@@ -147,7 +183,10 @@ pub(crate) fn build_gpu_state(
     let errors = [pollster::block_on(invalid.pop()), pollster::block_on(oom.pop())];
     match errors.into_iter().flatten().next() {
         None => Ok(GpuState { sim, renderer, colors, binds }),
-        Some(e) => Err(format!("this adapter cannot hold a run of {} particles with {size}² frames: {e}", cfg.count)),
+        Some(e) => Err(format!(
+            "this adapter cannot hold a run of {} particles with {}×{} frames: {e}",
+            cfg.count, frame.0, frame.1
+        )),
     }
 }
 
@@ -182,6 +221,7 @@ fn render_frames(
     state: GpuState,
 ) -> Result<RenderOutcome, AppError> {
     let GpuState { mut sim, renderer, colors, binds } = state;
+    let (width, height) = renderer.dimensions();
     let started = Instant::now();
     let record = RunRecord {
         program: format!("iisph {}", env!("CARGO_PKG_VERSION")),
@@ -195,14 +235,17 @@ fn render_frames(
         backend: format!("{:?}", gpu.info.backend).to_lowercase(),
         parameters: cfg.clone(),
         render: RenderRecord {
-            size: opts.size,
+            size: width.max(height),
+            width,
+            height,
+            walls: opts.walls && cfg.has_walls(),
             frames: opts.frames,
             disc_diameter: cfg.dx,
             color_by: opts.color.by,
             colormap: opts.color.map,
             colormap_steps: crate::render::palette::MAP_LEVELS,
             range: opts.color.range,
-            overlay: opts.outputs.overlay && crate::render::overlay::fits(opts.size),
+            overlay: opts.outputs.overlay && crate::render::overlay::fits(width, height),
             png: opts.outputs.png,
             vtk: opts.outputs.vtk,
             video: opts.outputs.video.as_ref().map(|p| p.display().to_string()),
@@ -228,12 +271,12 @@ fn render_frames(
     if let Some(note) = &cfg.dt_note {
         say(opts, &format!("note: {note}"));
     }
-    if opts.outputs.overlay && !crate::render::overlay::fits(opts.size) {
+    if opts.outputs.overlay && !crate::render::overlay::fits(width, height) {
         let min = crate::render::overlay::MIN_SIZE;
         say(opts, &format!("note: frames below {min}² pixels get no overlay (time and colour bar)"));
     }
     let threads = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1).clamp(1, 4);
-    let mut writer = match FrameOutputs::new(gpu, &dir, opts.size, cfg.count, &colors, opts.outputs.clone(), threads) {
+    let mut writer = match FrameOutputs::new(gpu, &dir, &renderer, cfg.count, &colors, opts.outputs.clone(), threads) {
         Ok(w) => w,
         Err(e) => {
             remove_created(created);

@@ -21,7 +21,10 @@ use crate::config::{SimConfig, SimInput};
 use crate::gpu::{Gpu, GpuOptions};
 use crate::output::run::{check_out_dir, prepare_out_dir, write_json_atomic};
 use crate::output::FrameWriter;
-use crate::render::particles::{ParticleRenderer, RenderSettings};
+use crate::render::color::Colormap;
+use crate::render::palette::Palette;
+use crate::render::particles::ParticleRenderer;
+use crate::render::FrameSize;
 use crate::scene::builtin::{ramp, Flow};
 use crate::scene::initial::initial_state;
 use crate::sim::health::BlowUp;
@@ -44,8 +47,8 @@ pub struct ValidateOptions {
     pub force: bool,
     pub gpu: GpuOptions,
     pub quiet: bool,
-    /// Also write a PNG per sample, `png_size`² pixels.
-    pub png_size: Option<u32>,
+    /// Also write a PNG per sample, of this size (resolved against the scene's domain).
+    pub png_size: Option<FrameSize>,
     /// The command line's arguments for validate.json (`scene::file::effective_arguments`):
     /// `validate --scene validate.json` repeats the run.
     pub arguments: serde_json::Map<String, serde_json::Value>,
@@ -356,9 +359,10 @@ pub fn run(opts: &ValidateOptions) -> Result<ValidateOutcome, AppError> {
     if !(opts.duration > 0.0 && opts.duration.is_finite()) {
         return Err(AppError::Usage(format!("--duration must be > 0, got {}", opts.duration)));
     }
-    if opts.png_size == Some(0) {
+    if opts.png_size.is_some_and(|s| !s.is_valid()) {
         return Err(AppError::Usage("--png-size must be ≥ 1 pixel".into()));
     }
+    let png = opts.png_size.map(|s| s.resolve(cfg.domain_size(), false));
     let needed = (opts.duration / cfg.frame_dt).ceil();
     if needed > f64::from(MAX_SAMPLES) {
         return Err(AppError::Usage(format!(
@@ -379,13 +383,9 @@ pub fn run(opts: &ValidateOptions) -> Result<ValidateOutcome, AppError> {
     }
     signals::reset();
     let gpu = Gpu::new(&opts.gpu).map_err(|e| AppError::Usage(e.to_string()))?;
-    if let Some(size) = opts.png_size {
-        if size > gpu.limits.max_texture_dimension_2d {
-            return Err(AppError::Usage(format!(
-                "--png-size {size} exceeds this adapter's largest texture, {}",
-                gpu.limits.max_texture_dimension_2d
-            )));
-        }
+    if let (Some(given), Some(frame)) = (opts.png_size, png) {
+        crate::app::render::check_frame_size(&format!("--png-size {given}"), frame, &gpu.limits)
+            .map_err(AppError::Usage)?;
     }
     prepare_out_dir(&opts.out, opts.force).map_err(|e| AppError::Usage(format!("{e:#}")))?;
     let say = |line: &str| crate::app::console::say(opts.quiet, line);
@@ -431,7 +431,7 @@ pub fn run(opts: &ValidateOptions) -> Result<ValidateOutcome, AppError> {
     };
     let bar = crate::app::progress::bar(frames as u64 + 1, "samples", opts.quiet);
     let mut rows = Vec::new();
-    let result = run_samples(&gpu, &cfg, frames, &opts.out, opts.png_size, &mut rows, |row| {
+    let result = run_samples(&gpu, &cfg, frames, &opts.out, png, &mut rows, |row| {
         lock(&journal).rows.push(*row);
         bar.inc(1);
     });
@@ -493,34 +493,29 @@ fn run_samples(
     cfg: &SimConfig,
     frames: u32,
     dir: &Path,
-    png: Option<u32>,
+    png: Option<(u32, u32)>,
     rows: &mut Vec<MetricsRow>,
     mut sampled: impl FnMut(&MetricsRow),
 ) -> anyhow::Result<()> {
-    let Some(size) = png else {
+    let Some((width, height)) = png else {
         return sample_into(gpu, cfg, frames, rows, |_, _, row| {
             sampled(row);
             Ok(())
         });
     };
-    let renderer = ParticleRenderer::new(
-        gpu,
-        RenderSettings {
-            size,
-            box_size: cfg.domain_size()[0].max(cfg.domain_size()[1]) as f32,
-            disc_diameter: cfg.dx as f32,
-            ..Default::default()
-        },
-    );
-    let writer = FrameWriter::new(dir, 2, ParticleRenderer::speed_palette());
+    let mut renderer: Option<ParticleRenderer> = None;
+    // The palette of `scene_renderer` with the solids drawn: with their grey where there are any.
+    let writer = FrameWriter::new(dir, 2, Palette::of(Colormap::Viridis, cfg.has_walls()));
     sample_into(gpu, cfg, frames, rows, |k, sim, row| {
         sampled(row);
+        let renderer =
+            renderer.get_or_insert_with(|| crate::app::render::scene_renderer(gpu, cfg, sim, (width, height), true));
         let (pos, vel) = sim.current_buffers();
         let bind = renderer.bind(gpu, pos, vel);
         let mut encoder = gpu.device.create_command_encoder(&Default::default());
         renderer.encode(&mut encoder, &bind, sim.count());
         gpu.queue.submit([encoder.finish()]);
-        writer.submit(k, size, size, renderer.read_frame(gpu))
+        writer.submit(k, width, height, renderer.read_frame(gpu))
     })?;
     writer.finish().context("writing frames")?;
     Ok(())

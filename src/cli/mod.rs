@@ -15,6 +15,7 @@ use crate::config::{Remedy, SimInput};
 use crate::gpu::{BackendChoice, GpuOptions};
 use crate::output::video::FrameRate;
 use crate::render::color::{ColorBy, ColorChoice, ColorRange, Colormap};
+use crate::render::FrameSize;
 
 /// The whole command line, as clap sees it.
 pub fn command() -> clap::Command {
@@ -127,7 +128,7 @@ pub struct BenchArgs {
     /// Tiny counts (256, 576), at most 2 repeats, frames of at most 64² px (for tests).
     #[arg(long)]
     pub quick: bool,
-    /// Frame size of the solver mode's and --frame-output's frames, pixels (as `render --size`).
+    /// Side of the solver mode's and --frame-output's square frames of the Taylor–Green box, pixels.
     #[arg(long, default_value_t = 1024, value_parser = values::at_least_one, allow_negative_numbers = true)]
     pub size: u32,
     /// How the solver mode's pass-by-pass profile and --neighbors' passes are timed: auto =
@@ -159,9 +160,10 @@ pub struct ValidateArgs {
     /// Write into a non-empty --out.
     #[arg(long)]
     pub force: bool,
-    /// Also write a PNG of every sample, SIZE×SIZE pixels (frame_NNNNN.png, speed on viridis).
-    #[arg(long, value_name = "SIZE", value_parser = values::at_least_one, allow_negative_numbers = true)]
-    pub png_size: Option<u32>,
+    /// Also write a PNG of every sample (frame_NNNNN.png, speed on viridis): N pixels along
+    /// the domain's long side (the short side follows its aspect ratio), or WxH exactly.
+    #[arg(long, value_name = "N|WxH", value_parser = values::frame_size, allow_negative_numbers = true)]
+    pub png_size: Option<FrameSize>,
     /// A built-in scene (taylor-green, hydrostatic, dam-break: its file under assets/scenes/)
     /// or a scene file (TOML, or a validate.json or run.json); flags given here win.
     #[arg(long, value_name = "NAME|FILE")]
@@ -196,9 +198,17 @@ pub struct RenderArgs {
     /// Frames to write (frame 0 is the initial state, t = 0).
     #[arg(long, default_value_t = 300, value_parser = values::at_least_one, allow_negative_numbers = true)]
     pub frames: u32,
-    /// Width and height of each frame in pixels.
-    #[arg(long, default_value_t = 1024, value_parser = values::at_least_one, allow_negative_numbers = true)]
-    pub size: u32,
+    /// Frame size in pixels: N along the domain's long side (the short side follows its
+    /// aspect ratio, rounded to even with --video), or WxH exactly (a domain of another
+    /// ratio is centred between background bars).
+    #[arg(
+        long,
+        value_name = "N|WxH",
+        default_value = "1024",
+        value_parser = values::frame_size,
+        allow_negative_numbers = true
+    )]
+    pub size: FrameSize,
     /// Output folder [default: out/tg<count>-<UTC date-time>]; must be empty or new unless --force.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
@@ -228,9 +238,13 @@ pub struct LookArgs {
     #[arg(long, value_enum, default_value_t = Colormap::Viridis)]
     pub colormap: Colormap,
     /// Values at the colour map's ends: `auto` (each frame's min and max) or LO:HI
-    /// [default: 0:1 for speed, auto otherwise].
+    /// [default: 0 to the scene's velocity scale for speed (0:1 for Taylor–Green), auto
+    /// otherwise].
     #[arg(long, value_name = "auto|LO:HI", allow_hyphen_values = true)]
     pub range: Option<ColorRange>,
+    /// Do not draw the solids (the walls' boundary particles, grey beneath the fluid).
+    #[arg(long)]
+    pub no_walls: bool,
     /// Do not draw the time label and colour bar (frames below 128 pixels a side never
     /// have them: the text cannot shrink to fit).
     #[arg(long)]
@@ -251,11 +265,12 @@ pub struct LookArgs {
 }
 
 impl LookArgs {
-    pub fn color(&self) -> ColorChoice {
+    /// The colours, for a scene whose speeds reach about `velocity_scale`.
+    pub fn color(&self, velocity_scale: f64) -> ColorChoice {
         ColorChoice {
             by: self.color_by,
             map: self.colormap,
-            range: self.range.unwrap_or(self.color_by.default_range()),
+            range: self.range.unwrap_or(self.color_by.default_range(velocity_scale)),
         }
     }
 
@@ -283,7 +298,8 @@ impl Cli {
                 force: a.force,
                 gpu: a.gpu.options(),
                 quiet: a.quiet,
-                color: a.look.color(),
+                color: a.look.color(a.sim.flow.scene().velocity_scale),
+                walls: !a.look.no_walls,
                 outputs: a.look.outputs(),
                 arguments,
             })

@@ -5,6 +5,7 @@
 
 use crate::config::MIN_SIDE;
 use crate::output::video::rate::{FrameRate, MAX_FPS};
+use crate::render::FrameSize;
 
 /// The smallest particle count: an `MIN_SIDE` × `MIN_SIDE` lattice.
 pub const MIN_PARTICLES: u32 = MIN_SIDE * MIN_SIDE;
@@ -62,6 +63,26 @@ pub fn fraction(s: &str) -> Result<f64, String> {
     } else {
         Err("expected a number from 0 to 1".into())
     }
+}
+
+/// A frame size: `N` (the long side; the short side follows the domain) or `WxH` (also
+/// `W×H`, `WXH`), every side a whole number of pixels ≥ 1.
+pub fn frame_size(s: &str) -> Result<FrameSize, String> {
+    let s = s.trim();
+    let max = u32::MAX;
+    let Some((w, h)) = s.split_once(['x', 'X', '×']) else {
+        let n = whole(s, 1, "").map_err(|_| {
+            format!("expected a whole number from 1 to {max} (the long side in pixels) or WIDTHxHEIGHT, e.g. 1024 or 1920x1080")
+        })?;
+        return Ok(FrameSize::Long(n));
+    };
+    let side = |t: &str, what: &str| {
+        whole(t, 1, "").map_err(|_| {
+            let got = if t.trim().is_empty() { "none".to_string() } else { format!("{t:?}") };
+            format!("expected WIDTHxHEIGHT, e.g. 1920x1080, each a whole number from 1 to {max}; the {what} is {got}")
+        })
+    };
+    Ok(FrameSize::Exact { width: side(w, "width")?, height: side(h, "height")? })
 }
 
 /// Decimals a decimal frame rate may have: 10⁹, its denominator, is below 2³².
@@ -126,6 +147,33 @@ mod tests {
         }
         assert_eq!(fraction("1"), Ok(1.0));
         assert!(fraction("1.01").is_err() && fraction("nan").is_err());
+    }
+
+    #[test]
+    fn frame_sizes_are_a_long_side_or_width_by_height() {
+        assert_eq!(frame_size("400"), Ok(FrameSize::Long(400)));
+        assert_eq!(frame_size(" 1024 "), Ok(FrameSize::Long(1024)));
+        assert_eq!(frame_size("300x200"), Ok(FrameSize::Exact { width: 300, height: 200 }));
+        assert_eq!(frame_size("300X200"), Ok(FrameSize::Exact { width: 300, height: 200 }));
+        assert_eq!(frame_size("300×200"), Ok(FrameSize::Exact { width: 300, height: 200 }));
+        assert_eq!(frame_size("4294967295"), Ok(FrameSize::Long(u32::MAX)));
+        for (s, why) in [
+            ("0", "from 1 to 4294967295"),
+            ("-3", "the long side"),
+            ("abc", "e.g. 1024 or 1920x1080"),
+            ("", "WIDTHxHEIGHT"),
+            ("4294967296", "from 1 to 4294967295"),
+            ("1.5", "whole number"),
+            ("10x", "the height is none"),
+            ("x5", "the width is none"),
+            ("0x5", "the width is \"0\""),
+            ("5x0", "the height is \"0\""),
+            ("5x5x5", "the height is \"5x5\""),
+            ("axb", "the width is \"a\""),
+        ] {
+            let e = frame_size(s).expect_err(s);
+            assert!(e.contains(why), "{s:?}: {e}");
+        }
     }
 
     #[test]

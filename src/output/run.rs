@@ -188,7 +188,13 @@ pub struct FrameRecord {
 /// How the frames are drawn.
 #[derive(Clone, Debug, Serialize)]
 pub struct RenderRecord {
+    /// The frame's long side in pixels (its width and height when square).
     pub size: u32,
+    /// The frame's width and height in pixels.
+    pub width: u32,
+    pub height: u32,
+    /// Whether the solids were drawn (false for scenes without them and with `--no-walls`).
+    pub walls: bool,
     pub frames: u32,
     /// Disc diameter in world units (the lattice spacing).
     pub disc_diameter: f64,

@@ -35,11 +35,12 @@ impl ColorBy {
         self as u32
     }
 
-    /// The range used when `--range` is not given: speed on [0, 1] (the initial peak
-    /// speed; frames stay comparable over a run), everything else automatic.
-    pub fn default_range(self) -> ColorRange {
+    /// The range used when `--range` is not given: speed on [0, `velocity_scale`] (the
+    /// scene's expected peak speed, Taylor–Green's initial 1; frames stay comparable over
+    /// a run), everything else automatic.
+    pub fn default_range(self, velocity_scale: f64) -> ColorRange {
         match self {
-            ColorBy::Speed => ColorRange::Fixed(0.0, 1.0),
+            ColorBy::Speed => ColorRange::Fixed(0.0, velocity_scale as f32),
             _ => ColorRange::Auto,
         }
     }
@@ -129,7 +130,7 @@ pub struct ColorChoice {
 impl Default for ColorChoice {
     /// Speed on viridis over [0, 1]: the frames of earlier versions.
     fn default() -> Self {
-        ColorChoice { by: ColorBy::Speed, map: Colormap::Viridis, range: ColorBy::Speed.default_range() }
+        ColorChoice { by: ColorBy::Speed, map: Colormap::Viridis, range: ColorBy::Speed.default_range(1.0) }
     }
 }
 

@@ -14,7 +14,6 @@ use crate::gpu::shader;
 use crate::gpu::util::{bind_group, compute_pipeline, storage, try_map_and_read_after};
 use crate::gpu::Gpu;
 use crate::render::color::{ColorBy, ColorChoice, ColorRange};
-use crate::render::palette::Palette;
 use crate::sim::{workgroups, Simulation};
 
 const SHADER: &str = include_str!("../../shaders/color_field.wgsl");
@@ -145,11 +144,6 @@ impl ColorField {
 
     pub fn choice(&self) -> ColorChoice {
         self.choice
-    }
-
-    /// The palette the frames' indices refer to (the choice's colour map).
-    pub fn palette(&self) -> Palette {
-        Palette::new(self.choice.map)
     }
 
     /// Records the passes over particle set `set` (the simulation's current one) and the

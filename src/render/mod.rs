@@ -1,17 +1,23 @@
 //! Off-screen rendering of the particle state: `particles` owns the pipeline that draws
-//! the simulation's storage buffers as coloured discs, `target` owns the texture it draws
-//! into and the padded copy + readback that turns it into tightly packed RGBA8; `color`
-//! is the choice of quantity, colour map and range, `field` the compute passes that
-//! produce the colour scalar and its range on the GPU; `colormap` is the shader's tables
-//! on the CPU (colour bars, tests) and `overlay` the time label and colour bar drawn
-//! into read-back frames.
+//! the simulation's storage buffers (and the solids) as coloured discs, `mapping` where
+//! the world lands in a frame of any aspect ratio, `frame_size` the frame's pixels from
+//! `--size` and the domain, `target` the texture drawn into and the padded copy +
+//! readback that turns it into tightly packed palette indices; `color` is the choice of
+//! quantity, colour map and range, `field` the compute passes that produce the colour
+//! scalar and its range on the GPU; `palette` the frames' 256 colours, `colormap` the
+//! shader's tables on the CPU (colour bars, tests) and `overlay` the time label and
+//! colour bar drawn into read-back frames.
 pub mod color;
 pub mod colormap;
 pub mod field;
+pub mod frame_size;
+pub mod mapping;
 pub mod overlay;
 pub mod palette;
 pub mod particles;
 pub mod target;
 
+pub use frame_size::FrameSize;
+pub use mapping::ViewRect;
 pub use particles::{ParticleRenderer, RenderSettings};
 pub use target::RenderTarget;

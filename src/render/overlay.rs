@@ -2,14 +2,14 @@
 //! (src/render/palette.rs): the simulated time (top left) and a colour bar with its
 //! quantity and range (bottom left), on opaque dark panels, in the embedded DejaVu Sans
 //! subset (`plot::backend::font`), antialiased in the palette's text steps. Sizes scale
-//! with the frame; `Layout` says where everything is (tests find the bar there). Frames
-//! smaller than `MIN_SIZE` get no overlay: its text cannot shrink below a legible size,
-//! so it would cover most of such a frame.
+//! with the frame's short side; `Layout` says where everything is (tests find the bar
+//! there). Frames whose short side is below `MIN_SIZE` get no overlay: its text cannot
+//! shrink below a legible size, so it would cover most of such a frame.
 
 use ab_glyph::{point, Font, PxScale, ScaleFont};
 
 use crate::plot::backend::font;
-use crate::render::palette::{self, PANEL};
+use crate::render::palette::{self, Palette, PANEL};
 
 /// An axis-aligned pixel rectangle, [x, x + w) × [y, y + h), y down from the top row.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -26,15 +26,15 @@ impl Rect {
     }
 }
 
-/// The smallest frame (pixels a side) that the overlay is drawn into.
+/// The shortest frame side (pixels) that the overlay is drawn into.
 pub const MIN_SIZE: u32 = 128;
 
-/// Whether the overlay is drawn into a `size`² frame.
-pub fn fits(size: u32) -> bool {
-    size >= MIN_SIZE
+/// Whether the overlay is drawn into a `width` × `height` frame.
+pub fn fits(width: u32, height: u32) -> bool {
+    width.min(height) >= MIN_SIZE
 }
 
-/// Where the overlay draws in a `size`² frame (at least `MIN_SIZE`).
+/// Where the overlay draws in a `width` × `height` frame (each at least `MIN_SIZE`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Layout {
     /// Text height in pixels.
@@ -48,18 +48,20 @@ pub struct Layout {
 }
 
 impl Layout {
-    pub fn new(size: u32) -> Layout {
-        let s = size as f32;
-        let font_px = (s / 40.0).clamp(9.0, 28.0);
+    /// Text and margins scale with the short side, the bar's length with the width; the
+    /// time label sits top left, the bar's panel bottom left.
+    pub fn new(width: u32, height: u32) -> Layout {
+        let short = width.min(height);
+        let font_px = (short as f32 / 40.0).clamp(9.0, 28.0);
         let fs = font_px.ceil() as u32;
-        let margin = (size / 100).max(2);
+        let margin = (short / 100).max(2);
         let pad = (fs / 3).max(2);
         let time_panel =
-            Rect { x: margin, y: margin, w: (7 * fs).min(size.saturating_sub(2 * margin)), h: fs + 2 * pad };
-        let bar_w = (size / 3).max(8 * fs).min(size.saturating_sub(2 * (margin + pad)));
+            Rect { x: margin, y: margin, w: (7 * fs).min(width.saturating_sub(2 * margin)), h: fs + 2 * pad };
+        let bar_w = (width / 3).max(8 * fs).min(width.saturating_sub(2 * (margin + pad)));
         let bar_h = (fs * 2 / 3).max(4);
         let panel_h = pad + fs + pad + bar_h + pad + fs + pad;
-        let bar_panel = Rect { x: margin, y: size.saturating_sub(margin + panel_h), w: bar_w + 2 * pad, h: panel_h };
+        let bar_panel = Rect { x: margin, y: height.saturating_sub(margin + panel_h), w: bar_w + 2 * pad, h: panel_h };
         let bar = Rect { x: bar_panel.x + pad, y: bar_panel.y + pad + fs + pad, w: bar_w, h: bar_h };
         Layout { font_px, time_panel, bar_panel, bar }
     }
@@ -110,11 +112,13 @@ fn format_ascii(v: f32) -> String {
     }
 }
 
-/// Draws the overlay into `pixels` (`size`² palette indices, top row first).
-pub fn draw(pixels: &mut [u8], size: u32, text: &OverlayText) {
-    assert_eq!(pixels.len(), (size as usize) * (size as usize), "overlay: {size}² palette indices expected");
-    let l = Layout::new(size);
-    let mut canvas = Canvas { pixels, size };
+/// Draws the overlay into `pixels` (`width` × `height` indices of `palette`, top row
+/// first).
+pub fn draw(pixels: &mut [u8], width: u32, height: u32, text: &OverlayText, palette: &Palette) {
+    let expected = (width as usize) * (height as usize);
+    assert_eq!(pixels.len(), expected, "overlay: {width}×{height} palette indices expected");
+    let l = Layout::new(width, height);
+    let mut canvas = Canvas { pixels, width, height, palette };
     canvas.panel(l.time_panel);
     let pad = l.bar.x - l.bar_panel.x;
     canvas.text(l.time_panel.x + pad, l.time_panel.y + pad, &format!("t = {:.3}", text.t), l.font_px);
@@ -151,14 +155,16 @@ pub fn text_width(text: &str, px: f32) -> f32 {
 
 struct Canvas<'a> {
     pixels: &'a mut [u8],
-    size: u32,
+    width: u32,
+    height: u32,
+    palette: &'a Palette,
 }
 
 impl Canvas<'_> {
     /// Sets the pixel to palette index `c` (clipped to the frame).
     fn put(&mut self, x: u32, y: u32, c: u8) {
-        if x < self.size && y < self.size {
-            self.pixels[y as usize * self.size as usize + x as usize] = c;
+        if x < self.width && y < self.height {
+            self.pixels[y as usize * self.width as usize + x as usize] = c;
         }
     }
 
@@ -166,11 +172,12 @@ impl Canvas<'_> {
     /// no stronger step of another glyph is there already (a coverage that rounds to no
     /// step leaves the pixel as it is).
     fn put_text(&mut self, x: u32, y: u32, cov: f32) {
-        let c = palette::text_index(cov);
-        if x < self.size && y < self.size && c > PANEL {
-            // Every disc or panel index is below every text step.
-            let p = &mut self.pixels[y as usize * self.size as usize + x as usize];
-            *p = (*p).max(c);
+        let c = self.palette.text_index(cov);
+        if x < self.width && y < self.height && c > PANEL {
+            let p = &mut self.pixels[y as usize * self.width as usize + x as usize];
+            if !(self.palette.is_text(*p) && *p >= c) {
+                *p = c;
+            }
         }
     }
 
@@ -240,26 +247,25 @@ mod tests {
 
     #[test]
     fn layout_fits_and_the_bar_shows_the_map() {
-        assert!(!fits(MIN_SIZE - 1) && fits(MIN_SIZE));
-        for size in [MIN_SIZE, 257, 1024] {
-            let l = Layout::new(size);
+        assert!(!fits(MIN_SIZE - 1, MIN_SIZE) && !fits(1000, MIN_SIZE - 1) && fits(MIN_SIZE, MIN_SIZE));
+        let frames = [(MIN_SIZE, MIN_SIZE), (257, 257), (1024, 1024), (400, 300), (MIN_SIZE, 160), (1000, 200)];
+        for (w, h) in frames {
+            let l = Layout::new(w, h);
             let covered = l.time_panel.w * l.time_panel.h + l.bar_panel.w * l.bar_panel.h;
-            assert!(covered * 4 < size * size, "{size}: the overlay covers {covered} of {} pixels", size * size);
-        }
-        for size in [MIN_SIZE, 257, 1024] {
-            let l = Layout::new(size);
+            assert!(covered * 4 < w * h, "{w}×{h}: the overlay covers {covered} of {} pixels", w * h);
             for r in [l.time_panel, l.bar_panel, l.bar] {
-                assert!(r.x + r.w <= size && r.y + r.h <= size, "{size}: {r:?} outside the frame");
+                assert!(r.x + r.w <= w && r.y + r.h <= h, "{w}×{h}: {r:?} outside the frame");
             }
-            assert!(l.bar_panel.contains(l.bar.x, l.bar.y) && l.bar.w >= 8, "{size}: {l:?}");
-            assert!(l.time_panel.y + l.time_panel.h < l.bar_panel.y, "{size}: panels overlap");
+            assert!(l.bar_panel.contains(l.bar.x, l.bar.y) && l.bar.w >= 8, "{w}×{h}: {l:?}");
+            assert!(l.time_panel.y + l.time_panel.h < l.bar_panel.y, "{w}×{h}: panels overlap");
         }
-        let size = 200;
-        let mut pixels = vec![20u8; size * size];
+        let (w, h) = (200, 150);
+        let mut pixels = vec![20u8; w * h];
         let text = OverlayText { t: 1.5, quantity: "pressure", range: [-0.5, 0.5] };
-        draw(&mut pixels, size as u32, &text);
-        let l = Layout::new(size as u32);
-        let px = |x: u32, y: u32| pixels[y as usize * size + x as usize];
+        let pal = Palette::new(crate::render::color::Colormap::Viridis);
+        draw(&mut pixels, w as u32, h as u32, &text, &pal);
+        let l = Layout::new(w as u32, h as u32);
+        let px = |x: u32, y: u32| pixels[y as usize * w + x as usize];
         for dx in [0, l.bar.w / 2, l.bar.w - 1] {
             let want = palette::map_index((dx as f32 + 0.5) / l.bar.w as f32);
             assert_eq!(px(l.bar.x + dx, l.bar.y + l.bar.h / 2), want);
@@ -267,10 +273,11 @@ mod tests {
         // Light text on the panel; outside the panels nothing changed.
         let panel = l.time_panel;
         let cells = (panel.y..panel.y + panel.h).flat_map(|y| (panel.x..panel.x + panel.w).map(move |x| (x, y)));
-        let bright = cells.clone().filter(|&(x, y)| px(x, y) >= palette::text_index(0.5)).count();
+        let bright = cells.clone().filter(|&(x, y)| px(x, y) >= pal.text_index(0.5)).count();
         assert!(bright > 10, "the time label is drawn ({bright} light pixels)");
         assert!(cells.clone().all(|(x, y)| px(x, y) >= PANEL), "the panel is opaque");
-        assert_eq!(px(size as u32 - 1, 0), 20);
-        assert_eq!(px(size as u32 / 2, size as u32 / 2), 20);
+        assert_eq!(px(w as u32 - 1, 0), 20);
+        assert_eq!(px(w as u32 / 2, h as u32 / 2), 20);
+        assert_eq!(px(w as u32 - 1, h as u32 - 1), 20);
     }
 }

@@ -3,7 +3,10 @@
 //! hard-edged disc over a dark background, as palette indices (src/render/palette.rs): of
 //! the speed on a fixed scale (`bind`; the palette of viridis) or per-particle indices held
 //! in a GPU buffer (`bind_field`, fed by `field::ColorField`: any quantity, viridis or
-//! turbo).
+//! turbo). Solids (`set_solids`: positions uploaded once, they never move) are drawn
+//! first, in `palette::SOLID`, whatever the fluid's colours, so the fluid covers them.
+//! The frame is `width` × `height` pixels showing the world rectangle `view`
+//! (src/render/mapping.rs).
 //! No blending and no multisampling, so identical input gives identical pixels.
 
 use bytemuck::{Pod, Zeroable};
@@ -11,6 +14,7 @@ use wgpu::util::DeviceExt;
 
 use crate::gpu::{shader, Gpu};
 use crate::render::color::Colormap;
+use crate::render::mapping::{FrameMapping, ViewRect};
 use crate::render::palette::{self, Palette};
 use crate::render::target::{self, RenderTarget};
 
@@ -29,67 +33,67 @@ const SHADER: &str = include_str!("../../shaders/render.wgsl");
 /// What a frame looks like.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RenderSettings {
-    /// Width and height of the square frame in pixels (1 ..= `max_texture_dimension_2d`).
-    pub size: u32,
-    /// Side L of the periodic box [0, L]² in world units.
-    pub box_size: f32,
+    /// Width of the frame in pixels (1 ..= `max_texture_dimension_2d`).
+    pub width: u32,
+    /// Height of the frame in pixels (1 ..= `max_texture_dimension_2d`).
+    pub height: u32,
+    /// The world rectangle the frame shows (the whole of it, centred, at one scale).
+    pub view: ViewRect,
     /// Disc diameter in world units (drawn at least `MIN_DIAMETER_PX` pixels wide).
     pub disc_diameter: f32,
     /// Speeds drawn as viridis(0) and viridis(1); speeds outside are clamped.
     pub speed_range: [f32; 2],
 }
 
-impl Default for RenderSettings {
-    /// 1024² px, L = 2π, discs of L/256, speeds [0, 1].
-    fn default() -> Self {
-        let box_size = std::f32::consts::TAU;
-        RenderSettings { size: 1024, box_size, disc_diameter: box_size / 256.0, speed_range: [0.0, 1.0] }
+impl RenderSettings {
+    /// A `size`² frame of the box [0, `box_size`]², discs of `disc_diameter`, speeds [0, 1].
+    pub fn square(size: u32, box_size: f32, disc_diameter: f32) -> RenderSettings {
+        RenderSettings {
+            width: size,
+            height: size,
+            view: ViewRect::square(box_size),
+            disc_diameter,
+            speed_range: [0.0, 1.0],
+        }
     }
 }
+
+impl Default for RenderSettings {
+    /// 1024² px, the box [0, 2π]², discs of 2π/256, speeds [0, 1].
+    fn default() -> Self {
+        let box_size = std::f32::consts::TAU;
+        RenderSettings::square(1024, box_size, box_size / 256.0)
+    }
+}
+
+/// Mode of `Params`: discs in the palette index of their speed.
+const MODE_SPEED: u32 = 0;
+/// Mode of `Params`: discs in the palette index of `colors[i]`.
+const MODE_FIELD: u32 = 1;
+/// Mode of `Params`: discs in the palette index `fixed` (the solids).
+const MODE_FIXED: u32 = 2;
 
 /// The uniform block `Params` of `render.wgsl`.
 #[repr(C)]
 #[derive(Clone, Copy, Pod, Zeroable)]
 struct Params {
-    ndc_scale: f32,
+    ndc_scale: [f32; 2],
+    ndc_offset: [f32; 2],
     radius: f32,
     speed_lo: f32,
     speed_hi: f32,
     mode: u32,
-    ndc_offset: f32,
-    _pad: [u32; 2],
+    fixed: u32,
+    _pad: [u32; 3],
 }
 
-/// Where discs land: their radius in world units, and world → NDC of a target texture
-/// whose frame (the box) lies `margin` pixels in from each side.
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct FrameMapping {
-    radius: f32,
-    margin: u32,
-    /// ndc = world · ndc_scale + ndc_offset (both axes; y up).
-    ndc_scale: f32,
-    ndc_offset: f32,
-}
+const _: () = assert!(std::mem::size_of::<Params>() == 48);
 
-impl FrameMapping {
-    /// The margin is what keeps every vertex inside the clip volume: a disc's triangle
-    /// reaches 2 radii from its centre, which lies in the box, so 2 radii in pixels and one
-    /// for rounding; less where a texture of `max_side` leaves no room (then the discs at
-    /// the edges are clipped: the same pixels, drawn more slowly on lavapipe).
-    fn new(settings: &RenderSettings, max_side: u32) -> Self {
-        let px_per_unit = settings.size as f32 / settings.box_size;
-        let radius = 0.5 * settings.disc_diameter.max(MIN_DIAMETER_PX / px_per_unit);
-        let reach = (2.0 * radius * px_per_unit).ceil() as u32 + 1;
-        let margin = reach.min(max_side.saturating_sub(settings.size) / 2);
-        let (frame, side) = (settings.size as f32, (settings.size + 2 * margin) as f32);
-        // Window x = (ndc + 1) · side / 2 = world · px_per_unit + margin.
-        FrameMapping { radius, margin, ndc_scale: 2.0 * px_per_unit / side, ndc_offset: (side - frame) / side - 1.0 }
-    }
-
-    #[cfg(test)]
-    fn ndc(&self, world: f32) -> f32 {
-        world * self.ndc_scale + self.ndc_offset
-    }
+/// The solids' discs: their positions and the bind group that draws them.
+struct SolidDiscs {
+    _positions: wgpu::Buffer,
+    bind: wgpu::BindGroup,
+    count: u32,
 }
 
 /// Draws particle buffers into its own off-screen target and reads the frame back.
@@ -98,29 +102,33 @@ pub struct ParticleRenderer {
     layout: wgpu::BindGroupLayout,
     params: Params,
     uniform: wgpu::Buffer,
-    /// Bound as `colors` where the speed is drawn (the shader does not read it).
+    /// Bound as `colors` where the speed is drawn, and as `vel` and `colors` for the
+    /// solids (the shader does not read them there).
     unused: wgpu::Buffer,
+    solids: Option<SolidDiscs>,
     target: RenderTarget,
     clear: wgpu::Color,
 }
 
 impl ParticleRenderer {
     /// Builds the pipeline, the uniform buffer, the target texture and the staging buffer.
-    /// Panics if `settings.size` is 0 or above the device's `max_texture_dimension_2d` (or
-    /// its readback buffer above `max_buffer_size`), or if `box_size` is not positive.
+    /// Panics if `settings.width` or `height` is 0 or above the device's
+    /// `max_texture_dimension_2d` (or its readback buffer above `max_buffer_size`), or if
+    /// the view is not a rectangle of positive size.
     pub fn new(gpu: &Gpu, settings: RenderSettings) -> Self {
-        assert!(settings.box_size > 0.0, "render box size must be positive, got {}", settings.box_size);
+        assert!(settings.view.is_valid(), "the rendered view must have a positive size, got {:?}", settings.view);
         let device = &gpu.device;
         let m = FrameMapping::new(&settings, gpu.limits.max_texture_dimension_2d);
-        let target = RenderTarget::new(device, &gpu.limits, settings.size, m.margin);
+        let target = RenderTarget::new(device, &gpu.limits, settings.width, settings.height, m.margin);
         let params = Params {
             ndc_scale: m.ndc_scale,
+            ndc_offset: m.ndc_offset,
             radius: m.radius,
             speed_lo: settings.speed_range[0],
             speed_hi: settings.speed_range[1],
-            mode: 0,
-            ndc_offset: m.ndc_offset,
-            _pad: [0; 2],
+            mode: MODE_SPEED,
+            fixed: 0,
+            _pad: [0; 3],
         };
         let params_buffer = uniform_buffer(device, bytemuck::bytes_of(&params));
         let unused = crate::gpu::util::storage(device, "render unused", 16);
@@ -187,12 +195,31 @@ impl ParticleRenderer {
 
         // The target holds palette indices k as k / 255.
         let clear = wgpu::Color { r: f64::from(palette::BACKGROUND) / 255.0, g: 0.0, b: 0.0, a: 1.0 };
-        ParticleRenderer { pipeline, layout, params, uniform: params_buffer, unused, target, clear }
+        ParticleRenderer { pipeline, layout, params, uniform: params_buffer, unused, solids: None, target, clear }
     }
 
-    /// The palette of the frames `bind` draws (speed through viridis).
+    /// Draws discs at `positions` (the solids' boundary particles) in `palette::SOLID`
+    /// beneath the fluid of every later frame; none when empty (the frames are then
+    /// those of a renderer without solids).
+    pub fn set_solids(&mut self, gpu: &Gpu, positions: &[[f32; 2]]) {
+        self.solids = (!positions.is_empty()).then(|| {
+            let buffer = crate::gpu::util::storage_init(&gpu.device, "render solids", bytemuck::cast_slice(positions));
+            let params = Params { mode: MODE_FIXED, fixed: u32::from(palette::SOLID), ..self.params };
+            let uniform = uniform_buffer(&gpu.device, bytemuck::bytes_of(&params));
+            let bind = self.bind_all(gpu, &uniform, [&buffer, &self.unused, &self.unused]);
+            SolidDiscs { _positions: buffer, bind, count: positions.len() as u32 }
+        });
+    }
+
+    /// The palette of the frames `bind` draws (speed through viridis) without solids.
     pub fn speed_palette() -> Palette {
         Palette::new(Colormap::Viridis)
+    }
+
+    /// The palette of this renderer's frames with the colour map `map`: with the solids'
+    /// grey where it draws solids.
+    pub fn palette(&self, map: Colormap) -> Palette {
+        Palette::of(map, self.solids.is_some())
     }
 
     /// A bind group for one (pos, vel) buffer pair (`array<vec2<f32>>` each, at least as
@@ -210,7 +237,7 @@ impl ParticleRenderer {
         vel: &wgpu::Buffer,
         colors: &wgpu::Buffer,
     ) -> wgpu::BindGroup {
-        let params = Params { mode: 1, ..self.params };
+        let params = Params { mode: MODE_FIELD, ..self.params };
         let uniform = uniform_buffer(&gpu.device, bytemuck::bytes_of(&params));
         self.bind_all(gpu, &uniform, [pos, vel, colors])
     }
@@ -227,8 +254,8 @@ impl ParticleRenderer {
         })
     }
 
-    /// Records the render pass (clear, then `count` discs) and the copy of the texture
-    /// into staging slot 0 (what `read_frame` reads).
+    /// Records the render pass (clear, the solids, then `count` discs) and the copy of the
+    /// texture into staging slot 0 (what `read_frame` reads).
     pub fn encode(&self, encoder: &mut wgpu::CommandEncoder, bind: &wgpu::BindGroup, count: u32) {
         self.encode_to(encoder, bind, count, 0);
     }
@@ -250,8 +277,12 @@ impl ParticleRenderer {
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
+            pass.set_pipeline(&self.pipeline);
+            if let Some(solids) = &self.solids {
+                pass.set_bind_group(0, &solids.bind, &[]);
+                pass.draw(0..VERTICES_PER_DISC * solids.count, 0..1);
+            }
             if count > 0 {
-                pass.set_pipeline(&self.pipeline);
                 pass.set_bind_group(0, bind, &[]);
                 pass.draw(0..VERTICES_PER_DISC * count, 0..1);
             }
@@ -260,8 +291,8 @@ impl ParticleRenderer {
     }
 
     /// After the encoder was submitted: waits, maps the staging buffer, strips the row
-    /// padding and returns the tightly packed palette indices (`size * size` bytes, top row
-    /// first; `palette::Palette::to_rgba` gives the colours).
+    /// padding and returns the tightly packed palette indices (`width * height` bytes, top
+    /// row first; `palette::Palette::to_rgba` gives the colours).
     pub fn read_frame(&self, gpu: &Gpu) -> Vec<u8> {
         self.target.read(&gpu.device)
     }
@@ -282,8 +313,8 @@ impl ParticleRenderer {
     }
 
     /// Width and height of the frame in pixels.
-    pub fn size(&self) -> u32 {
-        self.target.size()
+    pub fn dimensions(&self) -> (u32, u32) {
+        (self.target.width(), self.target.height())
     }
 }
 
@@ -294,51 +325,4 @@ fn uniform_buffer(device: &wgpu::Device, contents: &[u8]) -> wgpu::Buffer {
         contents,
         usage: wgpu::BufferUsages::UNIFORM,
     })
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    const L: f32 = std::f32::consts::TAU;
-
-    fn settings(size: u32, disc_diameter: f32) -> RenderSettings {
-        RenderSettings { size, box_size: L, disc_diameter, speed_range: [0.0, 1.0] }
-    }
-
-    /// The NDC of the three corners of a disc centred at `c` (as `vs_main` places them).
-    fn corners(m: &FrameMapping, c: [f32; 2]) -> [[f32; 2]; 3] {
-        let s3 = 1.7320509f32;
-        [[0.0, 2.0], [-s3, -1.0], [s3, -1.0]].map(|k| [m.ndc(c[0] + k[0] * m.radius), m.ndc(c[1] + k[1] * m.radius)])
-    }
-
-    #[test]
-    fn every_corner_of_a_disc_in_the_box_is_inside_the_clip_volume() {
-        for (size, diameter) in [(1024, L / 77.0), (1024, L / 1000.0), (64, L / 110.0), (256, L / 39.0), (7, L / 3.0)] {
-            let m = FrameMapping::new(&settings(size, diameter), 16384);
-            for c in [[0.0, 0.0], [L, L], [0.0, L], [L, 0.0], [0.5 * L, L], [L * (1.0 - f32::EPSILON), 0.0]] {
-                for k in corners(&m, c) {
-                    assert!(k.iter().all(|v| v.abs() < 1.0), "{size}² px, diameter {diameter}, centre {c:?}: {k:?}");
-                }
-            }
-        }
-    }
-
-    #[test]
-    fn the_box_maps_onto_the_frame_inside_its_margin() {
-        let m = FrameMapping::new(&settings(1024, L / 77.0), 16384);
-        // Disc radius 6.65 px: corners 13.3 px out, so a margin of 15 px.
-        assert_eq!(m.margin, 15);
-        let side = 1024.0 + 2.0 * 15.0;
-        let window = |world: f32| (m.ndc(world) + 1.0) * side / 2.0;
-        assert!((window(0.0) - 15.0).abs() < 1e-3 && (window(L) - 1039.0).abs() < 1e-3);
-    }
-
-    #[test]
-    fn the_margin_shrinks_to_fit_the_largest_texture() {
-        assert_eq!(FrameMapping::new(&settings(16384, L / 100.0), 16384).margin, 0);
-        assert_eq!(FrameMapping::new(&settings(16380, L / 100.0), 16384).margin, 2);
-        let m = FrameMapping::new(&settings(16384, L / 100.0), 16384);
-        assert!((m.ndc(0.0) + 1.0).abs() < 1e-6 && (m.ndc(L) - 1.0).abs() < 1e-6);
-    }
 }

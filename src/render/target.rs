@@ -17,10 +17,11 @@ const BYTES_PER_PIXEL: u32 = 1;
 /// Staging buffers of a target: frame k is copied into slot k mod 2.
 pub const STAGING_SLOTS: usize = 2;
 
-/// A square off-screen frame of `size`² pixels inside a texture of (`size` + 2 `margin`)²,
-/// and its readback buffers.
+/// An off-screen frame of `width` × `height` pixels inside a texture of (`width` + 2
+/// `margin`) × (`height` + 2 `margin`), and its readback buffers.
 pub struct RenderTarget {
-    size: u32,
+    width: u32,
+    height: u32,
     margin: u32,
     padded_row: u32,
     texture: wgpu::Texture,
@@ -30,27 +31,33 @@ pub struct RenderTarget {
 
 impl RenderTarget {
     /// Allocates the texture (the frame and `margin` pixels on each side) and the padded
-    /// staging buffers. Panics if `size` is 0, if the texture is larger than the device's
-    /// `max_texture_dimension_2d`, or if the staging buffer would exceed its
+    /// staging buffers. Panics if `width` or `height` is 0, if the texture is larger than
+    /// the device's `max_texture_dimension_2d`, or if the staging buffer would exceed its
     /// `max_buffer_size`.
-    pub fn new(device: &wgpu::Device, limits: &wgpu::Limits, size: u32, margin: u32) -> Self {
+    pub fn new(device: &wgpu::Device, limits: &wgpu::Limits, width: u32, height: u32, margin: u32) -> Self {
         let max = limits.max_texture_dimension_2d;
+        for side in [width, height] {
+            assert!(
+                side >= 1 && side <= max,
+                "frame size {width}×{height} px is outside 1..={max} (the device's max_texture_dimension_2d)"
+            );
+        }
+        let (tex_w, tex_h) = (width + 2 * margin, height + 2 * margin);
         assert!(
-            size >= 1 && size <= max,
-            "frame size {size} px is outside 1..={max} (the device's max_texture_dimension_2d)"
+            tex_w <= max && tex_h <= max,
+            "a {width}×{height} frame with a margin of {margin} px needs a {tex_w}×{tex_h} texture, above {max}"
         );
-        let side = size + 2 * margin;
-        assert!(side <= max, "a {size}² frame with a margin of {margin} px needs a {side}² texture, above {max}");
-        let padded_row = padded_bytes_per_row(size);
-        let staging_bytes = u64::from(padded_row) * u64::from(size);
+        let padded_row = padded_bytes_per_row(width);
+        let staging_bytes = u64::from(padded_row) * u64::from(height);
         assert!(
             staging_bytes <= limits.max_buffer_size,
-            "a {size}² frame needs a {staging_bytes}-byte readback buffer, above the device's max_buffer_size ({})",
+            "a {width}×{height} frame needs a {staging_bytes}-byte readback buffer, above the device's \
+             max_buffer_size ({})",
             limits.max_buffer_size
         );
         let texture = device.create_texture(&wgpu::TextureDescriptor {
             label: Some("render target"),
-            size: wgpu::Extent3d { width: side, height: side, depth_or_array_layers: 1 },
+            size: wgpu::Extent3d { width: tex_w, height: tex_h, depth_or_array_layers: 1 },
             mip_level_count: 1,
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
@@ -67,12 +74,17 @@ impl RenderTarget {
                 mapped_at_creation: false,
             })
         });
-        RenderTarget { size, margin, padded_row, texture, view, staging }
+        RenderTarget { width, height, margin, padded_row, texture, view, staging }
     }
 
-    /// Width and height of the frame in pixels.
-    pub fn size(&self) -> u32 {
-        self.size
+    /// Width of the frame in pixels.
+    pub fn width(&self) -> u32 {
+        self.width
+    }
+
+    /// Height of the frame in pixels.
+    pub fn height(&self) -> u32 {
+        self.height
     }
 
     /// The view render passes draw into.
@@ -100,15 +112,15 @@ impl RenderTarget {
                 layout: wgpu::TexelCopyBufferLayout {
                     offset: 0,
                     bytes_per_row: Some(self.padded_row),
-                    rows_per_image: Some(self.size),
+                    rows_per_image: Some(self.height),
                 },
             },
-            wgpu::Extent3d { width: self.size, height: self.size, depth_or_array_layers: 1 },
+            wgpu::Extent3d { width: self.width, height: self.height, depth_or_array_layers: 1 },
         );
     }
 
     /// After the copy into slot 0 was submitted: waits for it, maps the staging buffer and
-    /// returns the pixels tightly packed (`size * size` palette indices, top row first). Panics
+    /// returns the pixels tightly packed (`width * height` palette indices, top row first). Panics
     /// if the device was lost.
     pub fn read(&self, device: &wgpu::Device) -> Vec<u8> {
         self.try_read(device).unwrap_or_else(|e| panic!("render readback: {e:#}"))
@@ -128,9 +140,9 @@ impl RenderTarget {
         slot: usize,
         submission: Option<wgpu::SubmissionIndex>,
     ) -> anyhow::Result<Vec<u8>> {
-        let row = (self.size * BYTES_PER_PIXEL) as usize;
+        let row = (self.width * BYTES_PER_PIXEL) as usize;
         let padded_row = self.padded_row as usize;
-        let rows = self.size as usize;
+        let rows = self.height as usize;
         // Straight from the mapped staging buffer into the frame: one copy.
         crate::gpu::util::try_map_and_with(device, &self.staging[slot], submission, |mapped| {
             let mut pixels = Vec::with_capacity(row * rows);
@@ -142,7 +154,7 @@ impl RenderTarget {
     }
 }
 
-/// A row's bytes (`size`: one per pixel) rounded up to `COPY_BYTES_PER_ROW_ALIGNMENT` (256).
-pub fn padded_bytes_per_row(size: u32) -> u32 {
-    (size * BYTES_PER_PIXEL).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
+/// A row's bytes (`width`: one per pixel) rounded up to `COPY_BYTES_PER_ROW_ALIGNMENT` (256).
+pub fn padded_bytes_per_row(width: u32) -> u32 {
+    (width * BYTES_PER_PIXEL).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
 }

@@ -4,8 +4,8 @@
 //! picture parameter sets, which the encoder repeats before every IDR picture, are kept
 //! apart for the MP4's sample entry (avcC) and left out of the samples.
 //!
-//! OpenH264 codes whole macroblocks: pictures are `coded_side` (a multiple of 16) and
-//! the SPS is rewritten to crop them to the video's even side (`sps`).
+//! OpenH264 codes whole macroblocks: each side of a picture is `coded_side` (a multiple
+//! of 16) and the SPS is rewritten to crop them to the video's even sides (`sps`).
 //!
 //! Settings: rate control off, so every picture is coded at OpenH264's base quantiser
 //! (QP 26, the same quality whatever moves); camera-video tools (OpenH264 takes only its
@@ -26,9 +26,11 @@ use crate::output::video::rate::FrameRate;
 use crate::output::video::sps;
 use crate::output::video::yuv::Picture;
 
-/// The largest video side OpenH264 encodes (it refuses pictures beyond 3840×2160 or
-/// 2160×3840).
+/// The largest short side of a video OpenH264 encodes (it refuses pictures beyond
+/// 3840×2160 or 2160×3840).
 pub const MAX_SIDE: u32 = 2160;
+/// The largest long side of a video OpenH264 encodes.
+pub const MAX_LONG_SIDE: u32 = 3840;
 
 /// Seconds between IDR pictures, where a player can start or seek to.
 const KEYFRAME_SECONDS: f64 = 2.0;
@@ -53,26 +55,32 @@ pub struct ParameterSets {
     pub pps: Vec<u8>,
 }
 
-/// The side of the pictures the encoder takes for a video of `side` (even): whole
+/// A side of the pictures the encoder takes for a video side `side` (even): whole
 /// macroblocks, at least one.
 pub fn coded_side(side: usize) -> usize {
     side.max(16).next_multiple_of(16)
 }
 
+/// The pictures the encoder takes for a video of `size` (width, height; even).
+pub fn coded_size(size: (usize, usize)) -> (usize, usize) {
+    (coded_side(size.0), coded_side(size.1))
+}
+
 pub struct H264 {
     encoder: Encoder,
-    /// The video's side (even), to which the coded pictures are cropped.
-    side: usize,
+    /// The video's width and height (even), to which the coded pictures are cropped.
+    size: (usize, usize),
     /// The encoder's SPS as it wrote it, and cropped to `side`.
     sps: Option<(Vec<u8>, Vec<u8>)>,
     pps: Option<Vec<u8>>,
 }
 
 impl H264 {
-    /// An encoder for a video of `side`² (even) shown at `rate`, on one thread (the
-    /// caller's); it takes pictures of `coded_side(side)`².
-    pub fn new(rate: FrameRate, side: usize) -> anyhow::Result<H264> {
-        ensure!(side.is_multiple_of(2) && side > 0, "a 4:2:0 video has an even side");
+    /// An encoder for a video of `size` (width, height; even) shown at `rate`, on one
+    /// thread (the caller's); it takes pictures of `coded_size(size)`.
+    pub fn new(rate: FrameRate, size: (usize, usize)) -> anyhow::Result<H264> {
+        let even = |s: usize| s.is_multiple_of(2) && s > 0;
+        ensure!(even(size.0) && even(size.1), "a 4:2:0 video has even sides");
         let keyframes = (KEYFRAME_SECONDS * rate.as_f64()).round().clamp(1.0, 600.0) as u32;
         let config = EncoderConfig::new()
             .usage_type(UsageType::CameraVideoRealTime)
@@ -88,17 +96,13 @@ impl H264 {
             .num_threads(1);
         let encoder = Encoder::with_api_config(OpenH264API::from_source(), config)
             .context("cannot start the H.264 encoder (OpenH264)")?;
-        Ok(H264 { encoder, side, sps: None, pps: None })
+        Ok(H264 { encoder, size, sps: None, pps: None })
     }
 
     /// Encodes the next picture.
     pub fn encode(&mut self, picture: &Picture) -> anyhow::Result<AccessUnit> {
-        ensure!(
-            picture.side() == coded_side(self.side),
-            "a picture of {}², not {}²",
-            picture.side(),
-            coded_side(self.side)
-        );
+        let (want, got) = (coded_size(self.size), picture.size());
+        ensure!(got == want, "a picture of {}×{}, not {}×{}", got.0, got.1, want.0, want.1);
         let stream = self.encoder.encode(picture).context("H.264 encoding failed")?;
         let frame_type = stream.frame_type();
         if !matches!(frame_type, FrameType::IDR | FrameType::I | FrameType::P) {
@@ -113,7 +117,7 @@ impl H264 {
                 let Some(&header) = nal.first() else { continue };
                 match header & 0x1f {
                     NAL_SPS => match &self.sps {
-                        None => self.sps = Some((nal.to_vec(), sps::crop(nal, self.side, self.side)?)),
+                        None => self.sps = Some((nal.to_vec(), sps::crop(nal, self.size.0, self.size.1)?)),
                         Some((kept, _)) if kept.as_slice() == nal => {}
                         Some(_) => bail!("the H.264 encoder changed its sequence parameter set within the stream"),
                     },
@@ -165,10 +169,13 @@ mod tests {
         assert_eq!(strip_start_code(&[0, 0, 0, 1, 0x67, 1]), &[0x67, 1]);
         assert_eq!(strip_start_code(&[0, 0, 1, 0x68]), &[0x68]);
         assert_eq!([2, 16, 18, 64, 66].map(coded_side), [16, 16, 32, 64, 80]);
-        let mut h = H264::new(FrameRate::default(), even(17)).unwrap();
+        let size = (even(17), 40);
+        let mut h = H264::new(FrameRate::default(), size).unwrap();
         assert!(h.parameter_sets().is_none());
-        assert!(h.encode(&Picture::new(even(17))).is_err(), "pictures of whole macroblocks");
-        let picture = Picture::new(coded_side(even(17)));
+        assert!(h.encode(&Picture::new(size.0, size.1)).is_err(), "pictures of whole macroblocks");
+        let (w, ht) = coded_size(size);
+        assert_eq!((w, ht), (32, 48));
+        let picture = Picture::new(w, ht);
         let first = h.encode(&picture).unwrap();
         assert!(first.keyframe, "the stream starts with an IDR picture");
         let sets = h.parameter_sets().expect("parameter sets after the first picture");

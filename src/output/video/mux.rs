@@ -25,16 +25,20 @@ pub struct Mp4File {
     tmp: PathBuf,
     /// `None` once finished.
     writer: Option<Mp4Writer<BufWriter<File>>>,
-    side: u16,
+    /// Width and height in pixels (even).
+    size: (u16, u16),
     rate: FrameRate,
     frames: u64,
 }
 
 impl Mp4File {
-    /// Creates the temporary file for a video of `side`² pixels (even) at `rate`.
-    pub fn create(path: &Path, side: usize, rate: FrameRate) -> anyhow::Result<Mp4File> {
-        let side =
-            u16::try_from(side).ok().filter(|s| s.is_multiple_of(2)).context("an MP4 side is even and below 65536")?;
+    /// Creates the temporary file for a video of `size` (width, height; even) pixels at
+    /// `rate`.
+    pub fn create(path: &Path, size: (usize, usize), rate: FrameRate) -> anyhow::Result<Mp4File> {
+        let side = |s: usize| {
+            u16::try_from(s).ok().filter(|s| s.is_multiple_of(2)).context("an MP4 side is even and below 65536")
+        };
+        let size = (side(size.0)?, side(size.1)?);
         let tmp = crate::output::atomic::temp_path(path);
         let file = File::create(&tmp)
             .with_context(|| format!("cannot write {} (temporary file {})", path.display(), tmp.display()))?;
@@ -45,7 +49,7 @@ impl Mp4File {
             compatible_brands: ["isom", "iso2", "avc1", "mp41"].map(brand).to_vec(),
             timescale: rate.num(),
         };
-        let mut this = Mp4File { path: path.to_path_buf(), tmp, writer: None, side, rate, frames: 0 };
+        let mut this = Mp4File { path: path.to_path_buf(), tmp, writer: None, size, rate, frames: 0 };
         let writer = Mp4Writer::write_start(BufWriter::new(file), &config).with_context(|| this.writing())?;
         this.writer = Some(writer);
         Ok(this)
@@ -57,7 +61,8 @@ impl Mp4File {
         let writer = self.writer.as_mut().context("the video is already finished")?;
         if self.frames == 0 {
             let Some(ParameterSets { sps, pps }) = sets() else { bail!("no parameter sets before the first frame") };
-            let media = AvcConfig { width: self.side, height: self.side, seq_param_set: sps, pic_param_set: pps };
+            let (width, height) = self.size;
+            let media = AvcConfig { width, height, seq_param_set: sps, pic_param_set: pps };
             let track = TrackConfig {
                 track_type: TrackType::Video,
                 timescale: self.rate.num(),

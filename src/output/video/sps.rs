@@ -254,8 +254,8 @@ mod tests {
         use crate::output::video::h264::H264;
         use crate::output::video::rate::FrameRate;
         use crate::output::video::yuv::Picture;
-        let mut h = H264::new(FrameRate::default(), 80).unwrap();
-        h.encode(&Picture::new(80)).unwrap();
+        let mut h = H264::new(FrameRate::default(), (80, 80)).unwrap();
+        h.encode(&Picture::new(80, 80)).unwrap();
         let sps = h.parameter_sets().unwrap().sps;
         assert_eq!(fields(&sps), (5, 5, None), "80² is 5×5 macroblocks, uncropped");
         let cropped = crop(&sps, 66, 66).unwrap();

@@ -13,7 +13,7 @@ use std::thread::JoinHandle;
 
 use anyhow::{anyhow, bail, Context};
 
-use crate::output::video::h264::{coded_side, H264};
+use crate::output::video::h264::{coded_size, H264};
 use crate::output::video::mux::Mp4File;
 use crate::output::video::rate::FrameRate;
 use crate::output::video::yuv::{even, Picture, YuvTable};
@@ -24,7 +24,7 @@ const QUEUE: usize = 4;
 
 /// What the worker is told.
 enum Job {
-    /// Encode this frame (palette indices, `side`², top row first).
+    /// Encode this frame (palette indices, width × height, top row first).
     Frame(Vec<u8>),
     /// Close the file and rename it into place.
     Finish,
@@ -32,7 +32,8 @@ enum Job {
 
 pub struct VideoWriter {
     path: PathBuf,
-    side: usize,
+    /// The frames' width and height in pixels.
+    frame: (usize, usize),
     sender: Option<SyncSender<Job>>,
     worker: Option<JoinHandle<anyhow::Result<u64>>>,
     /// The worker's failure, for `push` to report at once.
@@ -41,11 +42,11 @@ pub struct VideoWriter {
 }
 
 impl VideoWriter {
-    /// Creates FILE's temporary file and starts the worker for `side`² frames in `palette`
-    /// at `rate`.
-    pub fn start(path: &Path, side: u32, rate: FrameRate, palette: &Palette) -> anyhow::Result<VideoWriter> {
-        let side = side as usize;
-        let file = Mp4File::create(path, even(side), rate)?;
+    /// Creates FILE's temporary file and starts the worker for frames of `frame` (width,
+    /// height) pixels in `palette` at `rate`; an odd side is padded to even.
+    pub fn start(path: &Path, frame: (u32, u32), rate: FrameRate, palette: &Palette) -> anyhow::Result<VideoWriter> {
+        let frame = (frame.0 as usize, frame.1 as usize);
+        let file = Mp4File::create(path, video_size(frame), rate)?;
         let table = YuvTable::new(palette);
         let (sender, receiver) = mpsc::sync_channel(QUEUE);
         let failed = Arc::new(Mutex::new(None));
@@ -53,7 +54,7 @@ impl VideoWriter {
         let worker = std::thread::Builder::new()
             .name("video".into())
             .spawn(move || {
-                let done = work(&receiver, file, &table, side, rate);
+                let done = work(&receiver, file, &table, frame, rate);
                 if let Err(e) = &done {
                     *shared.lock().unwrap_or_else(|p| p.into_inner()) = Some(format!("{e:#}"));
                 }
@@ -62,7 +63,7 @@ impl VideoWriter {
             .context("cannot start the video thread")?;
         Ok(VideoWriter {
             path: path.to_path_buf(),
-            side,
+            frame,
             sender: Some(sender),
             worker: Some(worker),
             failed,
@@ -70,11 +71,12 @@ impl VideoWriter {
         })
     }
 
-    /// Queues the next frame (palette indices, `side`², top row first); waits while the
-    /// queue is full. Fails with the worker's error once it has one.
+    /// Queues the next frame (palette indices, width × height, top row first); waits while
+    /// the queue is full. Fails with the worker's error once it has one.
     pub fn push(&mut self, indices: Vec<u8>) -> anyhow::Result<()> {
-        if indices.len() != self.side * self.side {
-            bail!("a video frame of {} pixels, not {}²", indices.len(), self.side);
+        let (w, h) = self.frame;
+        if indices.len() != w * h {
+            bail!("a video frame of {} pixels, not {w}×{h}", indices.len());
         }
         if let Some(e) = self.failed.lock().unwrap_or_else(|p| p.into_inner()).clone() {
             bail!("{e}");
@@ -125,24 +127,30 @@ impl Drop for VideoWriter {
     }
 }
 
+/// The video's width and height for frames of `frame`: each side rounded up to even.
+fn video_size(frame: (usize, usize)) -> (usize, usize) {
+    (even(frame.0), even(frame.1))
+}
+
 /// The worker: frames until `Finish` (close and rename) or a closed queue (abandon).
 fn work(
     receiver: &Receiver<Job>,
     mut file: Mp4File,
     table: &YuvTable,
-    side: usize,
+    frame: (usize, usize),
     rate: FrameRate,
 ) -> anyhow::Result<u64> {
-    let mut encoder = H264::new(rate, even(side))?;
-    let mut picture = Picture::new(coded_side(even(side)));
-    let mut frame = 0u64;
+    let mut encoder = H264::new(rate, video_size(frame))?;
+    let (coded_w, coded_h) = coded_size(video_size(frame));
+    let mut picture = Picture::new(coded_w, coded_h);
+    let mut count = 0u64;
     loop {
         match receiver.recv() {
             Ok(Job::Frame(indices)) => {
-                table.convert(&indices, side, &mut picture);
-                let unit = encoder.encode(&picture).with_context(|| format!("video frame {frame}"))?;
+                table.convert(&indices, frame, &mut picture);
+                let unit = encoder.encode(&picture).with_context(|| format!("video frame {count}"))?;
                 file.push(unit, || encoder.parameter_sets())?;
-                frame += 1;
+                count += 1;
             }
             Ok(Job::Finish) => return file.finish(),
             Err(_) => return Ok(0),
@@ -174,19 +182,19 @@ mod tests {
         let dir = scratch("writer");
         let palette = Palette::new(Colormap::Viridis);
         let path = dir.join("v.mp4");
-        let mut video = VideoWriter::start(&path, 9, FrameRate::default(), &palette).unwrap();
+        let mut video = VideoWriter::start(&path, (9, 6), FrameRate::default(), &palette).unwrap();
         assert_eq!(names(&dir), [".v.mp4.tmp"]);
         for k in 0..3u8 {
-            video.push((0..81).map(|i| i as u8 ^ k).collect()).unwrap();
+            video.push((0..54).map(|i| i as u8 ^ k).collect()).unwrap();
         }
-        assert!(video.push(vec![0; 80]).is_err(), "a frame of the wrong size");
+        assert!(video.push(vec![0; 53]).is_err(), "a frame of the wrong size");
         assert_eq!(video.finish().unwrap(), 3);
         assert_eq!(names(&dir), ["v.mp4"]);
 
-        let mut dropped = VideoWriter::start(&dir.join("w.mp4"), 9, FrameRate::default(), &palette).unwrap();
+        let mut dropped = VideoWriter::start(&dir.join("w.mp4"), (9, 9), FrameRate::default(), &palette).unwrap();
         dropped.push(vec![7; 81]).unwrap();
         drop(dropped);
-        let empty = VideoWriter::start(&dir.join("e.mp4"), 9, FrameRate::default(), &palette).unwrap();
+        let empty = VideoWriter::start(&dir.join("e.mp4"), (9, 9), FrameRate::default(), &palette).unwrap();
         assert_eq!(empty.finish().unwrap(), 0);
         assert_eq!(names(&dir), ["v.mp4"], "an abandoned or empty video leaves no file");
         let _ = std::fs::remove_dir_all(&dir);

@@ -46,31 +46,32 @@ impl YuvTable {
         t
     }
 
-    /// Converts a `side`² frame of palette indices (top row first) into `picture`, which
-    /// may be larger: its columns and rows beyond the frame repeat the frame's last ones.
-    pub fn convert(&self, indices: &[u8], side: usize, picture: &mut Picture) {
-        assert_eq!(indices.len(), side * side, "a video frame of the wrong size");
-        assert!(picture.side >= side, "a picture smaller than the frame");
-        let (ps, cs) = (picture.side, picture.side / 2);
-        let (y_plane, rest) = picture.data.split_at_mut(ps * ps);
-        let (u_plane, v_plane) = rest.split_at_mut(cs * cs);
+    /// Converts a `width` × `height` frame of palette indices (top row first) into
+    /// `picture`, which may be larger: its columns and rows beyond the frame repeat the
+    /// frame's last ones.
+    pub fn convert(&self, indices: &[u8], (width, height): (usize, usize), picture: &mut Picture) {
+        assert_eq!(indices.len(), width * height, "a video frame of the wrong size");
+        assert!(picture.width >= width && picture.height >= height, "a picture smaller than the frame");
+        let (pw, cw, ch) = (picture.width, picture.width / 2, picture.height / 2);
+        let (y_plane, rest) = picture.data.split_at_mut(pw * picture.height);
+        let (u_plane, v_plane) = rest.split_at_mut(cw * ch);
         // The rounding of the mean of four: 2^CHROMA_BITS · 4 / 2.
         let half = 2u32 << CHROMA_BITS;
-        for by in 0..cs {
-            let rows = [(2 * by).min(side - 1), (2 * by + 1).min(side - 1)];
-            for bx in 0..cs {
-                let cols = [(2 * bx).min(side - 1), (2 * bx + 1).min(side - 1)];
+        for by in 0..ch {
+            let rows = [(2 * by).min(height - 1), (2 * by + 1).min(height - 1)];
+            for bx in 0..cw {
+                let cols = [(2 * bx).min(width - 1), (2 * bx + 1).min(width - 1)];
                 let (mut cb, mut cr) = (0, 0);
                 for (dy, &row) in rows.iter().enumerate() {
                     for (dx, &col) in cols.iter().enumerate() {
-                        let i = indices[row * side + col] as usize;
-                        y_plane[(2 * by + dy) * ps + 2 * bx + dx] = self.y[i];
+                        let i = indices[row * width + col] as usize;
+                        y_plane[(2 * by + dy) * pw + 2 * bx + dx] = self.y[i];
                         cb += self.cb[i];
                         cr += self.cr[i];
                     }
                 }
-                u_plane[by * cs + bx] = ((cb + half) >> (CHROMA_BITS + 2)) as u8;
-                v_plane[by * cs + bx] = ((cr + half) >> (CHROMA_BITS + 2)) as u8;
+                u_plane[by * cw + bx] = ((cb + half) >> (CHROMA_BITS + 2)) as u8;
+                v_plane[by * cw + bx] = ((cr + half) >> (CHROMA_BITS + 2)) as u8;
             }
         }
     }
@@ -81,44 +82,49 @@ pub fn even(side: usize) -> usize {
     side + (side & 1)
 }
 
-/// An I420 picture of `side`² (even): the Y' plane, then Cb, then Cr at half resolution,
-/// each without padding (stride = width).
+/// An I420 picture of `width` × `height` (both even): the Y' plane, then Cb, then Cr at
+/// half resolution, each without padding (stride = width).
 pub struct Picture {
-    side: usize,
+    width: usize,
+    height: usize,
     data: Vec<u8>,
 }
 
 impl Picture {
-    pub fn new(side: usize) -> Picture {
-        assert!(side.is_multiple_of(2) && side > 0, "an I420 picture has an even side");
-        Picture { side, data: vec![0; side * side * 3 / 2] }
+    pub fn new(width: usize, height: usize) -> Picture {
+        assert!(
+            width.is_multiple_of(2) && height.is_multiple_of(2) && width > 0 && height > 0,
+            "an I420 picture has even sides"
+        );
+        Picture { width, height, data: vec![0; width * height * 3 / 2] }
     }
 
-    pub fn side(&self) -> usize {
-        self.side
+    /// Width and height in pixels.
+    pub fn size(&self) -> (usize, usize) {
+        (self.width, self.height)
     }
 }
 
 impl openh264::formats::YUVSource for Picture {
     fn dimensions(&self) -> (usize, usize) {
-        (self.side, self.side)
+        (self.width, self.height)
     }
 
     fn strides(&self) -> (usize, usize, usize) {
-        (self.side, self.side / 2, self.side / 2)
+        (self.width, self.width / 2, self.width / 2)
     }
 
     fn y(&self) -> &[u8] {
-        &self.data[..self.side * self.side]
+        &self.data[..self.width * self.height]
     }
 
     fn u(&self) -> &[u8] {
-        let n = self.side * self.side;
+        let n = self.width * self.height;
         &self.data[n..n + n / 4]
     }
 
     fn v(&self) -> &[u8] {
-        let n = self.side * self.side;
+        let n = self.width * self.height;
         &self.data[n + n / 4..]
     }
 }
@@ -145,22 +151,23 @@ mod tests {
     fn frames_become_planes_with_2x2_chroma_means_and_the_edge_repeated_into_the_margin() {
         let palette = Palette::new(Colormap::Viridis);
         let table = YuvTable::new(&palette);
-        // 3×3: index k at (x, y) = 10 · y + x.
-        let indices: Vec<u8> = (0..9).map(|k| (10 * (k / 3) + k % 3) as u8).collect();
+        // 3 wide, 5 high: index k at (x, y) = 10 · y + x.
+        let (w, h) = (3, 5);
+        let indices: Vec<u8> = (0..w * h).map(|k| (10 * (k / w) + k % w) as u8).collect();
         let y = |i: u8| ycbcr(palette.rgb(i))[0].round() as u8;
-        let at = |x: usize, yy: usize| indices[yy.min(2) * 3 + x.min(2)];
-        for side in [even(3), 16] {
-            let mut picture = Picture::new(side);
-            table.convert(&indices, 3, &mut picture);
-            assert_eq!(picture.side(), side);
-            for row in 0..side {
-                for col in 0..side {
-                    assert_eq!(picture.y()[row * side + col], y(at(col, row)), "Y' at ({col}, {row}) of {side}²");
+        let at = |x: usize, yy: usize| indices[yy.min(h - 1) * w + x.min(w - 1)];
+        for (pw, ph) in [(even(w), even(h)), (16, 16), (32, 16)] {
+            let mut picture = Picture::new(pw, ph);
+            table.convert(&indices, (w, h), &mut picture);
+            assert_eq!(picture.size(), (pw, ph));
+            for row in 0..ph {
+                for col in 0..pw {
+                    assert_eq!(picture.y()[row * pw + col], y(at(col, row)), "Y' at ({col}, {row}) of {pw}×{ph}");
                 }
             }
-            let half = side / 2;
+            let half = pw / 2;
             for (c, plane) in [(1, picture.u()), (2, picture.v())] {
-                for by in 0..half {
+                for by in 0..ph / 2 {
                     for bx in 0..half {
                         let block = [(0, 0), (1, 0), (0, 1), (1, 1)].map(|(dx, dy)| at(2 * bx + dx, 2 * by + dy));
                         let mean = block.iter().map(|&i| ycbcr(palette.rgb(i))[c]).sum::<f64>() / 4.0;
