@@ -140,6 +140,23 @@ pub struct SimInput {
     pub sort: SortMethod,
 }
 
+impl SimInput {
+    /// The scene these flags describe: the scene file's geometry, or the built-in one of
+    /// --flow (`None`: a custom flow without a geometry, or a geometry that does not read).
+    pub fn scene(&self) -> Option<Scene> {
+        match &self.geometry {
+            Some(json) => crate::scene::geometry::scene_from_json(
+                self.flow.name(),
+                json,
+                self.viscosity,
+                self.flow.scene_reference(),
+            )
+            .ok(),
+            None => self.flow.scene(),
+        }
+    }
+}
+
 impl Default for SimInput {
     fn default() -> Self {
         #[derive(clap::Parser)]
@@ -329,7 +346,7 @@ impl SimConfig {
                 input.flow.scene_reference(),
             )
             .map_err(ConfigError)?,
-            None => input.flow.scene().ok_or_else(|| {
+            None => input.scene().ok_or_else(|| {
                 ConfigError("a custom scene needs its geometry: a scene file with a [geometry] table".into())
             })?,
         };

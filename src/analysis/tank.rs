@@ -80,7 +80,8 @@ mod tests {
     fn leaving_over_the_open_top_is_lost_and_into_a_wall_a_penetration() {
         let scene = hydrostatic();
         let top = scene.domain.rect.max[1] as f32;
-        let pos = [[0.5, 0.5], [0.5, top + 0.1], [-0.01, 0.5], [1.01, top + 1.0], [0.5, -0.2], [-0.03, 0.5], [1.03, 0.2]];
+        let pos =
+            [[0.5, 0.5], [0.5, top + 0.1], [-0.01, 0.5], [1.01, top + 1.0], [0.5, -0.2], [-0.03, 0.5], [1.03, 0.2]];
         // dx = 0.04: 0.01 beyond the left wall is within half a spacing, 0.03 is not; above
         // the top, beside the right wall, is lost.
         assert_eq!(containment(&scene, &pos, 0.04), Containment { lost: 2, penetrations: 3 });
