@@ -27,7 +27,7 @@ struct Params {
     warm_start: f32,     // f of the Jacobi warm start p⁰ = f·p(t − Δt) (0: Algorithm 1's p⁰ = 0)
     nb_row: u32,         // u32 per particle of the neighbour lists (iisph.wgsl), 0: no lists
     walls: u32,          // the domain's sides with a wall: WALL_LEFT | WALL_RIGHT | WALL_BOTTOM | WALL_TOP
-    leak_margin: f32,    // dx/2: a fluid particle this far beyond a wall is inside the solid
+    leak_margin: f32,    // the walls' thickness: a fluid particle this far beyond a wall went through it
     _pad0: u32,
     _pad1: u32,
     _pad2: u32,
@@ -123,6 +123,17 @@ fn cell_of(x: vec2<f32>) -> vec2<u32> {
 
 fn cell_index(c: vec2<u32>) -> u32 {
     return c.y * params.grid_n.x + c.x;
+}
+
+// Whether x has left the domain through a side without a wall (over an open top, say):
+// such a particle is out of the simulation — it keeps its place and moves no more
+// (iisph.wgsl `advance`), and the health check counts it as lost.
+fn gone(x: vec2<f32>) -> bool {
+    let open = !periodic_axes();
+    let w = params.walls;
+    let l = params.box_size;
+    return (open.x && x.x < 0.0 && (w & WALL_LEFT) == 0u) || (open.x && x.x > l.x && (w & WALL_RIGHT) == 0u)
+        || (open.y && x.y < 0.0 && (w & WALL_BOTTOM) == 0u) || (open.y && x.y > l.y && (w & WALL_TOP) == 0u);
 }
 
 // Compact-hash slot of the cell with (signed) coordinates c:

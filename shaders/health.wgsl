@@ -5,8 +5,8 @@
 // t + SWG, … in turn, then a fixed tree combines the SWG results; no pass over all
 // particles with a barrier, which lavapipe runs as one fibre per 8 lanes) and appends the
 // row to `rows` at `counter.next_slot` (reset by the host before each frame). It also
-// counts the fluid particles outside the domain on a bounded axis: through a side with a
-// wall (a leak) or without one (lost, e.g. over an open top). Integer
+// counts the fluid particles outside the domain on a bounded axis: through a wall (a
+// leak) or through a side without one (lost, e.g. over an open top). Integer
 // counts and fixed-order sums: the rows are deterministic. No CPU round trip: the rows are
 // copied out with the frame's solver statistics.
 
@@ -46,20 +46,18 @@ fn non_finite(x: f32) -> bool {
 }
 
 // Where x lies: (0, 0) inside the domain or on a periodic axis; (1, 0) outside through a
-// side without a wall (over an open top, say, and then perhaps beside a wall below it);
-// (0, 1) inside a wall: beyond its surface by more than params.leak_margin (past the
-// centres of its first row of boundary particles; a particle pressed against a wall may
-// dip below its surface by less), and through no open side.
+// side without a wall (`gone`: over an open top, say);
+// (0, 1) through a wall: beyond its surface by more than params.leak_margin, the wall's
+// thickness, and through no open side. (A particle inside a wall's layers is pushed back
+// by their pressure; `validate` counts those past the first layer as penetrations.)
 fn outside(x: vec2<f32>) -> vec2<u32> {
+    if (gone(x)) {
+        return vec2<u32>(1u, 0u);
+    }
     let open = !periodic_axes();
     let m = params.leak_margin;
     let w = params.walls;
     let l = params.box_size;
-    let gone = (open.x && x.x < 0.0 && (w & WALL_LEFT) == 0u) || (open.x && x.x > l.x && (w & WALL_RIGHT) == 0u)
-        || (open.y && x.y < 0.0 && (w & WALL_BOTTOM) == 0u) || (open.y && x.y > l.y && (w & WALL_TOP) == 0u);
-    if (gone) {
-        return vec2<u32>(1u, 0u);
-    }
     let walled = (open.x && x.x < -m && (w & WALL_LEFT) != 0u) || (open.x && x.x > l.x + m && (w & WALL_RIGHT) != 0u)
         || (open.y && x.y < -m && (w & WALL_BOTTOM) != 0u) || (open.y && x.y > l.y + m && (w & WALL_TOP) != 0u);
     return vec2<u32>(0u, u32(walled));

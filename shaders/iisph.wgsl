@@ -945,8 +945,13 @@ fn remesh(@builtin(global_invocation_id) gid: vec3<u32>) {
 }
 
 // Symplectic Euler with the final pressure: v = v* + Δt a^p, x = x + Δt v, then the
-// particle shift d = (δr, δv) if any, wrapped into [0, L) on the periodic axes.
+// particle shift d = (δr, δv) if any, wrapped into [0, L) on the periodic axes. A particle
+// that has left through a side without a wall (`gone`) stays where it is, at rest.
 fn advance(i: u32, d: vec4<f32>) {
+    if (any(!periodic_axes()) && gone(pos[i])) {
+        vel[i] = vec2<f32>(0.0);
+        return;
+    }
     let v = v_star[i] + params.dt * a_p[i];
     var x = pos[i] + params.dt * v + d.xy;
     let l = params.box_size;

@@ -24,6 +24,10 @@ pub const VISCOUS_C: f64 = 0.125;
 pub const MIN_SIDE: u32 = 8;
 /// Relaxation ω of the Jacobi update (Eq. 28).
 pub const OMEGA: f64 = 0.5;
+/// CFL number of the adaptive Δt, λ in Δt ≤ λ h / v (v the measured speed): on the dam
+/// break λ = 0.25 let a particle into the far wall's boundary layers after the run-up
+/// (t ≈ 2.3 s, docs/validation.md), λ = 0.15 does not.
+pub const ADAPTIVE_CFL_LAMBDA: f64 = 0.15;
 /// With an adaptive Δt a frame takes at most this many times the first frame's substeps.
 pub const ADAPTIVE_SUBSTEP_FACTOR: u32 = 8;
 /// Minimum Jacobi iterations per substep.
@@ -282,7 +286,7 @@ impl SimConfig {
     pub fn frame_substeps(&self, v: f64) -> (u32, f64) {
         let g = self.scene.gravity[0].hypot(self.scene.gravity[1]);
         let v = v + 2.0 * g * self.frame_dt;
-        let dt_cfl = if v > 0.0 { CFL_LAMBDA * self.h / v } else { f64::INFINITY };
+        let dt_cfl = if v > 0.0 { ADAPTIVE_CFL_LAMBDA * self.h / v } else { f64::INFINITY };
         let dt_visc = if self.nu > 0.0 { VISCOUS_C * self.h * self.h / self.nu } else { f64::INFINITY };
         let dt_force = if g > 0.0 { 0.25 * (self.h / g).sqrt() } else { f64::INFINITY };
         let limit = dt_cfl.min(dt_visc).min(dt_force).min(self.frame_dt);

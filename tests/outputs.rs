@@ -487,17 +487,17 @@ fn the_video_is_h264_at_the_exact_rate_and_shows_the_pngs() {
     assert_eq!(names, ["run.json", "tg.mp4"], "no temporary is left");
 }
 
-/// Frames of the 4 × 3 dam break: `--size 101` makes them 101 × 76 (the short side rounded
-/// to even for the video), the video 102 × 76 (the odd long side padded), showing the PNGs.
+/// Frames of the 1 × 1.25 tank: `--size 101` makes them 80 × 101 (the short side rounded
+/// to even for the video), the video 80 × 102 (the odd long side padded), showing the PNGs.
 #[test]
-fn a_video_of_a_wide_scene_has_the_frames_size() {
+fn a_video_of_a_tall_scene_has_the_frames_size() {
     let dir = Scratch::new("outputs-video-wide");
     let out = dir.path().join("run");
     let video = out.join("db.mp4");
     let o = run(&[
         "render",
         "--scene",
-        "dam-break",
+        "hydrostatic",
         "--particles",
         "400",
         "--frames",
@@ -512,12 +512,12 @@ fn a_video_of_a_wide_scene_has_the_frames_size() {
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let v = read_video(&video);
-    assert_eq!((v.width, v.height), (102, 76));
+    assert_eq!((v.width, v.height), (80, 102));
     assert_eq!(v.frames.len(), 2);
     for k in 0..2 {
         let png = decode(&out.join(format!("frame_{k:05}.png")));
-        assert_eq!(png.dimensions(), (101, 76));
-        let (rgb, y) = psnr(&v.frames[k], 102, &png);
+        assert_eq!(png.dimensions(), (80, 101));
+        let (rgb, y) = psnr(&v.frames[k], 80, &png);
         assert!(rgb >= MIN_PSNR_RGB && y >= MIN_PSNR_Y, "video frame {k}: PSNR {rgb:.2} dB (RGB), {y:.2} dB (Y')");
     }
 }

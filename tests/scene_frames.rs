@@ -12,10 +12,15 @@ use common::{assert_refused, run, stderr, Scratch};
 use iisph::render::palette::SOLID_RGB;
 use serde_json::Value;
 
-/// A dam break of 400 particles (the 4 m × 3 m tank), two frames, with `args`.
+/// A dam break of 400 particles (the 4 m × 4 m tank), two frames, with `args`.
 fn dam_break(test: &str, args: &[&str]) -> Scratch {
+    scene_run("dam-break", test, args)
+}
+
+/// Two frames of `scene` with 400 particles and `args`.
+fn scene_run(scene: &str, test: &str, args: &[&str]) -> Scratch {
     let dir = Scratch::new(test);
-    let mut all = vec!["render", "--scene", "dam-break", "--particles", "400", "--frames", "2"];
+    let mut all = vec!["render", "--scene", scene, "--particles", "400", "--frames", "2"];
     all.extend_from_slice(args);
     all.extend_from_slice(&["--out", dir.arg(), "-q"]);
     let out = run(&all);
@@ -38,8 +43,9 @@ fn grey(img: &image::RgbaImage) -> usize {
 
 #[test]
 fn the_long_side_or_wxh_sets_the_frame_and_run_json_records_it() {
-    for (size, want) in [("400", (400, 300)), ("400x300", (400, 300)), ("300x200", (300, 200))] {
-        let dir = dam_break(&format!("size-{size}"), &["--size", size]);
+    // The tank at rest is 1 m × 1.25 m: the long side is the height.
+    for (size, want) in [("400", (320, 400)), ("400x300", (400, 300)), ("300x200", (300, 200))] {
+        let dir = scene_run("hydrostatic", &format!("size-{size}"), &["--size", size]);
         for k in 0..2 {
             assert_eq!(frame(dir.path(), k).dimensions(), want, "--size {size}, frame {k}");
         }
@@ -48,9 +54,9 @@ fn the_long_side_or_wxh_sets_the_frame_and_run_json_records_it() {
         assert_eq!((r["width"].as_u64(), r["height"].as_u64()), (Some(want.0.into()), Some(want.1.into())), "{r}");
         assert_eq!(r["size"], want.0.max(want.1), "the long side");
         assert_eq!(j["arguments"]["size"], size, "as given");
-        // The speed range defaults to the scene's velocity scale, √(2 g 2a).
+        // The speed range defaults to the scene's velocity scale, √(g H).
         let top = r["range"][1].as_f64().unwrap();
-        assert!((top - (2.0f64 * 9.81 * 2.0).sqrt()).abs() < 1e-5, "range {}", r["range"]);
+        assert!((top - 9.81f64.sqrt()).abs() < 1e-5, "range {}", r["range"]);
     }
 }
 
@@ -71,7 +77,9 @@ fn walls_are_grey_outside_the_domain_and_no_walls_hides_them() {
         let column = |x: u32| (0..height).filter(|&y| w.get_pixel(x, y).0[..3] == SOLID_RGB).count();
         let row = |y: u32| (0..width).filter(|&x| w.get_pixel(x, y).0[..3] == SOLID_RGB).count();
         assert!(column(1) > height as usize / 2 && column(width - 2) > height as usize / 2, "frame {k}: side walls");
-        let floor = (height - 8..height).map(row).max().unwrap();
+        // (A square frame of the square tank has thin bars above and below: the walls make
+        // the drawn area wider than high.)
+        let floor = (height - height / 8..height).map(row).max().unwrap();
         assert!(floor > width as usize / 2, "frame {k}: the floor");
         assert_eq!(row(0), 0, "frame {k}: the top is open");
         // The solids change no pixel but their own: the same fluid either way.
@@ -85,7 +93,7 @@ fn every_colour_quantity_draws_the_walls() {
     for by in ["pressure", "density", "vorticity"] {
         let dir = dam_break(&format!("walls-{by}"), &["--size", "160", "--color-by", by]);
         let img = frame(dir.path(), 1);
-        assert_eq!(img.dimensions(), (160, 120));
+        assert_eq!(img.dimensions(), (160, 160));
         assert!(grey(&img) > 200, "--color-by {by}: {} grey pixels", grey(&img));
     }
 }

@@ -10,7 +10,8 @@ use crate::scene::spec::{Scene, Side};
 /// spacing beyond the wall's surface, past the centres of its first row of boundary
 /// particles — a leak, which the boundary must prevent; a particle pressed against the
 /// wall may dip below its surface by less). Periodic axes wrap and lose nothing. Twin of
-/// `outside` in shaders/health.wgsl.
+/// A run fails only for a particle through the whole wall (beyond its thickness: `outside`
+/// in shaders/health.wgsl).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
 pub struct Containment {
     pub lost: u64,

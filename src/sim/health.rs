@@ -42,7 +42,7 @@ pub struct SubstepHealth {
     pub kinetic: f32,
     /// Fluid particles outside the domain through a side without a wall.
     pub lost: u32,
-    /// Fluid particles outside the domain through a wall (a leak: a failure).
+    /// Fluid particles through a wall, beyond its thickness (a leak: a failure).
     pub leaked: u32,
 }
 

@@ -43,8 +43,8 @@ pub struct SimParams {
     pub nb_row: u32,
     /// The domain's sides with a wall (`WALL_LEFT` …).
     pub walls: u32,
-    /// dx/2: a fluid particle whose centre lies this far beyond a wall's surface has
-    /// passed the centres of the wall's first row of boundary particles (a leak).
+    /// The walls' thickness (`wall_layers` · dx): a fluid particle whose centre lies this
+    /// far beyond a wall's surface has gone through the wall (a leak).
     pub leak_margin: f32,
     pub _pad: [u32; 3],
 }
@@ -95,7 +95,7 @@ impl SimParams {
                     Side::Top => WALL_TOP,
                 }
             }),
-            leak_margin: (0.5 * cfg.dx) as f32,
+            leak_margin: (f64::from(cfg.scene.wall_layers) * cfg.dx) as f32,
             _pad: [0; 3],
         }
     }
