@@ -1,8 +1,10 @@
 //! Golden images and determinism of `iisph render`, through the binary.
 //!
 //! Frames 0 and 10 of `--particles 1500 --frames 11 --size 256` (a 39×39 lattice, t = 0
-//! and t = 10/60) are compared with the references in `assets/golden/`. To create or
-//! update them, run
+//! and t = 10/60) are compared with the references in `assets/golden/`, and so are frames
+//! 0 and 20 of a short dam break (`--scene dam-break --particles 400 --frames 21`, t = 0
+//! and 1/3 s: the column collapsing, the surge along the floor). To create or update
+//! them, run
 //!
 //! ```text
 //! IISPH_UPDATE_GOLDEN=1 cargo test --release --test golden
@@ -26,6 +28,10 @@ use serde_json::Value;
 const GOLDEN_ARGS: [&str; 7] = ["--particles", "1500", "--frames", "11", "--size", "256", "--no-overlay"];
 /// The frames kept as references.
 const GOLDEN_FRAMES: [u32; 2] = [0, 10];
+/// The golden dam break, and its frames kept as references.
+const DAM_BREAK_ARGS: [&str; 9] =
+    ["--scene", "dam-break", "--particles", "400", "--frames", "21", "--size", "256", "--no-overlay"];
+const DAM_BREAK_FRAMES: [u32; 2] = [0, 20];
 /// Largest reference file we are willing to commit.
 const MAX_REFERENCE_BYTES: u64 = 100 * 1024;
 
@@ -62,6 +68,40 @@ fn golden_run(backend: Option<&str>) -> Vec<RgbaImage> {
     let adapter = read_json(&dir.path().join("run.json"))["adapter"].as_str().unwrap_or("?").to_string();
     eprintln!("golden run on {adapter}");
     (0..11).map(|k| decode(&frame_path(dir.path(), k))).collect()
+}
+
+/// The golden dam break on the default adapter, decoded (frames 0 to 20).
+fn dam_break_frames() -> &'static [RgbaImage] {
+    static FRAMES: OnceLock<Vec<RgbaImage>> = OnceLock::new();
+    FRAMES.get_or_init(|| {
+        let dir = Scratch::new("run-dam-break");
+        render(&DAM_BREAK_ARGS, dir.path());
+        (0..21).map(|k| decode(&frame_path(dir.path(), k))).collect()
+    })
+}
+
+fn dam_break_reference_path(k: u32) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/golden").join(format!("db400_256_frame{k:02}.png"))
+}
+
+#[test]
+fn golden_dam_break_frames_match_the_references() {
+    let frames = dam_break_frames();
+    for k in DAM_BREAK_FRAMES {
+        let path = dam_break_reference_path(k);
+        let frame = &frames[k as usize];
+        if updating() {
+            write_reference(&path, frame);
+            continue;
+        }
+        assert!(path.exists(), "missing golden reference {}: IISPH_UPDATE_GOLDEN=1", path.display());
+        let d = diff(frame, &decode(&path));
+        eprintln!("dam break frame {k} vs {}: {}", path.display(), describe(&d));
+        assert!(matches(&d), "dam break frame {k} differs from {}: {}", path.display(), describe(&d));
+    }
+    // The references are not each other: the column has moved by frame 20.
+    let d = diff(&frames[0], &frames[20]);
+    assert!(!matches(&d), "frame 20 of the dam break looks like frame 0: {}", describe(&d));
 }
 
 /// The golden run on the default adapter, once per test binary.
@@ -318,9 +358,22 @@ fn without_timings(mut j: Value) -> Value {
 #[test]
 fn identical_runs_write_identical_output() {
     let args = ["--particles", "900", "--frames", "6", "--size", "128"];
-    let (a, b) = (Scratch::new("det-a"), Scratch::new("det-b"));
-    render(&args, a.path());
-    render(&args, b.path());
+    identical_runs(&args, "tg", 5);
+}
+
+#[test]
+fn identical_dam_breaks_write_identical_output() {
+    // Walls, gravity, the free surface, the adaptive Δt (frame 5: 2 substeps).
+    let args = ["--scene", "dam-break", "--particles", "900", "--frames", "6", "--size", "128"];
+    identical_runs(&args, "db", 0);
+}
+
+/// Two runs of `args` write the same frames and the same run.json but for its timings;
+/// frame 5 took `substeps` substeps (0: not checked).
+fn identical_runs(args: &[&str], name: &str, substeps: usize) {
+    let (a, b) = (Scratch::new(&format!("det-{name}-a")), Scratch::new(&format!("det-{name}-b")));
+    render(args, a.path());
+    render(args, b.path());
     for k in 0..6 {
         let (pa, pb) = (frame_path(a.path(), k), frame_path(b.path(), k));
         let (fa, fb) = (std::fs::read(&pa).unwrap(), std::fs::read(&pb).unwrap());
@@ -329,7 +382,9 @@ fn identical_runs_write_identical_output() {
     let (ja, jb) = (read_json(&a.path().join("run.json")), read_json(&b.path().join("run.json")));
     let frames = ja["frames"].as_array().expect("frames");
     assert_eq!(frames.len(), 6);
-    assert_eq!(frames[5]["substeps"].as_array().unwrap().len(), 5);
+    if substeps > 0 {
+        assert_eq!(frames[5]["substeps"].as_array().unwrap().len(), substeps);
+    }
     let (ja, jb) = (without_timings(ja), without_timings(jb));
     assert_eq!(ja["frames"], jb["frames"], "per-substep statistics differ between identical runs");
     assert_eq!(ja, jb, "run.json differs beyond its timings");
