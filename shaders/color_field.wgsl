@@ -1,6 +1,6 @@
 // color_field.wgsl — the scalar each disc is coloured by, per particle slot of the drawn
 // set, its range, and the disc's colour (src/render/field.rs). Prepended with common.wgsl,
-// query.wgsl and palette.wgsl. Runs after a
+// query.wgsl, solids.wgsl and palette.wgsl. Runs after a
 // frame's substeps, on the frame's final positions, with the neighbour table of the last
 // substep's search: a particle has moved by |v|·Δt since, so a neighbour within the
 // support could be missed only at r > cell − |v|Δt ≥ support − |v|Δt, where W and ∇W are
@@ -29,7 +29,8 @@ const MODE_VORTICITY: u32 = 3u;
 // What the discs are drawn in: each one's palette index (palette.wgsl).
 @group(0) @binding(10) var<storage, read_write> colors: array<u32>;
 
-// ρ_i = Σ_j m W_ij over the drawn positions (itself included).
+// ρ_i = Σ_j m W_ij + Σ_b ψ_b W_ib over the drawn positions (itself included), as the
+// solver's density.
 @compute @workgroup_size(WG)
 fn color_density(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
@@ -54,7 +55,11 @@ fn color_density(@builtin(global_invocation_id) gid: vec3<u32>) {
             run_next(&run);
         }
     }
-    rho[i] = params.mass * sum;
+    var rhoi = params.mass * sum;
+    if (scene.n > 0u) {
+        rhoi += solid_density(xi, h2);
+    }
+    rho[i] = rhoi;
 }
 
 // ω_i = Σ_j (m/ρ_j) ∇_i W_ij × (v_j − v_i) (2D: the z component), which for a linear

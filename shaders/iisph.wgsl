@@ -88,82 +88,16 @@ struct Remedy {
 @group(0) @binding(31) var nbr_tex: texture_2d_array<u32>;
 @group(0) @binding(32) var nbr_out: texture_storage_2d_array<r32uint, write>;
 
-// The scene's solids, free surface and body force (src/sim/solids.rs). Boundary particles
-// (Akinci et al. 2012) do not move: they are sorted once by their own grid of cells
-// (`scene.grid` cells of `scene.cell` from `scene.origin`, row-major), cell k holding
-// [solid_start[k], solid_start[k + 1]). They lend the fluid's sums the mass ψ_b = ρ0 V_b
-// and carry their solid's velocity v_b; p_b is extrapolated from the fluid each Jacobi
-// iteration (`solid_pressure`, Adami et al. 2012 Eq. 27). With scene.n = 0 (a periodic
-// box) no pass reads them, and every pass does the arithmetic it does without solids.
-struct Scene {
-    n: u32,             // boundary particles
-    free_surface: u32,  // 1: clamp p ≥ 0 and count only p > 0 in Eq. 31
-    grid: vec2<u32>,    // boundary cells per axis
-    origin: vec2<f32>,  // lower corner of the boundary grid
-    gravity: vec2<f32>, // body force per unit mass of this frame
-    cell: vec2<f32>,    // boundary cell size per axis (≥ the support)
-    isolated: f32,      // |a_ii| at or below which a free-surface particle gets p = 0
-    smooth_warm: u32,   // 1: the warm start takes the Shepard average of p(t − Δt)
-}
-
-@group(0) @binding(20) var<uniform> scene: Scene;
-@group(0) @binding(33) var solid_xv: texture_2d<f32>;    // (x_b, v_b)
-@group(0) @binding(34) var solid_psi: texture_2d<f32>;   // ψ_b = ρ0 V_b
-@group(0) @binding(35) var solid_start: texture_2d<u32>; // first boundary particle of each cell
+// The solids' boundary pressures and no-slip velocities (solids.wgsl has the rest).
 @group(0) @binding(36) var solid_p: texture_2d<f32>;     // p_b of the current iterate
 @group(0) @binding(37) var solid_p_out: texture_storage_2d<r32float, write>;
+@group(0) @binding(38) var solid_v: texture_2d<f32>;     // (ṽ_b, 0, 0): the no-slip velocity
+@group(0) @binding(39) var solid_v_out: texture_storage_2d<rgba32float, write>;
 
-// [first, end) of the boundary particles in cell k (0 … 8, row by row) of the 3×3 around
-// x's boundary cell; empty outside the grid (wrapped on periodic axes).
-fn solid_range(x: vec2<f32>, k: u32) -> vec2<u32> {
-    let c = vec2<i32>(floor((x - scene.origin) / scene.cell)) + vec2<i32>(i32(k % 3u) - 1, i32(k / 3u) - 1);
-    let g = vec2<i32>(scene.grid);
-    let w = select(c, (c % g + g) % g, periodic_axes());
-    if (any(w < vec2<i32>(0)) || any(w >= g)) {
-        return vec2<u32>(0u, 0u);
-    }
-    let cell = u32(w.y) * scene.grid.x + u32(w.x);
-    return vec2<u32>(textureLoad(solid_start, texel(cell), 0).x, textureLoad(solid_start, texel(cell + 1u), 0).x);
-}
-
-// A boundary neighbour b of a fluid particle: x_ib = x_i − x_b (minimum image), ∇W_ib,
-// W_ib, and b's texel (x_b, v_b).
-struct SolidNeighbor {
-    b: u32,
-    xib: vec2<f32>,
-    r2: f32,
-    xv: vec4<f32>,
-}
-
-// Boundary particle b seen from x_i, and whether it is within the support.
-fn solid_neighbor(xi: vec2<f32>, b: u32, h2: f32) -> SolidNeighbor {
-    let xv = textureLoad(solid_xv, texel(b), 0);
-    let xib = min_image(xi - xv.xy);
-    return SolidNeighbor(b, xib, dot(xib, xib), xv);
-}
-
-fn psi_of(b: u32) -> f32 {
-    return textureLoad(solid_psi, texel(b), 0).x;
-}
-
-// Σ_b ψ_b W_ib (the boundary part of the density).
-fn solid_density(xi: vec2<f32>, h2: f32) -> f32 {
-    var sum = 0.0;
-    for (var k = 0u; k < 9u; k++) {
-        let range = solid_range(xi, k);
-        for (var b = range.x; b < range.y; b++) {
-            let nb = solid_neighbor(xi, b, h2);
-            if (nb.r2 < h2) {
-                sum += psi_of(b) * kernel_w(sqrt(nb.r2));
-            }
-        }
-    }
-    return sum;
-}
-
-// No-slip viscosity of the solids, the fluid term with m_b = ψ_b, ρ_b = ρ_i and v_b:
-// Σ_b ψ_b (2ν/ρ_i) (x_ib·∇W_ib)/(|x_ib|² + 0.01h²) (v_i − v_b) (PySPH
-// `ViscosityAccelerationBoundary`; the reference's `viscous_acceleration`).
+// No-slip viscosity of the solids, the fluid term with m_b = ψ_b, ρ_b = ρ_i and the
+// no-slip velocity ṽ_b of `solid_velocity`:
+// Σ_b ψ_b (2ν/ρ_i) (x_ib·∇W_ib)/(|x_ib|² + 0.01h²) (v_i − ṽ_b) (the reference's
+// `viscous_acceleration`).
 fn solid_viscosity(xi: vec2<f32>, vi: vec2<f32>, rhoi: f32, h2: f32) -> vec2<f32> {
     var a = vec2<f32>(0.0);
     for (var k = 0u; k < 9u; k++) {
@@ -172,7 +106,8 @@ fn solid_viscosity(xi: vec2<f32>, vi: vec2<f32>, rhoi: f32, h2: f32) -> vec2<f32
             let nb = solid_neighbor(xi, b, h2);
             if (nb.r2 < h2) {
                 let gw = grad_w(nb.xib, sqrt(nb.r2));
-                a += psi_of(b) * 2.0 * params.nu / rhoi * dot(nb.xib, gw) / (nb.r2 + params.eps_visc) * (vi - nb.xv.zw);
+                let vb = textureLoad(solid_v, texel(b), 0).xy;
+                a += psi_of(b) * 2.0 * params.nu / rhoi * dot(nb.xib, gw) / (nb.r2 + params.eps_visc) * (vi - vb);
             }
         }
     }
@@ -228,6 +163,36 @@ fn solid_laplacian(xi: vec2<f32>, api: vec2<f32>, h2: f32) -> f32 {
         }
     }
     return sum;
+}
+
+// The no-slip velocity of each boundary particle (Adami et al. 2012 Eq. 22–23; PySPH
+// `SolidWallNoSlipBC`): ṽ_b = 2 v_b − v̂_b, v̂_b = Σ_f v_f W_bf / Σ_f W_bf the fluid's
+// velocity around b (v_b without fluid neighbours), so that the velocity the viscous term
+// sees continues the fluid's through zero relative velocity at the wall's surface rather
+// than at the boundary particles' centres. Once a substep, after the neighbour search.
+@compute @workgroup_size(WG)
+fn solid_velocity(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let b = gid.x;
+    if (b >= scene.n) {
+        return;
+    }
+    let xvb = textureLoad(solid_xv, texel(b), 0);
+    let h2 = params.support * params.support;
+    var w_sum = 0.0;
+    var v_sum = vec2<f32>(0.0);
+    var nb = cells_around(xvb.xy);
+    for (var f = next_in_cells(&nb); f != NB_END; f = next_in_cells(&nb)) {
+        let xvf = xv_of(f);
+        let xbf = min_image(xvb.xy - xvf.xy);
+        let r2 = dot(xbf, xbf);
+        if (r2 < h2) {
+            let w = kernel_w(sqrt(r2));
+            w_sum += w;
+            v_sum += w * xvf.zw;
+        }
+    }
+    let vb = select(xvb.zw, 2.0 * xvb.zw - v_sum / w_sum, w_sum > 0.0);
+    textureStore(solid_v_out, texel(b), vec4<f32>(vb, 0.0, 0.0));
 }
 
 // Boundary pressures of the current iterate (Adami et al. 2012 Eq. 27, the walls at rest

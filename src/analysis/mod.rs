@@ -3,5 +3,6 @@
 //! the program reports.
 pub mod dam_break;
 pub mod error;
+pub mod poiseuille;
 pub mod stats;
 pub mod tank;

@@ -66,6 +66,15 @@ pub fn module_with_query(device: &wgpu::Device, label: &str, body: &str, n: u32)
     module_for(device, label, &format!("{QUERY}\n{body}"), n)
 }
 
+/// The solids' uniform, textures and boundary sums (shaders/solids.wgsl).
+pub const SOLIDS: &str = include_str!("../../shaders/solids.wgsl");
+
+/// `module_with_query` with solids.wgsl before `body` (the shaders that sum over
+/// boundary neighbours).
+pub fn module_with_solids(device: &wgpu::Device, label: &str, body: &str, n: u32) -> wgpu::ShaderModule {
+    module_with_query(device, label, &format!("{SOLIDS}\n{body}"), n)
+}
+
 /// Compiles `common.wgsl` + `body` into a shader module without reductions over all
 /// particles (its `SWG` is that of a small count).
 pub fn module_with_common(device: &wgpu::Device, label: &str, body: &str) -> wgpu::ShaderModule {

@@ -69,7 +69,7 @@ impl ColorField {
         let device = &gpu.device;
         let n = sim.count();
         let module =
-            shader::module_with_query(device, "color_field.wgsl", &format!("{}\n{SHADER}", shader::PALETTE), n);
+            shader::module_with_solids(device, "color_field.wgsl", &format!("{}\n{SHADER}", shader::PALETTE), n);
         let density = compute_pipeline(device, &module, "color_density");
         let rho = storage(device, "color rho", 4 * n as u64);
         let field = storage(device, "color field", 4 * n as u64);
@@ -98,7 +98,19 @@ impl ColorField {
         let cells = &sim.search.cell_range;
         let bind_density = [0, 1].map(|k| {
             let (pos, _) = sim.set_buffers(k);
-            bind_group(device, &density, "color density", &[(0, params), (1, pos), (3, cells), (5, &rho)])
+            let solids = &sim.solids;
+            use crate::gpu::util::Resource::{Buffer, Texture};
+            let entries = [
+                (0, Buffer(params)),
+                (1, Buffer(pos)),
+                (3, Buffer(cells)),
+                (5, Buffer(&rho)),
+                (20, Buffer(&solids.uniform)),
+                (33, Texture(&solids.xv.view)),
+                (34, Texture(&solids.psi.view)),
+                (35, Texture(&solids.start.view)),
+            ];
+            crate::gpu::util::bind_group_with(device, &density, "color density", &entries)
         });
         // The scalar's inputs of particle set k, and `extra` bindings.
         let per_set = |pipeline: &wgpu::ComputePipeline, label: &str, extra: &[(u32, &wgpu::Buffer)]| {

@@ -17,19 +17,23 @@ pub enum Flow {
     /// A water column a = 1 m wide and 2a high collapsing in a tank 4a long (Martin &
     /// Moyce 1952; Koshizuka & Oka 1996).
     DamBreak,
+    /// Plane Poiseuille flow from rest (Morris et al. 1997): a channel 1 mm wide between
+    /// walls, periodic along it, driven by a body force.
+    Poiseuille,
     /// A scene file's own geometry (its `[geometry]` table), without a reference.
     Custom,
 }
 
 impl Flow {
     /// The built-in scenes (those with a geometry of their own).
-    pub const ALL: [Flow; 3] = [Flow::TaylorGreen, Flow::Hydrostatic, Flow::DamBreak];
+    pub const ALL: [Flow; 4] = [Flow::TaylorGreen, Flow::Hydrostatic, Flow::DamBreak, Flow::Poiseuille];
 
     pub fn name(self) -> &'static str {
         match self {
             Flow::TaylorGreen => "taylor-green",
             Flow::Hydrostatic => "hydrostatic",
             Flow::DamBreak => "dam-break",
+            Flow::Poiseuille => "poiseuille",
             Flow::Custom => "custom",
         }
     }
@@ -45,6 +49,7 @@ impl Flow {
             Flow::TaylorGreen => Some(Scene::taylor_green()),
             Flow::Hydrostatic => Some(hydrostatic()),
             Flow::DamBreak => Some(dam_break()),
+            Flow::Poiseuille => Some(poiseuille()),
             Flow::Custom => None,
         }
     }
@@ -64,6 +69,7 @@ impl Flow {
             Flow::TaylorGreen => Some(include_str!("../../assets/scenes/taylor-green.toml")),
             Flow::Hydrostatic => Some(include_str!("../../assets/scenes/hydrostatic.toml")),
             Flow::DamBreak => Some(include_str!("../../assets/scenes/dam-break.toml")),
+            Flow::Poiseuille => Some(include_str!("../../assets/scenes/poiseuille.toml")),
             Flow::Custom => None,
         }
     }
@@ -123,6 +129,33 @@ pub fn dam_break() -> Scene {
         wall_layers: 3,
     }
 }
+
+/// Morris et al. 1997's channel: L = 1 mm between walls at y = 0 and y = L, periodic in x
+/// over 0.25 mm, ν = 10⁻⁶ m²/s, ρ0 = 1000, body force F = 2·10⁻⁴ m/s² along x, from rest;
+/// steady peak speed F L²/(8ν) = 2.5·10⁻⁵ m/s, reached after a few L²/(π²ν) ≈ 0.1 s.
+pub fn poiseuille() -> Scene {
+    let l = 1e-3;
+    let rect = Rect { min: [0.0, 0.0], max: [0.25 * l, l] };
+    Scene {
+        name: "poiseuille".into(),
+        domain: Domain { rect, periodic: [true, false] },
+        fluid: vec![rect],
+        walls: walls(&[Side::Bottom, Side::Top]),
+        obstacles: Vec::new(),
+        gravity: [POISEUILLE_FORCE, 0.0],
+        gravity_ramp: 0.0,
+        rho0: 1000.0,
+        viscosity: 1e-6,
+        velocity_scale: POISEUILLE_FORCE * l * l / (8.0 * 1e-6),
+        end_time: 1.0,
+        initial_velocity: InitialVelocity::Rest,
+        reference: Reference::None,
+        wall_layers: 3,
+    }
+}
+
+/// The Poiseuille channel's body force F, m/s².
+pub const POISEUILLE_FORCE: f64 = 2e-4;
 
 /// The gravity ramp of the hydrostatic tank (PySPH `examples/hydrostatic_tank.py`):
 /// g(t) = g · ½ (sin((t/T − ½)π) + 1) for t < T, then g; T = 0: g from the start.

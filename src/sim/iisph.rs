@@ -25,7 +25,7 @@
 //! pass), so the rest cost almost nothing and no iteration needs a CPU round trip.
 
 use crate::config::{Remedy, SimConfig, SourceMean};
-use crate::gpu::shader::module_with_query;
+use crate::gpu::shader::module_with_solids;
 use crate::gpu::util::{bind_group_with, compute_pipeline, storage, Resource};
 use crate::sim::params::SimParams;
 use crate::sim::particles::ParticleBuffers;
@@ -39,6 +39,8 @@ pub enum Stage {
     Density,
     /// The shift of `--remedy shift` (over the neighbour lists).
     Shift,
+    /// The solids' no-slip velocities (scenes with solids only).
+    SolidVelocity,
     /// v* and p⁰ = f·p(t − Δt).
     Predict,
     /// s_i and a_ii.
@@ -103,6 +105,7 @@ pub struct IisphSolver {
     integrate_shifted: Pass,
     remesh: Pass,
     solid_pressure: Pass,
+    solid_velocity: Pass,
     /// Boundary particles (0: no solids, no `SolidPressure` stages).
     solids: u32,
     /// [workgroups, 1, 1, 0] of the loop's particle passes and, at byte 16, of its
@@ -143,7 +146,7 @@ impl IisphSolver {
         cfg: &SimConfig,
     ) -> IisphSolver {
         let stat_slots = cfg.max_substeps;
-        let module = module_with_query(device, "iisph.wgsl", include_str!("../../shaders/iisph.wgsl"), p.n);
+        let module = module_with_solids(device, "iisph.wgsl", include_str!("../../shaders/iisph.wgsl"), p.n);
         let err_abs = storage(device, "density errors", 4 * u64::from(p.n));
         let nbr = crate::sim::mirror::neighbour_lists(device, p.n, p.nb_row);
         let shift = storage(device, "shift", 16 * p.n as u64);
@@ -201,6 +204,7 @@ impl IisphSolver {
                             34 => Some(&solids.psi.view),
                             35 => Some(&solids.start.view),
                             36 | 37 => Some(&solids.pressure.view),
+                            38 | 39 => Some(&solids.velocity.view),
                             _ => None,
                         };
                         if let Some(view) = texture {
@@ -240,7 +244,7 @@ impl IisphSolver {
         };
         IisphSolver {
             density: make("density", &[0, 1, 3, 4, 7, 8, 20, 22, 27, 32, 33, 34, 35]),
-            predict: make("predict", &[0, 1, 2, 3, 4, 5, 7, 8, 20, 22, 23, 28, 29, 31, 33, 34, 35]),
+            predict: make("predict", &[0, 1, 2, 3, 4, 5, 7, 8, 20, 22, 23, 28, 29, 31, 33, 34, 35, 38]),
             source: make("source", &[0, 1, 3, 4, 5, 6, 20, 24, 31, 33, 34, 35]),
             source_first: make("source_first", &[0, 1, 3, 4, 5, 6, 7, 8, 20, 24, 29, 31, 33, 34, 35]),
             begin: make("solver_begin", &[0, 6, 11, 12, 20, 21]),
@@ -255,6 +259,7 @@ impl IisphSolver {
             integrate_shifted: make("integrate_shifted", &[0, 1, 2, 5, 9, 14]),
             remesh: make("remesh", &[0, 3, 8, 15, 16, 17, 18, 19, 22]),
             solid_pressure: make("solid_pressure", &[0, 3, 8, 20, 22, 23, 33, 37]),
+            solid_velocity: make("solid_velocity", &[0, 3, 20, 22, 33, 39]),
             solids: solids.count,
             indirect,
             fin_indirect,
@@ -317,6 +322,9 @@ impl IisphSolver {
         if self.shifting {
             stages.push(Stage::Shift);
         }
+        if self.solids > 0 {
+            stages.push(Stage::SolidVelocity);
+        }
         stages.push(Stage::Predict); // also p⁰ = f·p(t − Δt)
         if self.first_in_source() {
             stages.push(Stage::SourceFirst);
@@ -337,6 +345,7 @@ impl IisphSolver {
         match stage {
             Stage::Density => Self::run(pass, &self.density, b, g),
             Stage::Shift => Self::run(pass, &self.shift, b, g),
+            Stage::SolidVelocity => Self::run(pass, &self.solid_velocity, b, workgroups(self.solids.max(1))),
             Stage::Predict => Self::run(pass, &self.predict, b, g),
             Stage::Source => Self::run(pass, &self.source, b, g),
             Stage::SourceFirst => Self::run(pass, &self.source_first, b, g),

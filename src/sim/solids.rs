@@ -1,8 +1,9 @@
 //! The scene's solids on the GPU (`struct Scene` and the `solid_*` textures of
 //! shaders/iisph.wgsl): boundary particles after Akinci et al. 2012, sorted once on the
 //! host into a grid of their own, with their solid's velocity v_b and the mass
-//! ψ_b = ρ0 V_b they lend the fluid; the texture of the boundary pressures p_b that the
-//! `solid_pressure` pass extrapolates from the fluid each Jacobi iteration; and the
+//! ψ_b = ρ0 V_b they lend the fluid; the textures of the boundary pressures p_b that the
+//! `solid_pressure` pass extrapolates from the fluid each Jacobi iteration and of the
+//! no-slip velocities that `solid_velocity` extrapolates once a substep; and the
 //! per-frame uniform with the free-surface flag and the body force (ramped on over the
 //! scene's `gravity_ramp`).
 //!
@@ -106,6 +107,8 @@ pub struct Solids {
     pub start: ItemTexture,
     /// p_b, written by `solid_pressure`.
     pub pressure: ItemTexture,
+    /// (ṽ_b, 0, 0), the no-slip velocity, written by `solid_velocity`.
+    pub velocity: ItemTexture,
     /// Positions and velocities in boundary-cell order (output: VTK, rendering).
     pub particles: Vec<([f32; 2], [f32; 2])>,
 }
@@ -185,6 +188,7 @@ impl Solids {
             psi: ItemTexture::new(device, queue, "solid psi", R32Float, 4, bytemuck::cast_slice(&psi), false),
             start: ItemTexture::new(device, queue, "solid cells", R32Uint, 4, bytemuck::cast_slice(&start), false),
             pressure: ItemTexture::new(device, queue, "solid p", R32Float, 4, &vec![0u8; 4 * n as usize], true),
+            velocity: ItemTexture::new(device, queue, "solid v", Rgba32Float, 16, &vec![0u8; 16 * n as usize], true),
             particles,
         };
         solids.set_time(queue, 0.0);

@@ -32,9 +32,9 @@ pub fn density(params: &WallParams, nb: &Neighbors, boundary: &Boundary) -> Vec<
 ///     + Σ_b ψ_b (2ν/ρ_i) · (x_ib·∇W_ib)/(|x_ib|² + 0.01h²) · (v_i − v_b).
 ///
 /// The boundary term is the fluid term with the boundary particle taking m_b = ψ_b,
-/// ρ_b = ρ_i, μ_b = μ_i and its solid's velocity v_b, as PySPH's
-/// `ViscosityAccelerationBoundary` (`pysph/sph/iisph.py`, 2ν ψ_b/ρ_i): since
-/// x·∇W ≤ 0 it pulls v_i towards the wall's velocity.
+/// ρ_b = ρ_i, μ_b = μ_i (PySPH's `ViscosityAccelerationBoundary`, 2ν ψ_b/ρ_i) and the
+/// no-slip velocity ṽ_b of [`no_slip_velocities`]: since x·∇W ≤ 0 it pulls v_i towards
+/// zero velocity relative to the wall at the wall's surface.
 pub fn viscous_acceleration(
     params: &WallParams,
     nb: &Neighbors,
@@ -43,6 +43,7 @@ pub fn viscous_acceleration(
     v: &[[f64; 2]],
 ) -> Vec<[f64; 2]> {
     let eta2 = 0.01 * params.h * params.h;
+    let no_slip = no_slip_velocities(nb, boundary, v);
     (0..nb.fluid.len())
         .map(|i| {
             let mu_i = rho[i] * params.nu;
@@ -57,12 +58,32 @@ pub fn viscous_acceleration(
             for n in &nb.boundary[i] {
                 let psi_b = params.rho0 * boundary.volume[n.j];
                 let f = psi_b * 2.0 * params.nu / rho[i] * dot(n.xij, n.grad_w) / (n.r * n.r + eta2);
-                let v_b = boundary.v[n.j];
+                let v_b = no_slip[n.j];
                 a[0] += f * (v[i][0] - v_b[0]);
                 a[1] += f * (v[i][1] - v_b[1]);
             }
             a
         })
+        .collect()
+}
+
+/// The no-slip velocity of each boundary particle (Adami et al. 2012 Eq. 22–23; PySPH
+/// `SolidWallNoSlipBC`): ṽ_b = 2 v_b − Σ_f v_f W_bf / Σ_f W_bf, or v_b without fluid
+/// neighbours — the fluid's velocity mirrored about the wall's, so that the relative
+/// velocity vanishes at the wall's surface rather than at the boundary particles' centres.
+pub fn no_slip_velocities(nb: &Neighbors, boundary: &Boundary, v: &[[f64; 2]]) -> Vec<[f64; 2]> {
+    let mut sums = vec![([0.0, 0.0], 0.0); boundary.len()];
+    for (f, list) in nb.boundary.iter().enumerate() {
+        for n in list {
+            let s = &mut sums[n.j];
+            s.0[0] += v[f][0] * n.w;
+            s.0[1] += v[f][1] * n.w;
+            s.1 += n.w;
+        }
+    }
+    sums.iter()
+        .zip(&boundary.v)
+        .map(|((vw, w), vb)| if *w > 0.0 { [2.0 * vb[0] - vw[0] / w, 2.0 * vb[1] - vw[1] / w] } else { *vb })
         .collect()
 }
 

@@ -1,0 +1,76 @@
+// solids.wgsl — the scene's solids, free surface and body force (src/sim/solids.rs), for
+// the shaders that sum over boundary neighbours (iisph.wgsl, color_field.wgsl; prepended
+// after common.wgsl and query.wgsl by src/gpu/shader.rs `module_with_solids`).
+//
+// Boundary particles (Akinci et al. 2012) do not move: they are sorted once by their own
+// grid of cells
+// (`scene.grid` cells of `scene.cell` from `scene.origin`, row-major), cell k holding
+// [solid_start[k], solid_start[k + 1]). They lend the fluid's sums the mass ψ_b = ρ0 V_b
+// and carry their solid's velocity v_b; iisph.wgsl extrapolates p_b from the fluid each
+// Jacobi iteration (`solid_pressure`, Adami et al. 2012 Eq. 27) and the no-slip velocity
+// once a substep (`solid_velocity`). With scene.n = 0 (a periodic box) no pass reads
+// them, and every pass does the arithmetic it does without solids.
+struct Scene {
+    n: u32,             // boundary particles
+    free_surface: u32,  // 1: clamp p ≥ 0 and count only p > 0 in Eq. 31
+    grid: vec2<u32>,    // boundary cells per axis
+    origin: vec2<f32>,  // lower corner of the boundary grid
+    gravity: vec2<f32>, // body force per unit mass of this frame
+    cell: vec2<f32>,    // boundary cell size per axis (≥ the support)
+    isolated: f32,      // |a_ii| at or below which a free-surface particle gets p = 0
+    smooth_warm: u32,   // 1: the warm start takes the Shepard average of p(t − Δt)
+}
+
+@group(0) @binding(20) var<uniform> scene: Scene;
+@group(0) @binding(33) var solid_xv: texture_2d<f32>;    // (x_b, v_b)
+@group(0) @binding(34) var solid_psi: texture_2d<f32>;   // ψ_b = ρ0 V_b
+@group(0) @binding(35) var solid_start: texture_2d<u32>; // first boundary particle of each cell
+
+// [first, end) of the boundary particles in cell k (0 … 8, row by row) of the 3×3 around
+// x's boundary cell; empty outside the grid (wrapped on periodic axes).
+fn solid_range(x: vec2<f32>, k: u32) -> vec2<u32> {
+    let c = vec2<i32>(floor((x - scene.origin) / scene.cell)) + vec2<i32>(i32(k % 3u) - 1, i32(k / 3u) - 1);
+    let g = vec2<i32>(scene.grid);
+    let w = select(c, (c % g + g) % g, periodic_axes());
+    if (any(w < vec2<i32>(0)) || any(w >= g)) {
+        return vec2<u32>(0u, 0u);
+    }
+    let cell = u32(w.y) * scene.grid.x + u32(w.x);
+    return vec2<u32>(textureLoad(solid_start, texel(cell), 0).x, textureLoad(solid_start, texel(cell + 1u), 0).x);
+}
+
+// A boundary neighbour b of a fluid particle: x_ib = x_i − x_b (minimum image), ∇W_ib,
+// W_ib, and b's texel (x_b, v_b).
+struct SolidNeighbor {
+    b: u32,
+    xib: vec2<f32>,
+    r2: f32,
+    xv: vec4<f32>,
+}
+
+// Boundary particle b seen from x_i, and whether it is within the support.
+fn solid_neighbor(xi: vec2<f32>, b: u32, h2: f32) -> SolidNeighbor {
+    let xv = textureLoad(solid_xv, texel(b), 0);
+    let xib = min_image(xi - xv.xy);
+    return SolidNeighbor(b, xib, dot(xib, xib), xv);
+}
+
+fn psi_of(b: u32) -> f32 {
+    return textureLoad(solid_psi, texel(b), 0).x;
+}
+
+// Σ_b ψ_b W_ib (the boundary part of the density).
+fn solid_density(xi: vec2<f32>, h2: f32) -> f32 {
+    var sum = 0.0;
+    for (var k = 0u; k < 9u; k++) {
+        let range = solid_range(xi, k);
+        for (var b = range.x; b < range.y; b++) {
+            let nb = solid_neighbor(xi, b, h2);
+            if (nb.r2 < h2) {
+                sum += psi_of(b) * kernel_w(sqrt(nb.r2));
+            }
+        }
+    }
+    return sum;
+}
+
