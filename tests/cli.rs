@@ -244,6 +244,7 @@ fn force_replaces_an_earlier_run_and_keeps_other_files() {
     std::fs::write(dir.path().join("frame_notes.txt"), "not a frame\n").unwrap();
     std::fs::create_dir(dir.path().join("frame_99999.png")).unwrap(); // a folder, not a frame
     std::fs::write(dir.path().join(".frame_00007.png.tmp"), "left by a crash").unwrap();
+    std::fs::write(dir.path().join("boundary.vtu"), "left by a --vtk run of a wall scene").unwrap();
 
     let out =
         run(&["render", "--particles", "400", "--frames", "2", "--size", "48", "--out", dir.arg(), "--force", "-q"]);
@@ -260,7 +261,7 @@ fn force_replaces_an_earlier_run_and_keeps_other_files() {
             "notes.txt",
             "run.json"
         ],
-        "old frames 2 and 3 and the stale temporary must go, the rest stay"
+        "old frames 2 and 3, the stale temporary and the old boundary must go, the rest stay"
     );
     assert_eq!(std::fs::read_to_string(dir.path().join("notes.txt")).unwrap(), "mine\n");
     assert_eq!(std::fs::read_to_string(dir.path().join(".hidden")).unwrap(), "mine too\n");

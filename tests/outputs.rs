@@ -2,7 +2,8 @@
 //! density against the analytic vortex, pressure against the solver's), colour maps and
 //! ranges in the frames and in run.json, the overlay (present, absent, where `Layout`
 //! says), the VTK series read back with a hand-written reader of the VTK XML format and
-//! held against `Simulation::read_state`, and the MP4 demuxed (`mp4`) and decoded
+//! held against `Simulation::read_state` (and a wall scene's boundary file, a block of
+//! its own in the collection), and the MP4 demuxed (`mp4`) and decoded
 //! (OpenH264) in-process and held against the PNGs of the same run.
 
 mod common;
@@ -233,13 +234,14 @@ fn attr(tag: &str, name: &str) -> Option<String> {
 }
 
 /// A reader of the ASCII VTK XML UnstructuredGrid format (VTK file formats, "XML File
-/// Formats"): the Piece's point and cell counts and every DataArray by Name, with the
-/// section (PointData, Points, Cells, FieldData) it sits in.
+/// Formats"): the Piece's point and cell counts (of its one Piece) and every DataArray by
+/// Name, with the section (PointData, Points, Cells, FieldData) it sits in.
 fn read_vtu(path: &Path) -> (usize, usize, std::collections::HashMap<String, DataArray>) {
     let text = std::fs::read_to_string(path).unwrap();
     assert!(text.starts_with("<?xml"), "{}: not XML", path.display());
     let root = &text[text.find("<VTKFile").expect("a VTKFile element")..];
     assert_eq!(attr(&root[..root.find('>').unwrap()], "type").as_deref(), Some("UnstructuredGrid"));
+    assert_eq!(text.matches("<Piece").count(), 1, "{}: one Piece", path.display());
     let piece = &text[text.find("<Piece").expect("a Piece")..];
     let piece_tag = &piece[..piece.find('>').unwrap()];
     let points: usize = attr(piece_tag, "NumberOfPoints").unwrap().parse().unwrap();
@@ -286,6 +288,10 @@ fn vtk_files_read_back_with_the_simulations_values() {
     assert!(pvd.contains("<VTKFile type=\"Collection\""), "{pvd}");
     let sets: Vec<&str> = pvd.lines().filter(|l| l.trim_start().starts_with("<DataSet")).collect();
     assert_eq!(sets.len(), 3, "{pvd}");
+    // No solids: no boundary file, one unnamed dataset per step, as before boundaries.
+    assert!(!dir.path().join("boundary.vtu").exists(), "Taylor–Green has no boundary");
+    assert!(j["render"].get("vtk_boundary").is_none(), "{}", j["render"]);
+    assert!(sets.iter().all(|s| attr(s, "part").as_deref() == Some("0") && attr(s, "name").is_none()), "{pvd}");
     let gpu = &gpu();
     let (cfg, mut sim) = taylor_green(SimInput { particles: 256, ..Default::default() });
     let n = cfg.count as usize;
@@ -340,6 +346,46 @@ fn vtk_files_read_back_with_the_simulations_values() {
         }
         let rho = floats(&arrays["density"]);
         assert!(rho.iter().all(|r| (r - 1.0).abs() < 5e-3), "frame {k}: density near ρ0: {:?}", &rho[..4]);
+    }
+}
+
+#[test]
+fn a_wall_scenes_boundary_is_a_vtk_block_of_its_own() {
+    let dir = Scratch::new("outputs-vtk-boundary");
+    let args = ["render", "--scene", "dam-break", "--particles", "400", "--frames", "2", "--vtk", "--no-png"];
+    let o = run(&[&args[..], &["--out", dir.arg(), "-q"]].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let j = read_json(&dir.path().join("run.json"));
+    let (fluid, boundary) = (j["parameters"]["count"].as_u64().unwrap(), j["parameters"]["boundary_count"].as_u64());
+    let boundary = boundary.unwrap() as usize;
+    assert!(boundary > 0, "the dam break has walls");
+    assert_eq!(j["render"]["vtk_boundary"], "boundary.vtu");
+    let (points, cells, arrays) = read_vtu(&dir.path().join("boundary.vtu"));
+    assert_eq!((points, cells), (boundary, boundary), "one vertex per boundary particle");
+    let mut names: Vec<&str> = arrays.keys().map(String::as_str).collect();
+    names.sort();
+    assert_eq!(names, ["Points", "connectivity", "offsets", "types", "velocity"], "no time, no fluid arrays");
+    let v = &arrays["velocity"];
+    assert_eq!((v.section.as_str(), v.ty.as_str(), v.components), ("PointData", "Float32", 3));
+    assert!(floats(v).iter().all(|v| *v == 0.0), "the dam break's walls stand still");
+    let x = floats(&arrays["Points"]);
+    assert_eq!(x.len(), 3 * boundary);
+    assert!(x.chunks(3).all(|p| p[0].is_finite() && p[1].is_finite() && p[2] == 0.0), "points at z = 0");
+    assert_eq!(arrays["offsets"].values.last().unwrap(), &boundary.to_string());
+    // Each step: the frame as part 0 ("fluid"), the boundary as part 1 ("boundary").
+    let pvd = std::fs::read_to_string(dir.path().join("frames.pvd")).unwrap();
+    let sets: Vec<&str> = pvd.lines().filter(|l| l.trim_start().starts_with("<DataSet")).collect();
+    assert_eq!(sets.len(), 4, "{pvd}");
+    for (k, pair) in sets.chunks(2).enumerate() {
+        let t = attr(pair[0], "timestep");
+        assert_eq!(t, attr(pair[1], "timestep"), "{pvd}");
+        assert_eq!(Value::from(t.unwrap().parse::<f64>().unwrap()), j["frames"][k]["t"]);
+        let fields = |s: &str| ["part", "name", "file"].map(|a| attr(s, a).unwrap());
+        assert_eq!(fields(pair[0]), ["0".into(), "fluid".into(), format!("frame_{k:05}.vtu")], "{pvd}");
+        assert_eq!(fields(pair[1]), ["1", "boundary", "boundary.vtu"].map(String::from), "{pvd}");
+        let (points, _, frame) = read_vtu(&dir.path().join(format!("frame_{k:05}.vtu")));
+        assert_eq!(points as u64, fluid, "frame {k} holds the fluid only");
+        assert!(frame.contains_key("pressure") && frame.contains_key("id"));
     }
 }
 

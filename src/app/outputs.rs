@@ -27,7 +27,7 @@ use crate::sim::Simulation;
 pub struct OutputChoice {
     /// `frame_NNNNN.png` per frame (off with `--no-png`).
     pub png: bool,
-    /// `frame_NNNNN.vtu` per frame and `frames.pvd`.
+    /// `frame_NNNNN.vtu` per frame, `frames.pvd` and, with solids, `boundary.vtu`.
     pub vtk: bool,
     /// An MP4 file.
     pub video: Option<PathBuf>,
@@ -58,14 +58,14 @@ pub struct FrameOutputs {
 }
 
 impl FrameOutputs {
-    /// Starts the sinks for the frames of `renderer` (its size and palette) of `particles`
-    /// particles coloured by `colors` (the folder exists; the video's file was checked
-    /// before).
+    /// Starts the sinks for the frames of `renderer` (its size and palette) of `sim`'s
+    /// fluid particles coloured by `colors` (the folder exists; the video's file was
+    /// checked before); with VTK, writes the boundary's file of `sim`'s solids.
     pub fn new(
         gpu: &Gpu,
         dir: &Path,
         renderer: &ParticleRenderer,
-        particles: u32,
+        sim: &Simulation,
         colors: &ColorField,
         choice: OutputChoice,
         threads: usize,
@@ -77,12 +77,18 @@ impl FrameOutputs {
             Some(path) => Some(VideoWriter::start(path, frame, choice.fps, &palette)?),
             None => None,
         };
+        let vtk = if choice.vtk {
+            let series = VtkSeries::new(dir, &sim.solids.particles)?;
+            Some((series, ParticleSnapshot::new(gpu, sim.count(), vorticity)))
+        } else {
+            None
+        };
         Ok(FrameOutputs {
             dir: dir.to_path_buf(),
             frame,
             png: choice.png.then(|| FrameWriter::new(dir, threads, palette.clone())),
             palette,
-            vtk: choice.vtk.then(|| (VtkSeries::new(dir), ParticleSnapshot::new(gpu, particles, vorticity))),
+            vtk,
             video,
             choice,
             submitted: Vec::new(),

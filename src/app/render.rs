@@ -248,6 +248,7 @@ fn render_frames(
             overlay: opts.outputs.overlay && crate::render::overlay::fits(width, height),
             png: opts.outputs.png,
             vtk: opts.outputs.vtk,
+            vtk_boundary: (opts.outputs.vtk && cfg.has_walls()).then(|| crate::output::vtk::BOUNDARY_NAME.into()),
             video: opts.outputs.video.as_ref().map(|p| p.display().to_string()),
             fps: opts.outputs.video.as_ref().map(|_| opts.outputs.fps),
         },
@@ -276,7 +277,7 @@ fn render_frames(
         say(opts, &format!("note: frames below {min}² pixels get no overlay (time and colour bar)"));
     }
     let threads = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1).clamp(1, 4);
-    let mut writer = match FrameOutputs::new(gpu, &dir, &renderer, cfg.count, &colors, opts.outputs.clone(), threads) {
+    let mut writer = match FrameOutputs::new(gpu, &dir, &renderer, &sim, &colors, opts.outputs.clone(), threads) {
         Ok(w) => w,
         Err(e) => {
             remove_created(created);

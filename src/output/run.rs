@@ -108,6 +108,7 @@ pub fn prepare_out_dir_tracked(dir: &Path, force: bool) -> anyhow::Result<Vec<Pa
                 let ours = (name.starts_with("frame_") && (name.ends_with(".png") || name.ends_with(".vtu")))
                     || name == "run.json"
                     || name == crate::output::vtk::PVD_NAME
+                    || name == crate::output::vtk::BOUNDARY_NAME
                     || (name.starts_with('.') && name.ends_with(".tmp"));
                 if ours && path.is_file() {
                     std::fs::remove_file(&path).with_context(|| format!("cannot remove {}", path.display()))?;
@@ -218,6 +219,10 @@ pub struct RenderRecord {
     /// Which outputs were written: PNG frames, VTK files, the video (its path).
     pub png: bool,
     pub vtk: bool,
+    /// With VTK in a scene with solids, the boundary particles' file (`boundary.vtu`,
+    /// written once, listed in `frames.pvd` at every step).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub vtk_boundary: Option<String>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub video: Option<String>,
     /// The video's frame rate, exactly (`"60"`, `"30000/1001"`); only with a video.
