@@ -91,13 +91,14 @@ struct Remedy {
 // The solids' boundary pressures and no-slip velocities (solids.wgsl has the rest).
 @group(0) @binding(36) var solid_p: texture_2d<f32>;     // p_b of the current iterate
 @group(0) @binding(37) var solid_p_out: texture_storage_2d<r32float, write>;
-@group(0) @binding(38) var solid_v: texture_2d<f32>;     // (ṽ_b, 0, 0): the no-slip velocity
-@group(0) @binding(39) var solid_v_out: texture_storage_2d<rgba32float, write>;
+// (n_b, d_b, d_min): the outward normal of b's solid surface, b's depth below it and the
+// least fluid distance above it that the no-slip term counts.
+@group(0) @binding(38) var solid_n: texture_2d<f32>;
 
 // No-slip viscosity of the solids, the fluid term with m_b = ψ_b, ρ_b = ρ_i and the
-// no-slip velocity ṽ_b of `solid_velocity`:
-// Σ_b ψ_b (2ν/ρ_i) (x_ib·∇W_ib)/(|x_ib|² + 0.01h²) (v_i − ṽ_b) (the reference's
-// `viscous_acceleration`).
+// velocity relative to the wall continued linearly through its surface (Morris et al.
+// 1997 Eq. 29–30): Σ_b ψ_b (2ν/ρ_i) (x_ib·∇W_ib)/(|x_ib|² + 0.01h²) β_ib (v_i − v_b),
+// β_ib = 1 + d_b / max(n_b·x_ib − d_b, d_min) (the reference's `viscous_acceleration`).
 fn solid_viscosity(xi: vec2<f32>, vi: vec2<f32>, rhoi: f32, h2: f32) -> vec2<f32> {
     var a = vec2<f32>(0.0);
     for (var k = 0u; k < 9u; k++) {
@@ -106,8 +107,10 @@ fn solid_viscosity(xi: vec2<f32>, vi: vec2<f32>, rhoi: f32, h2: f32) -> vec2<f32
             let nb = solid_neighbor(xi, b, h2);
             if (nb.r2 < h2) {
                 let gw = grad_w(nb.xib, sqrt(nb.r2));
-                let vb = textureLoad(solid_v, texel(b), 0).xy;
-                a += psi_of(b) * 2.0 * params.nu / rhoi * dot(nb.xib, gw) / (nb.r2 + params.eps_visc) * (vi - vb);
+                let nd = textureLoad(solid_n, texel(b), 0);
+                let beta = 1.0 + nd.z / max(dot(nd.xy, nb.xib) - nd.z, nd.w);
+                a += psi_of(b) * 2.0 * params.nu / rhoi * dot(nb.xib, gw) / (nb.r2 + params.eps_visc) * beta
+                    * (vi - nb.xv.zw);
             }
         }
     }
@@ -163,36 +166,6 @@ fn solid_laplacian(xi: vec2<f32>, api: vec2<f32>, h2: f32) -> f32 {
         }
     }
     return sum;
-}
-
-// The no-slip velocity of each boundary particle (Adami et al. 2012 Eq. 22–23; PySPH
-// `SolidWallNoSlipBC`): ṽ_b = 2 v_b − v̂_b, v̂_b = Σ_f v_f W_bf / Σ_f W_bf the fluid's
-// velocity around b (v_b without fluid neighbours), so that the velocity the viscous term
-// sees continues the fluid's through zero relative velocity at the wall's surface rather
-// than at the boundary particles' centres. Once a substep, after the neighbour search.
-@compute @workgroup_size(WG)
-fn solid_velocity(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let b = gid.x;
-    if (b >= scene.n) {
-        return;
-    }
-    let xvb = textureLoad(solid_xv, texel(b), 0);
-    let h2 = params.support * params.support;
-    var w_sum = 0.0;
-    var v_sum = vec2<f32>(0.0);
-    var nb = cells_around(xvb.xy);
-    for (var f = next_in_cells(&nb); f != NB_END; f = next_in_cells(&nb)) {
-        let xvf = xv_of(f);
-        let xbf = min_image(xvb.xy - xvf.xy);
-        let r2 = dot(xbf, xbf);
-        if (r2 < h2) {
-            let w = kernel_w(sqrt(r2));
-            w_sum += w;
-            v_sum += w * xvf.zw;
-        }
-    }
-    let vb = select(xvb.zw, 2.0 * xvb.zw - v_sum / w_sum, w_sum > 0.0);
-    textureStore(solid_v_out, texel(b), vec4<f32>(vb, 0.0, 0.0));
 }
 
 // Boundary pressures of the current iterate (Adami et al. 2012 Eq. 27, the walls at rest

@@ -7,8 +7,7 @@
 // (`scene.grid` cells of `scene.cell` from `scene.origin`, row-major), cell k holding
 // [solid_start[k], solid_start[k + 1]). They lend the fluid's sums the mass ψ_b = ρ0 V_b
 // and carry their solid's velocity v_b; iisph.wgsl extrapolates p_b from the fluid each
-// Jacobi iteration (`solid_pressure`, Adami et al. 2012 Eq. 27) and the no-slip velocity
-// once a substep (`solid_velocity`). With scene.n = 0 (a periodic box) no pass reads
+// Jacobi iteration (`solid_pressure`, Adami et al. 2012 Eq. 27). With scene.n = 0 (a periodic box) no pass reads
 // them, and every pass does the arithmetic it does without solids.
 struct Scene {
     n: u32,             // boundary particles

@@ -58,10 +58,12 @@ fn perturbed(cfg: &SimConfig, seed: u64) -> (Vec<[f32; 2]>, Vec<[f32; 2]>) {
 }
 
 /// The reference's parameters for `cfg` and the GPU's boundary particles (f32 positions)
-/// with the lattice volume dx².
+/// with the lattice volume dx² and their surfaces (the no-slip term).
 fn reference_of(cfg: &SimConfig, sim: &Simulation) -> (WallParams, Boundary) {
     let (xb, vb): (Vec<[f32; 2]>, Vec<[f32; 2]>) = sim.solids.particles.iter().copied().unzip();
-    let boundary = Boundary::with_volume(to_f64(&xb), to_f64(&vb), cfg.dx * cfg.dx);
+    let surfaces = sim.solids.surfaces.iter().map(|(n, d)| ([n[0] as f64, n[1] as f64], *d as f64)).collect();
+    let boundary = Boundary::with_volume(to_f64(&xb), to_f64(&vb), cfg.dx * cfg.dx)
+        .with_surfaces(surfaces, (0.5 * cfg.dx) as f32 as f64);
     let params = WallParams {
         domain: Domain::bounded(),
         h: cfg.h,

@@ -68,3 +68,40 @@ fn validate_writes_metrics_csv() {
     assert_eq!(json["status"], "complete");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `validate --scene NAME` on a scene with solids, small and short: the files and the
+/// summary keys of that scene.
+fn validate_scene(scene: &str, args: &[&str], files: &[&str], keys: &[&str]) -> serde_json::Value {
+    let dir = common::Scratch::new(&format!("validate-{scene}"));
+    let mut all = vec!["validate", "--scene", scene, "--out", dir.arg(), "-q"];
+    all.extend_from_slice(args);
+    let o = common::run(&all);
+    assert!(o.status.success(), "{scene}: {}", common::stderr(&o));
+    for f in files {
+        assert!(dir.path().join(f).is_file(), "{scene}: {f} written");
+    }
+    let text = std::fs::read_to_string(dir.path().join("validate.json")).unwrap();
+    let j: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let summary = j["summary"].clone();
+    for k in keys {
+        assert!(summary.get(*k).is_some_and(|v| !v.is_null()), "{scene}: summary.{k} in {summary}");
+    }
+    assert_eq!(summary["fluid_particles_lost"], 0, "{scene}: {summary}");
+    assert_eq!(summary["wall_penetrations"], 0, "{scene}: {summary}");
+    summary
+}
+
+#[test]
+fn the_scenes_with_solids_write_their_files_and_summary_keys() {
+    let solids = ["max_speed", "fluid_particles_lost", "wall_penetrations", "worst_avg_density_error"];
+    let s = validate_scene("hydrostatic", &["--particles", "400", "--duration", "0.1"], &["metrics.csv"], &solids);
+    assert!(s["pressure_rel_l2"].as_f64().unwrap().is_finite());
+    let s = validate_scene("dam-break", &["--particles", "400", "--duration", "0.3"], &["front.csv"], &solids);
+    // Early in the collapse the front is within a few per cent of the experiments.
+    let (ko, mm) = (s["front_rel_error_ko"].as_f64().unwrap(), s["front_rel_error_mm"].as_f64().unwrap());
+    assert!(ko < 0.15 && mm < 0.25, "front off by {ko} (Koshizuka & Oka), {mm} (Martin & Moyce)");
+    let s = validate_scene("poiseuille", &["--duration", "0.1"], &["profile.csv"], &solids);
+    // 40 particles across the channel: within 2 % of Morris et al.'s series (0.6 % measured).
+    let linf = s["worst_velocity_linf_rel"].as_f64().unwrap();
+    assert!(linf < 0.02, "Poiseuille profile off by {linf}");
+}

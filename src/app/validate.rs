@@ -12,9 +12,9 @@ use std::time::Instant;
 use anyhow::Context;
 use serde::Serialize;
 
-use crate::analysis::dam_break;
 use crate::analysis::error::{decay_rate, velocity_errors, VelocityErrors};
 use crate::analysis::tank::{containment, hydrostatic_rel_l2, max_speed};
+use crate::analysis::{dam_break, poiseuille};
 use crate::app::frame_loop::FrameLoop;
 use crate::app::signals::{self, LastWords};
 use crate::app::AppError;
@@ -42,6 +42,10 @@ avg_density_error,max_density_error,iterations";
 /// The columns of front.csv (`dam-break`): the surge front x_front and Z = x_front/a
 /// against t and T = t·√(2g/a).
 pub const FRONT_CSV_HEADER: &str = "t,T,x_front,Z";
+
+/// The columns of profile.csv (`poiseuille`): the mean u of each lattice row at height y
+/// against the series solution, per sample.
+pub const PROFILE_CSV_HEADER: &str = "t,y,u,u_exact";
 
 #[derive(Clone, Debug)]
 pub struct ValidateOptions {
@@ -166,6 +170,10 @@ pub enum FlowSummary {
         /// Mean |Z − Z_exp|/Z_exp against Martin & Moyce 1952, a = 2.25 in (`dam-break`).
         #[serde(skip_serializing_if = "Option::is_none")]
         front_rel_error_mm: Option<f64>,
+        /// The largest over samples (t > 0) of max_y |u − u_exact| / max_y |u_exact| of the
+        /// velocity profile against Morris et al.'s series (`poiseuille`).
+        #[serde(skip_serializing_if = "Option::is_none")]
+        worst_velocity_linf_rel: Option<f64>,
         /// At the last sample.
         max_speed: f64,
         /// The most at any sample.
@@ -323,6 +331,7 @@ pub fn summarize(cfg: &SimConfig, rows: &[MetricsRow], wall_s: f64) -> Validatio
                 pressure_rel_l2: m.pressure_rel_l2,
                 front_rel_error_ko: error("ko"),
                 front_rel_error_mm: error("mm_2.25"),
+                worst_velocity_linf_rel: None,
                 max_speed: m.max_speed,
                 fluid_particles_lost: most(|m| m.fluid_particles_lost).unwrap_or(0),
                 wall_penetrations: most(|m| m.wall_penetrations).unwrap_or(0),
@@ -337,6 +346,33 @@ pub fn summarize(cfg: &SimConfig, rows: &[MetricsRow], wall_s: f64) -> Validatio
         mean_iterations: crate::analysis::stats::mean(stepped.iter().map(|r| r.iterations)),
         wall_s,
     }
+}
+
+/// The Poiseuille channel's (body force F, ν, width L).
+fn channel(cfg: &SimConfig) -> (f64, f64, f64) {
+    (cfg.scene.gravity[0], cfg.nu, cfg.domain_size()[1])
+}
+
+/// profile.csv text: (t, y, u, u_exact) of every row of every sample.
+fn profile_csv(cfg: &SimConfig, profiles: &[(f64, Vec<(f64, f64)>)]) -> String {
+    let (f, nu, l) = channel(cfg);
+    let mut s = format!("{PROFILE_CSV_HEADER}\n");
+    for (t, profile) in profiles {
+        for (y, u) in profile {
+            let _ = writeln!(s, "{t:.6},{y:.6e},{u:.6e},{:.6e}", poiseuille::exact(*y, *t, f, nu, l));
+        }
+    }
+    s
+}
+
+/// `worst_velocity_linf_rel` of the profiles (`None` before any t > 0).
+fn worst_linf(cfg: &SimConfig, profiles: &[(f64, Vec<(f64, f64)>)]) -> Option<f64> {
+    let (f, nu, l) = channel(cfg);
+    profiles
+        .iter()
+        .filter(|(t, _)| *t > 0.0)
+        .filter_map(|(t, p)| poiseuille::linf_rel(p, *t, f, nu, l))
+        .reduce(f64::max)
 }
 
 /// The width a of the dam break's column (its first fluid block).
@@ -394,6 +430,8 @@ struct ValidateRecord {
 struct Journal {
     record: ValidateRecord,
     rows: Vec<MetricsRow>,
+    /// `poiseuille`: (t, the velocity profile (y, u)) of every sample.
+    profiles: Vec<(f64, Vec<(f64, f64)>)>,
 }
 
 impl Journal {
@@ -406,6 +444,14 @@ impl Journal {
         crate::output::atomic::write(&dir.join("metrics.csv"), metrics_csv(cfg.flow, &self.rows))?;
         if cfg.flow == Flow::DamBreak {
             crate::output::atomic::write(&dir.join("front.csv"), front_csv(cfg, &self.rows))?;
+        }
+        if cfg.flow == Flow::Poiseuille {
+            crate::output::atomic::write(&dir.join("profile.csv"), profile_csv(cfg, &self.profiles))?;
+            if let Some(FlowSummary::Solids { worst_velocity_linf_rel, .. }) =
+                self.record.summary.as_mut().map(|s| &mut s.flow)
+            {
+                *worst_velocity_linf_rel = worst_linf(cfg, &self.profiles);
+            }
         }
         write_json_atomic(&dir.join("validate.json"), &self.record)
     }
@@ -479,7 +525,7 @@ pub fn run(opts: &ValidateOptions) -> Result<ValidateOutcome, AppError> {
         error: None,
         blow_up: None,
     };
-    let journal = Arc::new(Mutex::new(Journal { record, rows: Vec::new() }));
+    let journal = Arc::new(Mutex::new(Journal { record, rows: Vec::new(), profiles: Vec::new() }));
     lock(&journal).write(&opts.out, "running", 0.0)?;
     let started = Instant::now();
     let _last_words = {
@@ -493,8 +539,14 @@ pub fn run(opts: &ValidateOptions) -> Result<ValidateOutcome, AppError> {
     };
     let bar = crate::app::progress::bar(frames as u64 + 1, "samples", opts.quiet);
     let mut rows = Vec::new();
-    let result = run_samples(&gpu, &cfg, frames, &opts.out, png, &mut rows, |row| {
-        lock(&journal).rows.push(*row);
+    let result = run_samples(&gpu, &cfg, frames, &opts.out, png, &mut rows, |sim, row| {
+        let profile = (cfg.flow == Flow::Poiseuille).then(|| {
+            let state = sim.read_state(&gpu);
+            poiseuille::profile(&state.pos, &state.vel, cfg.dx, cfg.domain_size()[1])
+        });
+        let mut j = lock(&journal);
+        j.rows.push(*row);
+        j.profiles.extend(profile.map(|p| (row.t, p)));
         bar.inc(1);
     });
     bar.finish_and_clear();
@@ -539,15 +591,19 @@ fn describe(summary: &ValidationSummary) -> String {
             pressure_rel_l2,
             front_rel_error_ko,
             front_rel_error_mm,
+            worst_velocity_linf_rel,
             max_speed,
             fluid_particles_lost,
             wall_penetrations,
         } => format!(
-            "{}{}{}max speed {max_speed:.3e}, {fluid_particles_lost} fluid particles lost, {wall_penetrations} through \
+            "{}{}{}{}max speed {max_speed:.3e}, {fluid_particles_lost} fluid particles lost, {wall_penetrations} through \
              a wall",
             pressure_rel_l2.map(|e| format!("pressure error {:.3} % (relative L2), ", 100.0 * e)).unwrap_or_default(),
             front_rel_error_ko.map(|e| format!("front {:.2} % off Koshizuka & Oka, ", 100.0 * e)).unwrap_or_default(),
             front_rel_error_mm.map(|e| format!("{:.2} % off Martin & Moyce, ", 100.0 * e)).unwrap_or_default(),
+            worst_velocity_linf_rel
+                .map(|e| format!("velocity profile within {:.3} % of the series, ", 100.0 * e))
+                .unwrap_or_default(),
         ),
     };
     format!(
@@ -567,11 +623,11 @@ fn run_samples(
     dir: &Path,
     png: Option<(u32, u32)>,
     rows: &mut Vec<MetricsRow>,
-    mut sampled: impl FnMut(&MetricsRow),
+    mut sampled: impl FnMut(&Simulation, &MetricsRow),
 ) -> anyhow::Result<()> {
     let Some((width, height)) = png else {
-        return sample_into(gpu, cfg, frames, rows, |_, _, row| {
-            sampled(row);
+        return sample_into(gpu, cfg, frames, rows, |_, sim, row| {
+            sampled(sim, row);
             Ok(())
         });
     };
@@ -579,7 +635,7 @@ fn run_samples(
     // The palette of `scene_renderer` with the solids drawn: with their grey where there are any.
     let writer = FrameWriter::new(dir, 2, Palette::of(Colormap::Viridis, cfg.has_walls()));
     sample_into(gpu, cfg, frames, rows, |k, sim, row| {
-        sampled(row);
+        sampled(sim, row);
         let renderer =
             renderer.get_or_insert_with(|| crate::app::render::scene_renderer(gpu, cfg, sim, (width, height), true));
         let (pos, vel) = sim.current_buffers();

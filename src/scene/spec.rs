@@ -150,6 +150,10 @@ impl std::error::Error for SceneSpecError {}
 pub struct BoundaryParticle {
     pub x: [f64; 2],
     pub v: [f64; 2],
+    /// The unit normal of its solid's nearest surface, pointing out of the solid.
+    pub normal: [f64; 2],
+    /// Its distance below that surface (> 0).
+    pub depth: f64,
 }
 
 /// A scene placed at one spacing: the particles to simulate.
@@ -236,13 +240,31 @@ impl Scene {
             let [nx, ny] = cells(&rect, dx);
             let mut x = Vec::new();
             lattice(rect.min, dx, nx, ny, &mut x);
-            boundary.extend(x.into_iter().map(|x| BoundaryParticle { x, v }));
+            let r = self.domain.rect;
+            let (normal, depth): ([f64; 2], fn(&Rect, [f64; 2]) -> f64) = match wall.side {
+                Side::Left => ([1.0, 0.0], |r, x| r.min[0] - x[0]),
+                Side::Right => ([-1.0, 0.0], |r, x| x[0] - r.max[0]),
+                Side::Bottom => ([0.0, 1.0], |r, x| r.min[1] - x[1]),
+                Side::Top => ([0.0, -1.0], |r, x| x[1] - r.max[1]),
+            };
+            boundary.extend(x.into_iter().map(|x| BoundaryParticle { x, v, normal, depth: depth(&r, x) }));
         }
         for obstacle in &self.obstacles {
             let [nx, ny] = cells(&obstacle.rect, dx);
             let mut x = Vec::new();
             lattice(obstacle.rect.min, dx, nx, ny, &mut x);
-            boundary.extend(x.into_iter().map(|x| BoundaryParticle { x, v: obstacle.velocity }));
+            boundary.extend(x.into_iter().map(|x| {
+                let o = obstacle.rect;
+                // The nearest face: (distance inside, outward normal).
+                let faces = [
+                    (x[0] - o.min[0], [-1.0, 0.0]),
+                    (o.max[0] - x[0], [1.0, 0.0]),
+                    (x[1] - o.min[1], [0.0, -1.0]),
+                    (o.max[1] - x[1], [0.0, 1.0]),
+                ];
+                let (depth, normal) = faces.into_iter().fold(faces[0], |a, b| if b.0 < a.0 { b } else { a });
+                BoundaryParticle { x, v: obstacle.velocity, normal, depth }
+            }));
         }
         Ok(Resolved { dx, block_sides, fluid, boundary })
     }

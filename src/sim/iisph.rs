@@ -39,8 +39,6 @@ pub enum Stage {
     Density,
     /// The shift of `--remedy shift` (over the neighbour lists).
     Shift,
-    /// The solids' no-slip velocities (scenes with solids only).
-    SolidVelocity,
     /// v* and p⁰ = f·p(t − Δt).
     Predict,
     /// s_i and a_ii.
@@ -105,7 +103,6 @@ pub struct IisphSolver {
     integrate_shifted: Pass,
     remesh: Pass,
     solid_pressure: Pass,
-    solid_velocity: Pass,
     /// Boundary particles (0: no solids, no `SolidPressure` stages).
     solids: u32,
     /// [workgroups, 1, 1, 0] of the loop's particle passes and, at byte 16, of its
@@ -204,7 +201,7 @@ impl IisphSolver {
                             34 => Some(&solids.psi.view),
                             35 => Some(&solids.start.view),
                             36 | 37 => Some(&solids.pressure.view),
-                            38 | 39 => Some(&solids.velocity.view),
+                            38 => Some(&solids.surface.view),
                             _ => None,
                         };
                         if let Some(view) = texture {
@@ -259,7 +256,6 @@ impl IisphSolver {
             integrate_shifted: make("integrate_shifted", &[0, 1, 2, 5, 9, 14]),
             remesh: make("remesh", &[0, 3, 8, 15, 16, 17, 18, 19, 22]),
             solid_pressure: make("solid_pressure", &[0, 3, 8, 20, 22, 23, 33, 37]),
-            solid_velocity: make("solid_velocity", &[0, 3, 20, 22, 33, 39]),
             solids: solids.count,
             indirect,
             fin_indirect,
@@ -322,9 +318,6 @@ impl IisphSolver {
         if self.shifting {
             stages.push(Stage::Shift);
         }
-        if self.solids > 0 {
-            stages.push(Stage::SolidVelocity);
-        }
         stages.push(Stage::Predict); // also p⁰ = f·p(t − Δt)
         if self.first_in_source() {
             stages.push(Stage::SourceFirst);
@@ -345,7 +338,6 @@ impl IisphSolver {
         match stage {
             Stage::Density => Self::run(pass, &self.density, b, g),
             Stage::Shift => Self::run(pass, &self.shift, b, g),
-            Stage::SolidVelocity => Self::run(pass, &self.solid_velocity, b, workgroups(self.solids.max(1))),
             Stage::Predict => Self::run(pass, &self.predict, b, g),
             Stage::Source => Self::run(pass, &self.source, b, g),
             Stage::SourceFirst => Self::run(pass, &self.source_first, b, g),

@@ -1,9 +1,9 @@
 //! The scene's solids on the GPU (`struct Scene` and the `solid_*` textures of
 //! shaders/iisph.wgsl): boundary particles after Akinci et al. 2012, sorted once on the
 //! host into a grid of their own, with their solid's velocity v_b and the mass
-//! ψ_b = ρ0 V_b they lend the fluid; the textures of the boundary pressures p_b that the
-//! `solid_pressure` pass extrapolates from the fluid each Jacobi iteration and of the
-//! no-slip velocities that `solid_velocity` extrapolates once a substep; and the
+//! ψ_b = ρ0 V_b they lend the fluid and their solid surface's normal and their depth
+//! below it (the no-slip term); the texture of the boundary pressures p_b that the
+//! `solid_pressure` pass extrapolates from the fluid each Jacobi iteration; and the
 //! per-frame uniform with the free-surface flag and the body force (ramped on over the
 //! scene's `gravity_ramp`).
 //!
@@ -107,10 +107,13 @@ pub struct Solids {
     pub start: ItemTexture,
     /// p_b, written by `solid_pressure`.
     pub pressure: ItemTexture,
-    /// (ṽ_b, 0, 0), the no-slip velocity, written by `solid_velocity`.
-    pub velocity: ItemTexture,
+    /// (n_b, d_b, d_min): each boundary particle's surface normal and depth, and the least
+    /// fluid distance to the surface that the no-slip term counts (dx/2).
+    pub surface: ItemTexture,
     /// Positions and velocities in boundary-cell order (output: VTK, rendering).
     pub particles: Vec<([f32; 2], [f32; 2])>,
+    /// Surface normal and depth of each, in the same order (as in `surface`).
+    pub surfaces: Vec<([f32; 2], f32)>,
 }
 
 impl Solids {
@@ -158,6 +161,13 @@ impl Solids {
             .collect();
         let xv: Vec<[f32; 4]> = particles.iter().map(|(x, v)| [x[0], x[1], v[0], v[1]]).collect();
         let psi = vec![(cfg.rho0 * cfg.dx * cfg.dx) as f32; particles.len()];
+        let surface: Vec<[f32; 4]> = order
+            .iter()
+            .map(|&b| {
+                let p = resolved.boundary[b];
+                [p.normal[0] as f32, p.normal[1] as f32, p.depth as f32, (0.5 * cfg.dx) as f32]
+            })
+            .collect();
         let n = particles.len() as u32;
         use wgpu::TextureFormat::{R32Float, R32Uint, Rgba32Float};
         let base = SceneUniform {
@@ -188,7 +198,16 @@ impl Solids {
             psi: ItemTexture::new(device, queue, "solid psi", R32Float, 4, bytemuck::cast_slice(&psi), false),
             start: ItemTexture::new(device, queue, "solid cells", R32Uint, 4, bytemuck::cast_slice(&start), false),
             pressure: ItemTexture::new(device, queue, "solid p", R32Float, 4, &vec![0u8; 4 * n as usize], true),
-            velocity: ItemTexture::new(device, queue, "solid v", Rgba32Float, 16, &vec![0u8; 16 * n as usize], true),
+            surface: ItemTexture::new(
+                device,
+                queue,
+                "solid surface",
+                Rgba32Float,
+                16,
+                bytemuck::cast_slice(&surface),
+                false,
+            ),
+            surfaces: surface.iter().map(|s| ([s[0], s[1]], s[2])).collect(),
             particles,
         };
         solids.set_time(queue, 0.0);

@@ -31,6 +31,11 @@ pub struct Boundary {
     pub v: Vec<[f64; 2]>,
     /// Akinci volumes V_b = 1/Σ_k W_bk.
     pub volume: Vec<f64>,
+    /// Per boundary particle, its solid surface's outward unit normal and its depth below
+    /// it, and the least fluid distance to that surface counted (`with_surfaces`); empty:
+    /// the viscous term takes v_b as it is.
+    pub surface: Vec<([f64; 2], f64)>,
+    pub min_distance: f64,
 }
 
 impl Boundary {
@@ -38,7 +43,7 @@ impl Boundary {
     pub fn new(domain: &Domain, h: f64, x: Vec<[f64; 2]>, v: Vec<[f64; 2]>) -> Self {
         assert_eq!(x.len(), v.len(), "boundary positions and velocities differ in length");
         let volume = akinci_volumes(domain, h, &x);
-        Boundary { x, v, volume }
+        Boundary { x, v, volume, surface: Vec::new(), min_distance: 0.0 }
     }
 
     /// Boundary particles at `x` with solid velocities `v`, all of volume `volume` (the
@@ -46,7 +51,7 @@ impl Boundary {
     pub fn with_volume(x: Vec<[f64; 2]>, v: Vec<[f64; 2]>, volume: f64) -> Self {
         assert_eq!(x.len(), v.len(), "boundary positions and velocities differ in length");
         let volume = vec![volume; x.len()];
-        Boundary { x, v, volume }
+        Boundary { x, v, volume, surface: Vec::new(), min_distance: 0.0 }
     }
 
     /// Resting boundary particles at `x`.
@@ -57,7 +62,16 @@ impl Boundary {
 
     /// No boundary particles (a fully periodic domain).
     pub fn empty() -> Self {
-        Boundary { x: Vec::new(), v: Vec::new(), volume: Vec::new() }
+        Boundary { x: Vec::new(), v: Vec::new(), volume: Vec::new(), surface: Vec::new(), min_distance: 0.0 }
+    }
+
+    /// The solids' surfaces (normal, depth per particle) for the no-slip viscous term,
+    /// fluid distances to them counted from at least `min_distance`.
+    pub fn with_surfaces(mut self, surface: Vec<([f64; 2], f64)>, min_distance: f64) -> Self {
+        assert_eq!(surface.len(), self.x.len(), "one surface per boundary particle");
+        self.surface = surface;
+        self.min_distance = min_distance;
+        self
     }
 
     /// Number of boundary particles.

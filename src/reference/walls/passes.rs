@@ -29,12 +29,12 @@ pub fn density(params: &WallParams, nb: &Neighbors, boundary: &Boundary) -> Vec<
 /// Laminar viscosity (b) of Morris et al. 1997 with μ = ρν, no-slip at the walls:
 ///
 /// a_i = Σ_{f≠i} m (μ_i+μ_f)/(ρ_i ρ_f) · (x_if·∇W_if)/(|x_if|² + 0.01h²) · (v_i − v_f)
-///     + Σ_b ψ_b (2ν/ρ_i) · (x_ib·∇W_ib)/(|x_ib|² + 0.01h²) · (v_i − v_b).
+///     + Σ_b ψ_b (2ν/ρ_i) · (x_ib·∇W_ib)/(|x_ib|² + 0.01h²) · β_ib (v_i − v_b).
 ///
 /// The boundary term is the fluid term with the boundary particle taking m_b = ψ_b,
 /// ρ_b = ρ_i, μ_b = μ_i (PySPH's `ViscosityAccelerationBoundary`, 2ν ψ_b/ρ_i) and the
-/// no-slip velocity ṽ_b of [`no_slip_velocities`]: since x·∇W ≤ 0 it pulls v_i towards
-/// zero velocity relative to the wall at the wall's surface.
+/// velocity difference β (v_i − v_b) of [`no_slip_factor`]: since x·∇W ≤ 0 it pulls v_i
+/// towards zero velocity relative to the wall at the wall's surface.
 pub fn viscous_acceleration(
     params: &WallParams,
     nb: &Neighbors,
@@ -43,7 +43,6 @@ pub fn viscous_acceleration(
     v: &[[f64; 2]],
 ) -> Vec<[f64; 2]> {
     let eta2 = 0.01 * params.h * params.h;
-    let no_slip = no_slip_velocities(nb, boundary, v);
     (0..nb.fluid.len())
         .map(|i| {
             let mu_i = rho[i] * params.nu;
@@ -58,33 +57,26 @@ pub fn viscous_acceleration(
             for n in &nb.boundary[i] {
                 let psi_b = params.rho0 * boundary.volume[n.j];
                 let f = psi_b * 2.0 * params.nu / rho[i] * dot(n.xij, n.grad_w) / (n.r * n.r + eta2);
-                let v_b = no_slip[n.j];
-                a[0] += f * (v[i][0] - v_b[0]);
-                a[1] += f * (v[i][1] - v_b[1]);
+                let v_b = boundary.v[n.j];
+                let beta = no_slip_factor(boundary, n.j, n.xij);
+                a[0] += f * beta * (v[i][0] - v_b[0]);
+                a[1] += f * beta * (v[i][1] - v_b[1]);
             }
             a
         })
         .collect()
 }
 
-/// The no-slip velocity of each boundary particle (Adami et al. 2012 Eq. 22–23; PySPH
-/// `SolidWallNoSlipBC`): ṽ_b = 2 v_b − Σ_f v_f W_bf / Σ_f W_bf, or v_b without fluid
-/// neighbours — the fluid's velocity mirrored about the wall's, so that the relative
-/// velocity vanishes at the wall's surface rather than at the boundary particles' centres.
-pub fn no_slip_velocities(nb: &Neighbors, boundary: &Boundary, v: &[[f64; 2]]) -> Vec<[f64; 2]> {
-    let mut sums = vec![([0.0, 0.0], 0.0); boundary.len()];
-    for (f, list) in nb.boundary.iter().enumerate() {
-        for n in list {
-            let s = &mut sums[n.j];
-            s.0[0] += v[f][0] * n.w;
-            s.0[1] += v[f][1] * n.w;
-            s.1 += n.w;
-        }
+/// The factor β of the no-slip term (Morris et al. 1997, Eq. 29–30): the fluid's velocity
+/// relative to the wall, v_i − v_b, continued linearly through the wall's surface to the
+/// boundary particle, β = 1 + d_b/d_i with d_b the particle's depth below the surface and
+/// d_i = max(n_b·(x_i − x_b) − d_b, min_distance) the fluid particle's distance above it;
+/// 1 (v_b itself) where the boundary has no surfaces.
+pub fn no_slip_factor(boundary: &Boundary, b: usize, xib: [f64; 2]) -> f64 {
+    match boundary.surface.get(b) {
+        Some(&(n, d_b)) => 1.0 + d_b / (dot(n, xib) - d_b).max(boundary.min_distance),
+        None => 1.0,
     }
-    sums.iter()
-        .zip(&boundary.v)
-        .map(|((vw, w), vb)| if *w > 0.0 { [2.0 * vb[0] - vw[0] / w, 2.0 * vb[1] - vw[1] / w] } else { *vb })
-        .collect()
 }
 
 /// Advection prediction (b): v*_i = v_i + Δt (a_i^visc + g).
