@@ -241,13 +241,20 @@ impl Scene {
             let mut x = Vec::new();
             lattice(rect.min, dx, nx, ny, &mut x);
             let r = self.domain.rect;
-            let (normal, depth): ([f64; 2], fn(&Rect, [f64; 2]) -> f64) = match wall.side {
-                Side::Left => ([1.0, 0.0], |r, x| r.min[0] - x[0]),
-                Side::Right => ([-1.0, 0.0], |r, x| x[0] - r.max[0]),
-                Side::Bottom => ([0.0, 1.0], |r, x| r.min[1] - x[1]),
-                Side::Top => ([0.0, -1.0], |r, x| x[1] - r.max[1]),
+            // The wall's surface: its outward normal and the particle's depth below it.
+            let normal = match wall.side {
+                Side::Left => [1.0, 0.0],
+                Side::Right => [-1.0, 0.0],
+                Side::Bottom => [0.0, 1.0],
+                Side::Top => [0.0, -1.0],
             };
-            boundary.extend(x.into_iter().map(|x| BoundaryParticle { x, v, normal, depth: depth(&r, x) }));
+            let depth = |x: [f64; 2]| match wall.side {
+                Side::Left => r.min[0] - x[0],
+                Side::Right => x[0] - r.max[0],
+                Side::Bottom => r.min[1] - x[1],
+                Side::Top => x[1] - r.max[1],
+            };
+            boundary.extend(x.into_iter().map(|x| BoundaryParticle { x, v, normal, depth: depth(x) }));
         }
         for obstacle in &self.obstacles {
             let [nx, ny] = cells(&obstacle.rect, dx);
