@@ -789,6 +789,9 @@ fn shift_particles(@builtin(global_invocation_id) gid: vec3<u32>) {
             add_concentration(&grad_c, i, xi, j, min_image(xi - pos[j]), h2);
         }
     }
+    if (scene.n > 0u) {
+        grad_c += solid_concentration(xi, h2);
+    }
     let dr = -remedy.a * params.h * remedy.u * params.dt * params.mass * grad_c;
     var dv = vec2<f32>(0.0);
     if (list.y != NB_END) {
@@ -803,6 +806,25 @@ fn shift_particles(@builtin(global_invocation_id) gid: vec3<u32>) {
         }
     }
     shift[i] = vec4<f32>(dr, params.mass * dv);
+}
+
+// The solids' part of δr_i's sum (before the factor m): boundary particles count as
+// fluid ones of mass ψ_b and density ρ0, Σ_b (ψ_b/m) (1 + R (W_ib/W(Δx))^n) ∇W_ib / ρ0,
+// so that a particle beside a wall is not shifted into it.
+fn solid_concentration(xi: vec2<f32>, h2: f32) -> vec2<f32> {
+    var g = vec2<f32>(0.0);
+    for (var k = 0u; k < 9u; k++) {
+        let range = solid_range(xi, k);
+        for (var b = range.x; b < range.y; b++) {
+            let nb = solid_neighbor(xi, b, h2);
+            if (nb.r2 < h2) {
+                let r = sqrt(nb.r2);
+                let f = kernel_w(r) / remedy.w_dx;
+                g += psi_of(b) / params.mass * (1.0 + remedy.r * pow(f, remedy.n)) / params.rho0 * grad_w(nb.xib, r);
+            }
+        }
+    }
+    return g;
 }
 
 // Adds (1 + R (W_ij/W(Δx))^n) ∇W_ij / ρ_j, the summand of δr_i.

@@ -43,6 +43,18 @@ pub enum SourceMean {
     Remove,
 }
 
+/// Whether the Jacobi update clamps p ≥ 0 (`--pressure-clamp`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum PressureClamp {
+    /// Where the fluid has a free surface: a bounded side without a wall.
+    Auto,
+    /// Always.
+    On,
+    /// Never (Algorithm 1 as printed).
+    Off,
+}
+
 /// The particle-disorder remedy.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -75,7 +87,7 @@ pub const DEFAULT_SHIFT_COEFFICIENT: f64 = 2.0;
 #[derive(clap::Args, Clone, Debug, PartialEq)]
 pub struct SimInput {
     /// The scene: `taylor-green` (the periodic vortex), `hydrostatic` (a tank at rest),
-    /// `dam-break`, or `custom` (a scene file's own geometry). `--scene NAME` sets it with
+    /// `dam-break`, `poiseuille`, `cavity`, or `custom` (a scene file's own geometry). `--scene NAME` sets it with
     /// the scene's geometry and numerical defaults (its viscosity among them), which is how
     /// it is meant to be chosen.
     #[arg(long, value_enum, default_value_t = Flow::TaylorGreen, hide = true)]
@@ -116,6 +128,11 @@ pub struct SimInput {
     /// a disorder remedy, `remove` lets particles clump and the run fails near t ≈ 2.
     #[arg(long, value_enum, default_value_t = SourceMean::Keep)]
     pub source_mean: SourceMean,
+    /// The pressure clamp p ≥ 0 of the free surface (and Eq. 31 over the particles with
+    /// p > 0): `auto` where the domain has a bounded side without a wall; `on` also in a
+    /// closed one, where it keeps the fluid from tension (the lid-driven cavity).
+    #[arg(long, value_enum, default_value_t = PressureClamp::Auto)]
+    pub pressure_clamp: PressureClamp,
     /// Particle-disorder remedy: `remesh` puts the particles back on the lattice every
     /// --remesh-interval substeps (M4' velocity interpolation); `shift` is particle
     /// shifting; `none` is the paper's plain algorithm (which loses this flow to disorder).
@@ -202,8 +219,9 @@ pub struct SimConfig {
     pub blocks: Vec<[u32; 2]>,
     /// Boundary particles of the solids.
     pub boundary_count: u32,
-    /// Whether the fluid has a free surface (a bounded side without a wall): the Jacobi
-    /// update clamps p ≥ 0 and the error counts only particles with p > 0.
+    /// Whether the Jacobi update clamps p ≥ 0 and the error counts only particles with
+    /// p > 0 (`--pressure-clamp`: by default where the fluid has a free surface, a bounded
+    /// side without a wall).
     pub free_surface: bool,
     pub dx: f64,
     /// Smoothing length h = 1.3 dx.
@@ -402,12 +420,17 @@ impl SimConfig {
                 scene.name
             ));
         }
-        let free_surface = (0..2).any(|a| {
+        let open_side = (0..2).any(|a| {
             !scene.domain.periodic[a]
                 && [(0, [Side::Left, Side::Bottom][a]), (1, [Side::Right, Side::Top][a])]
                     .iter()
                     .any(|(_, side)| !scene.walls.iter().any(|w| w.side == *side))
         });
+        let free_surface = match input.pressure_clamp {
+            PressureClamp::Auto => open_side,
+            PressureClamp::On => true,
+            PressureClamp::Off => false,
+        };
         // The velocity scale bounds the speed (Taylor–Green: it never exceeds its initial
         // maximum; with gravity the free-fall speed of the scene's height); the body force
         // adds Δt ≤ ¼ √(h/|g|) (Monaghan 1992).

@@ -1,10 +1,11 @@
 //! Every WGSL file in shaders/ compiles and validates on the test adapter (with the
 //! preludes the program prepends: common.wgsl to simulation shaders, query.wgsl to the ones
-//! that walk the neighbour cells, palette.wgsl to the ones that colour discs, the digit
-//! width to radix.wgsl), and every compute entry point builds a pipeline.
+//! that walk the neighbour cells, solids.wgsl to the ones that sum over boundary
+//! particles, palette.wgsl to the ones that colour discs, the digit width to radix.wgsl),
+//! and every compute entry point builds a pipeline.
 mod common;
 
-use iisph::gpu::shader::{module, module_with_common, PALETTE, QUERY};
+use iisph::gpu::shader::{module, module_with_common, PALETTE, QUERY, SOLIDS};
 
 /// (file, source, needs the common prelude, needs the query prelude, needs the palette
 /// prelude)
@@ -21,7 +22,10 @@ const SHADERS: &[(&str, &str, bool, bool, bool)] = &[
 ];
 
 /// The preludes, which are compiled only as part of the files above.
-const PRELUDES: [&str; 3] = ["common.wgsl", "query.wgsl", "palette.wgsl"];
+const PRELUDES: [&str; 4] = ["common.wgsl", "query.wgsl", "solids.wgsl", "palette.wgsl"];
+
+/// The files that sum over boundary particles (solids.wgsl after query.wgsl).
+const WITH_SOLIDS: [&str; 2] = ["iisph.wgsl", "color_field.wgsl"];
 
 #[test]
 fn every_shader_module_compiles_and_every_compute_entry_point_builds() {
@@ -37,6 +41,7 @@ fn every_shader_module_compiles_and_every_compute_entry_point_builds() {
     for (name, source, common, query, palette) in SHADERS {
         let scope = gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let source = if *palette { format!("{PALETTE}\n{source}") } else { source.to_string() };
+        let source = if WITH_SOLIDS.contains(name) { format!("{SOLIDS}\n{source}") } else { source };
         let source = if *query { format!("{QUERY}\n{source}") } else { source };
         // radix.wgsl is given its digit width.
         let bits = iisph::sim::radix::digit_bits(gpu.device.adapter_info().backend);

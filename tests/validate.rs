@@ -104,4 +104,8 @@ fn the_scenes_with_solids_write_their_files_and_summary_keys() {
     // 40 particles across the channel: within 2 % of Morris et al.'s series (0.6 % measured).
     let linf = s["worst_velocity_linf_rel"].as_f64().unwrap();
     assert!(linf < 0.02, "Poiseuille profile off by {linf}");
+    let cavity = ["steady_change", "averaged_from", "centerline_u_linf_ghia", "centerline_v_linf_ghia"];
+    let files = ["centerline_u.csv", "centerline_v.csv"];
+    let s = validate_scene("cavity", &["--particles", "400", "--duration", "0.5"], &files, &cavity);
+    assert!((s["averaged_from"].as_f64().unwrap() - 0.375).abs() < 0.02, "the last quarter: {s}");
 }

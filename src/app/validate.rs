@@ -14,7 +14,7 @@ use serde::Serialize;
 
 use crate::analysis::error::{decay_rate, velocity_errors, VelocityErrors};
 use crate::analysis::tank::{containment, hydrostatic_rel_l2, max_speed};
-use crate::analysis::{dam_break, poiseuille};
+use crate::analysis::{cavity, dam_break, poiseuille};
 use crate::app::frame_loop::FrameLoop;
 use crate::app::signals::{self, LastWords};
 use crate::app::AppError;
@@ -174,6 +174,9 @@ pub enum FlowSummary {
         /// velocity profile against Morris et al.'s series (`poiseuille`).
         #[serde(skip_serializing_if = "Option::is_none")]
         worst_velocity_linf_rel: Option<f64>,
+        /// The centre lines' steadiness and their distance from Ghia et al. (`cavity`).
+        #[serde(flatten, skip_serializing_if = "Option::is_none")]
+        cavity: Option<CavitySummary>,
         /// At the last sample.
         max_speed: f64,
         /// The most at any sample.
@@ -181,6 +184,53 @@ pub enum FlowSummary {
         /// The most at any sample.
         wall_penetrations: u64,
     },
+}
+
+/// The lid-driven cavity's summary keys.
+#[derive(Clone, Debug, Serialize)]
+pub struct CavitySummary {
+    /// ‖mean over the first half − mean over the second half‖ / ‖…‖ of the centre lines
+    /// over the last quarter of the run, the larger of u's and v's.
+    pub steady_change: f64,
+    /// The time from which the centre lines are averaged (the last quarter of the run).
+    pub averaged_from: f64,
+    /// max |u − u_Ghia| over Ghia et al.'s points (lid speed 1).
+    pub centerline_u_linf_ghia: Option<f64>,
+    /// max |v − v_Ghia| over Ghia et al.'s points.
+    pub centerline_v_linf_ghia: Option<f64>,
+}
+
+/// The cavity's centre lines averaged over the last quarter of the samples, and their
+/// change between that part's two halves.
+struct SteadyLines {
+    mean: [Vec<(f64, f64)>; 2],
+    change: f64,
+    from: f64,
+}
+
+impl SteadyLines {
+    fn of(samples: &[(f64, [Vec<(f64, f64)>; 2])]) -> SteadyLines {
+        let t_end = samples.last().map_or(0.0, |s| s.0);
+        let part: Vec<&(f64, [Vec<(f64, f64)>; 2])> = samples.iter().filter(|s| s.0 >= 0.75 * t_end).collect();
+        let half = part.len() / 2;
+        let mean_of = |from: usize, to: usize, line: usize| {
+            cavity::mean_profile(&part[from..to].iter().map(|s| &s.1[line]).collect::<Vec<_>>())
+        };
+        let mean = [mean_of(0, part.len(), 0), mean_of(0, part.len(), 1)];
+        let change = (0..2)
+            .map(|line| cavity::relative_change(&mean_of(0, half, line), &mean_of(half, part.len(), line)))
+            .fold(0.0, f64::max);
+        SteadyLines { mean, change, from: part.first().map_or(0.0, |s| s.0) }
+    }
+}
+
+/// A centre line as CSV.
+fn line_csv(header: &str, line: &[(f64, f64)]) -> String {
+    let mut s = format!("{header}\n");
+    for (a, b) in line {
+        let _ = writeln!(s, "{a:.6e},{b:.6e}");
+    }
+    s
 }
 
 /// What `validate` prints and keeps.
@@ -332,6 +382,7 @@ pub fn summarize(cfg: &SimConfig, rows: &[MetricsRow], wall_s: f64) -> Validatio
                 front_rel_error_ko: error("ko"),
                 front_rel_error_mm: error("mm_2.25"),
                 worst_velocity_linf_rel: None,
+                cavity: None,
                 max_speed: m.max_speed,
                 fluid_particles_lost: most(|m| m.fluid_particles_lost).unwrap_or(0),
                 wall_penetrations: most(|m| m.wall_penetrations).unwrap_or(0),
@@ -432,6 +483,8 @@ struct Journal {
     rows: Vec<MetricsRow>,
     /// `poiseuille`: (t, the velocity profile (y, u)) of every sample.
     profiles: Vec<(f64, Vec<(f64, f64)>)>,
+    /// `cavity`: (t, [u(y) on x = 1/2, v(x) on y = 1/2]) of every sample.
+    centre_lines: Vec<(f64, [Vec<(f64, f64)>; 2])>,
 }
 
 impl Journal {
@@ -451,6 +504,20 @@ impl Journal {
                 self.record.summary.as_mut().map(|s| &mut s.flow)
             {
                 *worst_velocity_linf_rel = worst_linf(cfg, &self.profiles);
+            }
+        }
+        if cfg.flow == Flow::Cavity {
+            let steady = SteadyLines::of(&self.centre_lines);
+            let [u, v] = &steady.mean;
+            crate::output::atomic::write(&dir.join("centerline_u.csv"), line_csv("y,u", u))?;
+            crate::output::atomic::write(&dir.join("centerline_v.csv"), line_csv("x,v", v))?;
+            if let Some(FlowSummary::Solids { cavity: c, .. }) = self.record.summary.as_mut().map(|s| &mut s.flow) {
+                *c = Some(CavitySummary {
+                    steady_change: steady.change,
+                    averaged_from: steady.from,
+                    centerline_u_linf_ghia: cavity::ghia_linf(u, &cavity::ghia("u")),
+                    centerline_v_linf_ghia: cavity::ghia_linf(v, &cavity::ghia("v")),
+                });
             }
         }
         write_json_atomic(&dir.join("validate.json"), &self.record)
@@ -525,7 +592,8 @@ pub fn run(opts: &ValidateOptions) -> Result<ValidateOutcome, AppError> {
         error: None,
         blow_up: None,
     };
-    let journal = Arc::new(Mutex::new(Journal { record, rows: Vec::new(), profiles: Vec::new() }));
+    let journal =
+        Arc::new(Mutex::new(Journal { record, rows: Vec::new(), profiles: Vec::new(), centre_lines: Vec::new() }));
     lock(&journal).write(&opts.out, "running", 0.0)?;
     let started = Instant::now();
     let _last_words = {
@@ -540,13 +608,17 @@ pub fn run(opts: &ValidateOptions) -> Result<ValidateOutcome, AppError> {
     let bar = crate::app::progress::bar(frames as u64 + 1, "samples", opts.quiet);
     let mut rows = Vec::new();
     let result = run_samples(&gpu, &cfg, frames, &opts.out, png, &mut rows, |sim, row| {
-        let profile = (cfg.flow == Flow::Poiseuille).then(|| {
-            let state = sim.read_state(&gpu);
-            poiseuille::profile(&state.pos, &state.vel, cfg.dx, cfg.domain_size()[1])
-        });
+        let state = matches!(cfg.flow, Flow::Poiseuille | Flow::Cavity).then(|| sim.read_state(&gpu));
         let mut j = lock(&journal);
         j.rows.push(*row);
-        j.profiles.extend(profile.map(|p| (row.t, p)));
+        if let Some(state) = state {
+            if cfg.flow == Flow::Poiseuille {
+                j.profiles.push((row.t, poiseuille::profile(&state.pos, &state.vel, cfg.dx, cfg.domain_size()[1])));
+            } else {
+                j.centre_lines
+                    .push((row.t, cavity::centre_lines(&state.pos, &state.vel, cfg.dx, cfg.domain_size()[0])));
+            }
+        }
         bar.inc(1);
     });
     bar.finish_and_clear();
@@ -592,17 +664,28 @@ fn describe(summary: &ValidationSummary) -> String {
             front_rel_error_ko,
             front_rel_error_mm,
             worst_velocity_linf_rel,
+            cavity,
             max_speed,
             fluid_particles_lost,
             wall_penetrations,
         } => format!(
-            "{}{}{}{}max speed {max_speed:.3e}, {fluid_particles_lost} fluid particles lost, {wall_penetrations} through \
+            "{}{}{}{}{}max speed {max_speed:.3e}, {fluid_particles_lost} fluid particles lost, {wall_penetrations} through \
              a wall",
             pressure_rel_l2.map(|e| format!("pressure error {:.3} % (relative L2), ", 100.0 * e)).unwrap_or_default(),
             front_rel_error_ko.map(|e| format!("front {:.2} % off Koshizuka & Oka, ", 100.0 * e)).unwrap_or_default(),
             front_rel_error_mm.map(|e| format!("{:.2} % off Martin & Moyce, ", 100.0 * e)).unwrap_or_default(),
             worst_velocity_linf_rel
                 .map(|e| format!("velocity profile within {:.3} % of the series, ", 100.0 * e))
+                .unwrap_or_default(),
+            cavity
+                .as_ref()
+                .map(|c| format!(
+                    "centre lines (from t = {:.2}) change {:.2} %, within {} (u) and {} (v) of Ghia et al., ",
+                    c.averaged_from,
+                    100.0 * c.steady_change,
+                    c.centerline_u_linf_ghia.map_or("n/a".into(), |e| format!("{e:.3}")),
+                    c.centerline_v_linf_ghia.map_or("n/a".into(), |e| format!("{e:.3}"))
+                ))
                 .unwrap_or_default(),
         ),
     };

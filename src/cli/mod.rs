@@ -164,7 +164,7 @@ pub struct ValidateArgs {
     /// the domain's long side (the short side follows its aspect ratio), or WxH exactly.
     #[arg(long, value_name = "N|WxH", value_parser = values::frame_size, allow_negative_numbers = true)]
     pub png_size: Option<FrameSize>,
-    /// A built-in scene (taylor-green, hydrostatic, dam-break: its file under assets/scenes/)
+    /// A built-in scene (taylor-green, hydrostatic, dam-break, poiseuille, cavity: its file under assets/scenes/)
     /// or a scene file (TOML, or a validate.json or run.json); flags given here win.
     #[arg(long, value_name = "NAME|FILE")]
     pub scene: Option<PathBuf>,
@@ -220,7 +220,7 @@ pub struct RenderArgs {
     /// No progress bar or summary (errors are still printed).
     #[arg(short, long)]
     pub quiet: bool,
-    /// A built-in scene (taylor-green, hydrostatic, dam-break: its file under assets/scenes/)
+    /// A built-in scene (taylor-green, hydrostatic, dam-break, poiseuille, cavity: its file under assets/scenes/)
     /// or a scene file (TOML: keys are these long flags; or a run.json, whose "arguments"
     /// reproduce that run); flags given on the command line win.
     #[arg(long, value_name = "NAME|FILE")]

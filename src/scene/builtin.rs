@@ -1,6 +1,7 @@
 //! The built-in scenes by name (`--flow NAME`, or `--scene NAME`, which also applies the
 //! scene's numerical defaults from its file under assets/scenes/): the periodic
-//! Taylor–Green vortex, a tank at rest and the Martin & Moyce / Koshizuka & Oka dam break.
+//! Taylor–Green vortex, a tank at rest, the Martin & Moyce / Koshizuka & Oka dam break,
+//! Morris et al.'s Poiseuille channel and Ghia et al.'s lid-driven cavity.
 //! Lengths in metres, times in seconds and ρ0 = 1000 kg/m³ for the scenes with gravity;
 //! Taylor–Green keeps the paper's units (box [0, 2π]², ρ0 = 1).
 
@@ -20,13 +21,15 @@ pub enum Flow {
     /// Plane Poiseuille flow from rest (Morris et al. 1997): a channel 1 mm wide between
     /// walls, periodic along it, driven by a body force.
     Poiseuille,
+    /// The lid-driven cavity: the unit square, its lid moving at 1, Re = 100.
+    Cavity,
     /// A scene file's own geometry (its `[geometry]` table), without a reference.
     Custom,
 }
 
 impl Flow {
     /// The built-in scenes (those with a geometry of their own).
-    pub const ALL: [Flow; 4] = [Flow::TaylorGreen, Flow::Hydrostatic, Flow::DamBreak, Flow::Poiseuille];
+    pub const ALL: [Flow; 5] = [Flow::TaylorGreen, Flow::Hydrostatic, Flow::DamBreak, Flow::Poiseuille, Flow::Cavity];
 
     pub fn name(self) -> &'static str {
         match self {
@@ -34,6 +37,7 @@ impl Flow {
             Flow::Hydrostatic => "hydrostatic",
             Flow::DamBreak => "dam-break",
             Flow::Poiseuille => "poiseuille",
+            Flow::Cavity => "cavity",
             Flow::Custom => "custom",
         }
     }
@@ -50,6 +54,7 @@ impl Flow {
             Flow::Hydrostatic => Some(hydrostatic()),
             Flow::DamBreak => Some(dam_break()),
             Flow::Poiseuille => Some(poiseuille()),
+            Flow::Cavity => Some(cavity()),
             Flow::Custom => None,
         }
     }
@@ -70,6 +75,7 @@ impl Flow {
             Flow::Hydrostatic => Some(include_str!("../../assets/scenes/hydrostatic.toml")),
             Flow::DamBreak => Some(include_str!("../../assets/scenes/dam-break.toml")),
             Flow::Poiseuille => Some(include_str!("../../assets/scenes/poiseuille.toml")),
+            Flow::Cavity => Some(include_str!("../../assets/scenes/cavity.toml")),
             Flow::Custom => None,
         }
     }
@@ -148,6 +154,30 @@ pub fn poiseuille() -> Scene {
         viscosity: 1e-6,
         velocity_scale: POISEUILLE_FORCE * l * l / (8.0 * 1e-6),
         end_time: 1.0,
+        initial_velocity: InitialVelocity::Rest,
+        reference: Reference::None,
+        wall_layers: 3,
+    }
+}
+
+/// The lid-driven cavity (Ghia et al. 1982): the unit square closed by walls, the lid
+/// (top) moving along +x at 1, ν = 0.01 (Re = 100), ρ0 = 1, from rest to t = 20 (steady).
+pub fn cavity() -> Scene {
+    let rect = Rect { min: [0.0, 0.0], max: [1.0, 1.0] };
+    let mut walls = walls(&[Side::Left, Side::Right, Side::Bottom]);
+    walls.push(Wall { side: Side::Top, velocity: 1.0 });
+    Scene {
+        name: "cavity".into(),
+        domain: Domain { rect, periodic: [false, false] },
+        fluid: vec![rect],
+        walls,
+        obstacles: Vec::new(),
+        gravity: [0.0, 0.0],
+        gravity_ramp: 0.0,
+        rho0: 1.0,
+        viscosity: 0.01,
+        velocity_scale: 1.0,
+        end_time: 20.0,
         initial_velocity: InitialVelocity::Rest,
         reference: Reference::None,
         wall_layers: 3,

@@ -158,7 +158,7 @@ impl IisphSolver {
                     4.0f32,
                     // U of D = A h U Δt: the scene's velocity scale (Taylor–Green: the
                     // initial peak speed 1), so stagnation points are shifted too.
-                    1.0f32,
+                    cfg.scene.velocity_scale as f32,
                     f32::from_bits(cfg.n_side),
                     cfg.dx as f32,
                     0.0,
@@ -252,7 +252,7 @@ impl IisphSolver {
             finalize: make("finalize", &[0, 10, 11, 12, 13]),
             finalize_first: make("finalize_first", &[0, 6, 11, 12, 13, 20, 21]),
             integrate: make("integrate", &[0, 1, 2, 5, 9]),
-            shift: make("shift_particles", &[0, 1, 2, 3, 4, 14, 15, 31]),
+            shift: make("shift_particles", &[0, 1, 2, 3, 4, 14, 15, 20, 31, 33, 34, 35]),
             integrate_shifted: make("integrate_shifted", &[0, 1, 2, 5, 9, 14]),
             remesh: make("remesh", &[0, 3, 8, 15, 16, 17, 18, 19, 22]),
             solid_pressure: make("solid_pressure", &[0, 3, 8, 20, 22, 23, 33, 37]),
