@@ -4,6 +4,12 @@
 //! change over that part, and the comparison with Ghia, Ghia & Shin 1982 at Re = 100
 //! (assets/data/ghia_cavity_re100.csv).
 
+/// A profile along a line: (position along it, velocity component).
+pub type Line = Vec<(f64, f64)>;
+
+/// u(y) on x = 1/2 and v(x) on y = 1/2.
+pub type CentreLines = [Line; 2];
+
 /// The data file of Ghia et al.'s Re = 100 centre lines.
 const GHIA: &str = include_str!("../../assets/data/ghia_cavity_re100.csv");
 
@@ -23,7 +29,7 @@ pub fn ghia(line: &str) -> Vec<(f64, f64)> {
 
 /// The two centre-line profiles of a state in the square [0, side]²: (s, mean) per
 /// lattice row (u on the vertical line) and per column (v on the horizontal line).
-pub fn centre_lines(pos: &[[f32; 2]], vel: &[[f32; 2]], dx: f64, side: f64) -> [Vec<(f64, f64)>; 2] {
+pub fn centre_lines(pos: &[[f32; 2]], vel: &[[f32; 2]], dx: f64, side: f64) -> CentreLines {
     let bins = (side / dx).round().max(1.0) as usize;
     let mut sums = [vec![(0.0, 0u32); bins], vec![(0.0, 0u32); bins]];
     let mid = 0.5 * side;

@@ -12,9 +12,10 @@ use std::time::Instant;
 use anyhow::Context;
 use serde::Serialize;
 
+use crate::analysis::cavity::{self, CentreLines};
 use crate::analysis::error::{decay_rate, velocity_errors, VelocityErrors};
 use crate::analysis::tank::{containment, hydrostatic_rel_l2, max_speed};
-use crate::analysis::{cavity, dam_break, poiseuille};
+use crate::analysis::{dam_break, poiseuille};
 use crate::app::frame_loop::FrameLoop;
 use crate::app::signals::{self, LastWords};
 use crate::app::AppError;
@@ -203,15 +204,15 @@ pub struct CavitySummary {
 /// The cavity's centre lines averaged over the last quarter of the samples, and their
 /// change between that part's two halves.
 struct SteadyLines {
-    mean: [Vec<(f64, f64)>; 2],
+    mean: CentreLines,
     change: f64,
     from: f64,
 }
 
 impl SteadyLines {
-    fn of(samples: &[(f64, [Vec<(f64, f64)>; 2])]) -> SteadyLines {
+    fn of(samples: &[(f64, CentreLines)]) -> SteadyLines {
         let t_end = samples.last().map_or(0.0, |s| s.0);
-        let part: Vec<&(f64, [Vec<(f64, f64)>; 2])> = samples.iter().filter(|s| s.0 >= 0.75 * t_end).collect();
+        let part: Vec<&(f64, CentreLines)> = samples.iter().filter(|s| s.0 >= 0.75 * t_end).collect();
         let half = part.len() / 2;
         let mean_of = |from: usize, to: usize, line: usize| {
             cavity::mean_profile(&part[from..to].iter().map(|s| &s.1[line]).collect::<Vec<_>>())
@@ -484,7 +485,7 @@ struct Journal {
     /// `poiseuille`: (t, the velocity profile (y, u)) of every sample.
     profiles: Vec<(f64, Vec<(f64, f64)>)>,
     /// `cavity`: (t, [u(y) on x = 1/2, v(x) on y = 1/2]) of every sample.
-    centre_lines: Vec<(f64, [Vec<(f64, f64)>; 2])>,
+    centre_lines: Vec<(f64, CentreLines)>,
 }
 
 impl Journal {
