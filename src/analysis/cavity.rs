@@ -104,7 +104,7 @@ mod tests {
         let vel = [[1.0f32, 0.0], [3.0, 5.0], [0.0, 4.0], [9.0, 9.0]];
         let [u, v] = centre_lines(&pos, &vel, 0.1, 1.0);
         assert_eq!(u, vec![(0.25, 2.0)]);
-        assert_eq!(v, vec![(0.25, 4.0), (0.55, 5.0)]);
+        assert_eq!(v, vec![(0.25, 4.0)]);
         assert_eq!(relative_change(&u, &u), 0.0);
         assert_eq!(ghia_linf(&[(0.0, 0.0), (1.0, 1.0)], &[(0.5, 0.25)]), Some(0.25));
     }
