@@ -24,9 +24,9 @@ pub const VISCOUS_C: f64 = 0.125;
 pub const MIN_SIDE: u32 = 8;
 /// Relaxation ω of the Jacobi update (Eq. 28).
 pub const OMEGA: f64 = 0.5;
-/// CFL number of the adaptive Δt, λ in Δt ≤ λ h / v (v the measured speed): on the dam
-/// break λ = 0.25 let a particle into the far wall's boundary layers after the run-up
-/// (t ≈ 2.3 s, docs/validation.md), λ = 0.15 does not.
+/// CFL number of the adaptive Δt, λ in Δt ≤ λ h / v (v the measured speed), below the
+/// fixed Δt's `CFL_LAMBDA`: the speed is last frame's, and the dam break's run-up needs
+/// the margin (docs/validation.md).
 pub const ADAPTIVE_CFL_LAMBDA: f64 = 0.15;
 /// With an adaptive Δt a frame takes at most this many times the first frame's substeps.
 pub const ADAPTIVE_SUBSTEP_FACTOR: u32 = 8;
