@@ -230,7 +230,7 @@ fn render_frames(
         error: None,
         blow_up: None,
         last_complete_frame: None,
-        scene: "taylor_green",
+        scene: cfg.flow.name(),
         adapter: gpu.adapter_description(),
         backend: format!("{:?}", gpu.info.backend).to_lowercase(),
         parameters: cfg.clone(),
