@@ -96,7 +96,8 @@ pub struct SimInput {
     /// of the built-in geometry of --flow; src/scene/geometry.rs).
     #[arg(long, hide = true, value_parser = crate::scene::geometry::parse)]
     pub geometry: Option<String>,
-    /// Particle count requested; the lattice is n×n with n = round(√PARTICLES) (6000 → 77×77 = 5929).
+    /// Fluid particle count requested; Taylor–Green's lattice is n×n with n = round(√PARTICLES)
+    /// (6000 → 77×77 = 5929), other scenes fill their fluid blocks at the spacing nearest it.
     #[arg(long, default_value_t = 6000, value_parser = values::particles, allow_negative_numbers = true)]
     pub particles: u32,
     /// Kinematic viscosity ν (box units²/time unit).
