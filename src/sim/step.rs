@@ -345,6 +345,8 @@ impl Simulation {
             let stats = parse_stats(&read_buffer(&gpu.device, &gpu.queue, &self.solver.stats), k);
             out.extend(stats);
             left -= k;
+            // The body force's clock (its ramp) advances with the substeps.
+            self.time += f64::from(k) * f64::from(self.params.dt);
         }
         out
     }
