@@ -174,10 +174,9 @@ fn hash_slots(c: vec2<u32>) -> array<u32, 9> {
     var cells: array<u32, 9>;
     let ci = bitcast<vec2<i32>>(c);
     let g = vec2<i32>(params.grid_n);
-    let periodic = periodic_axes();
     for (var k = 0u; k < 9u; k++) {
         let nc0 = ci + vec2<i32>(i32(k % 3u) - 1, i32(k / 3u) - 1);
-        let nc = select(nc0, (nc0 + g) % g, periodic);
+        let nc = select(nc0, (nc0 + g) % g, periodic_axes());
         var slot = hash_cell(nc);
         for (var j = 0u; j < k; j++) {
             if (cells[j] == slot) {

@@ -30,7 +30,9 @@ struct Scene {
 fn solid_range(x: vec2<f32>, k: u32) -> vec2<u32> {
     let c = vec2<i32>(floor((x - scene.origin) / scene.cell)) + vec2<i32>(i32(k % 3u) - 1, i32(k / 3u) - 1);
     let g = vec2<i32>(scene.grid);
-    let w = select(c, (c % g + g) % g, periodic_axes());
+    // On a periodic axis x lies in [0, L), so c ≥ −1 and c + g ≥ 0: no remainder of a
+    // negative number (which GLSL leaves undefined).
+    let w = select(c, (c + g) % g, periodic_axes());
     if (any(w < vec2<i32>(0)) || any(w >= g)) {
         return vec2<u32>(0u, 0u);
     }
