@@ -15,16 +15,7 @@ const GHIA: &str = include_str!("../../assets/data/ghia_cavity_re100.csv");
 
 /// Ghia et al.'s points of `line` ("u": (y, u) on x = 1/2; "v": (x, v) on y = 1/2).
 pub fn ghia(line: &str) -> Vec<(f64, f64)> {
-    GHIA.lines()
-        .filter(|l| !l.starts_with('#') && !l.starts_with("line"))
-        .filter_map(|l| {
-            let mut f = l.split(',');
-            let name = f.next()?;
-            let s: f64 = f.next()?.trim().parse().ok()?;
-            let v: f64 = f.next()?.trim().parse().ok()?;
-            (name == line).then_some((s, v))
-        })
-        .collect()
+    super::data::series(GHIA, line)
 }
 
 /// The two centre-line profiles of a state in the square [0, side]²: (s, mean) per

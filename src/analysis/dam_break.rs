@@ -10,16 +10,7 @@ const DATA: &str = include_str!("../../assets/data/dam_break_front.csv");
 /// A series of the data file: "mm_1.125", "mm_2.25" (Martin & Moyce) or "ko"
 /// (Koshizuka & Oka), as (T, Z) points in the file's order.
 pub fn experiment(series: &str) -> Vec<(f64, f64)> {
-    DATA.lines()
-        .filter(|l| !l.starts_with('#') && !l.starts_with("series"))
-        .filter_map(|l| {
-            let mut f = l.split(',');
-            let name = f.next()?;
-            let t: f64 = f.next()?.trim().parse().ok()?;
-            let z: f64 = f.next()?.trim().parse().ok()?;
-            (name == series).then_some((t, z))
-        })
-        .collect()
+    super::data::series(DATA, series)
 }
 
 /// The front: the largest x of the fluid particles plus half a spacing (the edge of the

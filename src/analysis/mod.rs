@@ -3,6 +3,7 @@
 //! the program reports.
 pub mod cavity;
 pub mod dam_break;
+pub mod data;
 pub mod error;
 pub mod poiseuille;
 pub mod stats;
