@@ -88,7 +88,7 @@ struct Remedy {
 @group(0) @binding(31) var nbr_tex: texture_2d_array<u32>;
 @group(0) @binding(32) var nbr_out: texture_storage_2d_array<r32uint, write>;
 
-// The solids' boundary pressures and no-slip velocities (solids.wgsl has the rest).
+// The solids' boundary pressures and surfaces (solids.wgsl has the rest).
 @group(0) @binding(36) var solid_p: texture_2d<f32>;     // p_b of the current iterate
 @group(0) @binding(37) var solid_p_out: texture_storage_2d<r32float, write>;
 // (n_b, d_b, d_min): the outward normal of b's solid surface, b's depth below it and the
@@ -104,7 +104,7 @@ fn solid_viscosity(xi: vec2<f32>, vi: vec2<f32>, rhoi: f32, h2: f32) -> vec2<f32
     for (var k = 0u; k < 9u; k++) {
         let range = solid_range(xi, k);
         for (var b = range.x; b < range.y; b++) {
-            let nb = solid_neighbor(xi, b, h2);
+            let nb = solid_neighbor(xi, b);
             if (nb.r2 < h2) {
                 let gw = grad_w(nb.xib, sqrt(nb.r2));
                 let nd = textureLoad(solid_n, texel(b), 0);
@@ -125,7 +125,7 @@ fn solid_source(xi: vec2<f32>, vsi: vec2<f32>, h2: f32) -> vec3<f32> {
     for (var k = 0u; k < 9u; k++) {
         let range = solid_range(xi, k);
         for (var b = range.x; b < range.y; b++) {
-            let nb = solid_neighbor(xi, b, h2);
+            let nb = solid_neighbor(xi, b);
             if (nb.r2 < h2) {
                 let gw = psi_of(b) * grad_w(nb.xib, sqrt(nb.r2));
                 div += dot(vsi - nb.xv.zw, gw);
@@ -143,7 +143,7 @@ fn solid_pressure_accel(xi: vec2<f32>, qi: f32, h2: f32) -> vec2<f32> {
     for (var k = 0u; k < 9u; k++) {
         let range = solid_range(xi, k);
         for (var b = range.x; b < range.y; b++) {
-            let nb = solid_neighbor(xi, b, h2);
+            let nb = solid_neighbor(xi, b);
             if (nb.r2 < h2) {
                 let pb = textureLoad(solid_p, texel(b), 0).x;
                 a -= psi_of(b) * (qi + pb * inv_rho0_2) * grad_w(nb.xib, sqrt(nb.r2));
@@ -159,7 +159,7 @@ fn solid_laplacian(xi: vec2<f32>, api: vec2<f32>, h2: f32) -> f32 {
     for (var k = 0u; k < 9u; k++) {
         let range = solid_range(xi, k);
         for (var b = range.x; b < range.y; b++) {
-            let nb = solid_neighbor(xi, b, h2);
+            let nb = solid_neighbor(xi, b);
             if (nb.r2 < h2) {
                 sum += psi_of(b) * dot(api, grad_w(nb.xib, sqrt(nb.r2)));
             }
@@ -816,7 +816,7 @@ fn solid_concentration(xi: vec2<f32>, h2: f32) -> vec2<f32> {
     for (var k = 0u; k < 9u; k++) {
         let range = solid_range(xi, k);
         for (var b = range.x; b < range.y; b++) {
-            let nb = solid_neighbor(xi, b, h2);
+            let nb = solid_neighbor(xi, b);
             if (nb.r2 < h2) {
                 let r = sqrt(nb.r2);
                 let f = kernel_w(r) / remedy.w_dx;

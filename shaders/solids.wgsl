@@ -40,20 +40,19 @@ fn solid_range(x: vec2<f32>, k: u32) -> vec2<u32> {
     return vec2<u32>(textureLoad(solid_start, texel(cell), 0).x, textureLoad(solid_start, texel(cell + 1u), 0).x);
 }
 
-// A boundary neighbour b of a fluid particle: x_ib = x_i − x_b (minimum image), ∇W_ib,
-// W_ib, and b's texel (x_b, v_b).
+// A boundary particle b seen from a fluid particle: x_ib = x_i − x_b (minimum image),
+// |x_ib|², and b's texel (x_b, v_b).
 struct SolidNeighbor {
-    b: u32,
     xib: vec2<f32>,
     r2: f32,
     xv: vec4<f32>,
 }
 
-// Boundary particle b seen from x_i, and whether it is within the support.
-fn solid_neighbor(xi: vec2<f32>, b: u32, h2: f32) -> SolidNeighbor {
+// Boundary particle b seen from x_i (the caller tests |x_ib|² < support²).
+fn solid_neighbor(xi: vec2<f32>, b: u32) -> SolidNeighbor {
     let xv = textureLoad(solid_xv, texel(b), 0);
     let xib = min_image(xi - xv.xy);
-    return SolidNeighbor(b, xib, dot(xib, xib), xv);
+    return SolidNeighbor(xib, dot(xib, xib), xv);
 }
 
 fn psi_of(b: u32) -> f32 {
@@ -66,7 +65,7 @@ fn solid_density(xi: vec2<f32>, h2: f32) -> f32 {
     for (var k = 0u; k < 9u; k++) {
         let range = solid_range(xi, k);
         for (var b = range.x; b < range.y; b++) {
-            let nb = solid_neighbor(xi, b, h2);
+            let nb = solid_neighbor(xi, b);
             if (nb.r2 < h2) {
                 sum += psi_of(b) * kernel_w(sqrt(nb.r2));
             }
