@@ -87,18 +87,7 @@ fn dam_break_reference_path(k: u32) -> PathBuf {
 #[test]
 fn golden_dam_break_frames_match_the_references() {
     let frames = dam_break_frames();
-    for k in DAM_BREAK_FRAMES {
-        let path = dam_break_reference_path(k);
-        let frame = &frames[k as usize];
-        if updating() {
-            write_reference(&path, frame);
-            continue;
-        }
-        assert!(path.exists(), "missing golden reference {}: IISPH_UPDATE_GOLDEN=1", path.display());
-        let d = diff(frame, &decode(&path));
-        eprintln!("dam break frame {k} vs {}: {}", path.display(), describe(&d));
-        assert!(matches(&d), "dam break frame {k} differs from {}: {}", path.display(), describe(&d));
-    }
+    match_references("dam break", frames, &DAM_BREAK_FRAMES, dam_break_reference_path);
     // The references are not each other: the column has moved by frame 20.
     let d = diff(&frames[0], &frames[20]);
     assert!(!matches(&d), "frame 20 of the dam break looks like frame 0: {}", describe(&d));
@@ -221,19 +210,30 @@ fn describe(d: &Diff) -> String {
 
 #[test]
 fn golden_frames_match_the_references() {
-    let frames = default_frames();
-    for k in GOLDEN_FRAMES {
-        let path = reference_path(k);
+    match_references("Taylor–Green", default_frames(), &GOLDEN_FRAMES, reference_path);
+}
+
+/// Frames `ks` of `frames` against their references at `path(k)` (written instead while
+/// updating).
+fn match_references(run: &str, frames: &[RgbaImage], ks: &[u32], path: fn(u32) -> PathBuf) {
+    for &k in ks {
+        let path = path(k);
         let frame = &frames[k as usize];
         if updating() {
             write_reference(&path, frame);
             continue;
         }
-        let d = diff(frame, &reference(k));
-        eprintln!("frame {k} vs {}: {}", path.display(), describe(&d));
+        assert!(
+            path.exists(),
+            "missing golden reference {}: create it with `IISPH_UPDATE_GOLDEN=1 cargo test --release --test golden`, \
+             look at the image, and commit it",
+            path.display()
+        );
+        let d = diff(frame, &decode(&path));
+        eprintln!("{run} frame {k} vs {}: {}", path.display(), describe(&d));
         assert!(
             matches(&d),
-            "frame {k} differs from {}: {}. If the change is intended, update the references with \
+            "{run} frame {k} differs from {}: {}. If the change is intended, update the references with \
              IISPH_UPDATE_GOLDEN=1 cargo test --release --test golden",
             path.display(),
             describe(&d)

@@ -7,7 +7,7 @@ use iisph::config::{Remedy, SimConfig, SimInput};
 
 fn final_l1(particles: u32, remedy: Remedy, duration: f64) -> (f64, f64) {
     let cfg = SimConfig::new(&SimInput { particles, remedy, ..Default::default() }).unwrap();
-    let rows = sample_run(&common::gpu(), &cfg, frames_for(duration, &cfg), |_, _, _| Ok(())).unwrap();
+    let rows = sample_run(&common::gpu(), &cfg, frames_for(duration, &cfg), |_, _, _, _| Ok(())).unwrap();
     let last = rows.last().unwrap();
     let worst = rows.iter().map(|r| r.avg_density_error).fold(0.0, f64::max);
     eprintln!(

@@ -349,7 +349,7 @@ fn simulate(
         )
     });
     let mut shots = Vec::new();
-    let result = sample_run(gpu, cfg, frames, |k, sim, _| {
+    let result = sample_run(gpu, cfg, frames, |k, sim, _, _| {
         let Some(renderer) = &renderer else { return Ok(()) };
         if !wanted.iter().any(|w| w.frame == k) {
             return Ok(());

@@ -30,7 +30,7 @@ use crate::render::FrameSize;
 use crate::scene::builtin::{ramp, Flow};
 use crate::scene::initial::initial_state;
 use crate::sim::health::BlowUp;
-use crate::sim::{Field, Simulation, SubstepStat};
+use crate::sim::{Field, ParticleState, Simulation, SubstepStat};
 
 /// The columns of metrics.csv of the Taylor–Green vortex, in order.
 pub const CSV_HEADER: &str = "t,rmse,rmse_rel,l1,linf,vmax,vmax_exact,avg_density_error,max_density_error,iterations";
@@ -258,13 +258,14 @@ pub fn frames_for(duration: f64, cfg: &SimConfig) -> u32 {
 }
 
 /// Runs `frames` frames of the Taylor–Green vortex on `gpu` and samples the metrics at
-/// t = 0 and after every frame; `on_sample` sees the simulation and the row after each
-/// sample (figures, PNGs and progress hook in there).
+/// t = 0 and after every frame; `on_sample` sees the simulation, the state read back for
+/// the sample (by particle id) and the row after each sample (figures, PNGs and progress
+/// hook in there).
 pub fn sample_run(
     gpu: &Gpu,
     cfg: &SimConfig,
     frames: u32,
-    on_sample: impl FnMut(u32, &Simulation, &MetricsRow) -> anyhow::Result<()>,
+    on_sample: impl FnMut(u32, &Simulation, &ParticleState, &MetricsRow) -> anyhow::Result<()>,
 ) -> anyhow::Result<Vec<MetricsRow>> {
     let mut rows = Vec::with_capacity(frames as usize + 1);
     sample_into(gpu, cfg, frames, &mut rows, on_sample)?;
@@ -277,7 +278,7 @@ pub fn sample_into(
     cfg: &SimConfig,
     frames: u32,
     rows: &mut Vec<MetricsRow>,
-    mut on_sample: impl FnMut(u32, &Simulation, &MetricsRow) -> anyhow::Result<()>,
+    mut on_sample: impl FnMut(u32, &Simulation, &ParticleState, &MetricsRow) -> anyhow::Result<()>,
 ) -> anyhow::Result<()> {
     let (x, v) = initial_state(cfg);
     let mut sim = Simulation::new(gpu, cfg, &x, &v);
@@ -290,19 +291,19 @@ pub fn sample_into(
         }
         let stats = frame_loop.advance(gpu, &mut sim, k, |_, _| {})?.map(|f| f.substeps).unwrap_or_default();
         let t = k as f64 * cfg.frame_dt;
-        let row = MetricsRow::new(t, flow_metrics(gpu, cfg, &sim, t), &stats);
+        let state = sim.read_state(gpu);
+        let row = MetricsRow::new(t, flow_metrics(gpu, cfg, &sim, &state, t), &stats);
         if !row.is_finite() {
             anyhow::bail!("the velocity became non-finite by t = {t:.4} (frame {k})");
         }
         rows.push(row);
-        on_sample(k, &sim, &row)?;
+        on_sample(k, &sim, &state, &row)?;
     }
     Ok(())
 }
 
 /// The flow's metrics of the current state at time t.
-fn flow_metrics(gpu: &Gpu, cfg: &SimConfig, sim: &Simulation, t: f64) -> FlowMetrics {
-    let state = sim.read_state(gpu);
+fn flow_metrics(gpu: &Gpu, cfg: &SimConfig, sim: &Simulation, state: &ParticleState, t: f64) -> FlowMetrics {
     if cfg.flow == Flow::TaylorGreen {
         return FlowMetrics::TaylorGreen(velocity_errors(&state.pos, &state.vel, t, cfg.nu));
     }
@@ -608,17 +609,13 @@ pub fn run(opts: &ValidateOptions) -> Result<ValidateOutcome, AppError> {
     };
     let bar = crate::app::progress::bar(frames as u64 + 1, "samples", opts.quiet);
     let mut rows = Vec::new();
-    let result = run_samples(&gpu, &cfg, frames, &opts.out, png, &mut rows, |sim, row| {
-        let state = matches!(cfg.flow, Flow::Poiseuille | Flow::Cavity).then(|| sim.read_state(&gpu));
+    let result = run_samples(&gpu, &cfg, frames, &opts.out, png, &mut rows, |state, row| {
         let mut j = lock(&journal);
         j.rows.push(*row);
-        if let Some(state) = state {
-            if cfg.flow == Flow::Poiseuille {
-                j.profiles.push((row.t, poiseuille::profile(&state.pos, &state.vel, cfg.dx, cfg.domain_size()[1])));
-            } else {
-                j.centre_lines
-                    .push((row.t, cavity::centre_lines(&state.pos, &state.vel, cfg.dx, cfg.domain_size()[0])));
-            }
+        if cfg.flow == Flow::Poiseuille {
+            j.profiles.push((row.t, poiseuille::profile(&state.pos, &state.vel, cfg.dx, cfg.domain_size()[1])));
+        } else if cfg.flow == Flow::Cavity {
+            j.centre_lines.push((row.t, cavity::centre_lines(&state.pos, &state.vel, cfg.dx, cfg.domain_size()[0])));
         }
         bar.inc(1);
     });
@@ -707,19 +704,19 @@ fn run_samples(
     dir: &Path,
     png: Option<(u32, u32)>,
     rows: &mut Vec<MetricsRow>,
-    mut sampled: impl FnMut(&Simulation, &MetricsRow),
+    mut sampled: impl FnMut(&ParticleState, &MetricsRow),
 ) -> anyhow::Result<()> {
     let Some((width, height)) = png else {
-        return sample_into(gpu, cfg, frames, rows, |_, sim, row| {
-            sampled(sim, row);
+        return sample_into(gpu, cfg, frames, rows, |_, _, state, row| {
+            sampled(state, row);
             Ok(())
         });
     };
     let mut renderer: Option<ParticleRenderer> = None;
     // The palette of `scene_renderer` with the solids drawn: with their grey where there are any.
     let writer = FrameWriter::new(dir, 2, Palette::of(Colormap::Viridis, cfg.has_walls()));
-    sample_into(gpu, cfg, frames, rows, |k, sim, row| {
-        sampled(sim, row);
+    sample_into(gpu, cfg, frames, rows, |k, sim, state, row| {
+        sampled(state, row);
         let renderer =
             renderer.get_or_insert_with(|| crate::app::render::scene_renderer(gpu, cfg, sim, (width, height), true));
         let (pos, vel) = sim.current_buffers();
