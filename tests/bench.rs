@@ -100,6 +100,10 @@ fn bench_pass_timing_by_timestamps_writes_finite_pass_times() {
     assert_eq!(json["pass_timing"], "gpu-timestamps");
     let row = &json["rows"][0];
     for (name, t) in row["passes"].as_object().unwrap() {
+        if name == "solid_pressure" {
+            assert!(t.is_null(), "Taylor–Green has no walls: {name} = {t}");
+            continue;
+        }
         let t = t.as_f64().unwrap_or_else(|| panic!("{name} = {t}"));
         assert!(t.is_finite() && t >= 0.0, "{name} = {t}");
     }
@@ -117,7 +121,7 @@ fn bench_frame_output_quick_writes_one_row_per_count_with_positive_parts() {
     let out = run(&["bench", "--frame-output", "--quick", "--size", "48", "--out", dir.arg()]);
     assert!(out.status.success(), "{}", stderr(&out));
     let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(stdout.contains("frame output part by part at 48² px"), "{stdout}");
+    assert!(stdout.contains("frame output part by part at 48 px along the long side"), "{stdout}");
     assert!(!stdout.contains("one substep pass by pass"), "the solver mode runs only when asked: {stdout}");
     assert!(!dir.path().join("solver.csv").exists());
 
@@ -151,4 +155,41 @@ fn bench_refuses_counts_beyond_the_adapter_before_measuring() {
     assert!(err.contains("exceeds what this adapter's limits allow"), "{err}");
     assert!(err.contains("--particles 100000000"), "{err}");
     assert!(!dir.path().exists(), "nothing is written for a refused count");
+}
+
+#[test]
+fn bench_scene_measures_the_scene_with_its_walls() {
+    let dir = Scratch::new("bench-scene");
+    let out = run(&["bench", "--quick", "--scene", "dam-break", "--particles", "300", "--out", dir.arg(), "-q"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("solver.json")).unwrap()).unwrap();
+    assert_eq!(json["scene"], "dam-break");
+    let rows = json["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 1);
+    let row = &rows[0];
+    // The column a × 2a at the spacing nearest 300 particles, in its tank of three walls.
+    let fluid = row["particles"].as_u64().unwrap();
+    assert!((250..=350).contains(&fluid), "{row}");
+    assert!(row["boundary_particles"].as_u64().unwrap() > fluid, "{row}");
+    for key in ["substep_wall_ms", "frame_png_ms", "particle_substeps_per_s", "iterations"] {
+        let x = row[key].as_f64().unwrap_or_else(|| panic!("{key} in {row}"));
+        assert!(x.is_finite() && x > 0.0, "{key} = {x}");
+    }
+    assert!(row["iterations"].as_f64().unwrap() >= 2.0, "{row}");
+    // The fixed dt of the scene's velocity scale: the CFL limit of √(2 g 2a).
+    let dt = row["dt"].as_f64().unwrap();
+    assert!(dt > 0.0 && dt < 0.01, "{row}");
+}
+
+#[test]
+fn bench_refuses_a_scene_for_the_neighbour_mode_and_a_bad_scene() {
+    let dir = Scratch::new("bench-scene-refused");
+    let out = run(&["bench", "--neighbors", "--scene", "cavity", "--out", dir.arg(), "-q"]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(stderr(&out).contains("--scene cavity applies to the solver"), "{}", stderr(&out));
+    let out = run(&["bench", "--scene", "no-such-scene", "--out", dir.arg(), "-q"]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(stderr(&out).contains("no built-in scene of that name"), "{}", stderr(&out));
+    assert!(!dir.path().exists(), "nothing is written for a refused run");
 }

@@ -196,3 +196,43 @@ fn refined_time_steps_make_the_rmse_fall_with_resolution() {
     assert!(remesh[0] > remesh[1] && remesh[1] > remesh[2], "no convergence: {remesh:?}");
     assert!(remesh.iter().zip(&none).all(|(r, n)| r < n), "remesh {remesh:?} vs none {none:?}");
 }
+
+#[test]
+fn quick_scene_figures_are_drawn_from_their_validate_runs() {
+    let dir = Scratch::new("figures-scenes");
+    let out =
+        iisph(&["figures", "--scene", "hydrostatic,poiseuille,dam-break,cavity", "--quick", "-q", "--out", dir.arg()]);
+    assert!(out.status.success(), "{}", common::stderr(&out));
+    let runs = [
+        ("hydrostatic", "metrics.csv"),
+        ("poiseuille", "profile.csv"),
+        ("dam-break", "front.csv"),
+        ("cavity", "centerline_u.csv"),
+    ];
+    for (scene, file) in runs {
+        let run = dir.path().join(scene);
+        let json: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(run.join("validate.json")).unwrap()).unwrap();
+        assert_eq!(json["status"], "complete", "{scene}: {json}");
+        // validate.json repeats the run: its arguments name the scene's flow.
+        assert_eq!(json["arguments"]["flow"], scene, "{scene}");
+        assert!(run.join(file).exists(), "{scene}: {file}");
+        let png = dir
+            .path()
+            .join(iisph::app::scene_figures::figure_name(iisph::scene::builtin::Flow::by_name(scene).unwrap()));
+        let img = rgb(&png);
+        assert_eq!(img.dimensions(), (1200, 800), "{}", png.display());
+        // Curves and markers in colour, not only the black and grey of the axes.
+        let coloured = img.pixels().filter(|p| p.0.iter().max().unwrap() - p.0.iter().min().unwrap() > 80).count();
+        assert!(coloured > 500, "{scene}: {coloured} coloured pixels");
+    }
+}
+
+#[test]
+fn scene_figures_refuse_taylor_green_before_any_run() {
+    let dir = Scratch::new("figures-scene-tg");
+    let out = iisph(&["figures", "--scene", "taylor-green", "--quick", "-q", "--out", dir.arg()]);
+    assert_eq!(out.status.code(), Some(2), "{}", common::stderr(&out));
+    assert!(common::stderr(&out).contains("the scenes with a figure are"), "{}", common::stderr(&out));
+    assert!(!dir.path().exists(), "nothing is written");
+}

@@ -28,6 +28,9 @@ use crate::sim::sort::SortMethod;
 /// Everything `bench` takes.
 #[derive(Clone, Debug)]
 pub struct BenchOptions {
+    /// The simulation the solver and frame-output modes measure (a scene's flags, or the
+    /// defaults: Taylor–Green); each count replaces its `particles`.
+    pub input: SimInput,
     /// Run the solver mode (also when no mode is chosen).
     pub solver: bool,
     /// Run the neighbour-search mode.
@@ -85,6 +88,9 @@ pub const DEFAULT_SIZES: [u32; 4] = [1_000, 10_000, 100_000, 1_000_000];
 /// The default particle counts of the solver mode.
 pub const DEFAULT_SOLVER_PARTICLES: [u32; 5] = [1_500, 6_000, 12_000, 100_000, 1_000_000];
 
+/// The default fluid-particle counts of the solver mode on a scene other than Taylor–Green.
+pub const DEFAULT_SCENE_PARTICLES: [u32; 3] = [10_000, 100_000, 1_000_000];
+
 /// `--quick`: the counts of either mode, and the most repeats.
 pub const QUICK_PARTICLES: [u32; 2] = [256, 576];
 pub const QUICK_REPEATS: u32 = 2;
@@ -134,18 +140,28 @@ pub fn run(opts: &BenchOptions) -> Result<BenchOutcome, AppError> {
             (None, false) => default.to_vec(),
         }
     };
-    let configs = |list: Vec<u32>| -> Result<Vec<SimConfig>, AppError> {
+    let configs = |list: Vec<u32>, base: &SimInput| -> Result<Vec<SimConfig>, AppError> {
         list.into_iter()
             .map(|particles| {
-                SimConfig::new(&SimInput { particles, ..Default::default() })
+                SimConfig::new(&SimInput { particles, ..base.clone() })
                     .map_err(|e| AppError::Usage(format!("--particles {particles}: {}", e.0)))
             })
             .collect()
     };
+    let taylor_green = SimInput::default();
+    if opts.neighbors && opts.input.flow != taylor_green.flow {
+        return Err(AppError::Usage(format!(
+            "--neighbors times the searches on the Taylor–Green lattice (the dense grid needs its periodic box); \
+             --scene {} applies to the solver and --frame-output modes",
+            opts.input.flow.name()
+        )));
+    }
     let solver = opts.solver || !(opts.neighbors || opts.frame_output);
-    let solver_configs = if solver { configs(counts(&DEFAULT_SOLVER_PARTICLES))? } else { Vec::new() };
-    let output_configs = if opts.frame_output { configs(counts(&DEFAULT_SOLVER_PARTICLES))? } else { Vec::new() };
-    let neighbor_configs = if opts.neighbors { configs(counts(&DEFAULT_SIZES))? } else { Vec::new() };
+    let scene_counts =
+        if opts.input.flow == taylor_green.flow { &DEFAULT_SOLVER_PARTICLES[..] } else { &DEFAULT_SCENE_PARTICLES };
+    let solver_configs = if solver { configs(counts(scene_counts), &opts.input)? } else { Vec::new() };
+    let output_configs = if opts.frame_output { configs(counts(scene_counts), &opts.input)? } else { Vec::new() };
+    let neighbor_configs = if opts.neighbors { configs(counts(&DEFAULT_SIZES), &taylor_green)? } else { Vec::new() };
     let frames = solver || opts.frame_output;
     if frames && opts.size == 0 {
         return Err(AppError::Usage("--size must be ≥ 1 pixel".into()));

@@ -20,12 +20,13 @@ use crate::config::SimConfig;
 use crate::gpu::Gpu;
 use crate::output::frames::encode_png;
 use crate::render::color::ColorChoice;
+use crate::render::FrameSize;
 
 /// One particle count's output costs. Times in ms.
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct OutputRow {
     pub particles: u32,
-    /// Frame width and height, pixels.
+    /// Frame pixels along the domain's long side (square frames on a square domain).
     pub size: u32,
     /// Colour pass + render pass + copy into the staging buffer, submitted and waited for.
     pub draw_ms: f64,
@@ -37,7 +38,8 @@ pub struct OutputRow {
     pub png_bytes: usize,
 }
 
-/// Measures every count of `configs` with `size`² frames; prints the table and writes
+/// Measures every count of `configs` with frames of `size` px along the domain's long
+/// side; prints the table and writes
 /// `out`/output.csv.
 pub fn run(
     gpu: &Gpu,
@@ -47,7 +49,7 @@ pub fn run(
     out: &Path,
     say: &dyn Fn(&str),
 ) -> Result<(Vec<OutputRow>, PathBuf), AppError> {
-    say(&format!("frame output part by part at {size}² px, wall ms, median of {repeats}"));
+    say(&format!("frame output part by part at {size} px along the long side, wall ms, median of {repeats}"));
     say(&format!("{:>9} {:>8} {:>9} {:>8} {:>8} {:>9}", "N", "draw", "readback", "PNG", "sum", "PNG KiB"));
     let mut rows = Vec::new();
     for cfg in configs {
@@ -71,8 +73,9 @@ pub fn run(
 
 /// The three parts of one count, `repeats` rounds after a warm-up round.
 fn measure(gpu: &Gpu, cfg: &SimConfig, size: u32, repeats: u32) -> Result<OutputRow, AppError> {
+    let (width, height) = FrameSize::Long(size).resolve(cfg.domain_size(), false);
     let GpuState { mut sim, renderer, colors, binds } =
-        build_gpu_state(gpu, cfg, (size, size), ColorChoice::default(), false, true).map_err(AppError::Usage)?;
+        build_gpu_state(gpu, cfg, (width, height), ColorChoice::default(), false, true).map_err(AppError::Usage)?;
     // Off the lattice, as in a run (one substep: the draw does not depend on how far).
     sim.step(gpu, 1);
     let palette = renderer.palette(colors.choice().map);
@@ -94,7 +97,7 @@ fn measure(gpu: &Gpu, cfg: &SimConfig, size: u32, repeats: u32) -> Result<Output
         let readback_ms = ms_since(start);
 
         let start = Instant::now();
-        let file = encode_png(&pixels, size, size, &palette)
+        let file = encode_png(&pixels, width, height, &palette)
             .context("cannot encode the frame as PNG")
             .map_err(AppError::Runtime)?;
         let png_ms = ms_since(start);

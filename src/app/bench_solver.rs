@@ -31,6 +31,7 @@ use crate::output::FrameWriter;
 use crate::render::color::ColorChoice;
 use crate::render::field::ColorField;
 use crate::render::particles::ParticleRenderer;
+use crate::render::FrameSize;
 use crate::sim::frame_start::IterationCap;
 use crate::sim::Simulation;
 
@@ -81,16 +82,18 @@ pub fn plan(count: u32, substeps_per_frame: u32, repeats: u32) -> SolverPlan {
 /// measurements of a round are close in time on a machine whose speed drifts.
 pub const FRAMES_PER_ROUND: u32 = 4;
 
-/// `cfg` with `plan.frame_substeps` substeps per frame at the same dt.
-fn bench_config(cfg: &SimConfig, plan: &SolverPlan) -> Result<SimConfig, AppError> {
-    if plan.frame_substeps == cfg.substeps {
+/// `cfg` (made from `base` at its particle count) with `plan.frame_substeps` substeps
+/// per frame at its fixed dt: a scene whose dt adapts frame by frame keeps the dt of its
+/// velocity scale, the smallest the adaptive step takes.
+fn bench_config(base: &SimInput, cfg: &SimConfig, plan: &SolverPlan) -> Result<SimConfig, AppError> {
+    if plan.frame_substeps == cfg.substeps && !cfg.adaptive_dt {
         return Ok(cfg.clone());
     }
     let input = SimInput {
         particles: cfg.requested_particles,
         dt: Some(cfg.dt),
         substeps: plan.frame_substeps,
-        ..Default::default()
+        ..base.clone()
     };
     SimConfig::new(&input).map_err(|e| AppError::Usage(format!("--particles {}: {}", cfg.requested_particles, e.0)))
 }
@@ -99,7 +102,10 @@ fn bench_config(cfg: &SimConfig, plan: &SolverPlan) -> Result<SimConfig, AppErro
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct SolverRow {
     pub requested: u32,
+    /// Fluid particles.
     pub particles: u32,
+    /// Boundary particles of the scene's solids (they are not counted in the rates).
+    pub boundary_particles: u32,
     /// Δt of one substep and the substeps of one frame of the default configuration.
     pub dt: f64,
     pub substeps_per_frame: u32,
@@ -144,6 +150,8 @@ pub struct SolverRow {
 #[derive(serde::Serialize)]
 struct Report<'a> {
     mode: &'static str,
+    /// The scene measured (`--scene`; taylor-green by default).
+    scene: &'a str,
     adapter: String,
     backend: String,
     /// How substep_gpu_ms was measured: "gpu-timestamps", or "none" without them.
@@ -183,10 +191,21 @@ pub fn run(
              submission misplace work on lavapipe; the bound subtracts an empty pass from each time)"
         }
     };
+    let scene = opts.input.flow.name();
+    let dt_note = if configs.iter().any(|c| c.adaptive_dt) {
+        " from its initial state, at the fixed dt of its velocity scale (the smallest its adaptive dt takes)"
+    } else {
+        ""
+    };
+    let remesh = if configs.iter().any(|c| c.remedy == Remedy::Remesh) {
+        " without its remeshing (every remesh_interval substeps)"
+    } else {
+        ""
+    };
     notes.push(format!(
-        "frames are {size}² px; the per-pass profile runs one substep of the default settings without its \
-         remeshing (every remesh_interval substeps), {how}; the no-op dispatch is one of {NOOP_DISPATCHES} \
-         zero-workgroup indirect dispatches in one pass, less an empty pass"
+        "scene {scene}{dt_note}; frames are {size} px along the domain's long side; the per-pass profile runs one \
+         substep of these settings{remesh}, {how}; the no-op dispatch is one of {NOOP_DISPATCHES} zero-workgroup \
+         indirect dispatches in one pass, less an empty pass"
     ));
     for note in &notes {
         say(&format!("note: {note}"));
@@ -226,7 +245,7 @@ pub fn run(
             notes.push(note);
         }
         let scratch = opts.out.join(format!(".frames-{}", cfg.count));
-        let row = measure(gpu, cfg, plan, size, pass_timing, &scratch);
+        let row = measure(gpu, &opts.input, cfg, plan, size, pass_timing, &scratch);
         let _ = std::fs::remove_dir_all(&scratch);
         let row = row?;
         say(&format!(
@@ -254,6 +273,7 @@ pub fn run(
     write_atomic(&csv, &csv_text(&rows, &adapter, size, timestamps, pass_timing))?;
     let report = Report {
         mode: "solver",
+        scene,
         adapter,
         backend: format!("{:?}", gpu.info.backend).to_lowercase(),
         timing: if timestamps { "gpu-timestamps" } else { "none" },
@@ -280,15 +300,17 @@ fn frame_error(e: FrameError) -> AppError {
 /// the particles behind the `Simulation`'s back).
 fn measure(
     gpu: &Gpu,
+    base: &SimInput,
     default: &SimConfig,
     plan: SolverPlan,
     size: u32,
     pass_timing: PassTiming,
     scratch: &Path,
 ) -> Result<SolverRow, AppError> {
-    let cfg = &bench_config(default, &plan)?;
+    let cfg = &bench_config(base, default, &plan)?;
+    let frame = FrameSize::Long(size).resolve(cfg.domain_size(), false);
     let GpuState { mut sim, renderer, colors, binds } =
-        build_gpu_state(gpu, cfg, (size, size), ColorChoice::default(), false, true).map_err(AppError::Usage)?;
+        build_gpu_state(gpu, cfg, frame, ColorChoice::default(), false, true).map_err(AppError::Usage)?;
     let draw = Draw { renderer: &renderer, colors: &colors, binds: &binds };
     let mut iterations: Vec<u32> = Vec::new();
     let mut gpu_ms = Vec::new();
@@ -350,6 +372,7 @@ fn measure(
     Ok(SolverRow {
         requested: cfg.requested_particles,
         particles: cfg.count,
+        boundary_particles: cfg.boundary_count,
         dt: cfg.dt,
         substeps_per_frame: default.substeps,
         plan,
@@ -437,13 +460,14 @@ fn ms_since(start: Instant) -> f64 {
 }
 
 /// The per-pass columns: printed heading, CSV name, width and decimals of the table, value.
-fn pass_columns(p: &PassTimes) -> [(&'static str, &'static str, usize, usize, f64); 17] {
+fn pass_columns(p: &PassTimes) -> [(&'static str, &'static str, usize, usize, f64); 18] {
     [
         ("build", "build_ms", 8, 3, p.build),
         ("reorder", "reorder_ms", 8, 3, p.reorder),
         ("density", "density_ms", 8, 3, p.density),
         ("predict", "predict_ms", 8, 3, p.predict),
         ("source", "source_ms", 8, 3, p.source),
+        ("wall p", "solid_pressure_ms", 8, 3, p.solid_pressure),
         ("accel", "accel_ms", 8, 3, p.accel),
         ("jacobi", "jacobi_ms", 8, 3, p.jacobi),
         ("final0", "finalize_first_ms", 8, 3, p.finalize_first),
@@ -488,6 +512,7 @@ fn say_passes(rows: &[SolverRow], pass_timing: PassTiming, say: &dyn Fn(&str)) {
 const CSV_HEAD: &[&str] = &[
     "requested",
     "particles",
+    "boundary_particles",
     "dt",
     "substeps_per_frame",
     "frame_substeps",
@@ -535,6 +560,7 @@ fn csv_text(rows: &[SolverRow], adapter: &str, size: u32, timestamps: bool, pass
         let mut fields = vec![
             r.requested.to_string(),
             r.particles.to_string(),
+            r.boundary_particles.to_string(),
             format!("{:e}", r.dt),
             r.substeps_per_frame.to_string(),
             r.plan.frame_substeps.to_string(),

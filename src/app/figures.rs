@@ -32,7 +32,7 @@ use crate::app::AppError;
 use crate::config::{Remedy, SimConfig, SimInput};
 use crate::gpu::{Gpu, GpuOptions};
 use crate::output::run::{check_out_dir, prepare_out_dir};
-use crate::plot::chart::{draw_log_chart, LogChart, Series};
+use crate::plot::chart::{draw_chart, Chart, Series};
 use crate::plot::fmt_time;
 use crate::plot::panels::{draw_panels, Panel, PanelFigure, PanelLayout};
 use crate::render::particles::{ParticleRenderer, RenderSettings};
@@ -516,6 +516,7 @@ fn write_figures(
             label,
             color,
             dashed: none,
+            markers: false,
             stroke: 2,
             points: r.rows.iter().map(|row| (row.t, row.errors().rmse)).collect(),
         });
@@ -525,6 +526,7 @@ fn write_figures(
         label: "exact peak speed exp(−2νt)".to_string(),
         color: RGBColor(120, 120, 120),
         dashed: false,
+        markers: false,
         stroke: 1,
         points: (0..=100).map(|i| t_end * i as f64 / 100.0).map(|t| (t, (-2.0 * nu * t).exp())).collect(),
     });
@@ -539,7 +541,7 @@ fn write_figures(
         format!("remedy {rname} solid, none dashed")
     };
     let subtitle = format!("RMSE = √(mean_i |v_i − v_exact(x_i, t)|²), Eq. 34–35; ν = {nu}; {steps}; {styles}");
-    let chart = LogChart {
+    let chart = Chart {
         size: spec.chart_size,
         title,
         subtitle: &subtitle,
@@ -547,10 +549,11 @@ fn write_figures(
         y_label: "velocity RMSE  (units of U₀)",
         x_range: (0.0, t_end),
         y_range: (lo, hi * 1.6),
+        log_y: true,
         series: &series,
         legend_title: "particles, remedy",
     };
-    let canvas = draw_log_chart(&chart)?;
+    let canvas = draw_chart(&chart)?;
     files.push(save_png(&canvas, &out.join(FIG4_PNG))?);
     files.push(write_text(&out.join(FIG4_CSV), &csv)?);
     Ok((files, skipped))

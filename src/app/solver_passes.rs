@@ -30,7 +30,9 @@ pub struct PassTimes {
     /// s_i and a_ii; from p⁰ = 0 (the default) also the first Jacobi iteration's update,
     /// which needs no neighbours (`Stage::SourceFirst`).
     pub source: f64,
-    /// One Jacobi iteration that works: a^p, then the update (both indirect).
+    /// One Jacobi iteration that works: the walls' extrapolated pressure (with solids),
+    /// a^p, then the update (all indirect).
+    pub solid_pressure: f64,
     pub accel: f64,
     pub jacobi: f64,
     /// The one-workgroup reduction after a working iteration (after the first).
@@ -92,9 +94,10 @@ impl SolverPasses {
 
     /// Compute passes in one profiled substep, at most.
     pub fn pass_count(&self) -> u32 {
-        // build, reorder, query, at most 6 stages before the loop (`prelude_stages`), 3 per
-        // iteration, final a^p, integrate, health, the no-op pass, the empty pass.
-        14 + 3 * self.max_iterations
+        // build, reorder, query, at most 6 stages before the loop (`prelude_stages`), 4 per
+        // iteration (with walls), 3 after it (`final_stages`), health, the no-op pass, the
+        // empty pass.
+        15 + 4 * self.max_iterations
     }
 
     /// `samples` substeps of `sim`, each recorded pass by pass (parities alternating from
@@ -124,7 +127,7 @@ impl SolverPasses {
                 (0..self.max_iterations)
                     .flat_map(|l| solver.iteration_stages(l).map(move |st| (Kind::Iteration(l, st), st))),
             )
-            .chain([Stage::AccelFinal, Stage::Integrate].map(|st| (Kind::Stage(st), st)))
+            .chain(solver.final_stages().into_iter().map(|st| (Kind::Stage(st), st)))
             .collect();
         let stage_passes: Vec<_> = stages
             .iter()
@@ -200,6 +203,7 @@ fn summarize(runs: &[Run]) -> PassTimes {
         density: stage(Stage::Density),
         predict: stage(Stage::Predict),
         source: med(of(&|x, _| matches!(x, Kind::Stage(Stage::Source | Stage::SourceFirst)))),
+        solid_pressure: working(Stage::SolidPressure),
         accel: working(Stage::Accel),
         jacobi: working(Stage::Jacobi),
         finalize: finalize(false),

@@ -5,9 +5,10 @@
 //! against the one the program uses.
 pub mod values;
 
-use std::path::PathBuf;
+use std::ffi::OsString;
+use std::path::{Path, PathBuf};
 
-use clap::{Args, CommandFactory, Parser, Subcommand};
+use clap::{Args, CommandFactory, FromArgMatches, Parser, Subcommand};
 
 use crate::app::outputs::OutputChoice;
 use crate::app::{self, render::RenderOptions};
@@ -16,6 +17,8 @@ use crate::gpu::{BackendChoice, GpuOptions};
 use crate::output::video::FrameRate;
 use crate::render::color::{ColorBy, ColorChoice, ColorRange, Colormap};
 use crate::render::FrameSize;
+use crate::scene::builtin::Flow;
+use crate::scene::file as scene_file;
 
 /// The whole command line, as clap sees it.
 pub fn command() -> clap::Command {
@@ -86,6 +89,18 @@ pub struct FiguresArgs {
     /// Remedy of the panels and the solid RMSE curves (`none` is always run beside it, dashed).
     #[arg(long, value_enum, default_value_t = SimInput::default().remedy)]
     pub remedy: Remedy,
+    /// Instead of Taylor–Green's figures (fig2–fig4), the figure of each validation scene
+    /// named (hydrostatic, poiseuille, dam-break, cavity: fig_NAME.png), each drawn from a
+    /// `validate --scene NAME` run into OUT/NAME (with --quick: small and short).
+    #[arg(
+        long = "scene",
+        id = "scenes",
+        value_enum,
+        value_delimiter = ',',
+        value_name = "NAME,…",
+        conflicts_with = "refine_dt"
+    )]
+    pub scenes: Vec<Flow>,
     /// Refine the time step with the lattice (dt ∝ dx: round(5 n/n₀) substeps per 1/60 frame,
     /// n₀ the coarsest lattice side, remeshing every two frames) — the resolution study in
     /// which the RMSE converges. Default: the paper's five substeps of 1/300 at every resolution.
@@ -128,7 +143,8 @@ pub struct BenchArgs {
     /// Tiny counts (256, 576), at most 2 repeats, frames of at most 64² px (for tests).
     #[arg(long)]
     pub quick: bool,
-    /// Side of the solver mode's and --frame-output's square frames of the Taylor–Green box, pixels.
+    /// The solver mode's and --frame-output's frames: pixels along the domain's long side
+    /// (the Taylor–Green box: square frames).
     #[arg(long, default_value_t = 1024, value_parser = values::at_least_one, allow_negative_numbers = true)]
     pub size: u32,
     /// How the solver mode's pass-by-pass profile and --neighbors' passes are timed: auto =
@@ -136,6 +152,12 @@ pub struct BenchArgs {
     /// (lavapipe misplaces work between timestamps) or without timestamp queries.
     #[arg(long, value_enum, default_value_t = app::bench::PassTiming::Auto)]
     pub pass_timing: app::bench::PassTiming,
+    /// The scene the solver and --frame-output modes measure: a built-in scene
+    /// (taylor-green, hydrostatic, dam-break, poiseuille, cavity) or a scene file, read as
+    /// `render --scene` reads it (its geometry and solver settings; --particles sets the
+    /// counts) [default: taylor-green with the default settings].
+    #[arg(long = "scene", id = "bench_scene", value_name = "NAME|FILE")]
+    pub scene: Option<PathBuf>,
     /// Folder for the CSV/JSON files (created if missing; files of the chosen modes are replaced).
     #[arg(long, value_name = "DIR", default_value = "out/bench")]
     pub out: PathBuf,
@@ -305,6 +327,10 @@ impl Cli {
             })
             .map(|_| ()),
             Command::Bench(a) => app::bench::run(&app::bench::BenchOptions {
+                input: match &a.scene {
+                    Some(path) => scene_input(path)?,
+                    None => SimInput::default(),
+                },
                 solver: a.solver,
                 neighbors: a.neighbors,
                 frame_output: a.frame_output,
@@ -318,6 +344,15 @@ impl Cli {
                 quiet: a.quiet,
             })
             .map(|_| ()),
+            Command::Figures(a) if !a.scenes.is_empty() => {
+                let gpu = a.gpu.options();
+                let runs = a
+                    .scenes
+                    .iter()
+                    .map(|&flow| scene_validation(flow, &a.out, a.quick, &gpu, a.quiet))
+                    .collect::<Result<Vec<_>, _>>()?;
+                app::scene_figures::run(&runs, &a.out, a.force, a.quiet).map(|_| ())
+            }
             Command::Figures(a) => app::figures::run(&app::figures::FiguresOptions {
                 out: a.out,
                 quick: a.quick,
@@ -341,6 +376,54 @@ impl Cli {
             .map(|_| ()),
         }
     }
+}
+
+/// The simulation flags a scene (a built-in's name or a file) gives `render`: what
+/// `bench --scene` measures. The file is checked as `render --scene` checks it.
+pub fn scene_input(path: &Path) -> Result<SimInput, app::AppError> {
+    let argv = ["iisph", "render", "--scene"].map(OsString::from).into_iter().chain([path.as_os_str().to_owned()]);
+    let (_, render) = subcommand_matches(argv.collect())?;
+    SimInput::from_arg_matches(&render).map_err(|e| app::AppError::Usage(format!("--scene: {e}")))
+}
+
+/// The `validate --scene NAME --out OUT/NAME` run behind `figures --scene NAME` (with
+/// `--quick`, the scene's small and short flags), with the arguments validate.json records.
+fn scene_validation(
+    flow: Flow,
+    out: &Path,
+    quick: bool,
+    gpu: &GpuOptions,
+    quiet: bool,
+) -> Result<app::validate::ValidateOptions, app::AppError> {
+    let dir = app::scene_figures::run_dir(out, flow);
+    let mut argv: Vec<OsString> = ["iisph", "validate", "--scene", flow.name(), "--out"].map(OsString::from).into();
+    argv.push(dir.clone().into_os_string());
+    if quick {
+        argv.extend(app::scene_figures::quick_flags(flow).iter().map(OsString::from));
+    }
+    let (sub, matches) = subcommand_matches(argv)?;
+    let arguments = scene_file::effective_arguments(&sub, &matches);
+    let a = ValidateArgs::from_arg_matches(&matches).map_err(|e| app::AppError::Usage(format!("--scene: {e}")))?;
+    Ok(app::validate::ValidateOptions {
+        sim: a.sim,
+        duration: a.duration,
+        out: dir,
+        force: true,
+        gpu: gpu.clone(),
+        quiet,
+        png_size: None,
+        arguments,
+    })
+}
+
+/// The subcommand and its matches of a command line `argv` (with its `--scene` merged).
+fn subcommand_matches(argv: Vec<OsString>) -> Result<(clap::Command, clap::ArgMatches), app::AppError> {
+    let cli = command();
+    let matches =
+        scene_file::matches_with_scene(&cli, argv).map_err(|e| app::AppError::Usage(format!("--scene: {e}")))?;
+    let (name, sub_matches) = matches.subcommand().expect("a subcommand was parsed");
+    let sub = cli.find_subcommand(name).expect("the parsed subcommand exists").clone();
+    Ok((sub, sub_matches.clone()))
 }
 
 #[cfg(test)]

@@ -305,11 +305,16 @@ impl IisphSolver {
                 self.encode_stage(pass, stage, b);
             }
         }
-        if self.solids > 0 {
-            self.encode_stage(pass, Stage::SolidPressureFinal, b);
+        for stage in self.final_stages() {
+            self.encode_stage(pass, stage, b);
         }
-        self.encode_stage(pass, Stage::AccelFinal, b);
-        self.encode_stage(pass, Stage::Integrate, b);
+    }
+
+    /// The stages of a substep after its Jacobi loop, in order: the walls' pressure of
+    /// the final p (with solids), a^p and the symplectic Euler step.
+    pub fn final_stages(&self) -> Vec<Stage> {
+        let walls = (self.solids > 0).then_some(Stage::SolidPressureFinal);
+        walls.into_iter().chain([Stage::AccelFinal, Stage::Integrate]).collect()
     }
 
     /// The stages of a substep before its Jacobi loop, in order.
