@@ -101,7 +101,8 @@ struct Remedy {
 // β_ib = 1 + d_b / max(n_b·x_ib − d_b, d_min) (the reference's `viscous_acceleration`).
 fn solid_viscosity(xi: vec2<f32>, vi: vec2<f32>, rhoi: f32, h2: f32) -> vec2<f32> {
     var a = vec2<f32>(0.0);
-    for (var k = 0u; k < 9u; k++) {
+    let cells = solid_cells(xi);
+    for (var k = 0u; k < cells; k++) {
         let range = solid_range(xi, k);
         for (var b = range.x; b < range.y; b++) {
             let nb = solid_neighbor(xi, b);
@@ -122,7 +123,8 @@ fn solid_viscosity(xi: vec2<f32>, vi: vec2<f32>, rhoi: f32, h2: f32) -> vec2<f32
 fn solid_source(xi: vec2<f32>, vsi: vec2<f32>, h2: f32) -> vec3<f32> {
     var div = 0.0;
     var d = vec2<f32>(0.0);
-    for (var k = 0u; k < 9u; k++) {
+    let cells = solid_cells(xi);
+    for (var k = 0u; k < cells; k++) {
         let range = solid_range(xi, k);
         for (var b = range.x; b < range.y; b++) {
             let nb = solid_neighbor(xi, b);
@@ -140,7 +142,8 @@ fn solid_source(xi: vec2<f32>, vsi: vec2<f32>, h2: f32) -> vec3<f32> {
 fn solid_pressure_accel(xi: vec2<f32>, qi: f32, h2: f32) -> vec2<f32> {
     var a = vec2<f32>(0.0);
     let inv_rho0_2 = 1.0 / (params.rho0 * params.rho0);
-    for (var k = 0u; k < 9u; k++) {
+    let cells = solid_cells(xi);
+    for (var k = 0u; k < cells; k++) {
         let range = solid_range(xi, k);
         for (var b = range.x; b < range.y; b++) {
             let nb = solid_neighbor(xi, b);
@@ -156,7 +159,8 @@ fn solid_pressure_accel(xi: vec2<f32>, qi: f32, h2: f32) -> vec2<f32> {
 // Σ_b ψ_b a^p_i·∇W_ib: the solids' part of (Ap)_i (Eq. 26; pressure does not move them).
 fn solid_laplacian(xi: vec2<f32>, api: vec2<f32>, h2: f32) -> f32 {
     var sum = 0.0;
-    for (var k = 0u; k < 9u; k++) {
+    let cells = solid_cells(xi);
+    for (var k = 0u; k < cells; k++) {
         let range = solid_range(xi, k);
         for (var b = range.x; b < range.y; b++) {
             let nb = solid_neighbor(xi, b);
@@ -813,7 +817,8 @@ fn shift_particles(@builtin(global_invocation_id) gid: vec3<u32>) {
 // so that a particle beside a wall is not shifted into it.
 fn solid_concentration(xi: vec2<f32>, h2: f32) -> vec2<f32> {
     var g = vec2<f32>(0.0);
-    for (var k = 0u; k < 9u; k++) {
+    let cells = solid_cells(xi);
+    for (var k = 0u; k < cells; k++) {
         let range = solid_range(xi, k);
         for (var b = range.x; b < range.y; b++) {
             let nb = solid_neighbor(xi, b);

@@ -23,7 +23,21 @@ struct Scene {
 @group(0) @binding(20) var<uniform> scene: Scene;
 @group(0) @binding(33) var solid_xv: texture_2d<f32>;    // (x_b, v_b)
 @group(0) @binding(34) var solid_psi: texture_2d<f32>;   // ψ_b = ρ0 V_b
-@group(0) @binding(35) var solid_start: texture_2d<u32>; // first boundary particle of each cell
+@group(0) @binding(35) var solid_start: texture_2d<u32>; // first boundary particle of each cell, then the block flags
+
+// The cells of x's 3×3 block to visit: 9, or 0 where solid_start's flag says that no
+// boundary particle lies in the block (the flags follow the grid.x·grid.y + 1 cell starts,
+// one per cell; src/sim/solids.rs). Outside the grid on a bounded axis: 9.
+fn solid_cells(x: vec2<f32>) -> u32 {
+    let c = vec2<i32>(floor((x - scene.origin) / scene.cell));
+    let g = vec2<i32>(scene.grid);
+    let w = select(c, (c + g) % g, periodic_axes() & (c >= vec2<i32>(0)));
+    if (any(w < vec2<i32>(0)) || any(w >= g)) {
+        return 9u;
+    }
+    let cells = scene.grid.x * scene.grid.y;
+    return textureLoad(solid_start, texel(cells + 1u + u32(w.y) * scene.grid.x + u32(w.x)), 0).x;
+}
 
 // [first, end) of the boundary particles in cell k (0 … 8, row by row) of the 3×3 around
 // x's boundary cell; empty outside the grid (wrapped on periodic axes).
@@ -62,7 +76,8 @@ fn psi_of(b: u32) -> f32 {
 // Σ_b ψ_b W_ib (the boundary part of the density).
 fn solid_density(xi: vec2<f32>, h2: f32) -> f32 {
     var sum = 0.0;
-    for (var k = 0u; k < 9u; k++) {
+    let cells = solid_cells(xi);
+    for (var k = 0u; k < cells; k++) {
         let range = solid_range(xi, k);
         for (var b = range.x; b < range.y; b++) {
             let nb = solid_neighbor(xi, b);

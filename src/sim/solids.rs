@@ -11,7 +11,9 @@
 //! is non-zero), so their grid and volumes hold for the whole run; every boundary
 //! particle lies in a cell of the grid, whose cells are at least the support on every
 //! axis (on a periodic axis the fluid's cells, wrapped), so a fluid particle finds all
-//! boundary particles within its support in the 3×3 boundary cells around it.
+//! boundary particles within its support in the 3×3 boundary cells around it; the cells
+//! texture holds after the cells' starts a flag per cell saying whether its 3×3 block holds
+//! any boundary particle (`block_flags`), so that a particle far from the walls skips them.
 //!
 //! V_b is the lattice volume dx², as PySPH's `examples/hydrostatic_tank.py` sets it: on
 //! walls of several layers Akinci's 1/Σ_k W_bk over-weights the layer facing the fluid,
@@ -152,6 +154,7 @@ impl Solids {
         for k in 0..cells {
             start[k + 1] += start[k];
         }
+        start.extend(block_flags(&start, grid, periodic));
         let particles: Vec<([f32; 2], [f32; 2])> = order
             .iter()
             .map(|&b| {
@@ -230,8 +233,58 @@ impl Solids {
     }
 }
 
+/// Per cell of the boundary grid (row-major), the number of cells of its 3×3 block that a
+/// fluid particle in it visits: 9 where a boundary particle lies in the block, else 0
+/// (`solid_cells` in shaders/solids.wgsl: most fluid particles skip the solids' loops).
+/// `start` holds the cells' first boundary particles and the end; the block wraps on a
+/// periodic axis and ends at the grid's edge on a bounded one, as `solid_range` does.
+fn block_flags(start: &[u32], grid: [u32; 2], periodic: [bool; 2]) -> Vec<u32> {
+    let g = grid.map(|n| n as i64);
+    let occupied = |c: [i64; 2]| -> bool {
+        let w = [0, 1].map(|a| if periodic[a] { c[a].rem_euclid(g[a]) } else { c[a] });
+        if (0..2).any(|a| w[a] < 0 || w[a] >= g[a]) {
+            return false;
+        }
+        let k = (w[1] * g[0] + w[0]) as usize;
+        start[k + 1] > start[k]
+    };
+    let mut flags = Vec::with_capacity((g[0] * g[1]) as usize);
+    for y in 0..g[1] {
+        for x in 0..g[0] {
+            let near = (-1..=1).any(|dy| (-1..=1).any(|dx| occupied([x + dx, y + dy])));
+            flags.push(if near { 9 } else { 0 });
+        }
+    }
+    flags
+}
+
 /// |a_ii| at or below which a free-surface particle has no neighbours enough to push
 /// against: 1e-9 (Δt/h)² (a full particle's |a_ii| is of order (Δt/h)²).
 fn isolated_a_ii(cfg: &SimConfig, dt: f64) -> f32 {
     (1e-9 * (dt / cfg.h) * (dt / cfg.h)) as f32
+}
+
+#[cfg(test)]
+mod tests {
+    use super::block_flags;
+
+    #[test]
+    fn block_flags_mark_the_cells_next_to_a_boundary_particle() {
+        // A 4 × 3 grid with one boundary particle in cell (0, 0).
+        let mut start = vec![0u32; 13];
+        for s in start.iter_mut().skip(1) {
+            *s = 1;
+        }
+        let bounded = block_flags(&start, [4, 3], [false, false]);
+        #[rustfmt::skip]
+        assert_eq!(bounded, [9, 9, 0, 0,
+                             9, 9, 0, 0,
+                             0, 0, 0, 0]);
+        // Periodic in x: the block of the last column wraps onto the first.
+        let wrapped = block_flags(&start, [4, 3], [true, false]);
+        #[rustfmt::skip]
+        assert_eq!(wrapped, [9, 9, 0, 9,
+                             9, 9, 0, 9,
+                             0, 0, 0, 0]);
+    }
 }
