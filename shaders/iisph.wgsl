@@ -465,7 +465,7 @@ fn source_terms(i: u32, xi: vec2<f32>) -> vec4<f32> {
         si = min(si, 0.0);
     }
     let rho2 = rhoi * rhoi;
-    return vec4<f32>(si, -params.dt * params.dt * (dot(d, d) + m * m * g) / rho2, rho2, 0.0);
+    return vec4<f32>(si, -scene.grad_scale * params.dt * params.dt * (dot(d, d) + m * m * g) / rho2, rho2, 0.0);
 }
 
 // Adds to sums = (Σ (v*_i − v*_j)·∇W_ij, Σ ∇W_ij, Σ |∇W_ij|²), given j's texel
@@ -603,7 +603,9 @@ fn pressure_accel(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     var api = params.mass * a;
     if (scene.n > 0u) {
-        api += solid_pressure_accel(xi, pi_term, h2);
+        // With solids the lattice's gradient correction 1/M (src/sim/solids.rs
+        // `pressure_gradient_scale`), also in a_ii.
+        api = scene.grad_scale * (api + solid_pressure_accel(xi, pi_term, h2));
     }
     a_p[i] = api;
     textureStore(ap_out, texel(i), vec4<f32>(api, xi));

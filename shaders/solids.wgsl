@@ -18,6 +18,10 @@ struct Scene {
     cell: vec2<f32>,    // boundary cell size per axis (≥ the support)
     isolated: f32,      // |a_ii| at or below which a free-surface particle gets p = 0
     smooth_warm: u32,   // 1: the warm start takes the Shepard average of p(t − Δt)
+    grad_scale: f32,    // factor of the pressure force and a_ii: 1/M with solids, else 1
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
 }
 
 @group(0) @binding(20) var<uniform> scene: Scene;

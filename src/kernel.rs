@@ -65,9 +65,48 @@ pub fn grad_w(xij: [f64; 2], h: f64) -> [f64; 2] {
     [f * xij[0], f * xij[1]]
 }
 
+/// The SPH gradient of a linear field on the square lattice of spacing dx at h = `h_over_dx`·dx,
+/// relative to the exact one: M = Σ_j dx² (x_j − x_i)_y ∂W_ij/∂y_i over the lattice
+/// neighbours j of i (isotropic on the square lattice; 1 in the continuum limit). At
+/// h = 1.3 dx it is 1.0105: the pressure force −Σ_j m (p_i/ρ_i² + p_j/ρ_j²) ∇W_ij of a
+/// linear p is 1.05 % too strong, so a tank at rest balances gravity with a hydrostatic
+/// pressure 1.05 % too weak. 1/M is Bonet & Lok 1999's gradient correction of the
+/// undisturbed lattice: a constant.
+pub fn lattice_gradient_factor(h_over_dx: f64) -> f64 {
+    let reach = (SUPPORT_OVER_H * h_over_dx).ceil() as i32;
+    let mut m = 0.0;
+    for a in -reach..=reach {
+        for b in -reach..=reach {
+            let xij = [f64::from(a), f64::from(b)];
+            // x_j − x_i = −x_ij, with dx = 1 (the factor is scale-free).
+            m += -xij[1] * grad_w(xij, h_over_dx)[1];
+        }
+    }
+    m
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_lattice_gradient_factor_of_the_default_kernel() {
+        let m = lattice_gradient_factor(H_OVER_DX);
+        assert!((m - 1.0105).abs() < 1e-4, "{m}");
+        // It tends to 1 as the kernel covers more of the lattice.
+        assert!((lattice_gradient_factor(3.0) - 1.0).abs() < 1e-3);
+        // The linear field's gradient, exact once divided by M.
+        let h = H_OVER_DX;
+        let mut g = 0.0;
+        for a in -3..=3 {
+            for b in -3..=3 {
+                let (xj, xij) = ([f64::from(a), f64::from(b)], [-f64::from(a), -f64::from(b)]);
+                // Σ_j V (p_j − p_i) ∇_i W_ij for p = y, V = 1, at x_i = 0.
+                g += (xj[1] - 0.0) * grad_w(xij, h)[1];
+            }
+        }
+        assert!((g / m - 1.0).abs() < 1e-12, "{g} {m}");
+    }
 
     #[test]
     fn peak_value_is_sigma() {

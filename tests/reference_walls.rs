@@ -37,6 +37,7 @@ fn params(domain: Domain, dx: f64, nu: f64, dt: f64) -> WallParams {
         boundary_pressure: BoundaryPressure::FluidPressure,
         wall_diagonal: WallDiagonal::Exact,
         free_surface: true,
+        pressure_scale: 1.0,
     }
 }
 

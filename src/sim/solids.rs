@@ -23,7 +23,7 @@ use crate::config::SimConfig;
 use crate::scene::builtin::ramp;
 use crate::sim::mirror::MIRROR_WIDTH;
 
-/// Mirror of `struct Scene` in iisph.wgsl (48 bytes).
+/// Mirror of `struct Scene` in iisph.wgsl (64 bytes).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct SceneUniform {
@@ -36,9 +36,27 @@ pub struct SceneUniform {
     pub isolated: f32,
     /// 1: the warm start takes the Shepard average of the last pressure.
     pub smooth_warm: u32,
+    /// The pressure force's factor 1/M (`kernel::lattice_gradient_factor`) with solids,
+    /// 1 without (`pressure_gradient_scale`).
+    pub grad_scale: f32,
+    pub _pad: [u32; 3],
 }
 
-const _: () = assert!(std::mem::size_of::<SceneUniform>() == 48);
+const _: () = assert!(std::mem::size_of::<SceneUniform>() == 64);
+
+/// The factor of the pressure force (Eq. 24) and of a_ii in a scene with solids: 1/M, the
+/// lattice's gradient correction (`kernel::lattice_gradient_factor`), so that the pressure
+/// that balances gravity in a tank at rest is ρ0 g (H − y) and not 1.05 % less; the walls'
+/// extrapolated p_b (Adami et al. 2012 Eq. 27) adds the exact hydrostatic term to it. The
+/// motion does not depend on it (the solve's p scales by M, the force stays), except through
+/// p_b. Without solids (the periodic box) 1: Taylor–Green keeps Eq. 24 as printed.
+pub fn pressure_gradient_scale(has_solids: bool) -> f64 {
+    if has_solids {
+        1.0 / crate::kernel::lattice_gradient_factor(crate::kernel::H_OVER_DX)
+    } else {
+        1.0
+    }
+}
 
 /// A texture of one texel per item, `MIRROR_WIDTH` per row (common.wgsl `texel`).
 pub struct ItemTexture {
@@ -182,6 +200,8 @@ impl Solids {
             cell: cell.map(|v| v as f32),
             isolated: isolated_a_ii(cfg, cfg.dt),
             smooth_warm: u32::from(cfg.free_surface && cfg.warm_start > 0.0),
+            grad_scale: pressure_gradient_scale(n > 0) as f32,
+            _pad: [0; 3],
         };
         let uniform = wgpu::util::DeviceExt::create_buffer_init(
             device,

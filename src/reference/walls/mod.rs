@@ -151,6 +151,9 @@ pub struct WallParams {
     pub wall_diagonal: WallDiagonal,
     /// Clamp p ≥ 0 and count only p > 0 in the error (module doc).
     pub free_surface: bool,
+    /// Factor of the pressure force and of a_ii (the GPU's `pressure_gradient_scale`:
+    /// 1/M with solids, 1 in the periodic box).
+    pub pressure_scale: f64,
 }
 
 impl WallParams {
@@ -172,6 +175,7 @@ impl WallParams {
             boundary_pressure: BoundaryPressure::FluidPressure,
             wall_diagonal: WallDiagonal::Exact,
             free_surface: false,
+            pressure_scale: 1.0,
         }
     }
 }

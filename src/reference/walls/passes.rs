@@ -149,7 +149,8 @@ pub fn gradient_sums(params: &WallParams, nb: &Neighbors, boundary: &Boundary) -
 /// Diagonal element (d): the exact coefficient of p_i in (Ap)_i of
 /// [`super::solve::pressure_laplacian`],
 ///
-/// a_ii = −Δt² [(D_i + D^b_i)·(D_i + γ D^b_i) + m G_i] / ρ_i²   (< 0).
+/// a_ii = −c Δt² [(D_i + D^b_i)·(D_i + γ D^b_i) + m G_i] / ρ_i²   (< 0), c the pressure
+/// force's factor (`WallParams::pressure_scale`).
 ///
 /// Derivation: a^p_i holds p_i as −(p_i/ρ_i²)(D_i + γ D^b_i) (Eq. 24 with the boundary
 /// force), and every fluid neighbour f holds it as +m (p_i/ρ_i²) ∇W_if. (Ap)_i =
@@ -169,7 +170,7 @@ pub fn diagonal(params: &WallParams, nb: &Neighbors, boundary: &Boundary, rho: &
         .map(|(i, (d, d_b, g))| {
             let total = [d[0] + d_b[0], d[1] + d_b[1]];
             let pressed = [d[0] + gamma * d_b[0], d[1] + gamma * d_b[1]];
-            -dt2 * (dot(total, pressed) + params.mass * g) / (rho[i] * rho[i])
+            -params.pressure_scale * dt2 * (dot(total, pressed) + params.mass * g) / (rho[i] * rho[i])
         })
         .collect()
 }
@@ -184,7 +185,7 @@ pub fn wall_dji_term(params: &WallParams, nb: &Neighbors, boundary: &Boundary, r
         .map(|i| {
             let sum: f64 =
                 nb.boundary[i].iter().map(|n| params.rho0 * boundary.volume[n.j] * dot(n.grad_w, n.grad_w)).sum();
-            -dt2 * params.mass * sum / (rho[i] * rho[i])
+            -params.pressure_scale * dt2 * params.mass * sum / (rho[i] * rho[i])
         })
         .collect()
 }

@@ -58,7 +58,8 @@ impl<'a> System<'a> {
 
 /// Pressure acceleration (Eq. 24 with boundary neighbours):
 /// a^p_i = −Σ_f m (p_i/ρ_i² + p_f/ρ_f²) ∇W_if − γ Σ_b ψ_b (p_i/ρ_i²) ∇W_ib, or with
-/// extrapolated boundary pressures − Σ_b ψ_b (p_i/ρ_i² + p_b/ρ0²) ∇W_ib.
+/// extrapolated boundary pressures − Σ_b ψ_b (p_i/ρ_i² + p_b/ρ0²) ∇W_ib; all times
+/// `WallParams::pressure_scale`.
 pub fn pressure_acceleration(params: &WallParams, sys: &System, p: &[f64]) -> Vec<[f64; 2]> {
     let gamma = params.boundary_pressure.gamma();
     let p_b = sys.boundary_pressures(p);
@@ -82,7 +83,7 @@ pub fn pressure_acceleration(params: &WallParams, sys: &System, p: &[f64]) -> Ve
                 a[0] += f * n.grad_w[0];
                 a[1] += f * n.grad_w[1];
             }
-            a
+            a.map(|c| params.pressure_scale * c)
         })
         .collect()
 }
