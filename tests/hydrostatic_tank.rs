@@ -270,8 +270,9 @@ fn hydrostatic_tank_mirrored() {
 #[test]
 fn hydrostatic_tank_extrapolated() {
     let r = run_tank(Setup::new(20, BoundaryPressure::Extrapolated), false);
-    check_tank(&r, 0.1);
-    assert!(r.shepard_rel_l2 < 0.03, "Shepard-averaged pressure_rel_l2 {}", r.shepard_rel_l2);
+    // 1.1 % measured with the lattice's gradient correction (5.3 % without).
+    check_tank(&r, 0.03);
+    assert!(r.shepard_rel_l2 < 0.015, "Shepard-averaged pressure_rel_l2 {}", r.shepard_rel_l2);
     assert_eq!(r.penetrations, 0);
     assert!(r.speed < 0.03, "max |v|/sqrt(gH) = {}", r.speed);
 }
