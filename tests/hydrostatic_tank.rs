@@ -240,14 +240,16 @@ fn check_tank(r: &TankResult, rel_l2: f64) {
     assert!(r.rel_l2 < rel_l2, "pressure_rel_l2 {}", r.rel_l2);
 }
 
-// Measured (lattice volumes, t = 5, 1000 substeps, p⁰ = 0.5 p(t − Δt)):
+// Measured (lattice volumes, t = 5, 1000 substeps, p⁰ = 0.5 p(t − Δt), with the lattice's
+// gradient correction 1/M of the GPU's scenes with solids):
 //
 // | treatment                    | rel_l2 | Shepard | max |v|/√(gH) | iterations |
-// | FluidPressure                | 0.502  | 0.360   | 0.017        | 217        |
-// | Mirrored                     | 0.174  | 0.019   | 0.042        | 198        |
-// | Extrapolated                 | 0.0525 | 0.0146  | 0.012        | 194        |
-// | Extrapolated, 40 × 40        | 0.0373 | 0.0114  | 7e-4         | 784        |
-// | Mirrored, 40 × 40            | 0.0494 | 0.0062  | 0.014        | 786        |
+// | FluidPressure                | 0.534  | 0.368   | 0.040        | 231        |
+// | Mirrored                     | 0.153  | 0.081   | 0.090        | 206        |
+// | Extrapolated                 | 0.0108 | 0.0076  | 0.0019       | 190        |
+//
+// Without the correction: 0.502, 0.174 and 0.0525; at 40 × 40, Extrapolated 0.0373 and
+// Mirrored 0.0494.
 //
 // With the full warm start p⁰ = p(t − Δt) the same runs give 0.569 (FluidPressure), 0.349
 // (Mirrored) and 0.431 (Extrapolated): on the resting lattice a checkerboard pressure
