@@ -81,7 +81,7 @@ fn grad_w(xij: vec2<f32>, r: f32) -> vec2<f32> {
 
 // Bits of `params.search` (twins in src/sim/neighbors.rs).
 const SEARCH_HASH: u32 = 1u;   // compact hashing: keys and cell_range are hash slots
-const SEARCH_OPEN_X: u32 = 2u; // x is bounded: no minimum image, no cell wrap in x (hash only)
+const SEARCH_OPEN_X: u32 = 2u; // x is bounded: no minimum image, no cell wrap in x
 const SEARCH_OPEN_Y: u32 = 4u; // y is bounded, likewise
 
 // Primes of the spatial hash (paper §7.1.1; Teschner et al. 2003).
@@ -112,13 +112,15 @@ fn min_image(d: vec2<f32>) -> vec2<f32> {
 }
 
 // Cell coordinates of a position. A periodic axis clamps into [0, grid_n) (positions are
-// in [0, L)); a bounded one gives ⌊x/d⌋ as i32, any sign (hash only), carried bit for bit
-// in a vec2<u32>.
+// in [0, L)); so does a bounded one on the dense grid, whose edge cells then also hold the
+// particles beyond the domain's box (clamping moves two cells at most one apart no further
+// apart, so a pair within the support still lies in each other's 3×3 cells); on the hash
+// a bounded axis gives ⌊x/d⌋ as i32, any sign, carried bit for bit in a vec2<u32>.
 fn cell_of(x: vec2<f32>) -> vec2<u32> {
     let c = vec2<i32>(floor(x / params.cell_size));
     let g = vec2<i32>(params.grid_n);
     let wrapped = clamp(c, vec2<i32>(0), g - vec2<i32>(1));
-    return bitcast<vec2<u32>>(select(c, wrapped, periodic_axes()));
+    return bitcast<vec2<u32>>(select(c, wrapped, periodic_axes() | vec2<bool>(!search_hash())));
 }
 
 fn cell_index(c: vec2<u32>) -> u32 {

@@ -59,19 +59,30 @@ fn query_run(c: vec2<u32>, slots: array<u32, 9>, r: u32) -> Run {
         run.left = range.y - range.x;
         return run;
     }
-    // The dense grid exists on the fully periodic domain only.
+    // The dense grid: on a periodic axis the rows and columns wrap, on a bounded one the
+    // 3×3 block ends at the grid's edge (a row beyond it is an empty run).
     let g = params.grid_n;
     let box = params.box_size;
+    let periodic = periodic_axes();
+    if (!periodic.y && (c.y + r == 0u || c.y + r > g.y)) {
+        run.j = 0u;
+        run.left = 0u;
+        return run;
+    }
     let base = ((c.y + g.y + r - 1u) % g.y) * g.x;
-    let left = (c.x + g.x - 1u) % g.x;
-    let right = (c.x + 1u) % g.x;
+    var left = (c.x + g.x - 1u) % g.x;
+    var right = (c.x + 1u) % g.x;
+    if (!periodic.x) {
+        left = select(c.x - 1u, 0u, c.x == 0u);
+        right = min(c.x + 1u, g.x - 1u);
+    }
     run.j = cell_range[base + left].x;
     let stop = cell_range[base + right].y;
     run.left = stop - run.j;
     // Row c.y + r − 1 below the first or above the last: its image is a box lower/higher.
-    let sy = select(select(0.0, box.y, c.y + r == g.y + 1u), -box.y, c.y + r == 0u);
-    run.shift = vec2<f32>(select(0.0, -box.x, c.x == 0u), sy);
-    run.shift2 = vec2<f32>(select(0.0, box.x, c.x == g.x - 1u), sy);
+    let sy = select(0.0, select(select(0.0, box.y, c.y + r == g.y + 1u), -box.y, c.y + r == 0u), periodic.y);
+    run.shift = vec2<f32>(select(0.0, select(0.0, -box.x, c.x == 0u), periodic.x), sy);
+    run.shift2 = vec2<f32>(select(0.0, select(0.0, box.x, c.x == g.x - 1u), periodic.x), sy);
     if (left > right) {
         // Cells left … g − 1, then 0 … right.
         run.wrap_at = cell_range[base + g.x - 1u].y;

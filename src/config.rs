@@ -33,6 +33,10 @@ pub const ADAPTIVE_SUBSTEP_FACTOR: u32 = 8;
 /// Minimum Jacobi iterations per substep.
 pub const MIN_ITERATIONS: u32 = 2;
 
+/// The dense grid's most cells per fluid particle (a sparse fluid in a large domain
+/// takes the compact hash instead: its table has one slot per particle).
+pub const MAX_GRID_CELLS_PER_PARTICLE: u64 = 64;
+
 /// What happens to the box mean of the source term s_i before the Jacobi loop.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -150,8 +154,9 @@ pub struct SimInput {
     /// Substeps between remeshings (--remedy remesh).
     #[arg(long, default_value_t = DEFAULT_REMESH_INTERVAL, value_parser = values::at_least_one, allow_negative_numbers = true)]
     pub remesh_interval: u32,
-    /// Neighbour search (paper §7): `grid` is a dense grid over the periodic box, `hash` is
-    /// compact hashing with a table of as many slots as particles. Same neighbours; the physics
+    /// Neighbour search (paper §7): `grid` is a dense grid over the domain's box (at most 64
+    /// cells per particle), `hash` is compact hashing with a table of as many slots as
+    /// particles (any domain). Same neighbours; the physics
     /// agrees to f32 rounding (the neighbours are summed in another order).
     #[arg(long, value_enum, default_value_t = NeighborMethod::DEFAULT)]
     pub neighbors: NeighborMethod,
@@ -409,9 +414,11 @@ impl SimConfig {
         {
             return err("a periodic domain needs square cells: its sides must hold the same cell size".into());
         }
-        if input.neighbors == NeighborMethod::Grid && scene.domain.periodic != [true, true] {
+        let cells = u64::from(grid[0]) * u64::from(grid[1]);
+        if input.neighbors == NeighborMethod::Grid && cells > MAX_GRID_CELLS_PER_PARTICLE * u64::from(count.max(1)) {
             return err(format!(
-                "--neighbors grid needs a fully periodic domain; scene {} has bounded axes: use --neighbors hash",
+                "--neighbors grid: the dense grid over scene {}'s domain would have {cells} cells for {count} \
+                 particles (more than {MAX_GRID_CELLS_PER_PARTICLE} per particle): use --neighbors hash",
                 scene.name
             ));
         }

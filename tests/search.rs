@@ -6,8 +6,9 @@
 //! periodic wrap; and the same Taylor–Green run with each method gives the same physics.
 mod common;
 
-use iisph::config::{SimConfig, SimInput};
-use iisph::sim::neighbors::{hash_cell, NeighborMethod, SEARCH_HASH, SEARCH_UNBOUNDED};
+use iisph::config::{Remedy, SimConfig, SimInput};
+use iisph::scene::builtin::Flow;
+use iisph::sim::neighbors::{hash_cell, NeighborMethod, SEARCH_HASH, SEARCH_OPEN_X, SEARCH_OPEN_Y};
 use iisph::sim::params::{padded_len, SimParams};
 use iisph::sim::query::{search_once, unbounded_params};
 use iisph::sim::sort::{sort_pairs, SortMethod};
@@ -93,8 +94,8 @@ fn bitonic_sorts_by_index_and_radix_is_stable() {
 /// A search setup: parameters plus what the CPU needs to check it.
 struct Setup {
     p: SimParams,
-    /// `Some(L)`: periodic box [0, L)²; `None`: unbounded.
-    periodic: Option<f64>,
+    /// Per axis `Some(L)`: periodic over [0, L); `None`: bounded or unbounded.
+    periodic: [Option<f64>; 2],
 }
 
 /// The periodic Taylor–Green box and kernel of `lattice` particles, with `n` particles of
@@ -103,11 +104,23 @@ fn periodic(lattice: u32, n: usize, method: NeighborMethod, hash_size: u32) -> S
     let cfg = SimConfig::new(&SimInput { particles: lattice, neighbors: method, ..Default::default() }).unwrap();
     let n = n as u32;
     let p = SimParams { n, n_padded: padded_len(n), hash_size, ..SimParams::new(&cfg) };
-    Setup { p, periodic: Some(cfg.periodic_box()) }
+    Setup { p, periodic: [Some(cfg.periodic_box()); 2] }
+}
+
+/// A scene's domain and kernel at `particles`, with `n` particles of any placement,
+/// searched by `method`: its periodic axes wrap, its bounded ones do not.
+fn scene(flow: Flow, particles: u32, n: usize, method: NeighborMethod) -> Setup {
+    let input = SimInput { flow, particles, neighbors: method, remedy: Remedy::None, ..Default::default() };
+    let cfg = SimConfig::new(&input).unwrap();
+    let n = n as u32;
+    let p = SimParams { n, n_padded: padded_len(n), hash_size: n, ..SimParams::new(&cfg) };
+    let size = cfg.domain_size();
+    let periodic = [0, 1].map(|a| cfg.scene.domain.periodic[a].then_some(size[a]));
+    Setup { p, periodic }
 }
 
 fn unbounded(n: usize, h: f32, hash_size: u32) -> Setup {
-    Setup { p: unbounded_params(n as u32, h, hash_size), periodic: None }
+    Setup { p: unbounded_params(n as u32, h, hash_size), periodic: [None; 2] }
 }
 
 fn min_image(d: f64, l: Option<f64>) -> f64 {
@@ -128,7 +141,9 @@ fn cpu_key(p: &SimParams, x: [f32; 2]) -> Option<u32> {
             return None;
         }
         c[k] = q.floor() as i64;
-        if p.search & SEARCH_UNBOUNDED == 0 {
+        // A periodic axis, and any axis of the dense grid, clamps into the grid.
+        let open = p.search & [SEARCH_OPEN_X, SEARCH_OPEN_Y][k] != 0;
+        if !open || p.search & SEARCH_HASH == 0 {
             c[k] = c[k].clamp(0, p.grid_n[k] as i64 - 1);
         }
     }
@@ -149,7 +164,8 @@ fn check(setup: &Setup, x: &[[f32; 2]], what: &str) {
     // f32 positions are exact; the GPU rounds x/d (cell choice) and r² (distance).
     let ambiguous = 1e-5 * support.max(1.0) + 4.0 * far * f32::EPSILON as f64;
     let dist = |i: usize, j: usize| {
-        let d = [min_image(x64[i][0] - x64[j][0], setup.periodic), min_image(x64[i][1] - x64[j][1], setup.periodic)];
+        let d =
+            [min_image(x64[i][0] - x64[j][0], setup.periodic[0]), min_image(x64[i][1] - x64[j][1], setup.periodic[1])];
         d[0].hypot(d[1])
     };
     let want: Vec<Vec<u32>> =
@@ -207,6 +223,23 @@ fn random_periodic_particles_every_method() {
     let x = uniform(1000, [0.0; 2], [TAU; 2], 1);
     check(&periodic(1024, 1000, NeighborMethod::Grid, 1000), &x, "grid, random");
     check(&periodic(1024, 1000, NeighborMethod::Hash, 1000), &x, "hash m = N, random");
+}
+
+#[test]
+fn bounded_domains_every_method_with_particles_beyond_the_box() {
+    // The dam break's tank [0, 4]² (bounded on both axes), with particles below its floor,
+    // beside its walls and far above its open top (the grid's edge cells hold them).
+    for method in NeighborMethod::ALL {
+        let setup = scene(Flow::DamBreak, 300, 700, method);
+        let mut x = uniform(600, [-0.3, -0.3], [4.3, 4.3], 21);
+        x.extend(uniform(100, [0.0, 4.0], [4.0, 9.0], 22));
+        check(&setup, &x, &format!("dam-break box, {method:?}"));
+        // The channel: periodic in x, bounded in y, with particles within its walls.
+        let setup = scene(Flow::Poiseuille, 400, 500, method);
+        let [lx, ly] = [setup.periodic[0].unwrap() as f32, setup.p.box_size[1]];
+        let x = uniform(500, [0.0, -0.1 * ly], [lx * (1.0 - 1e-6), 1.1 * ly], 23);
+        check(&setup, &x, &format!("channel, {method:?}"));
+    }
 }
 
 #[test]

@@ -151,8 +151,8 @@ pub fn run(opts: &BenchOptions) -> Result<BenchOutcome, AppError> {
     let taylor_green = SimInput::default();
     if opts.neighbors && opts.input.flow != taylor_green.flow {
         return Err(AppError::Usage(format!(
-            "--neighbors times the searches on the Taylor–Green lattice (the dense grid needs its periodic box); \
-             --scene {} applies to the solver and --frame-output modes",
+            "--neighbors times the searches on the Taylor–Green lattice; --scene {} applies to the solver and \
+             --frame-output modes",
             opts.input.flow.name()
         )));
     }

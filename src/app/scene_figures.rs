@@ -181,7 +181,10 @@ pub fn draw(flow: Flow, cfg: &SimConfig, dir: &Path) -> anyhow::Result<crate::pl
                 marks("Martin & Moyce 1952, a = 2.25 in", GREEN, dam_break::experiment("mm_2.25")),
                 marks("Martin & Moyce 1952, a = 1.125 in", PURPLE, dam_break::experiment("mm_1.125")),
             ];
-            let t_max = series.iter().flat_map(|s| s.points.iter().map(|p| p.0)).fold(0.0, f64::max);
+            // Up to a little past the experiments' last point (the front then rests on the far wall).
+            let t_data = series[1..].iter().flat_map(|s| s.points.iter().map(|p| p.0)).fold(0.0, f64::max);
+            let t_run = series[0].points.iter().map(|p| p.0).fold(0.0, f64::max);
+            let t_max = t_run.min(1.3 * t_data);
             let subtitle = format!(
                 "{particles}; mean |Z − Z_exp| / Z_exp before the far wall: {:.1} % (Koshizuka & Oka), {:.1} % \
                  (Martin & Moyce)",

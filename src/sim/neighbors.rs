@@ -1,8 +1,10 @@
 //! Neighbour search on the GPU (paper §7), in two flavours behind one `NeighborSearch`:
 //!
-//! - **grid**: a dense uniform grid over the periodic box; key = row-major cell index;
-//!   `cell_range` has one entry per cell (grid_n²), so the three cells of a row are
-//!   consecutive keys and one range of the sorted order.
+//! - **grid**: a dense uniform grid over the domain's box; key = row-major cell index;
+//!   `cell_range` has one entry per cell (grid_n.x · grid_n.y), so the three cells of a row
+//!   are consecutive keys and one range of the sorted order. A periodic axis wraps; on a
+//!   bounded one the edge cells also hold the particles beyond the box (common.wgsl
+//!   `cell_of` clamps), and a query's 3×3 block ends at the grid's edge.
 //! - **hash**: compact hashing (§7.1–7.2, after Ihmsen et al. 2011): key = hash slot
 //!   c = ((⌊x/d⌋·p1) xor (⌊y/d⌋·p2)) mod m, p1 = 73856093, p2 = 19349663, with a table of
 //!   m = N slots allocated up front (§7.2); the cell coordinates may be any i32, so the
@@ -48,7 +50,7 @@ pub const HASH_P2: u32 = 19_349_663;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum NeighborMethod {
-    /// Dense uniform grid over the periodic box.
+    /// Dense uniform grid over the domain's box.
     Grid,
     /// Compact hashing (paper §7.1–7.2), a table of N slots.
     Hash,
@@ -143,7 +145,6 @@ impl NeighborSearch {
         sort: SortMethod,
     ) -> NeighborSearch {
         let hash = p.search & SEARCH_HASH != 0;
-        assert!(hash || p.search & SEARCH_UNBOUNDED == 0, "the dense grid needs a fully periodic domain");
         assert!(!hash || p.hash_size >= 1, "a hash table needs at least one slot");
         assert!(p.n >= 1);
         let method = if hash { NeighborMethod::Hash } else { NeighborMethod::Grid };
