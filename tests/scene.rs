@@ -314,4 +314,16 @@ fn a_custom_scene_file_runs_its_own_geometry_and_bad_geometry_is_refused_with_th
         assert!(stderr(&o).contains(needle), "{what}: the message names {needle:?}: {}", stderr(&o));
         assert!(!out.exists(), "{what}: nothing written");
     }
+    // A small pool in a large domain: the dense grid would hold far more cells than
+    // particles and is refused; the compact hash takes it.
+    let sparse = good.replace("size = [2.0, 1.0]", "size = [40.0, 20.0]");
+    std::fs::write(&file, scene(&sparse)).unwrap();
+    let out = dir.path().join("sparse-grid");
+    let args = ["render", "--scene", file.to_str().unwrap(), "--frames", "1", "--size", "32", "--out"];
+    let o = run(&[&args[..], &[out.to_str().unwrap(), "--neighbors", "grid"]].concat());
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("use --neighbors hash"), "{}", stderr(&o));
+    assert!(!out.exists(), "nothing written");
+    let o = run(&[&args[..], &[out.to_str().unwrap()]].concat());
+    assert!(o.status.success(), "the hash takes the sparse pool: {}", stderr(&o));
 }
