@@ -35,6 +35,7 @@ use crate::output::run::{check_out_dir, prepare_out_dir};
 use crate::plot::chart::{draw_chart, Chart, Series};
 use crate::plot::fmt_time;
 use crate::plot::panels::{draw_panels, Panel, PanelFigure, PanelLayout};
+use crate::render::color::{ColorBy, ColorChoice, ColorRange, Colormap};
 use crate::render::particles::{ParticleRenderer, RenderSettings};
 
 pub const FIG2_PNG: &str = "fig2_evolution.png";
@@ -348,17 +349,21 @@ fn simulate(
             },
         )
     });
+    // Speed on viridis over SPEED_RANGE, drawn as `render` draws.
+    let choice = ColorChoice {
+        by: ColorBy::Speed,
+        map: Colormap::Viridis,
+        range: ColorRange::Fixed(SPEED_RANGE[0], SPEED_RANGE[1]),
+    };
+    let mut pass = None;
     let mut shots = Vec::new();
     let result = sample_run(gpu, cfg, frames, |k, sim, _, _| {
         let Some(renderer) = &renderer else { return Ok(()) };
         if !wanted.iter().any(|w| w.frame == k) {
             return Ok(());
         }
-        let (pos, vel) = sim.current_buffers();
-        let bind = renderer.bind(gpu, pos, vel);
-        let mut encoder = gpu.device.create_command_encoder(&Default::default());
-        renderer.encode(&mut encoder, &bind, sim.count());
-        gpu.queue.submit([encoder.finish()]);
+        let pass = pass.get_or_insert_with(|| crate::app::render::color_pass(gpu, sim, renderer, choice, false));
+        crate::app::render::draw_frame(gpu, sim, renderer, pass, k);
         let indices = renderer.try_read_frame(gpu).context("reading a panel back")?;
         let rgba = ParticleRenderer::speed_palette().to_rgba(&indices);
         for w in wanted.iter().filter(|w| w.frame == k) {

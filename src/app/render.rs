@@ -175,11 +175,7 @@ pub(crate) fn build_gpu_state(
     let (x, v) = initial_state(cfg);
     let sim = Simulation::new(gpu, cfg, &x, &v);
     let renderer = scene_renderer(gpu, cfg, &sim, frame, walls);
-    let colors = ColorField::new(gpu, &sim, color, vtk);
-    let binds = [0, 1].map(|k| {
-        let (pos, vel) = sim.set_buffers(k);
-        renderer.bind_field(gpu, pos, vel, &colors.colors)
-    });
+    let (colors, binds) = color_pass(gpu, &sim, &renderer, color, vtk);
     let errors = [pollster::block_on(invalid.pop()), pollster::block_on(oom.pop())];
     match errors.into_iter().flatten().next() {
         None => Ok(GpuState { sim, renderer, colors, binds }),
@@ -188,6 +184,39 @@ pub(crate) fn build_gpu_state(
             cfg.count, frame.0, frame.1
         )),
     }
+}
+
+/// The colour pass of `sim` for `choice` (with `vtk`, also the density) and `renderer`'s
+/// bind groups of both particle sets that draw its field: the one way frames are drawn
+/// (render, validate's PNGs, the figures' panels, bench).
+pub(crate) fn color_pass(
+    gpu: &Gpu,
+    sim: &Simulation,
+    renderer: &ParticleRenderer,
+    choice: ColorChoice,
+    vtk: bool,
+) -> (ColorField, [wgpu::BindGroup; 2]) {
+    let colors = ColorField::new(gpu, sim, choice, vtk);
+    let binds = [0, 1].map(|k| {
+        let (pos, vel) = sim.set_buffers(k);
+        renderer.bind_field(gpu, pos, vel, &colors.colors)
+    });
+    (colors, binds)
+}
+
+/// Frame `k` of `sim` as it stands: the colour pass, then the render pass into staging
+/// slot 0, submitted; `read_frame` reads it.
+pub(crate) fn draw_frame(
+    gpu: &Gpu,
+    sim: &Simulation,
+    renderer: &ParticleRenderer,
+    (colors, binds): &(ColorField, [wgpu::BindGroup; 2]),
+    k: u32,
+) {
+    let mut encoder = gpu.device.create_command_encoder(&Default::default());
+    colors.encode(&mut encoder, sim.current_set(), k);
+    renderer.encode(&mut encoder, &binds[sim.current_set()], sim.count());
+    gpu.queue.submit([encoder.finish()]);
 }
 
 /// What a run needs on the GPU: the simulation, the renderer, and the renderer's bind

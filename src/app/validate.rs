@@ -23,7 +23,8 @@ use crate::config::{SimConfig, SimInput};
 use crate::gpu::{Gpu, GpuOptions};
 use crate::output::run::{check_out_dir, prepare_out_dir, write_json_atomic};
 use crate::output::FrameWriter;
-use crate::render::color::Colormap;
+use crate::render::color::{ColorBy, ColorChoice, Colormap};
+use crate::render::field::ColorField;
 use crate::render::palette::Palette;
 use crate::render::particles::ParticleRenderer;
 use crate::render::FrameSize;
@@ -712,18 +713,23 @@ fn run_samples(
             Ok(())
         });
     };
-    let mut renderer: Option<ParticleRenderer> = None;
+    // Speed on viridis over [0, the scene's velocity scale], as `render` draws by default.
+    let choice = ColorChoice {
+        by: ColorBy::Speed,
+        map: Colormap::Viridis,
+        range: ColorBy::Speed.default_range(cfg.scene.velocity_scale),
+    };
+    let mut draw: Option<(ParticleRenderer, (ColorField, [wgpu::BindGroup; 2]))> = None;
     // The palette of `scene_renderer` with the solids drawn: with their grey where there are any.
-    let writer = FrameWriter::new(dir, 2, Palette::of(Colormap::Viridis, cfg.has_walls()));
+    let writer = FrameWriter::new(dir, 2, Palette::of(choice.map, cfg.has_walls()));
     sample_into(gpu, cfg, frames, rows, |k, sim, state, row| {
         sampled(state, row);
-        let renderer =
-            renderer.get_or_insert_with(|| crate::app::render::scene_renderer(gpu, cfg, sim, (width, height), true));
-        let (pos, vel) = sim.current_buffers();
-        let bind = renderer.bind(gpu, pos, vel);
-        let mut encoder = gpu.device.create_command_encoder(&Default::default());
-        renderer.encode(&mut encoder, &bind, sim.count());
-        gpu.queue.submit([encoder.finish()]);
+        let (renderer, pass) = draw.get_or_insert_with(|| {
+            let renderer = crate::app::render::scene_renderer(gpu, cfg, sim, (width, height), true);
+            let pass = crate::app::render::color_pass(gpu, sim, &renderer, choice, false);
+            (renderer, pass)
+        });
+        crate::app::render::draw_frame(gpu, sim, renderer, pass, k);
         writer.submit(k, width, height, renderer.read_frame(gpu))
     })?;
     writer.finish().context("writing frames")?;

@@ -223,7 +223,9 @@ impl ParticleRenderer {
     }
 
     /// A bind group for one (pos, vel) buffer pair (`array<vec2<f32>>` each, at least as
-    /// long as the `count` later drawn); create it once per pair.
+    /// long as the `count` later drawn) that colours by speed on `settings.speed_range` in
+    /// the render pass itself: the renderer on its own (its tests). The commands draw
+    /// through the colour pass instead (`bind_field`, `app::render::color_pass`).
     pub fn bind(&self, gpu: &Gpu, pos: &wgpu::Buffer, vel: &wgpu::Buffer) -> wgpu::BindGroup {
         self.bind_all(gpu, &self.uniform, [pos, vel, &self.unused])
     }
