@@ -406,17 +406,18 @@ fn signal_twice(child: &Child, signal: i32, gap: Duration) {
 #[test]
 fn a_second_sigint_exits_at_once_with_run_json_interrupted() {
     let dir = Scratch::new("sigint-twice");
-    // Frames long enough (many particles, VTK files) that the second signal arrives while
-    // the first one's frame is still being finished.
+    // Frames long enough (many particles, large PNG and video frames, VTK files) that the
+    // second signal arrives while the first one's frame is still being finished, also when
+    // the machine is loaded and the test's 5 ms sleep lasts far longer.
     let video = std::env::temp_dir().join(format!("iisph-test-{}-sigint-twice.mp4", std::process::id()));
     let args = [
         "render",
         "--particles",
-        "6000",
+        "20000",
         "--frames",
         "100000",
         "--size",
-        "256",
+        "768",
         "--vtk",
         "--video",
         video.to_str().unwrap(),
