@@ -149,7 +149,8 @@ pub fn run(opts: &BenchOptions) -> Result<BenchOutcome, AppError> {
             .collect()
     };
     let taylor_green = SimInput::default();
-    if opts.neighbors && opts.input.flow != taylor_green.flow {
+    let on_taylor_green = opts.input.flow == taylor_green.flow;
+    if opts.neighbors && !on_taylor_green {
         return Err(AppError::Usage(format!(
             "--neighbors times the searches on the Taylor–Green lattice; --scene {} applies to the solver and \
              --frame-output modes",
@@ -157,8 +158,7 @@ pub fn run(opts: &BenchOptions) -> Result<BenchOutcome, AppError> {
         )));
     }
     let solver = opts.solver || !(opts.neighbors || opts.frame_output);
-    let scene_counts =
-        if opts.input.flow == taylor_green.flow { &DEFAULT_SOLVER_PARTICLES[..] } else { &DEFAULT_SCENE_PARTICLES };
+    let scene_counts = if on_taylor_green { &DEFAULT_SOLVER_PARTICLES[..] } else { &DEFAULT_SCENE_PARTICLES };
     let solver_configs = if solver { configs(counts(scene_counts), &opts.input)? } else { Vec::new() };
     let output_configs = if opts.frame_output { configs(counts(scene_counts), &opts.input)? } else { Vec::new() };
     let neighbor_configs = if opts.neighbors { configs(counts(&DEFAULT_SIZES), &taylor_green)? } else { Vec::new() };

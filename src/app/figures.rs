@@ -35,7 +35,7 @@ use crate::output::run::{check_out_dir, prepare_out_dir};
 use crate::plot::chart::{draw_chart, Chart, Series};
 use crate::plot::fmt_time;
 use crate::plot::panels::{draw_panels, Panel, PanelFigure, PanelLayout};
-use crate::render::color::{ColorBy, ColorChoice, ColorRange, Colormap};
+use crate::render::color::{ColorChoice, ColorRange};
 use crate::render::particles::{ParticleRenderer, RenderSettings};
 
 pub const FIG2_PNG: &str = "fig2_evolution.png";
@@ -350,11 +350,7 @@ fn simulate(
         )
     });
     // Speed on viridis over SPEED_RANGE, drawn as `render` draws.
-    let choice = ColorChoice {
-        by: ColorBy::Speed,
-        map: Colormap::Viridis,
-        range: ColorRange::Fixed(SPEED_RANGE[0], SPEED_RANGE[1]),
-    };
+    let choice = ColorChoice { range: ColorRange::Fixed(SPEED_RANGE[0], SPEED_RANGE[1]), ..ColorChoice::default() };
     let mut pass = None;
     let mut shots = Vec::new();
     let result = sample_run(gpu, cfg, frames, |k, sim, _, _| {

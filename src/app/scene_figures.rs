@@ -53,8 +53,9 @@ const PURPLE: RGBColor = RGBColor(148, 103, 189);
 const GREY: RGBColor = RGBColor(120, 120, 120);
 const COLORS: [RGBColor; 5] = [BLUE, ORANGE, GREEN, RED, PURPLE];
 
-/// Runs each scene's validation (`runs`: one per scene, `out` already `OUT/NAME`) and
-/// draws its figure into `out`.
+/// Runs each scene's validation (`runs`: one per scene, `out` already `OUT/NAME`, with
+/// `force`: a re-run under `figures --force` replaces the earlier one) and draws its figure
+/// into `out`.
 pub fn run(runs: &[ValidateOptions], out: &Path, force: bool, quiet: bool) -> Result<FiguresOutcome, AppError> {
     check_out_dir(out, force).map_err(AppError::Usage)?;
     let mut flows = Vec::new();
@@ -75,7 +76,7 @@ pub fn run(runs: &[ValidateOptions], out: &Path, force: bool, quiet: bool) -> Re
     let mut files = Vec::new();
     for (opts, (flow, cfg)) in runs.iter().zip(flows) {
         crate::app::console::say(quiet, &format!("{}: validate into {}", flow.name(), opts.out.display()));
-        let result = validate::run(&ValidateOptions { force: true, ..opts.clone() });
+        let result = validate::run(opts);
         let png = out.join(figure_name(flow));
         if opts.out.join("validate.json").exists() {
             let canvas = draw(flow, &cfg, &opts.out).map_err(AppError::Runtime)?;

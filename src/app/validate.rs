@@ -23,7 +23,7 @@ use crate::config::{SimConfig, SimInput};
 use crate::gpu::{Gpu, GpuOptions};
 use crate::output::run::{check_out_dir, prepare_out_dir, write_json_atomic};
 use crate::output::FrameWriter;
-use crate::render::color::{ColorBy, ColorChoice, Colormap};
+use crate::render::color::ColorChoice;
 use crate::render::field::ColorField;
 use crate::render::palette::Palette;
 use crate::render::particles::ParticleRenderer;
@@ -714,11 +714,7 @@ fn run_samples(
         });
     };
     // Speed on viridis over [0, the scene's velocity scale], as `render` draws by default.
-    let choice = ColorChoice {
-        by: ColorBy::Speed,
-        map: Colormap::Viridis,
-        range: ColorBy::Speed.default_range(cfg.scene.velocity_scale),
-    };
+    let choice = ColorChoice::speed(cfg.scene.velocity_scale);
     let mut draw: Option<(ParticleRenderer, (ColorField, [wgpu::BindGroup; 2]))> = None;
     // The palette of `scene_renderer` with the solids drawn: with their grey where there are any.
     let writer = FrameWriter::new(dir, 2, Palette::of(choice.map, cfg.has_walls()));

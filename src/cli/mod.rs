@@ -380,7 +380,7 @@ impl Cli {
 
 /// The simulation flags a scene (a built-in's name or a file) gives `render`: what
 /// `bench --scene` measures. The file is checked as `render --scene` checks it.
-pub fn scene_input(path: &Path) -> Result<SimInput, app::AppError> {
+fn scene_input(path: &Path) -> Result<SimInput, app::AppError> {
     let argv = ["iisph", "render", "--scene"].map(OsString::from).into_iter().chain([path.as_os_str().to_owned()]);
     let (_, render) = subcommand_matches(argv.collect())?;
     SimInput::from_arg_matches(&render).map_err(|e| app::AppError::Usage(format!("--scene: {e}")))

@@ -127,10 +127,17 @@ pub struct ColorChoice {
     pub range: ColorRange,
 }
 
+impl ColorChoice {
+    /// Speed on viridis over [0, `velocity_scale`]: the default frames of a scene.
+    pub fn speed(velocity_scale: f64) -> Self {
+        ColorChoice { by: ColorBy::Speed, map: Colormap::Viridis, range: ColorBy::Speed.default_range(velocity_scale) }
+    }
+}
+
 impl Default for ColorChoice {
     /// Speed on viridis over [0, 1]: the frames of earlier versions.
     fn default() -> Self {
-        ColorChoice { by: ColorBy::Speed, map: Colormap::Viridis, range: ColorBy::Speed.default_range(1.0) }
+        ColorChoice::speed(1.0)
     }
 }
 
