@@ -18,8 +18,8 @@ const MODE_PRESSURE: u32 = 1u;
 const MODE_DENSITY: u32 = 2u;
 const MODE_VORTICITY: u32 = 3u;
 
-@group(0) @binding(1) var<storage, read> pos: array<vec2<f32>>;
-@group(0) @binding(2) var<storage, read> vel: array<vec2<f32>>;
+@group(0) @binding(1) var<storage, read> pos: array<vecf>;
+@group(0) @binding(2) var<storage, read> vel: array<vecf>;
 @group(0) @binding(3) var<storage, read> cell_range: array<vec2<u32>>;
 @group(0) @binding(4) var<storage, read> pressure: array<f32>;
 @group(0) @binding(5) var<storage, read_write> rho: array<f32>;    // summation density of the drawn positions

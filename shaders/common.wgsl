@@ -1,5 +1,5 @@
-// common.wgsl — prepended to every simulation shader (see src/gpu/shader.rs):
-// the parameter block, the 2D cubic-spline kernel (twin of src/kernel.rs), the periodic
+// common.wgsl — prepended to every simulation shader after the dimension's file
+// (dim2.wgsl; see src/gpu/shader.rs): the parameter block, the cubic-spline kernel (twin of src/kernel.rs), the periodic
 // minimum image, and the neighbour search's cell keys and hash slots, for both the dense
 // grid and the compact hash (paper §7.1–7.2; src/sim/neighbors.rs; the query's walk:
 // query.wgsl).
@@ -9,8 +9,8 @@ struct Params {
     n_padded: u32,       // sort length (power of two ≥ n, ≥ 512)
     max_iterations: u32, // Jacobi iteration cap
     min_iterations: u32, // at least this many Jacobi iterations
-    box_size: vec2<f32>, // the domain [0, L_x] × [0, L_y] (the period on periodic axes)
-    grid_n: vec2<u32>,   // cells per axis of the dense grid and of the periodic wrap
+    box_size: vecf,      // the domain [0, L_x] × [0, L_y] (the period on periodic axes)
+    grid_n: vecu,        // cells per axis of the dense grid and of the periodic wrap
     cell_size: f32,      // cell side d ≥ support (periodic: L / grid_n)
     h: f32,              // smoothing length
     support: f32,        // support radius 2h
@@ -72,9 +72,9 @@ fn kernel_dw(r: f32) -> f32 {
 }
 
 // ∇_i W(x_ij) for x_ij = x_i − x_j at distance r.
-fn grad_w(xij: vec2<f32>, r: f32) -> vec2<f32> {
+fn grad_w(xij: vecf, r: f32) -> vecf {
     if (r < 1e-12) {
-        return vec2<f32>(0.0);
+        return vecf(0.0);
     }
     return kernel_dw(r) / r * xij;
 }
@@ -93,8 +93,9 @@ fn search_hash() -> bool {
 }
 
 // Per axis, whether it wraps around.
-fn periodic_axes() -> vec2<bool> {
-    return vec2<bool>((params.search & SEARCH_OPEN_X) == 0u, (params.search & SEARCH_OPEN_Y) == 0u);
+// (Bit 1 + a of params.search is SEARCH_OPEN_X, SEARCH_OPEN_Y, … for axis a.)
+fn periodic_axes() -> vecb {
+    return !axis_bits(params.search, 1u, 1u);
 }
 
 // The texel of particle j in the texture mirrors of per-particle values (src/sim/mirror.rs;
@@ -106,7 +107,7 @@ fn texel(j: u32) -> vec2<u32> {
 
 // Minimum image of a difference vector on the periodic axes (the difference itself on
 // bounded ones).
-fn min_image(d: vec2<f32>) -> vec2<f32> {
+fn min_image(d: vecf) -> vecf {
     let wrapped = d - params.box_size * round(d / params.box_size);
     return select(d, wrapped, periodic_axes());
 }
@@ -114,70 +115,75 @@ fn min_image(d: vec2<f32>) -> vec2<f32> {
 // Cell coordinates of a position. A periodic axis clamps into [0, grid_n) (positions are
 // in [0, L)); so does a bounded one on the dense grid, whose edge cells then also hold the
 // particles beyond the domain's box (clamping moves two cells at most one apart no further
-// apart, so a pair within the support still lies in each other's 3×3 cells); on the hash
-// a bounded axis gives ⌊x/d⌋ as i32, any sign, carried bit for bit in a vec2<u32>.
-fn cell_of(x: vec2<f32>) -> vec2<u32> {
-    let c = vec2<i32>(floor(x / params.cell_size));
-    let g = vec2<i32>(params.grid_n);
-    let wrapped = clamp(c, vec2<i32>(0), g - vec2<i32>(1));
-    return bitcast<vec2<u32>>(select(c, wrapped, periodic_axes() | vec2<bool>(!search_hash())));
+// apart, so a pair within the support still lies in each other's blocks of cells); on the
+// hash a bounded axis gives ⌊x/d⌋ as i32, any sign, carried bit for bit in a vecu.
+fn cell_of(x: vecf) -> vecu {
+    let c = veci(floor(x / params.cell_size));
+    let g = veci(params.grid_n);
+    let wrapped = clamp(c, veci(0), g - veci(1));
+    return bitcast<vecu>(select(c, wrapped, periodic_axes() | vecb(!search_hash())));
 }
 
-fn cell_index(c: vec2<u32>) -> u32 {
-    return c.y * params.grid_n.x + c.x;
+fn cell_index(c: vecu) -> u32 {
+    return linear_index(c, params.grid_n);
 }
 
 // Whether x has left the domain through a side without a wall (over an open top, say):
 // such a particle is out of the simulation — it keeps its place and moves no more
 // (iisph.wgsl `advance`), and the health check counts it as lost.
-fn gone(x: vec2<f32>) -> bool {
-    let open = !periodic_axes();
-    let w = params.walls;
-    let l = params.box_size;
-    return (open.x && x.x < 0.0 && (w & WALL_LEFT) == 0u) || (open.x && x.x > l.x && (w & WALL_RIGHT) == 0u)
-        || (open.y && x.y < 0.0 && (w & WALL_BOTTOM) == 0u) || (open.y && x.y > l.y && (w & WALL_TOP) == 0u);
+fn gone(x: vecf) -> bool {
+    return any(!periodic_axes() & (((x < vecf(0.0)) & !wall_low()) | ((x > params.box_size) & !wall_high())));
 }
 
-// Compact-hash slot of the cell with (signed) coordinates c:
-// ((c.x·p1) xor (c.y·p2)) mod m in wrapping u32 arithmetic (twin: `hash_cell` in
-// src/sim/neighbors.rs), so negative coordinates hash like any other.
-fn hash_cell(c: vec2<i32>) -> u32 {
-    return ((bitcast<u32>(c.x) * HASH_P1) ^ (bitcast<u32>(c.y) * HASH_P2)) % params.hash_size;
+// Per axis, whether the domain's low / high side is a wall (params.walls: bit 2a is
+// axis a's low side, bit 2a + 1 its high one: WALL_LEFT, WALL_RIGHT, WALL_BOTTOM, …).
+fn wall_low() -> vecb {
+    return axis_bits(params.walls, 0u, 2u);
+}
+
+fn wall_high() -> vecb {
+    return axis_bits(params.walls, 1u, 2u);
+}
+
+// Compact-hash slot of the cell with (signed) coordinates c: `hash_mix` mod m (twin:
+// `hash_cell` in src/sim/neighbors.rs), so negative coordinates hash like any other.
+fn hash_cell(c: veci) -> u32 {
+    return hash_mix(c) % params.hash_size;
 }
 
 // The sort key of a particle in cell c, which is also its cell's index into cell_range.
-fn cell_key(c: vec2<u32>) -> u32 {
+fn cell_key(c: vecu) -> u32 {
     if (search_hash()) {
-        return hash_cell(bitcast<vec2<i32>>(c));
+        return hash_cell(bitcast<veci>(c));
     }
     return cell_index(c);
 }
 
-// Entries of cell_range: grid_n² cells, or m hash slots plus one always-empty entry.
+// Entries of cell_range: the grid's cells, or m hash slots plus one always-empty entry.
 fn table_len() -> u32 {
     if (search_hash()) {
         return params.hash_size + 1u;
     }
-    return params.grid_n.x * params.grid_n.y;
+    return cells_of(params.grid_n);
 }
 
-// The 9 hash slots around cell c that a query visits (query.wgsl; the grid's query takes
-// its 3×3 cells as three rows instead).
+// The BLOCK_CELLS hash slots around cell c that a query visits (query.wgsl; the grid's
+// query takes its block as BLOCK_ROWS rows instead).
 //
-// The slots of the 9 cells (wrapped first on periodic axes, so a cell and its periodic
-// image are one cell). Two of the 9 may hash to one slot; such a repeat is replaced by
+// The slots of the block's cells (wrapped first on periodic axes, so a cell and its
+// periodic image are one cell). Two of them may hash to one slot; such a repeat is replaced by
 // slot m, which is always empty, so every slot — and so every particle — is visited at
 // most once. A visited slot may also hold particles of far cells that collide in the
 // hash; the caller's test r < support rejects them: the cell size d is ≥ the support,
-// so any particle within the support of x_i lies in one of the 9 cells around x_i's cell,
+// so any particle within the support of x_i lies in one of the cells of x_i's block,
 // and a particle the test accepts is therefore a true neighbour whatever slot it came
-// through. Every true neighbour is found, since its cell's slot is among the 9.
-fn hash_slots(c: vec2<u32>) -> array<u32, 9> {
-    var cells: array<u32, 9>;
-    let ci = bitcast<vec2<i32>>(c);
-    let g = vec2<i32>(params.grid_n);
-    for (var k = 0u; k < 9u; k++) {
-        let nc0 = ci + vec2<i32>(i32(k % 3u) - 1, i32(k / 3u) - 1);
+// through. Every true neighbour is found, since its cell's slot is among the block's.
+fn hash_slots(c: vecu) -> array<u32, BLOCK_CELLS> {
+    var cells: array<u32, BLOCK_CELLS>;
+    let ci = bitcast<veci>(c);
+    let g = veci(params.grid_n);
+    for (var k = 0u; k < BLOCK_CELLS; k++) {
+        let nc0 = ci + block_offset(k);
         let nc = select(nc0, (nc0 + g) % g, periodic_axes());
         var slot = hash_cell(nc);
         for (var j = 0u; j < k; j++) {

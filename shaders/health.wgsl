@@ -29,8 +29,8 @@ struct Counter {
     _pad2: u32,
 }
 
-@group(0) @binding(1) var<storage, read_write> pos: array<vec2<f32>>;
-@group(0) @binding(2) var<storage, read_write> vel: array<vec2<f32>>;
+@group(0) @binding(1) var<storage, read_write> pos: array<vecf>;
+@group(0) @binding(2) var<storage, read_write> vel: array<vecf>;
 @group(0) @binding(3) var<storage, read_write> rho: array<f32>;
 @group(0) @binding(4) var<storage, read_write> p: array<f32>;
 @group(0) @binding(6) var<storage, read_write> rows: array<HealthRow>;
@@ -50,16 +50,13 @@ fn non_finite(x: f32) -> bool {
 // (0, 1) through a wall: beyond its surface by more than params.leak_margin, the wall's
 // thickness, and through no open side. (A particle inside a wall's layers is pushed back
 // by their pressure; `validate` counts those past the first layer as penetrations.)
-fn outside(x: vec2<f32>) -> vec2<u32> {
+fn outside(x: vecf) -> vec2<u32> {
     if (gone(x)) {
         return vec2<u32>(1u, 0u);
     }
-    let open = !periodic_axes();
-    let m = params.leak_margin;
-    let w = params.walls;
-    let l = params.box_size;
-    let walled = (open.x && x.x < -m && (w & WALL_LEFT) != 0u) || (open.x && x.x > l.x + m && (w & WALL_RIGHT) != 0u)
-        || (open.y && x.y < -m && (w & WALL_BOTTOM) != 0u) || (open.y && x.y > l.y + m && (w & WALL_TOP) != 0u);
+    let m = vecf(params.leak_margin);
+    let beyond = ((x < -m) & wall_low()) | ((x > params.box_size + m) & wall_high());
+    let walled = any(!periodic_axes() & beyond);
     return vec2<u32>(0u, u32(walled));
 }
 

@@ -1,6 +1,6 @@
 // iisph.wgsl — one IISPH substep (paper §5–6, Algorithm 1) on particles already sorted by
-// cell (after common.wgsl and query.wgsl). Neighbours of i: every j in the 3×3 cells with
-// periodic minimum-image distance r < support; x_ij = x_i − x_j, ∇W_ij = ∇_i W(x_ij).
+// cell (after dim2.wgsl, common.wgsl and query.wgsl). Neighbours of i: every j in the
+// block of cells around x_i's (3×3 in 2D) with periodic minimum-image distance r < support; x_ij = x_i − x_j, ∇W_ij = ∇_i W(x_ij).
 
 struct SolverState {
     iterations: u32, // Jacobi iterations done in this substep
@@ -20,11 +20,11 @@ struct Stat {
     max_err: f32,  // max_i |ρ_err,i| of the last iteration (Eq. 30)
 }
 
-@group(0) @binding(1) var<storage, read_write> pos: array<vec2<f32>>;
-@group(0) @binding(2) var<storage, read_write> vel: array<vec2<f32>>;
+@group(0) @binding(1) var<storage, read_write> pos: array<vecf>;
+@group(0) @binding(2) var<storage, read_write> vel: array<vecf>;
 @group(0) @binding(3) var<storage, read_write> cell_range: array<vec2<u32>>;
 @group(0) @binding(4) var<storage, read_write> rho: array<f32>;
-@group(0) @binding(5) var<storage, read_write> v_star: array<vec2<f32>>;
+@group(0) @binding(5) var<storage, read_write> v_star: array<vecf>;
 // (s_i, a_ii, ρ_i², 0) of particle i: what the Jacobi update reads of it, in one load.
 @group(0) @binding(6) var<storage, read_write> sd: array<vec4<f32>>;
 // q_i = p_i/ρ_i², written with every p_i of the solve: the a^p pass reads one value of
@@ -32,7 +32,7 @@ struct Stat {
 // more than the division it replaces).
 @group(0) @binding(7) var<storage, read_write> q: array<f32>;
 @group(0) @binding(8) var<storage, read_write> p: array<f32>;
-@group(0) @binding(9) var<storage, read_write> a_p: array<vec2<f32>>;
+@group(0) @binding(9) var<storage, read_write> a_p: array<vecf>;
 // |ρ_err,i| of the last Jacobi iteration (Eq. 30), summed by `finalize` for Eq. 31. The
 // particle passes have no workgroup reduction (no barrier): lavapipe runs a shader with a
 // barrier as one fibre per 8 lanes for the whole shader.
@@ -62,8 +62,8 @@ struct Remedy {
     _pad0: f32,
 }
 
-@group(0) @binding(16) var<storage, read_write> remesh_pos: array<vec2<f32>>;
-@group(0) @binding(17) var<storage, read_write> remesh_vel: array<vec2<f32>>;
+@group(0) @binding(16) var<storage, read_write> remesh_pos: array<vecf>;
+@group(0) @binding(17) var<storage, read_write> remesh_vel: array<vecf>;
 @group(0) @binding(18) var<storage, read_write> remesh_id: array<u32>;
 @group(0) @binding(19) var<storage, read_write> remesh_p: array<f32>;
 
@@ -99,8 +99,8 @@ struct Remedy {
 // velocity relative to the wall continued linearly through its surface (Morris et al.
 // 1997 Eq. 29–30): Σ_b ψ_b (2ν/ρ_i) (x_ib·∇W_ib)/(|x_ib|² + 0.01h²) β_ib (v_i − v_b),
 // β_ib = 1 + d_b / max(n_b·x_ib − d_b, d_min) (the reference's `viscous_acceleration`).
-fn solid_viscosity(xi: vec2<f32>, vi: vec2<f32>, rhoi: f32, h2: f32) -> vec2<f32> {
-    var a = vec2<f32>(0.0);
+fn solid_viscosity(xi: vecf, vi: vecf, rhoi: f32, h2: f32) -> vecf {
+    var a = vecf(0.0);
     let cells = solid_cells(xi);
     for (var k = 0u; k < cells; k++) {
         let range = solid_range(xi, k);
@@ -120,9 +120,9 @@ fn solid_viscosity(xi: vec2<f32>, vi: vec2<f32>, rhoi: f32, h2: f32) -> vec2<f32
 
 // (Σ_b ψ_b (v*_i − v_b)·∇W_ib, D^b_i = Σ_b ψ_b ∇W_ib): the solids' part of the source
 // term (the wall's velocity drives the flow) and of the diagonal.
-fn solid_source(xi: vec2<f32>, vsi: vec2<f32>, h2: f32) -> vec3<f32> {
+fn solid_source(xi: vecf, vsi: vecf, h2: f32) -> SolidSource {
     var div = 0.0;
-    var d = vec2<f32>(0.0);
+    var d = vecf(0.0);
     let cells = solid_cells(xi);
     for (var k = 0u; k < cells; k++) {
         let range = solid_range(xi, k);
@@ -135,12 +135,17 @@ fn solid_source(xi: vec2<f32>, vsi: vec2<f32>, h2: f32) -> vec3<f32> {
             }
         }
     }
-    return vec3<f32>(div, d);
+    return SolidSource(div, d);
+}
+
+struct SolidSource {
+    div: f32, // Σ_b ψ_b (v*_i − v_b)·∇W_ib
+    d: vecf,  // D^b_i
 }
 
 // −Σ_b ψ_b (q_i + p_b/ρ0²) ∇W_ib: the solids' pressure force (Eq. 24 with j = b, ρ_b = ρ0).
-fn solid_pressure_accel(xi: vec2<f32>, qi: f32, h2: f32) -> vec2<f32> {
-    var a = vec2<f32>(0.0);
+fn solid_pressure_accel(xi: vecf, qi: f32, h2: f32) -> vecf {
+    var a = vecf(0.0);
     let inv_rho0_2 = 1.0 / (params.rho0 * params.rho0);
     let cells = solid_cells(xi);
     for (var k = 0u; k < cells; k++) {
@@ -157,7 +162,7 @@ fn solid_pressure_accel(xi: vec2<f32>, qi: f32, h2: f32) -> vec2<f32> {
 }
 
 // Σ_b ψ_b a^p_i·∇W_ib: the solids' part of (Ap)_i (Eq. 26; pressure does not move them).
-fn solid_laplacian(xi: vec2<f32>, api: vec2<f32>, h2: f32) -> f32 {
+fn solid_laplacian(xi: vecf, api: vecf, h2: f32) -> f32 {
     var sum = 0.0;
     let cells = solid_cells(xi);
     for (var k = 0u; k < cells; k++) {
@@ -219,7 +224,7 @@ fn xv_of(j: u32) -> vec4<f32> {
 // r_ij < support, layers 1 … count those j in cell order (params.nb_row layers), written
 // by `density` at the substep's positions (which hold until `integrate`). A count of
 // NB_END (a list too short, or params.nb_row = 0: no lists) makes the passes walk the
-// 3×3 cells instead. Either way a pass visits the same j in the same order, so the sums
+// block of cells instead. Either way a pass visits the same j in the same order, so the sums
 // are the same.
 //
 // Each pass adds its summand in a function (`add_…`) and has two loops, over the list
@@ -240,13 +245,13 @@ fn list_of(i: u32) -> vec2<u32> {
 
 // The candidates of the query around x_i (query.wgsl; the caller tests r_ij < support).
 struct Cells {
-    c: vec2<u32>,  // x_i's cell
+    c: vecu,       // x_i's cell
     r: u32,        // current run
     run: Run,
-    slots: array<u32, 9>,
+    slots: array<u32, BLOCK_CELLS>,
 }
 
-fn cells_around(xi: vec2<f32>) -> Cells {
+fn cells_around(xi: vecf) -> Cells {
     var it: Cells;
     it.c = cell_of(xi);
     it.slots = query_slots(it.c);
@@ -344,7 +349,7 @@ fn predict(@builtin(global_invocation_id) gid: vec3<u32>) {
     let vi = vel[i];
     let rhoi = rho[i];
     let h2 = params.support * params.support;
-    var a = vec2<f32>(0.0);
+    var a = vecf(0.0);
     let list = list_of(i);
     if (list.y != NB_END) {
         for (var k = list.x; k < list.y; k++) {
@@ -360,7 +365,7 @@ fn predict(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (scene.n > 0u) {
         a += solid_viscosity(xi, vi, rhoi, h2);
     }
-    if (any(scene.gravity != vec2<f32>(0.0))) {
+    if (any(scene.gravity != vecf(0.0))) {
         a += scene.gravity;
     }
     let vsi = vi + params.dt * a;
@@ -383,10 +388,10 @@ fn predict(@builtin(global_invocation_id) gid: vec3<u32>) {
 // Adds j's term of the viscous acceleration a_i, given xvj = (x_j, v_j)
 // (x_ij = min_image(x_i − x_j)).
 fn add_viscosity(
-    a: ptr<function, vec2<f32>>,
+    a: ptr<function, vecf>,
     i: u32,
-    xi: vec2<f32>,
-    vi: vec2<f32>,
+    xi: vecf,
+    vi: vecf,
     rhoi: f32,
     j: u32,
     xvj: vec4<f32>,
@@ -431,10 +436,10 @@ fn source_first(@builtin(global_invocation_id) gid: vec3<u32>) {
 }
 
 // (s_i, a_ii, ρ_i², 0) of particle i (see `source`).
-fn source_terms(i: u32, xi: vec2<f32>) -> vec4<f32> {
+fn source_terms(i: u32, xi: vecf) -> vec4<f32> {
     let vi = v_star[i];
     let h2 = params.support * params.support;
-    var sums = SourceSums(0.0, vec2<f32>(0.0), 0.0);
+    var sums = SourceSums(0.0, vecf(0.0), 0.0);
     let list = list_of(i);
     if (list.y != NB_END) {
         for (var k = list.x; k < list.y; k++) {
@@ -458,8 +463,8 @@ fn source_terms(i: u32, xi: vec2<f32>) -> vec4<f32> {
         // s_i − Δt Σ_b ψ_b (v*_i − v_b)·∇W_ib; a_ii with D_i + D^b_i (the reference's
         // `diagonal`, γ = 1: p_b is taken as given).
         let solid = solid_source(xi, vi, h2);
-        si -= params.dt * solid.x;
-        d += solid.yz;
+        si -= params.dt * solid.div;
+        d += solid.d;
     }
     if (scene.free_surface != 0u) {
         si = min(si, 0.0);
@@ -470,7 +475,7 @@ fn source_terms(i: u32, xi: vec2<f32>) -> vec4<f32> {
 
 // Adds to sums = (Σ (v*_i − v*_j)·∇W_ij, Σ ∇W_ij, Σ |∇W_ij|²), given j's texel
 // vsj = (v*_j, x_j) (x_ij = min_image(x_i − x_j)).
-fn add_source(sums: ptr<function, SourceSums>, xi: vec2<f32>, vi: vec2<f32>, vsj: vec4<f32>, h2: f32) {
+fn add_source(sums: ptr<function, SourceSums>, xi: vecf, vi: vecf, vsj: vec4<f32>, h2: f32) {
     let xij = min_image(xi - vsj.zw);
     let r2 = dot(xij, xij);
     if (r2 < h2) {
@@ -483,7 +488,7 @@ fn add_source(sums: ptr<function, SourceSums>, xi: vec2<f32>, vi: vec2<f32>, vsj
 
 struct SourceSums {
     div: f32,
-    d: vec2<f32>,
+    d: vecf,
     g: f32,
 }
 
@@ -588,7 +593,7 @@ fn pressure_accel(@builtin(global_invocation_id) gid: vec3<u32>) {
     let xi = pos[i];
     let pi_term = q[i];
     let h2 = params.support * params.support;
-    var a = vec2<f32>(0.0);
+    var a = vecf(0.0);
     let list = list_of(i);
     if (list.y != NB_END) {
         for (var k = list.x; k < list.y; k++) {
@@ -612,7 +617,7 @@ fn pressure_accel(@builtin(global_invocation_id) gid: vec3<u32>) {
 }
 
 // Adds j's term of a^p_i (before the factor m), given j's texel qj = (q_j, 0, x_j).
-fn add_accel(a: ptr<function, vec2<f32>>, xi: vec2<f32>, pi_term: f32, qj: vec4<f32>, h2: f32) {
+fn add_accel(a: ptr<function, vecf>, xi: vecf, pi_term: f32, qj: vec4<f32>, h2: f32) {
     let xij = min_image(xi - qj.zw);
     let r2 = dot(xij, xij);
     if (r2 < h2) {
@@ -653,7 +658,7 @@ fn jacobi(@builtin(global_invocation_id) gid: vec3<u32>) {
 
 // Adds j's term (a^p_i − a^p_j)·∇W_ij of (Ap)_i (before the factor Δt² m), given j's
 // texel apj = (a^p_j, x_j).
-fn add_ap(sum: ptr<function, f32>, xi: vec2<f32>, api: vec2<f32>, apj: vec4<f32>, h2: f32) {
+fn add_ap(sum: ptr<function, f32>, xi: vecf, api: vecf, apj: vec4<f32>, h2: f32) {
     let xij = min_image(xi - apj.zw);
     let r2 = dot(xij, xij);
     if (r2 < h2) {
@@ -676,7 +681,7 @@ fn jacobi_first(@builtin(global_invocation_id) gid: vec3<u32>) {
 
 // The update of Eq. 28 of particle i (at x_i) given (Ap)_i = ap, and its |ρ_err,i| (Eq. 30);
 // with a free surface only a particle left with p > 0 counts (its error is 0 otherwise).
-fn relax(i: u32, xi: vec2<f32>, ap: f32) {
+fn relax(i: u32, xi: vecf, ap: f32) {
     let d = sd[i];
     let pi = update_pressure(i, xi, d, ap);
     let counted = scene.free_surface == 0u || pi > 0.0;
@@ -691,7 +696,7 @@ fn density_error(ap: f32, si: f32) -> f32 {
 // p_i ← p_i + ω (s_i − (Ap)_i)/a_ii (Eq. 28) and q_i = p_i/ρ_i², given d = (s_i, a_ii, ρ_i², 0);
 // q_i goes into its mirror with x_i. With a free surface p_i ← max(…, 0), and p_i = 0
 // where |a_ii| ≤ scene.isolated (too few neighbours to push against). Returns p_i.
-fn update_pressure(i: u32, xi: vec2<f32>, d: vec4<f32>, ap: f32) -> f32 {
+fn update_pressure(i: u32, xi: vecf, d: vec4<f32>, ap: f32) -> f32 {
     if (scene.free_surface != 0u) {
         var pi = 0.0;
         if (abs(d.y) > scene.isolated) {
@@ -782,7 +787,7 @@ fn shift_particles(@builtin(global_invocation_id) gid: vec3<u32>) {
     let xi = pos[i];
     let vi = vel[i];
     let h2 = params.support * params.support;
-    var grad_c = vec2<f32>(0.0);
+    var grad_c = vecf(0.0);
     let list = list_of(i);
     if (list.y != NB_END) {
         for (var k = list.x; k < list.y; k++) {
@@ -799,7 +804,7 @@ fn shift_particles(@builtin(global_invocation_id) gid: vec3<u32>) {
         grad_c += solid_concentration(xi, h2);
     }
     let dr = -remedy.a * params.h * remedy.u * params.dt * params.mass * grad_c;
-    var dv = vec2<f32>(0.0);
+    var dv = vecf(0.0);
     if (list.y != NB_END) {
         for (var k = list.x; k < list.y; k++) {
             let j = nbr_at(i, k);
@@ -817,8 +822,8 @@ fn shift_particles(@builtin(global_invocation_id) gid: vec3<u32>) {
 // The solids' part of δr_i's sum (before the factor m): boundary particles count as
 // fluid ones of mass ψ_b and density ρ0, Σ_b (ψ_b/m) (1 + R (W_ib/W(Δx))^n) ∇W_ib / ρ0,
 // so that a particle beside a wall is not shifted into it.
-fn solid_concentration(xi: vec2<f32>, h2: f32) -> vec2<f32> {
-    var g = vec2<f32>(0.0);
+fn solid_concentration(xi: vecf, h2: f32) -> vecf {
+    var g = vecf(0.0);
     let cells = solid_cells(xi);
     for (var k = 0u; k < cells; k++) {
         let range = solid_range(xi, k);
@@ -835,7 +840,7 @@ fn solid_concentration(xi: vec2<f32>, h2: f32) -> vec2<f32> {
 }
 
 // Adds (1 + R (W_ij/W(Δx))^n) ∇W_ij / ρ_j, the summand of δr_i.
-fn add_concentration(grad_c: ptr<function, vec2<f32>>, i: u32, xi: vec2<f32>, j: u32, xij: vec2<f32>, h2: f32) {
+fn add_concentration(grad_c: ptr<function, vecf>, i: u32, xi: vecf, j: u32, xij: vecf, h2: f32) {
     let r2 = dot(xij, xij);
     if (r2 < h2 && j != i) {
         let r = sqrt(r2);
@@ -846,13 +851,13 @@ fn add_concentration(grad_c: ptr<function, vec2<f32>>, i: u32, xi: vec2<f32>, j:
 
 // Adds (v_j − v_i) (∇W_ij · δr_i) / ρ_j, the summand of δv_i.
 fn add_velocity_carry(
-    dv: ptr<function, vec2<f32>>,
+    dv: ptr<function, vecf>,
     i: u32,
-    xi: vec2<f32>,
-    vi: vec2<f32>,
-    dr: vec2<f32>,
+    xi: vecf,
+    vi: vecf,
+    dr: vecf,
     j: u32,
-    xij: vec2<f32>,
+    xij: vecf,
     h2: f32,
 ) {
     let r2 = dot(xij, xij);
@@ -866,7 +871,7 @@ fn add_velocity_carry(
 // a tensor product of 1D weights with support ±2Δx, which reproduces polynomials up to
 // degree 2 and so smooths the flow far less than the SPH kernel would:
 // v(X_k) = Σ_j v_j M4'(X_k − x_j) / Σ_j M4'(X_k − x_j). The ±2Δx square lies inside the
-// 3×3 cells (cell ≥ support = 2.6Δx). Writes the other particle set, which the host then
+// block of cells (cell ≥ support = 2.6Δx). Writes the other particle set, which the host then
 // sorts again.
 fn m4prime(q: f32) -> f32 {
     let a = abs(q);
@@ -885,11 +890,11 @@ fn remesh(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (k >= params.n) {
         return;
     }
-    let xk = (vec2<f32>(f32(k % remedy.n_side), f32(k / remedy.n_side)) + 0.5) * remedy.dx;
+    let xk = lattice_site(k, remedy.n_side, remedy.dx);
     let c = cell_of(xk);
     let slots = query_slots(c);
     var wsum = 0.0;
-    var vsum = vec2<f32>(0.0);
+    var vsum = vecf(0.0);
     var psum = 0.0;
     for (var r = 0u; r < query_runs(); r++) {
         var run = query_run(c, slots, r);
@@ -897,7 +902,10 @@ fn remesh(@builtin(global_invocation_id) gid: vec3<u32>) {
             let j = run.j;
             let xvj = xv_of(j); // the set the search just sorted
             let q = min_image(xk - xvj.xy) / remedy.dx;
-            let w = m4prime(q.x) * m4prime(q.y);
+            var w = 1.0;
+            for (var a = 0u; a < DIM; a++) {
+                w *= m4prime(q[a]);
+            }
             wsum += w;
             vsum += w * xvj.zw;
             psum += w * p[j];
@@ -906,7 +914,7 @@ fn remesh(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     let ok = abs(wsum) > 1e-6;
     remesh_pos[k] = xk;
-    remesh_vel[k] = select(vec2<f32>(0.0), vsum / wsum, ok);
+    remesh_vel[k] = select(vecf(0.0), vsum / wsum, ok);
     remesh_p[k] = select(0.0, psum / wsum, ok); // the warm start's p(t − Δt) at X_k
     remesh_id[k] = k;
 }
@@ -916,14 +924,14 @@ fn remesh(@builtin(global_invocation_id) gid: vec3<u32>) {
 // that has left through a side without a wall (`gone`) stays where it is, at rest.
 fn advance(i: u32, d: vec4<f32>) {
     if (any(!periodic_axes()) && gone(pos[i])) {
-        vel[i] = vec2<f32>(0.0);
+        vel[i] = vecf(0.0);
         return;
     }
     let v = v_star[i] + params.dt * a_p[i];
     var x = pos[i] + params.dt * v + d.xy;
     let l = params.box_size;
     var wrapped = x - l * floor(x / l);
-    wrapped = select(wrapped, vec2<f32>(0.0), wrapped >= l);
+    wrapped = select(wrapped, vecf(0.0), wrapped >= l);
     x = select(x, wrapped, periodic_axes());
     vel[i] = v + d.zw;
     pos[i] = x;

@@ -3,7 +3,7 @@
 // diagnostics; and a bare query pass for benchmarks. Both run on the positions the
 // search was built from.
 
-@group(0) @binding(1) var<storage, read_write> pos: array<vec2<f32>>;
+@group(0) @binding(1) var<storage, read_write> pos: array<vecf>;
 @group(0) @binding(2) var<storage, read_write> cell_range: array<vec2<u32>>;
 @group(0) @binding(3) var<storage, read_write> id: array<u32>;
 @group(0) @binding(4) var<storage, read_write> lists: array<u32>; // per particle: count, then ids

@@ -5,11 +5,11 @@
 
 @group(0) @binding(1) var<storage, read_write> pairs: array<vec2<u32>>;      // (key, particle index)
 @group(0) @binding(2) var<storage, read_write> cell_range: array<vec2<u32>>; // [start, end) per key
-@group(0) @binding(3) var<storage, read_write> pos_src: array<vec2<f32>>;
-@group(0) @binding(4) var<storage, read_write> vel_src: array<vec2<f32>>;
+@group(0) @binding(3) var<storage, read_write> pos_src: array<vecf>;
+@group(0) @binding(4) var<storage, read_write> vel_src: array<vecf>;
 @group(0) @binding(5) var<storage, read_write> id_src: array<u32>;
-@group(0) @binding(6) var<storage, read_write> pos: array<vec2<f32>>;
-@group(0) @binding(7) var<storage, read_write> vel: array<vec2<f32>>;
+@group(0) @binding(6) var<storage, read_write> pos: array<vecf>;
+@group(0) @binding(7) var<storage, read_write> vel: array<vecf>;
 @group(0) @binding(8) var<storage, read_write> id: array<u32>;
 @group(0) @binding(9) var<storage, read_write> p_src: array<f32>;
 @group(0) @binding(10) var<storage, read_write> p: array<f32>;

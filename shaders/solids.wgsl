@@ -4,7 +4,7 @@
 //
 // Boundary particles (Akinci et al. 2012) do not move: they are sorted once by their own
 // grid of cells
-// (`scene.grid` cells of `scene.cell` from `scene.origin`, row-major), cell k holding
+// (`scene.grid` cells of `scene.cell` from `scene.origin`, x fastest), cell k holding
 // [solid_start[k], solid_start[k + 1]). They lend the fluid's sums the mass ψ_b = ρ0 V_b
 // and carry their solid's velocity v_b; iisph.wgsl extrapolates p_b from the fluid each
 // Jacobi iteration (`solid_pressure`, Adami et al. 2012 Eq. 27). With scene.n = 0 (a periodic box) no pass reads
@@ -12,10 +12,10 @@
 struct Scene {
     n: u32,             // boundary particles
     free_surface: u32,  // 1: clamp p ≥ 0 and count only p > 0 in Eq. 31
-    grid: vec2<u32>,    // boundary cells per axis
-    origin: vec2<f32>,  // lower corner of the boundary grid
-    gravity: vec2<f32>, // body force per unit mass of this frame
-    cell: vec2<f32>,    // boundary cell size per axis (≥ the support)
+    grid: vecu,         // boundary cells per axis
+    origin: vecf,       // lower corner of the boundary grid
+    gravity: vecf,      // body force per unit mass of this frame
+    cell: vecf,         // boundary cell size per axis (≥ the support)
     isolated: f32,      // |a_ii| at or below which a free-surface particle gets p = 0
     smooth_warm: u32,   // 1: the warm start takes the Shepard average of p(t − Δt)
     grad_scale: f32,    // factor of the pressure force and a_ii: 1/M with solids, else 1
@@ -29,45 +29,45 @@ struct Scene {
 @group(0) @binding(34) var solid_psi: texture_2d<f32>;   // ψ_b = ρ0 V_b
 @group(0) @binding(35) var solid_start: texture_2d<u32>; // first boundary particle of each cell, then the block flags
 
-// The cells of x's 3×3 block to visit: 9, or 0 where solid_start's flag says that no
-// boundary particle lies in the block (the flags follow the grid.x·grid.y + 1 cell starts,
-// one per cell; src/sim/solids.rs). Outside the grid on a bounded axis: 9.
-fn solid_cells(x: vec2<f32>) -> u32 {
-    let c = vec2<i32>(floor((x - scene.origin) / scene.cell));
-    let g = vec2<i32>(scene.grid);
-    let w = select(c, (c + g) % g, periodic_axes() & (c >= vec2<i32>(0)));
-    if (any(w < vec2<i32>(0)) || any(w >= g)) {
-        return 9u;
+// The cells of x's block to visit: BLOCK_CELLS, or 0 where solid_start's flag says that
+// no boundary particle lies in the block (the flags follow the cells + 1 cell starts, one
+// per cell; src/sim/solids.rs). Outside the grid on a bounded axis: BLOCK_CELLS.
+fn solid_cells(x: vecf) -> u32 {
+    let c = veci(floor((x - scene.origin) / scene.cell));
+    let g = veci(scene.grid);
+    let w = select(c, (c + g) % g, periodic_axes() & (c >= veci(0)));
+    if (any(w < veci(0)) || any(w >= g)) {
+        return BLOCK_CELLS;
     }
-    let cells = scene.grid.x * scene.grid.y;
-    return textureLoad(solid_start, texel(cells + 1u + u32(w.y) * scene.grid.x + u32(w.x)), 0).x;
+    let cells = cells_of(scene.grid);
+    return textureLoad(solid_start, texel(cells + 1u + linear_index(vecu(w), scene.grid)), 0).x;
 }
 
-// [first, end) of the boundary particles in cell k (0 … 8, row by row) of the 3×3 around
-// x's boundary cell; empty outside the grid (wrapped on periodic axes).
-fn solid_range(x: vec2<f32>, k: u32) -> vec2<u32> {
-    let c = vec2<i32>(floor((x - scene.origin) / scene.cell)) + vec2<i32>(i32(k % 3u) - 1, i32(k / 3u) - 1);
-    let g = vec2<i32>(scene.grid);
+// [first, end) of the boundary particles in cell k (block_offset(k), x fastest) of the
+// block around x's boundary cell; empty outside the grid (wrapped on periodic axes).
+fn solid_range(x: vecf, k: u32) -> vec2<u32> {
+    let c = veci(floor((x - scene.origin) / scene.cell)) + block_offset(k);
+    let g = veci(scene.grid);
     // On a periodic axis x lies in [0, L), so c ≥ −1 and c + g ≥ 0: no remainder of a
     // negative number (which GLSL leaves undefined).
     let w = select(c, (c + g) % g, periodic_axes());
-    if (any(w < vec2<i32>(0)) || any(w >= g)) {
+    if (any(w < veci(0)) || any(w >= g)) {
         return vec2<u32>(0u, 0u);
     }
-    let cell = u32(w.y) * scene.grid.x + u32(w.x);
+    let cell = linear_index(vecu(w), scene.grid);
     return vec2<u32>(textureLoad(solid_start, texel(cell), 0).x, textureLoad(solid_start, texel(cell + 1u), 0).x);
 }
 
 // A boundary particle b seen from a fluid particle: x_ib = x_i − x_b (minimum image),
 // |x_ib|², and b's texel (x_b, v_b).
 struct SolidNeighbor {
-    xib: vec2<f32>,
+    xib: vecf,
     r2: f32,
     xv: vec4<f32>,
 }
 
 // Boundary particle b seen from x_i (the caller tests |x_ib|² < support²).
-fn solid_neighbor(xi: vec2<f32>, b: u32) -> SolidNeighbor {
+fn solid_neighbor(xi: vecf, b: u32) -> SolidNeighbor {
     let xv = textureLoad(solid_xv, texel(b), 0);
     let xib = min_image(xi - xv.xy);
     return SolidNeighbor(xib, dot(xib, xib), xv);
@@ -78,7 +78,7 @@ fn psi_of(b: u32) -> f32 {
 }
 
 // Σ_b ψ_b W_ib (the boundary part of the density).
-fn solid_density(xi: vec2<f32>, h2: f32) -> f32 {
+fn solid_density(xi: vecf, h2: f32) -> f32 {
     var sum = 0.0;
     let cells = solid_cells(xi);
     for (var k = 0u; k < cells; k++) {

@@ -1,8 +1,8 @@
 //! Every WGSL file in shaders/ compiles and validates on the test adapter (with the
-//! preludes the program prepends: common.wgsl to simulation shaders, query.wgsl to the ones
-//! that walk the neighbour cells, solids.wgsl to the ones that sum over boundary
-//! particles, palette.wgsl to the ones that colour discs, the digit width to radix.wgsl),
-//! and every compute entry point builds a pipeline.
+//! preludes the program prepends: dim2.wgsl and common.wgsl to simulation shaders,
+//! query.wgsl to the ones that walk the neighbour cells, solids.wgsl to the ones that sum
+//! over boundary particles, palette.wgsl to the ones that colour discs, the digit width to
+//! radix.wgsl), and every compute entry point builds a pipeline.
 mod common;
 
 use iisph::gpu::shader::{module, module_with_common, PALETTE, QUERY, SOLIDS};
@@ -22,7 +22,7 @@ const SHADERS: &[(&str, &str, bool, bool, bool)] = &[
 ];
 
 /// The preludes, which are compiled only as part of the files above.
-const PRELUDES: [&str; 4] = ["common.wgsl", "query.wgsl", "solids.wgsl", "palette.wgsl"];
+const PRELUDES: [&str; 5] = ["dim2.wgsl", "common.wgsl", "query.wgsl", "solids.wgsl", "palette.wgsl"];
 
 /// The files that sum over boundary particles (solids.wgsl after query.wgsl).
 const WITH_SOLIDS: [&str; 2] = ["iisph.wgsl", "color_field.wgsl"];

@@ -1,9 +1,17 @@
-//! WGSL loading: every compute module is `shaders/common.wgsl` (parameters, kernel,
-//! periodic minimum image, cell keys and hash slots) followed by its own file, so the
-//! kernels and the parameter block exist once; the shaders that walk the neighbour
+//! WGSL loading: every compute module is the dimension's file (`shaders/dim2.wgsl`: the
+//! vector types and the functions that spell out the axes), `shaders/common.wgsl`
+//! (parameters, kernel, periodic minimum image, cell keys and hash slots), then its own
+//! file, so the kernels and the parameter block exist once and are written for any
+//! dimension; the shaders that walk the neighbour
 //! cells also get `shaders/query.wgsl`, those that colour discs `shaders/palette.wgsl`.
 
-/// The shared prelude of every simulation shader.
+/// The dimension of the simulation: the first prelude of every simulation shader, which
+/// names the space's vector types (`vecf`, `vecu`, `veci`, `vecb`) and holds the
+/// functions whose body lists the axes (cell indices, the block's offsets, the hash's
+/// mix, lattice sites).
+pub const DIMENSION: &str = include_str!("../../shaders/dim2.wgsl");
+
+/// The shared prelude of every simulation shader (after `DIMENSION`).
 pub const COMMON: &str = include_str!("../../shaders/common.wgsl");
 
 /// The neighbour query's walk over the cells (or hash slots) around a particle,
@@ -48,12 +56,13 @@ pub fn reduction_workgroup_on_cpu(n: u32) -> u32 {
     n.div_ceil(REDUCTION_PARTICLES_PER_INVOCATION).next_power_of_two().clamp(8, 256)
 }
 
-/// Compiles `common.wgsl` + `body` into a shader module whose one-workgroup reductions
-/// (if any) cover `n` particles.
+/// Compiles `DIMENSION` + `common.wgsl` + `body` into a shader module whose
+/// one-workgroup reductions (if any) cover `n` particles.
 pub fn module_for(device: &wgpu::Device, label: &str, body: &str, n: u32) -> wgpu::ShaderModule {
     let swg = reduction_workgroup(device, n);
     let width = crate::sim::mirror::MIRROR_WIDTH;
-    let source = format!("const SWG: u32 = {swg}u;\nconst MIRROR_WIDTH: u32 = {width}u;\n{COMMON}\n{body}");
+    let source =
+        format!("const SWG: u32 = {swg}u;\nconst MIRROR_WIDTH: u32 = {width}u;\n{DIMENSION}\n{COMMON}\n{body}");
     device.create_shader_module(wgpu::ShaderModuleDescriptor {
         label: Some(label),
         source: wgpu::ShaderSource::Wgsl(source.into()),
