@@ -81,7 +81,10 @@ fn walls_are_grey_outside_the_domain_and_no_walls_hides_them() {
         // the drawn area wider than high.)
         let floor = (height - height / 8..height).map(row).max().unwrap();
         assert!(floor > width as usize / 2, "frame {k}: the floor");
-        assert_eq!(row(0), 0, "frame {k}: the top is open");
+        // The side walls reach past the open top (src/scene/spec.rs), which no wall spans.
+        let across = (width / 8..width - width / 8).filter(|&x| w.get_pixel(x, 0).0[..3] == SOLID_RGB).count();
+        assert_eq!(across, 0, "frame {k}: the top is open");
+        assert!(row(0) > 0, "frame {k}: the side walls reach the top edge");
         // The solids change no pixel but their own: the same fluid either way.
         let changed = w.pixels().zip(b.pixels()).filter(|(p, q)| p != q).count();
         assert_eq!(changed, n, "frame {k}: pixels other than the walls' differ");

@@ -276,18 +276,26 @@ impl Scene {
         Ok(Resolved { dx, block_sides, fluid, boundary })
     }
 
-    /// The region of a wall's boundary particles: `wall_layers` rows outside the side,
-    /// along the whole side and, for the bottom and top walls, over the side walls' rows
-    /// too (so the corners are solid), and the wall's velocity as a vector.
+    /// The region of a wall's boundary particles: `wall_layers` rows outside the side, along
+    /// the whole side and `wall_layers` rows beyond each of its bounded ends: over the
+    /// rows of the wall that meets it there (the bottom and top walls over the side walls',
+    /// so the corners are solid), or past an open end (the side walls above an open top),
+    /// so that the wall holds its full strength up to the domain's edge and fluid leaves
+    /// there only through the open side. And the wall's velocity as a vector.
     fn wall_layer_rect(&self, wall: &Wall, dx: f64) -> (Rect, [f64; 2]) {
         let d = self.wall_layers as f64 * dx;
         let r = self.domain.rect;
         let has = |side: Side| self.walls.iter().any(|w| w.side == side);
-        let (x0, x1) =
-            (r.min[0] - if has(Side::Left) { d } else { 0.0 }, r.max[0] + if has(Side::Right) { d } else { 0.0 });
+        let periodic = self.domain.periodic;
+        // The bottom and top walls reach over both bounded ends of x; the side walls over
+        // the bounded ends of y where no wall meets them.
+        let (x0, x1) = if periodic[0] { (r.min[0], r.max[0]) } else { (r.min[0] - d, r.max[0] + d) };
+        let open_end = |side: Side| !periodic[1] && !has(side);
+        let y0 = r.min[1] - if open_end(Side::Bottom) { d } else { 0.0 };
+        let y1 = r.max[1] + if open_end(Side::Top) { d } else { 0.0 };
         match wall.side {
-            Side::Left => (Rect { min: [r.min[0] - d, r.min[1]], max: [r.min[0], r.max[1]] }, [0.0, wall.velocity]),
-            Side::Right => (Rect { min: [r.max[0], r.min[1]], max: [r.max[0] + d, r.max[1]] }, [0.0, wall.velocity]),
+            Side::Left => (Rect { min: [r.min[0] - d, y0], max: [r.min[0], y1] }, [0.0, wall.velocity]),
+            Side::Right => (Rect { min: [r.max[0], y0], max: [r.max[0] + d, y1] }, [0.0, wall.velocity]),
             Side::Bottom => (Rect { min: [x0, r.min[1] - d], max: [x1, r.min[1]] }, [wall.velocity, 0.0]),
             Side::Top => (Rect { min: [x0, r.max[1]], max: [x1, r.max[1] + d] }, [wall.velocity, 0.0]),
         }
@@ -468,8 +476,11 @@ mod tests {
         let r = scene.resolve(dx).unwrap();
         assert_eq!(r.block_sides, [[10, 20]]);
         assert_eq!(r.fluid.len(), 200);
-        // Left and right: 3 × 30 each; bottom: 3 × (40 + 2·3).
-        assert_eq!(r.boundary.len(), 2 * 90 + 3 * 46);
+        // Left and right: 3 × (30 + 3) each, 3 rows past the open top; bottom: 3 × (40 + 2·3).
+        assert_eq!(r.boundary.len(), 2 * 99 + 3 * 46);
+        let above = |b: &&BoundaryParticle| b.x[1] > 3.0;
+        assert_eq!(r.boundary.iter().filter(above).count(), 2 * 9, "the side walls reach 3 rows past the open top");
+        assert!(r.boundary.iter().filter(above).all(|b| b.x[1] < 3.3 && !(0.0..4.0).contains(&b.x[0])));
         let inside = |x: &[f64; 2]| (0.0..4.0).contains(&x[0]) && (0.0..3.0).contains(&x[1]);
         assert!(r.boundary.iter().all(|b| !inside(&b.x)), "no boundary particle inside the domain");
         let left_corner = r.boundary.iter().filter(|b| b.x[0] < 0.0 && b.x[1] < 0.0).count();
