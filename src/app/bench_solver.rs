@@ -193,7 +193,8 @@ pub fn run(
     };
     let scene = opts.input.flow.name();
     let dt_note = if configs.iter().any(|c| c.adaptive_dt) {
-        " from its initial state, at the fixed dt of its velocity scale (the smallest its adaptive dt takes)"
+        " from its initial state to its end time (then from the initial state again), at the fixed dt of \
+         its velocity scale (its first frame's dt)"
     } else {
         ""
     };
@@ -309,8 +310,8 @@ fn measure(
 ) -> Result<SolverRow, AppError> {
     let cfg = &bench_config(base, default, &plan)?;
     let frame = FrameSize::Long(size).resolve(cfg.domain_size(), false);
-    let GpuState { mut sim, renderer, colors, binds } =
-        build_gpu_state(gpu, cfg, frame, ColorChoice::default(), false, true).map_err(AppError::Usage)?;
+    let build = || build_gpu_state(gpu, cfg, frame, ColorChoice::default(), false, true).map_err(AppError::Usage);
+    let GpuState { mut sim, mut renderer, mut colors, mut binds } = build()?;
     let draw = Draw { renderer: &renderer, colors: &colors, binds: &binds };
     let mut iterations: Vec<u32> = Vec::new();
     let mut gpu_ms = Vec::new();
@@ -343,9 +344,15 @@ fn measure(
     let mut ms = [Vec::new(), Vec::new(), Vec::new()];
     for round in 0..plan.rounds {
         for turn in 0..3 {
+            // The scene as its runs see it: a measurement that would carry the simulation
+            // past the scene's end time starts from the initial state again (beyond it a
+            // dam break sloshes on, faster than the fixed Δt's velocity scale allows for).
+            if sim.time() + f64::from(plan.frames + 2) * cfg.frame_dt > cfg.scene.end_time {
+                GpuState { sim, renderer, colors, binds } = build()?;
+            }
             let mode = (round + turn) as usize % 3;
             let writer = (mode == 2).then(|| FrameWriter::new(scratch, threads, renderer.palette(colors.choice().map)));
-            let draw = (mode > 0).then_some(draw);
+            let draw = (mode > 0).then_some(Draw { renderer: &renderer, colors: &colors, binds: &binds });
             let t = loop_frames(gpu, &mut sim, cfg, draw, plan.frames, writer, &mut iterations, &mut gpu_ms)?;
             ms[mode].push(t);
         }

@@ -152,6 +152,11 @@ impl Simulation {
         sim
     }
 
+    /// Simulated time at the start of the next frame.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
     /// Index of the particle set that holds the current state.
     pub fn current_set(&self) -> usize {
         // Before the first substep the state is in set 0 (the upload); after a substep of
