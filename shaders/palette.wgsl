@@ -1,4 +1,4 @@
-// palette.wgsl — prepended to render.wgsl and color_field.wgsl (src/gpu/shader.rs): the
+// palette.wgsl — prepended to color_field.wgsl (src/gpu/shader.rs): the
 // quantisation of a disc's value onto the frame palette of src/render/palette.rs. Frames
 // hold one palette index per pixel; indices 1 … MAP_LEVELS are the colour map's steps.
 

@@ -1,8 +1,7 @@
-//! Particle rendering (after palette.wgsl): one triangle (three vertices) per particle, read
-//! straight from the simulation's `pos`/`vel` storage buffers, drawn as a hard-edged disc
-//! in the palette index of its speed on the fixed scale of `params` (mode 0), in the
-//! per-slot index the colour pass computed (mode 1; src/render/field.rs), or in one fixed
-//! index (mode 2: the solids). The target is `R8Unorm` holding palette indices
+//! Particle rendering: one triangle (three vertices) per particle, read straight from the
+//! simulation's `pos` storage buffer, drawn as a hard-edged disc in the per-slot palette
+//! index the colour pass computed (mode 0; src/render/field.rs) or in one fixed index
+//! (mode 1: the solids). The target is `R8Unorm` holding palette indices
 //! (src/render/palette.rs): index k is stored as k / 255.
 
 struct Params {
@@ -13,15 +12,10 @@ struct Params {
     ndc_offset: vec2<f32>,
     // Disc radius in world units (already clamped to a visible minimum by the host).
     radius: f32,
-    // Speeds mapped to the colour map's ends; outside is clamped.
-    speed_lo: f32,
-    speed_hi: f32,
-    // 0: index of |vel| on [speed_lo, speed_hi]; 1: index = colors[i]; 2: index = fixed.
+    // 0: index = colors[i]; 1: index = fixed.
     mode: u32,
     fixed: u32,
-    _pad1: u32,
-    _pad2: u32,
-    _pad3: u32,
+    _pad: u32,
 }
 
 // √3 rounded up in f32, so that the triangle's sides stay outside the unit disc.
@@ -29,10 +23,9 @@ const SQRT_3: f32 = 1.7320509;
 
 @group(0) @binding(0) var<uniform> params: Params;
 @group(0) @binding(1) var<storage, read> pos: array<vec2<f32>>;
-@group(0) @binding(2) var<storage, read> vel: array<vec2<f32>>;
 // The palette index of each particle slot, computed once per particle by the colour pass
 // (color_field.wgsl `color_rgba`): the vertex stage then does no colour work but one load.
-@group(0) @binding(3) var<storage, read> colors: array<u32>;
+@group(0) @binding(2) var<storage, read> colors: array<u32>;
 
 struct VsOut {
     @builtin(position) clip: vec4<f32>,
@@ -65,13 +58,9 @@ fn vs_main(@builtin(vertex_index) index: u32) -> VsOut {
     // volume (the margin), which keeps lavapipe's draw off its clipping path.
     let ndc = world * params.ndc_scale + params.ndc_offset;
 
-    var entry: u32;
-    if (params.mode == 1u) {
+    var entry = params.fixed;
+    if (params.mode == 0u) {
         entry = colors[particle];
-    } else if (params.mode == 2u) {
-        entry = params.fixed;
-    } else {
-        entry = map_index(length(vel[particle]), params.speed_lo, params.speed_hi);
     }
 
     var out: VsOut;

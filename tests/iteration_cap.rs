@@ -11,6 +11,8 @@ mod common;
 use iisph::app::frame_loop::FrameLoop;
 use iisph::app::overlap::OverlappedFrames;
 use iisph::config::{SimConfig, SimInput};
+use iisph::render::color::ColorChoice;
+use iisph::render::field::ColorField;
 use iisph::render::{ParticleRenderer, RenderSettings};
 use iisph::sim::frame_start::IterationCap;
 use iisph::sim::{FrameStats, ParticleState, Simulation, SubstepStat};
@@ -65,17 +67,17 @@ fn frames_cut_short_are_recomputed_bit_for_bit() {
 /// A completed frame: its index, pixels and statistics.
 type Frame = (u32, Vec<u8>, Option<FrameStats>);
 
-/// Frames 0 ..= FRAMES through the overlapped frames of `render` (64² px), the cap forced
-/// to 1 before the frames in `cut`; every frame's pixels and statistics, the final state.
+/// Frames 0 ..= FRAMES through the overlapped frames of `render` (64² px, the speed's
+/// colour pass), the cap forced to 1 before the frames in `cut`; every frame's pixels and
+/// statistics, the final state.
 fn overlapped_run(cut: &[u32]) -> (Vec<Frame>, ParticleState, u64) {
     let gpu = &common::gpu();
     let (cfg, mut sim): (SimConfig, Simulation) = common::taylor_green(input());
     let settings = RenderSettings { width: 64, height: 64, ..Default::default() };
     let renderer = ParticleRenderer::new(gpu, settings);
-    let binds = [0, 1].map(|k| {
-        let (pos, vel) = sim.set_buffers(k);
-        renderer.bind(gpu, pos, vel)
-    });
+    let colors = ColorField::new(gpu, &sim, ColorChoice::default(), false);
+    let binds = [0, 1].map(|k| renderer.bind_field(gpu, sim.set_buffers(k).0, &colors.colors));
+    let color_pass = |s: &Simulation, encoder: &mut wgpu::CommandEncoder, k| colors.encode(encoder, s.current_set(), k);
     let mut frames = OverlappedFrames::new(FrameLoop::new(gpu, &cfg), &renderer, &binds);
     let mut out = Vec::new();
     for k in 0..=FRAMES + 1 {
@@ -83,9 +85,9 @@ fn overlapped_run(cut: &[u32]) -> (Vec<Frame>, ParticleState, u64) {
             sim.limit_next_frame(1);
         }
         let done = if k <= FRAMES {
-            frames.advance(gpu, &mut sim, k, |_, _, _| {})
+            frames.advance(gpu, &mut sim, k, color_pass)
         } else {
-            frames.flush(gpu, &mut sim, |_, _, _| {})
+            frames.flush(gpu, &mut sim, color_pass)
         };
         if let Some(f) = done.expect("frame") {
             out.push((f.index, f.pixels, f.stats));

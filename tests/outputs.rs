@@ -87,6 +87,48 @@ fn vorticity_density_and_pressure_fields_are_right() {
     assert!(rho.iter().all(|r| (r - 1.0).abs() < 5e-3), "density after 5 substeps stays near ρ0");
 }
 
+/// The colour pass's palette index of every particle is the CPU's quantisation of its
+/// value (`palette::map_index` of t = (value − lo)/(hi − lo) in f32): speeds on a fixed
+/// range that clamps at both ends, and the vorticity on its auto range; values on a tie
+/// between two steps (within 10⁻³ of one) are skipped.
+#[test]
+fn the_colour_pass_quantises_as_the_cpu_does() {
+    let gpu = &gpu();
+    let (_, mut sim) = taylor_green(SimInput { particles: 1024, ..Default::default() });
+    sim.step(gpu, 3);
+    let choices = [
+        ColorChoice { by: ColorBy::Speed, map: Colormap::Viridis, range: ColorRange::Fixed(0.2, 0.8) },
+        ColorChoice { by: ColorBy::Vorticity, map: Colormap::Turbo, range: ColorRange::Auto },
+    ];
+    for choice in choices {
+        let colors = ColorField::new(gpu, &sim, choice, false);
+        let mut encoder = gpu.device.create_command_encoder(&Default::default());
+        colors.encode(&mut encoder, sim.current_set(), 0);
+        gpu.queue.submit([encoder.finish()]);
+        let [lo, hi] = colors.read_range(gpu, 0, None).unwrap();
+        let n = sim.count() as usize;
+        let field: Vec<f32> =
+            bytemuck::cast_slice(&read_buffer(&gpu.device, &gpu.queue, &colors.field)[..4 * n]).to_vec();
+        let index: Vec<u32> =
+            bytemuck::cast_slice(&read_buffer(&gpu.device, &gpu.queue, &colors.colors)[..4 * n]).to_vec();
+        let (mut checked, mut clamped) = (0, 0);
+        for (slot, (&value, &got)) in field.iter().zip(&index).enumerate() {
+            let t = (value - lo) / (hi - lo);
+            let x = t.clamp(0.0, 1.0) * (palette::MAP_LEVELS - 1) as f32 + 0.5;
+            if (x - x.round()).abs() < 1e-3 && (0.0..1.0).contains(&t) {
+                continue;
+            }
+            assert_eq!(got, u32::from(palette::map_index(t)), "{:?}: slot {slot}, value {value}", choice.by);
+            checked += 1;
+            clamped += usize::from(!(0.0..=1.0).contains(&t));
+        }
+        assert!(checked > n * 9 / 10, "{:?}: {checked} of {n} checked", choice.by);
+        if choice.by == ColorBy::Speed {
+            assert!(clamped > 0, "some speeds lie outside [0.2, 0.8]");
+        }
+    }
+}
+
 #[test]
 fn a_frames_range_and_snapshot_survive_the_next_frames_submission() {
     // What an overlapped frame loop does: frame 1 is submitted before frame 0 is read.

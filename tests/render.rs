@@ -1,5 +1,7 @@
-//! Render and frame-output tests: colours (viridis ends and middle, background; frames are
-//! palette indices, expanded here through the renderer's palette),
+//! Render and frame-output tests: colours (each disc in its palette index, viridis ends and
+//! middle, background; frames are palette indices, expanded here through the renderer's
+//! palette; the speeds' indices are computed here as the colour pass computes them, which
+//! tests/outputs.rs holds the colour pass to),
 //! orientation, row padding at sizes whose rows are not 256-byte multiples, the GL
 //! backend, determinism, and `FrameWriter` (decodable PNGs, no temporary files left,
 //! errors instead of panics).
@@ -29,7 +31,8 @@ const VIRIDIS_1: [u8; 3] = [253, 231, 37];
 /// sRGB (0.05, 0.05, 0.07) × 255, rounded.
 const BACKGROUND: [u8; 3] = [13, 13, 18];
 
-/// One particle to draw: position (world units) and velocity.
+/// One particle to draw: position (world units) and velocity (its colour: the speed on
+/// viridis).
 #[derive(Clone, Copy)]
 struct P {
     pos: [f32; 2],
@@ -58,18 +61,30 @@ fn render_with(gpu: &Gpu, renderer: &ParticleRenderer, particles: &[P]) -> Vec<u
     render_count(gpu, renderer, particles, particles.len() as u32)
 }
 
-/// Renders the first `count` of `particles` (which must not be empty); RGBA8.
+/// Renders the first `count` of `particles` (which must not be empty), speeds over [0, 1];
+/// RGBA8.
 fn render_count(gpu: &Gpu, renderer: &ParticleRenderer, particles: &[P], count: u32) -> Vec<u8> {
-    ParticleRenderer::speed_palette().to_rgba(&render_indices(gpu, renderer, particles, count))
+    pal().to_rgba(&render_indices(gpu, renderer, particles, count))
 }
 
 /// `render_count` as the frame's palette indices.
 fn render_indices(gpu: &Gpu, renderer: &ParticleRenderer, particles: &[P], count: u32) -> Vec<u8> {
+    draw_indices(gpu, renderer, particles, &speed_indices(particles, [0.0, 1.0]), count)
+}
+
+/// The palette index of each particle's speed on `[lo, hi]`, as color_field.wgsl computes
+/// it (palette.wgsl `map_index`): t = (|v| − lo)/(hi − lo) in f32, clamped, quantised.
+fn speed_indices(particles: &[P], [lo, hi]: [f32; 2]) -> Vec<u32> {
+    particles.iter().map(|p| u32::from(palette::map_index((p.vel[0].hypot(p.vel[1]) - lo) / (hi - lo)))).collect()
+}
+
+/// The first `count` of `particles` drawn in the palette indices `colors`; the frame's
+/// palette indices.
+fn draw_indices(gpu: &Gpu, renderer: &ParticleRenderer, particles: &[P], colors: &[u32], count: u32) -> Vec<u8> {
     let pos: Vec<[f32; 2]> = particles.iter().map(|p| p.pos).collect();
-    let vel: Vec<[f32; 2]> = particles.iter().map(|p| p.vel).collect();
     let pos = util::storage_init(&gpu.device, "pos", bytemuck::cast_slice(&pos));
-    let vel = util::storage_init(&gpu.device, "vel", bytemuck::cast_slice(&vel));
-    let bind = renderer.bind(gpu, &pos, &vel);
+    let colors = util::storage_init(&gpu.device, "colors", bytemuck::cast_slice(colors));
+    let bind = renderer.bind_field(gpu, &pos, &colors);
     let mut encoder = gpu.device.create_command_encoder(&Default::default());
     renderer.encode(&mut encoder, &bind, count);
     gpu.queue.submit([encoder.finish()]);
@@ -145,33 +160,29 @@ fn centre_particle_at_rest_is_viridis_0_on_background() {
     assert!(inside >= 24, "only {inside} pixels inside the disc");
 }
 
-/// Every disc's pixel is the palette index `palette::map_index` gives on the CPU for its
-/// speed: 8 × 8 discs at speeds spread over [−0.1, 1.1] (clamped at the ends), none on a
-/// tie between two steps.
+/// Every disc's pixel is exactly its palette index (index k leaves the vertex stage as
+/// k/255 and the R8Unorm target stores k): 16 × 16 discs in every index of the colour maps'
+/// steps and the text's, and the solids' grey.
 #[test]
-fn disc_indices_are_the_cpu_quantisation_of_the_speed() {
+fn every_disc_is_drawn_in_its_own_palette_index() {
     let gpu = common::gpu();
     let size = 256;
-    let s = settings(size, L / 16.0);
+    let s = settings(size, L / 32.0);
     let mut particles = Vec::new();
-    for row in 0..8 {
-        for col in 0..8 {
-            let k = row * 8 + col;
-            // Irrational-ish steps: no speed lands within 1e-3 of a step's midpoint.
-            let speed = -0.1 + 1.2 * ((k as f32 * 0.618_034) % 1.0);
-            particles.push(p((col as f32 + 0.5) * L / 8.0, (row as f32 + 0.5) * L / 8.0, speed, 0.0));
+    let mut colors = Vec::new();
+    for row in 0..16 {
+        for col in 0..16 {
+            let k = row * 16 + col;
+            particles.push(p((col as f32 + 0.5) * L / 16.0, (row as f32 + 0.5) * L / 16.0, 0.0, 0.0));
+            colors.push(k as u32);
         }
     }
     let renderer = ParticleRenderer::new(&gpu, s);
-    let frame = render_indices(&gpu, &renderer, &particles, particles.len() as u32);
-    for q in &particles {
+    let frame = draw_indices(&gpu, &renderer, &particles, &colors, particles.len() as u32);
+    for (q, &k) in particles.iter().zip(&colors) {
         let col = (q.pos[0] / L * size as f32) as u32;
         let row = ((1.0 - q.pos[1] / L) * size as f32) as u32;
-        let speed = q.vel[0].abs();
-        let x = speed.clamp(0.0, 1.0) * (palette::MAP_LEVELS - 1) as f32 + 0.5;
-        assert!((x - x.round()).abs() > 1e-3 || !(0.0..1.0).contains(&speed), "speed {speed} is on a tie");
-        let got = frame[(row * size + col) as usize];
-        assert_eq!(got, palette::map_index(speed), "disc at ({col}, {row}), speed {speed}");
+        assert_eq!(u32::from(frame[(row * size + col) as usize]), k, "disc at ({col}, {row})");
     }
 }
 
@@ -202,9 +213,10 @@ fn speed_maps_through_viridis_on_a_fixed_clamped_scale() {
     }
 
     // A range that does not start at 0: 3 in [2, 4] is the middle, 1 is clamped to 0.
-    let s = RenderSettings { speed_range: [2.0, 4.0], ..s };
     let particles = [p(xs[1], y, 3.0, 0.0), p(xs[3], y, 1.0, 0.0), p(xs[5], y, 0.0, 9.0)];
-    let frame = render(&gpu, s, &particles);
+    let renderer = ParticleRenderer::new(&gpu, s);
+    let indices = draw_indices(&gpu, &renderer, &particles, &speed_indices(&particles, [2.0, 4.0]), 3);
+    let frame = pal().to_rgba(&indices);
     let discs = [(particles[0].pos, VIRIDIS_05), (particles[1].pos, VIRIDIS_0), (particles[2].pos, VIRIDIS_1)];
     check_discs(&frame, &s, &discs, 1);
 }
@@ -357,9 +369,9 @@ fn large_frames_work_and_oversized_ones_are_refused() {
 
 // ---- FrameWriter ----
 
-/// The palette of the FrameWriter tests.
+/// The palette of speed on viridis without solids (the frames here; the FrameWriter tests).
 fn pal() -> Palette {
-    ParticleRenderer::speed_palette()
+    Palette::new(iisph::render::color::Colormap::Viridis)
 }
 
 /// Palette indices.

@@ -1,28 +1,21 @@
 //! The renderer on the real wgpu path beyond the square box: frames whose width is not
 //! their height (the read-back size, discs where `FrameMapping` puts them, background
 //! bars around a view of another aspect ratio), and solids drawn in the palette's grey
-//! beneath the fluid in both draw paths (speed and per-particle colours), absent where
-//! none are set.
+//! beneath the fluid, absent where none are set.
 
 mod common;
 
 use iisph::gpu::{util, Gpu};
+use iisph::render::color::Colormap;
 use iisph::render::mapping::FrameMapping;
 use iisph::render::palette::{self, BACKGROUND, SOLID};
 use iisph::render::{ParticleRenderer, RenderSettings, ViewRect};
 
-/// One frame of discs at `pos` (velocities `vel`) through `bind` (speed) or, with
-/// `colors`, `bind_field`; the palette indices.
-fn draw(gpu: &Gpu, r: &ParticleRenderer, pos: &[[f32; 2]], vel: &[[f32; 2]], colors: Option<&[u32]>) -> Vec<u8> {
+/// One frame of discs at `pos` in the palette indices `colors`; the frame's palette indices.
+fn draw(gpu: &Gpu, r: &ParticleRenderer, pos: &[[f32; 2]], colors: &[u32]) -> Vec<u8> {
     let pos_buf = util::storage_init(&gpu.device, "pos", bytemuck::cast_slice(pos));
-    let vel_buf = util::storage_init(&gpu.device, "vel", bytemuck::cast_slice(vel));
-    let bind = match colors {
-        Some(c) => {
-            let colors = util::storage_init(&gpu.device, "colors", bytemuck::cast_slice(c));
-            r.bind_field(gpu, &pos_buf, &vel_buf, &colors)
-        }
-        None => r.bind(gpu, &pos_buf, &vel_buf),
-    };
+    let colors = util::storage_init(&gpu.device, "colors", bytemuck::cast_slice(colors));
+    let bind = r.bind_field(gpu, &pos_buf, &colors);
     let mut encoder = gpu.device.create_command_encoder(&Default::default());
     r.encode(&mut encoder, &bind, pos.len() as u32);
     gpu.queue.submit([encoder.finish()]);
@@ -46,16 +39,16 @@ fn pixel_of(m: &FrameMapping, world: [f32; 2]) -> (u32, u32) {
 fn non_square_frames_have_their_size_and_discs_land_where_the_mapping_says() {
     let gpu = common::gpu();
     let domain = ViewRect::from_size([4.0, 3.0]);
-    // At rest: viridis(0), index 1.
+    // Viridis(0), index 1.
     let centres = [[0.5, 0.5], [3.5, 0.4], [2.0, 1.5], [0.3, 2.7], [3.7, 2.6]];
-    let vel = [[0.0, 0.0]; 5];
+    let colors = [u32::from(palette::map_index(0.0)); 5];
     // The domain's own ratio, one wider (bars left and right) and one taller (bars above
     // and below).
     for (w, h) in [(400, 300), (300, 200), (120, 200)] {
-        let s = RenderSettings { width: w, height: h, view: domain, disc_diameter: 0.2, speed_range: [0.0, 1.0] };
+        let s = RenderSettings { width: w, height: h, view: domain, disc_diameter: 0.2 };
         let r = ParticleRenderer::new(&gpu, s);
         assert_eq!(r.dimensions(), (w, h));
-        let frame = draw(&gpu, &r, &centres, &vel, None);
+        let frame = draw(&gpu, &r, &centres, &colors);
         let m = FrameMapping::new(&s, gpu.limits.max_texture_dimension_2d);
         let radius_px = 0.1 * m.px_per_unit;
         assert!(radius_px >= 2.0, "{w}×{h}: discs of {radius_px} px");
@@ -88,26 +81,22 @@ fn non_square_frames_have_their_size_and_discs_land_where_the_mapping_says() {
 }
 
 #[test]
-fn solids_are_grey_beneath_the_fluid_in_both_draw_paths() {
+fn solids_are_grey_beneath_the_fluid() {
     let gpu = common::gpu();
     let view = ViewRect::from_size([2.0, 1.0]).covering([[-0.1, 0.5]], 0.1);
-    let s = RenderSettings { width: 220, height: 100, view, disc_diameter: 0.2, speed_range: [0.0, 2.0] };
+    let s = RenderSettings { width: 220, height: 100, view, disc_diameter: 0.2 };
     let m = FrameMapping::new(&s, gpu.limits.max_texture_dimension_2d);
     let solids = [[-0.1, 0.5], [1.0, 0.5], [1.1, 0.5]];
     // A fluid disc half over the solid at (1.1, 0.5), one on its own.
     let fluid = [[1.2, 0.5], [0.5, 0.5]];
-    let vel = [[2.0, 0.0], [1.0, 0.0]];
     let plain = ParticleRenderer::new(&gpu, s);
     let mut walled = ParticleRenderer::new(&gpu, s);
     walled.set_solids(&gpu, &solids);
-    let field = [palette::map_index(0.25) as u32, palette::map_index(0.75) as u32];
-    for colors in [None, Some(&field[..])] {
-        let want = match colors {
-            None => [palette::map_index(1.0), palette::map_index(0.5)],
-            Some(_) => [palette::map_index(0.25), palette::map_index(0.75)],
-        };
-        let frame = draw(&gpu, &walled, &fluid, &vel, colors);
-        let path = if colors.is_some() { "bind_field" } else { "bind" };
+    for ts in [[1.0, 0.5], [0.25, 0.75]] {
+        let want = ts.map(palette::map_index);
+        let colors = want.map(u32::from);
+        let frame = draw(&gpu, &walled, &fluid, &colors);
+        let path = format!("colours {ts:?}");
         for c in [[-0.1, 0.5], [1.0, 0.5], [1.05, 0.55]] {
             let (col, row) = pixel_of(&m, c);
             assert_eq!(at(&frame, 220, col, row), SOLID, "{path}: the solid at {c:?}");
@@ -120,7 +109,7 @@ fn solids_are_grey_beneath_the_fluid_in_both_draw_paths() {
         let (col, row) = pixel_of(&m, [1.15, 0.5]);
         assert_eq!(at(&frame, 220, col, row), want[0], "{path}: fluid over the solid");
         // Without solids the same fluid gives the same pixels but no grey anywhere.
-        let bare = draw(&gpu, &plain, &fluid, &vel, colors);
+        let bare = draw(&gpu, &plain, &fluid, &colors);
         assert!(!bare.contains(&SOLID), "{path}: grey without solids");
         let differ = frame.iter().zip(&bare).filter(|(a, b)| a != b).count();
         let grey = frame.iter().filter(|&&i| i == SOLID).count();
@@ -128,9 +117,9 @@ fn solids_are_grey_beneath_the_fluid_in_both_draw_paths() {
         assert!(grey > 100, "{path}: {grey} grey pixels");
     }
     // No solids set: the renderer's palette has no grey entry.
-    assert_eq!(plain.palette(iisph::render::color::Colormap::Viridis), ParticleRenderer::speed_palette());
-    let with = walled.palette(iisph::render::color::Colormap::Viridis);
+    assert_eq!(plain.palette(Colormap::Viridis), palette::Palette::new(Colormap::Viridis));
+    let with = walled.palette(Colormap::Viridis);
     assert_eq!(with.rgb(SOLID), palette::SOLID_RGB);
     walled.set_solids(&gpu, &[]);
-    assert!(!draw(&gpu, &walled, &fluid, &vel, None).contains(&SOLID), "set_solids(&[]) removes them");
+    assert!(!draw(&gpu, &walled, &fluid, &[1, 2]).contains(&SOLID), "set_solids(&[]) removes them");
 }

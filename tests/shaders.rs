@@ -1,7 +1,7 @@
 //! Every WGSL file in shaders/ compiles and validates on the test adapter (with the
 //! preludes the program prepends: dim2.wgsl and common.wgsl to simulation shaders,
 //! query.wgsl to the ones that walk the neighbour cells, solids.wgsl to the ones that sum
-//! over boundary particles, palette.wgsl to the ones that colour discs, the digit width to
+//! over boundary particles, palette.wgsl to the colour pass, the digit width to
 //! radix.wgsl), and every compute entry point builds a pipeline.
 mod common;
 
@@ -18,7 +18,7 @@ const SHADERS: &[(&str, &str, bool, bool, bool)] = &[
     ("health.wgsl", include_str!("../shaders/health.wgsl"), true, false, false),
     ("neighbor_query.wgsl", include_str!("../shaders/neighbor_query.wgsl"), true, true, false),
     ("color_field.wgsl", include_str!("../shaders/color_field.wgsl"), true, true, true),
-    ("render.wgsl", include_str!("../shaders/render.wgsl"), false, false, true),
+    ("render.wgsl", include_str!("../shaders/render.wgsl"), false, false, false),
 ];
 
 /// The preludes, which are compiled only as part of the files above.

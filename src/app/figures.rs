@@ -341,13 +341,7 @@ fn simulate(
     run: usize,
 ) -> (anyhow::Result<Vec<MetricsRow>>, Vec<PanelShot>) {
     let renderer = (!wanted.is_empty()).then(|| {
-        ParticleRenderer::new(
-            gpu,
-            RenderSettings {
-                speed_range: SPEED_RANGE,
-                ..RenderSettings::square(panel_px, cfg.periodic_box() as f32, cfg.dx as f32)
-            },
-        )
+        ParticleRenderer::new(gpu, RenderSettings::square(panel_px, cfg.periodic_box() as f32, cfg.dx as f32))
     });
     // Speed on viridis over SPEED_RANGE, drawn as `render` draws.
     let choice = ColorChoice { range: ColorRange::Fixed(SPEED_RANGE[0], SPEED_RANGE[1]), ..ColorChoice::default() };
@@ -361,7 +355,7 @@ fn simulate(
         let pass = pass.get_or_insert_with(|| crate::app::render::color_pass(gpu, sim, renderer, choice, false));
         crate::app::render::draw_frame(gpu, sim, renderer, pass, k);
         let indices = renderer.try_read_frame(gpu).context("reading a panel back")?;
-        let rgba = ParticleRenderer::speed_palette().to_rgba(&indices);
+        let rgba = renderer.palette(choice.map).to_rgba(&indices);
         for w in wanted.iter().filter(|w| w.frame == k) {
             let t = k as f64 * cfg.frame_dt;
             shots.push(PanelShot { figure: w.figure, slot: w.slot, run, frame: k, t, rgba: rgba.clone() });

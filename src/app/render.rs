@@ -148,7 +148,6 @@ pub fn scene_renderer(
         height: frame.1,
         view: scene_view(cfg, &sim.solids.particles),
         disc_diameter: cfg.dx as f32,
-        speed_range: [0.0, cfg.scene.velocity_scale as f32],
     };
     let mut renderer = ParticleRenderer::new(gpu, settings);
     if walls {
@@ -198,8 +197,8 @@ pub(crate) fn color_pass(
 ) -> (ColorField, [wgpu::BindGroup; 2]) {
     let colors = ColorField::new(gpu, sim, choice, vtk);
     let binds = [0, 1].map(|k| {
-        let (pos, vel) = sim.set_buffers(k);
-        renderer.bind_field(gpu, pos, vel, &colors.colors)
+        let (pos, _) = sim.set_buffers(k);
+        renderer.bind_field(gpu, pos, &colors.colors)
     });
     (colors, binds)
 }

@@ -3,7 +3,7 @@
 //! (parameters, kernel, periodic minimum image, cell keys and hash slots), then its own
 //! file, so the kernels and the parameter block exist once and are written for any
 //! dimension; the shaders that walk the neighbour
-//! cells also get `shaders/query.wgsl`, those that colour discs `shaders/palette.wgsl`.
+//! cells also get `shaders/query.wgsl`, the colour pass `shaders/palette.wgsl`.
 
 /// The dimension of the simulation: the first prelude of every simulation shader, which
 /// names the space's vector types (`vecf`, `vecu`, `veci`, `vecb`) and holds the
@@ -19,8 +19,8 @@ pub const COMMON: &str = include_str!("../../shaders/common.wgsl");
 /// neighbor_query.wgsl, color_field.wgsl).
 pub const QUERY: &str = include_str!("../../shaders/query.wgsl");
 
-/// The quantisation of a disc's value onto the frame palette, prepended to the shaders
-/// that colour discs (render.wgsl, color_field.wgsl).
+/// The quantisation of a disc's value onto the frame palette, prepended to the colour
+/// pass (color_field.wgsl), which colours the discs.
 pub const PALETTE: &str = include_str!("../../shaders/palette.wgsl");
 
 /// The most loop iterations llvmpipe (lavapipe's compiler, Mesa 22.3 here) runs in one

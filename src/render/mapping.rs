@@ -118,7 +118,7 @@ mod tests {
     const L: f32 = std::f32::consts::TAU;
 
     fn settings(width: u32, height: u32, view: ViewRect, disc_diameter: f32) -> RenderSettings {
-        RenderSettings { width, height, view, disc_diameter, speed_range: [0.0, 1.0] }
+        RenderSettings { width, height, view, disc_diameter }
     }
 
     fn square(size: u32, disc_diameter: f32) -> RenderSettings {

@@ -1,9 +1,8 @@
-//! The particle pipeline: reads the simulation's `pos`/`vel` storage buffers directly in
-//! the vertex shader (`shaders/render.wgsl`), draws one triangle per particle as a
-//! hard-edged disc over a dark background, as palette indices (src/render/palette.rs): of
-//! the speed on a fixed scale (`bind`; the palette of viridis) or per-particle indices held
-//! in a GPU buffer (`bind_field`, fed by `field::ColorField`: any quantity, viridis or
-//! turbo). Solids (`set_solids`: positions uploaded once, they never move) are drawn
+//! The particle pipeline: reads the simulation's `pos` storage buffer directly in the
+//! vertex shader (`shaders/render.wgsl`), draws one triangle per particle as a hard-edged
+//! disc over a dark background, in the per-particle palette indices (src/render/palette.rs)
+//! held in a GPU buffer (`bind_field`, fed by `field::ColorField`: any quantity, viridis or
+//! turbo; the one way frames are coloured). Solids (`set_solids`: positions uploaded once, they never move) are drawn
 //! first, in `palette::SOLID`, whatever the fluid's colours, so the fluid covers them.
 //! The frame is `width` × `height` pixels showing the world rectangle `view`
 //! (src/render/mapping.rs).
@@ -41,37 +40,27 @@ pub struct RenderSettings {
     pub view: ViewRect,
     /// Disc diameter in world units (drawn at least `MIN_DIAMETER_PX` pixels wide).
     pub disc_diameter: f32,
-    /// Speeds drawn as viridis(0) and viridis(1); speeds outside are clamped.
-    pub speed_range: [f32; 2],
 }
 
 impl RenderSettings {
-    /// A `size`² frame of the box [0, `box_size`]², discs of `disc_diameter`, speeds [0, 1].
+    /// A `size`² frame of the box [0, `box_size`]², discs of `disc_diameter`.
     pub fn square(size: u32, box_size: f32, disc_diameter: f32) -> RenderSettings {
-        RenderSettings {
-            width: size,
-            height: size,
-            view: ViewRect::square(box_size),
-            disc_diameter,
-            speed_range: [0.0, 1.0],
-        }
+        RenderSettings { width: size, height: size, view: ViewRect::square(box_size), disc_diameter }
     }
 }
 
 impl Default for RenderSettings {
-    /// 1024² px, the box [0, 2π]², discs of 2π/256, speeds [0, 1].
+    /// 1024² px, the box [0, 2π]², discs of 2π/256.
     fn default() -> Self {
         let box_size = std::f32::consts::TAU;
         RenderSettings::square(1024, box_size, box_size / 256.0)
     }
 }
 
-/// Mode of `Params`: discs in the palette index of their speed.
-const MODE_SPEED: u32 = 0;
 /// Mode of `Params`: discs in the palette index of `colors[i]`.
-const MODE_FIELD: u32 = 1;
+const MODE_FIELD: u32 = 0;
 /// Mode of `Params`: discs in the palette index `fixed` (the solids).
-const MODE_FIXED: u32 = 2;
+const MODE_FIXED: u32 = 1;
 
 /// The uniform block `Params` of `render.wgsl`.
 #[repr(C)]
@@ -80,14 +69,12 @@ struct Params {
     ndc_scale: [f32; 2],
     ndc_offset: [f32; 2],
     radius: f32,
-    speed_lo: f32,
-    speed_hi: f32,
     mode: u32,
     fixed: u32,
-    _pad: [u32; 3],
+    _pad: u32,
 }
 
-const _: () = assert!(std::mem::size_of::<Params>() == 48);
+const _: () = assert!(std::mem::size_of::<Params>() == 32);
 
 /// The solids' discs: their positions and the bind group that draws them.
 struct SolidDiscs {
@@ -101,9 +88,9 @@ pub struct ParticleRenderer {
     pipeline: wgpu::RenderPipeline,
     layout: wgpu::BindGroupLayout,
     params: Params,
+    /// `params` in mode `MODE_FIELD`: the fluid's bind groups (`bind_field`).
     uniform: wgpu::Buffer,
-    /// Bound as `colors` where the speed is drawn, and as `vel` and `colors` for the
-    /// solids (the shader does not read them there).
+    /// Bound as `colors` for the solids (the shader does not read it there).
     unused: wgpu::Buffer,
     solids: Option<SolidDiscs>,
     target: RenderTarget,
@@ -124,11 +111,9 @@ impl ParticleRenderer {
             ndc_scale: m.ndc_scale,
             ndc_offset: m.ndc_offset,
             radius: m.radius,
-            speed_lo: settings.speed_range[0],
-            speed_hi: settings.speed_range[1],
-            mode: MODE_SPEED,
+            mode: MODE_FIELD,
             fixed: 0,
-            _pad: [0; 3],
+            _pad: 0,
         };
         let params_buffer = uniform_buffer(device, bytemuck::bytes_of(&params));
         let unused = crate::gpu::util::storage(device, "render unused", 16);
@@ -155,14 +140,14 @@ impl ParticleRenderer {
         };
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("render particles"),
-            entries: &[uniform(0, std::mem::size_of::<Params>()), storage(1), storage(2), storage(3)],
+            entries: &[uniform(0, std::mem::size_of::<Params>()), storage(1), storage(2)],
         });
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("render particles"),
             bind_group_layouts: &[Some(&layout)],
             immediate_size: 0,
         });
-        let module = shader::module(device, "render.wgsl", &format!("{}\n{SHADER}", shader::PALETTE));
+        let module = shader::module(device, "render.wgsl", SHADER);
         let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some("render particles"),
             layout: Some(&pipeline_layout),
@@ -206,14 +191,9 @@ impl ParticleRenderer {
             let buffer = crate::gpu::util::storage_init(&gpu.device, "render solids", bytemuck::cast_slice(positions));
             let params = Params { mode: MODE_FIXED, fixed: u32::from(palette::SOLID), ..self.params };
             let uniform = uniform_buffer(&gpu.device, bytemuck::bytes_of(&params));
-            let bind = self.bind_all(gpu, &uniform, [&buffer, &self.unused, &self.unused]);
+            let bind = self.bind_all(gpu, &uniform, [&buffer, &self.unused]);
             SolidDiscs { _positions: buffer, bind, count: positions.len() as u32 }
         });
-    }
-
-    /// The palette of the frames `bind` draws (speed through viridis) without solids.
-    pub fn speed_palette() -> Palette {
-        Palette::new(Colormap::Viridis)
     }
 
     /// The palette of this renderer's frames with the colour map `map`: with the solids'
@@ -222,29 +202,14 @@ impl ParticleRenderer {
         Palette::of(map, self.solids.is_some())
     }
 
-    /// A bind group for one (pos, vel) buffer pair (`array<vec2<f32>>` each, at least as
-    /// long as the `count` later drawn) that colours by speed on `settings.speed_range` in
-    /// the render pass itself: the renderer on its own (its tests). The commands draw
-    /// through the colour pass instead (`bind_field`, `app::render::color_pass`).
-    pub fn bind(&self, gpu: &Gpu, pos: &wgpu::Buffer, vel: &wgpu::Buffer) -> wgpu::BindGroup {
-        self.bind_all(gpu, &self.uniform, [pos, vel, &self.unused])
+    /// A bind group that draws particle i of `pos` (`array<vec2<f32>>`, at least as long
+    /// as the `count` later drawn) in `colors[i]` (`array<u32>`, palette indices written on
+    /// the GPU by `field::ColorField`, or by a test).
+    pub fn bind_field(&self, gpu: &Gpu, pos: &wgpu::Buffer, colors: &wgpu::Buffer) -> wgpu::BindGroup {
+        self.bind_all(gpu, &self.uniform, [pos, colors])
     }
 
-    /// A bind group that draws particle i in `colors[i]` (`array<u32>`, palette indices
-    /// written on the GPU by `field::ColorField`); `settings.speed_range` is not used.
-    pub fn bind_field(
-        &self,
-        gpu: &Gpu,
-        pos: &wgpu::Buffer,
-        vel: &wgpu::Buffer,
-        colors: &wgpu::Buffer,
-    ) -> wgpu::BindGroup {
-        let params = Params { mode: MODE_FIELD, ..self.params };
-        let uniform = uniform_buffer(&gpu.device, bytemuck::bytes_of(&params));
-        self.bind_all(gpu, &uniform, [pos, vel, colors])
-    }
-
-    fn bind_all(&self, gpu: &Gpu, uniform: &wgpu::Buffer, storage: [&wgpu::Buffer; 3]) -> wgpu::BindGroup {
+    fn bind_all(&self, gpu: &Gpu, uniform: &wgpu::Buffer, storage: [&wgpu::Buffer; 2]) -> wgpu::BindGroup {
         let mut entries = vec![wgpu::BindGroupEntry { binding: 0, resource: uniform.as_entire_binding() }];
         for (k, b) in storage.into_iter().enumerate() {
             entries.push(wgpu::BindGroupEntry { binding: k as u32 + 1, resource: b.as_entire_binding() });
