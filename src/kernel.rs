@@ -1,16 +1,21 @@
-//! The 2D cubic spline smoothing kernel (Monaghan 1992) in f64: W, dW/dr and ∇W.
+//! The cubic spline smoothing kernel (Monaghan 1992) in f64, in 2D and 3D: W, dW/dr and
+//! ∇W.
 //!
-//! This is the CPU twin of the kernel in `shaders/common.wgsl`; the reference solver
-//! (`crate::reference`) and the tests use it. In 2D
+//! This is the CPU twin of the kernel in `shaders/common.wgsl` (whose normalisation σ the
+//! host passes in the parameters, so the shader's kernel serves any dimension); the
+//! reference solver (`crate::reference`) and the tests use it. With q = r / h and the
+//! support radius 2h,
 //!
 //! ```text
-//! σ = 10 / (7π h²),   q = r / h,
-//! W(r, h) = σ (1 − 1.5 q² + 0.75 q³)   for 0 ≤ q < 1,
-//!         = σ/4 (2 − q)³               for 1 ≤ q < 2,
-//!         = 0                          for q ≥ 2,
+//! W(r, h) = σ_d (1 − 1.5 q² + 0.75 q³)   for 0 ≤ q < 1,
+//!         = σ_d/4 (2 − q)³               for 1 ≤ q < 2,
+//!         = 0                            for q ≥ 2,
+//! σ_2 = 10 / (7π h²),   σ_3 = 1 / (π h³),
 //! ```
 //!
-//! so ∫ W dA = 1 and the support radius is 2h.
+//! so that ∫ W dV = 1 in d dimensions. (Written with the support H = 2h as its length, as
+//! SPlisHSPlasH and the paper's §7 grid do, the same kernel has σ_3 = 8 / (π H³) and
+//! σ_2 = 40 / (7π H²).) The functions without a dimension are the 2D ones.
 
 use std::f64::consts::PI;
 
@@ -21,15 +26,24 @@ pub const H_OVER_DX: f64 = 1.3;
 /// Support radius over smoothing length: W vanishes for r ≥ 2h.
 pub const SUPPORT_OVER_H: f64 = 2.0;
 
-/// 2D normalisation constant σ = 10 / (7π h²).
-pub fn sigma(h: f64) -> f64 {
-    10.0 / (7.0 * PI * h * h)
+/// The normalisation σ_d of the kernel in `dim` (2 or 3) dimensions.
+pub fn sigma_in(dim: usize, h: f64) -> f64 {
+    match dim {
+        2 => 10.0 / (7.0 * PI * h * h),
+        3 => 1.0 / (PI * h * h * h),
+        _ => panic!("the cubic spline is normalised for 2 and 3 dimensions, not {dim}"),
+    }
 }
 
-/// Kernel value W(r, h) for distance r ≥ 0.
-pub fn w(r: f64, h: f64) -> f64 {
+/// 2D normalisation constant σ = 10 / (7π h²).
+pub fn sigma(h: f64) -> f64 {
+    sigma_in(2, h)
+}
+
+/// Kernel value W(r, h) in `dim` dimensions for distance r ≥ 0.
+pub fn w_in(dim: usize, r: f64, h: f64) -> f64 {
     let q = r / h;
-    let s = sigma(h);
+    let s = sigma_in(dim, h);
     if q < 1.0 {
         s * (1.0 - 1.5 * q * q + 0.75 * q * q * q)
     } else if q < 2.0 {
@@ -40,10 +54,16 @@ pub fn w(r: f64, h: f64) -> f64 {
     }
 }
 
-/// Derivative dW/dr at distance r ≥ 0 (≤ 0 everywhere, 0 at r = 0 and for r ≥ 2h).
-pub fn dw_dr(r: f64, h: f64) -> f64 {
+/// 2D kernel value W(r, h) for distance r ≥ 0.
+pub fn w(r: f64, h: f64) -> f64 {
+    w_in(2, r, h)
+}
+
+/// Derivative dW/dr in `dim` dimensions at distance r ≥ 0 (≤ 0 everywhere, 0 at r = 0
+/// and for r ≥ 2h).
+pub fn dw_dr_in(dim: usize, r: f64, h: f64) -> f64 {
     let q = r / h;
-    let s = sigma(h) / h;
+    let s = sigma_in(dim, h) / h;
     if q < 1.0 {
         s * (-3.0 * q + 2.25 * q * q)
     } else if q < 2.0 {
@@ -54,15 +74,20 @@ pub fn dw_dr(r: f64, h: f64) -> f64 {
     }
 }
 
-/// Kernel gradient ∇_i W(x_ij) = dW/dr(|x_ij|) · x_ij / |x_ij|, with x_ij = x_i − x_j.
-/// Returns the zero vector at x_ij = 0.
-pub fn grad_w(xij: [f64; 2], h: f64) -> [f64; 2] {
-    let r = (xij[0] * xij[0] + xij[1] * xij[1]).sqrt();
+/// 2D derivative dW/dr at distance r ≥ 0.
+pub fn dw_dr(r: f64, h: f64) -> f64 {
+    dw_dr_in(2, r, h)
+}
+
+/// Kernel gradient ∇_i W(x_ij) = dW/dr(|x_ij|) · x_ij / |x_ij| in the dimension of x_ij =
+/// x_i − x_j (2 or 3). Returns the zero vector at x_ij = 0.
+pub fn grad_w<const D: usize>(xij: [f64; D], h: f64) -> [f64; D] {
+    let r = xij.iter().map(|c| c * c).sum::<f64>().sqrt();
     if r == 0.0 {
-        return [0.0, 0.0];
+        return [0.0; D];
     }
-    let f = dw_dr(r, h) / r;
-    [f * xij[0], f * xij[1]]
+    let f = dw_dr_in(D, r, h) / r;
+    xij.map(|c| f * c)
 }
 
 /// The SPH gradient of a linear field on the square lattice of spacing dx at h = `h_over_dx`·dx,

@@ -1,7 +1,8 @@
 //! Properties of the cubic spline kernel (`iisph::kernel`) on its own and on the
-//! Taylor–Green lattice (`iisph::scene::taylor_green`).
+//! Taylor–Green lattice (`iisph::scene::taylor_green`), in 2D, and in 3D on its own and on
+//! the cubic lattice.
 
-use iisph::kernel::{dw_dr, grad_w, sigma, w, H_OVER_DX, SUPPORT_OVER_H};
+use iisph::kernel::{dw_dr, dw_dr_in, grad_w, sigma, sigma_in, w, w_in, H_OVER_DX, SUPPORT_OVER_H};
 use iisph::reference::min_image;
 use iisph::scene::taylor_green::{initial_positions, Lattice, BOX_SIZE};
 use std::f64::consts::PI;
@@ -123,5 +124,90 @@ fn values_are_positive_and_decreasing() {
         let v = w(r, h);
         assert!(v > 0.0 && v < prev, "W({r}) = {v}");
         prev = v;
+    }
+}
+
+// ---- 3D ----
+
+#[test]
+fn integral_is_one_in_3d() {
+    // ∫ W dV = ∫_0^{2h} 4π r² W(r) dr, midpoint rule.
+    for h in [0.1, 1.0, 3.7] {
+        let cells = 100_000;
+        let dr = SUPPORT_OVER_H * h / cells as f64;
+        let sum: f64 = (0..cells)
+            .map(|k| {
+                let r = (k as f64 + 0.5) * dr;
+                4.0 * PI * r * r * w_in(3, r, h) * dr
+            })
+            .sum();
+        assert!((sum - 1.0).abs() < 1e-4, "h = {h}: ∫W = {sum}");
+    }
+    assert_eq!(w_in(3, 0.0, 1.0), 1.0 / PI);
+    assert_eq!(sigma_in(3, 2.0), 1.0 / (8.0 * PI));
+    // The 2D functions are the dimension-2 ones.
+    assert_eq!(
+        (w(0.3, 0.7), dw_dr(0.3, 0.7), sigma(0.7)),
+        (w_in(2, 0.3, 0.7), dw_dr_in(2, 0.3, 0.7), sigma_in(2, 0.7))
+    );
+}
+
+/// Σ_j dx³ W(x − x_j) over the cubic lattice of spacing dx = 1 around x.
+fn cubic_lattice_sum(x: [f64; 3], h_over_dx: f64) -> f64 {
+    let reach = (SUPPORT_OVER_H * h_over_dx).ceil() as i32 + 1;
+    let mut sum = 0.0;
+    for a in -reach..=reach {
+        for b in -reach..=reach {
+            for c in -reach..=reach {
+                let d = [x[0] - f64::from(a), x[1] - f64::from(b), x[2] - f64::from(c)];
+                sum += w_in(3, (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt(), h_over_dx);
+            }
+        }
+    }
+    sum
+}
+
+#[test]
+fn shepard_sum_on_the_cubic_lattice() {
+    // At a lattice site and between sites. At h = 1.3 dx, 2D's ratio, the cubic lattice's
+    // sum at a site is 0.99726: a rest density 0.27 % low; 1.2 dx and 2 dx come closer.
+    let at = [0.0; 3];
+    let off = [0.3, 0.1, -0.2];
+    let site = cubic_lattice_sum(at, H_OVER_DX);
+    assert!((site - 0.997_26).abs() < 1e-5, "h = 1.3 dx: Σ V W = {site}");
+    assert!((cubic_lattice_sum(off, H_OVER_DX) - 1.0).abs() < 1e-3);
+    for (h, tol) in [(1.2, 1.1e-3), (1.5, 2e-3), (2.0, 1e-4)] {
+        for x in [at, off] {
+            let s = cubic_lattice_sum(x, h);
+            assert!((s - 1.0).abs() < tol, "h = {h} dx at {x:?}: Σ V W = {s}");
+        }
+    }
+}
+
+#[test]
+fn gradient_is_odd_and_points_inward_in_3d() {
+    let h = 0.8;
+    for k in 0..300 {
+        let (theta, phi) = (0.1 + 0.37 * k as f64, 0.2 + 0.61 * k as f64);
+        let r = 2.1 * h * (k as f64 + 0.5) / 300.0;
+        let x = [r * theta.sin() * phi.cos(), r * theta.sin() * phi.sin(), r * theta.cos()];
+        let g = grad_w(x, h);
+        assert_eq!(g, grad_w(x.map(|c| -c), h).map(|c| -c), "not odd at {x:?}");
+        assert!(x[0] * g[0] + x[1] * g[1] + x[2] * g[2] <= 0.0, "points outward at {x:?}");
+        let len = (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt();
+        assert!((len - dw_dr_in(3, r, h).abs()).abs() < 1e-12 * (1.0 + len));
+    }
+    assert_eq!(grad_w([0.0; 3], h), [0.0; 3]);
+    assert_eq!(grad_w([SUPPORT_OVER_H * h, 0.0, 0.0], h), [0.0; 3]);
+}
+
+#[test]
+fn derivative_matches_finite_difference_in_3d() {
+    let h = 1.3;
+    let e = 1e-6;
+    for k in 1..400 {
+        let r = 2.0 * h * k as f64 / 400.0;
+        let fd = (w_in(3, r + e, h) - w_in(3, r - e, h)) / (2.0 * e);
+        assert!((fd - dw_dr_in(3, r, h)).abs() < 1e-6 * sigma_in(3, h), "r = {r}");
     }
 }
