@@ -391,15 +391,42 @@ fn assert_summary_of_rows(j: &Value, csv: &str) {
     assert!((t_end - last_t).abs() < 1e-5, "summary to t = {t_end}, rows to {last_t}");
 }
 
-/// Sends `signal` twice, `gap` apart, to `child`.
+/// Sends SIGINT to `child`, waits until it has said that it is finishing the frame in
+/// flight (the first signal delivered and counted: two signals that arrive before the
+/// process next runs merge into one), sends the second, and waits for it to exit (at
+/// most two minutes); its output.
 #[cfg(unix)]
-fn signal_twice(child: &Child, signal: i32, gap: Duration) {
-    for k in 0..2 {
-        if k > 0 {
-            std::thread::sleep(gap);
+fn interrupt_twice(mut child: Child) -> Output {
+    use std::io::Read;
+    let mut pipe = child.stderr.take().unwrap();
+    let (said, heard) = std::sync::mpsc::channel();
+    let reader = std::thread::spawn(move || {
+        let (mut all, mut buf) = (Vec::new(), [0u8; 4096]);
+        while let Ok(n @ 1..) = pipe.read(&mut buf) {
+            all.extend_from_slice(&buf[..n]);
+            if String::from_utf8_lossy(&all).contains("finishing the frame in flight") {
+                let _ = said.send(());
+            }
         }
-        common::send_signal(child.id(), signal);
-    }
+        all
+    });
+    common::send_signal(child.id(), libc::SIGINT);
+    heard.recv_timeout(Duration::from_secs(60)).expect("the first SIGINT was never acknowledged");
+    common::send_signal(child.id(), libc::SIGINT);
+    let start = Instant::now();
+    let status = loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            break status;
+        }
+        if start.elapsed() > Duration::from_secs(120) {
+            let _ = child.kill();
+            panic!("iisph did not stop within two minutes");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    let out = Output { status, stdout: Vec::new(), stderr: reader.join().unwrap() };
+    eprintln!("exit: {}\nstderr: {}", out.status, stderr(&out).trim_end());
+    out
 }
 
 #[cfg(unix)]
@@ -407,8 +434,8 @@ fn signal_twice(child: &Child, signal: i32, gap: Duration) {
 fn a_second_sigint_exits_at_once_with_run_json_interrupted() {
     let dir = Scratch::new("sigint-twice");
     // Frames long enough (many particles, large PNG and video frames, VTK files) that the
-    // second signal arrives while the first one's frame is still being finished, also when
-    // the machine is loaded and the test's 5 ms sleep lasts far longer.
+    // second signal, sent once the first is acknowledged, arrives while the first one's
+    // frame is still being finished.
     let video = std::env::temp_dir().join(format!("iisph-test-{}-sigint-twice.mp4", std::process::id()));
     let args = [
         "render",
@@ -426,8 +453,7 @@ fn a_second_sigint_exits_at_once_with_run_json_interrupted() {
         "-q",
     ];
     let child = spawn_until(&args, &dir.path().join("frame_00003.png"));
-    signal_twice(&child, libc::SIGINT, Duration::from_millis(5));
-    let out = wait(child);
+    let out = interrupt_twice(child);
     let err = stderr(&out);
     assert_eq!(out.status.code(), Some(130), "{err}");
     assert!(err.contains("interrupted again: exiting now"), "{err}");
@@ -448,8 +474,7 @@ fn a_second_sigint_exits_at_once_with_run_json_interrupted() {
 fn a_second_sigint_leaves_validate_json_interrupted_with_its_summary() {
     let dir = Scratch::new("validate-sigint-twice");
     let (child, json) = start_long_validate(&dir);
-    signal_twice(&child, libc::SIGINT, Duration::from_millis(5));
-    let out = wait(child);
+    let out = interrupt_twice(child);
     assert_eq!(out.status.code(), Some(130), "{}", stderr(&out));
     let j: Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     assert_eq!(j["status"], "interrupted", "{j:#}");
