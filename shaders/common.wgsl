@@ -1,8 +1,8 @@
 // common.wgsl — prepended to every simulation shader after the dimension's file
-// (dim2.wgsl; see src/gpu/shader.rs): the parameter block, the cubic-spline kernel (twin of src/kernel.rs), the periodic
-// minimum image, and the neighbour search's cell keys and hash slots, for both the dense
-// grid and the compact hash (paper §7.1–7.2; src/sim/neighbors.rs; the query's walk:
-// query.wgsl).
+// (dim2.wgsl, or dim3.wgsl; see src/gpu/shader.rs): the parameter block, the cubic-spline
+// kernel (twin of src/kernel.rs), the periodic minimum image, and the neighbour search's
+// cell keys and hash slots, for both the dense grid and the compact hash (paper §7.1–7.2;
+// src/sim/neighbors.rs; the query's walk: query.wgsl).
 
 struct Params {
     n: u32,              // particle count
@@ -20,7 +20,7 @@ struct Params {
     dt: f32,             // Δt of one substep
     omega: f32,          // Jacobi relaxation ω (Eq. 28)
     tolerance: f32,      // stop when ρ_avg,err < tolerance (Eq. 31)
-    sigma: f32,          // kernel normalisation 10/(7π h²)
+    sigma: f32,          // kernel normalisation σ_d (2D: 10/(7π h²); src/kernel.rs sigma_in)
     eps_visc: f32,       // 0.01 h² (Morris et al. 1997 regulariser)
     search: u32,         // neighbour search: SEARCH_HASH bit (else dense grid), SEARCH_OPEN_X/Y bits
     hash_size: u32,      // m, the hash table's slots (compact hash); cell_range has m + 1 entries

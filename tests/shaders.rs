@@ -5,7 +5,7 @@
 //! radix.wgsl), and every compute entry point builds a pipeline.
 mod common;
 
-use iisph::gpu::shader::{module, module_with_common, PALETTE, QUERY, SOLIDS};
+use iisph::gpu::shader::{module, module_in, module_with_common, DIMENSION, DIMENSION_3D, PALETTE, QUERY, SOLIDS};
 
 /// (file, source, needs the common prelude, needs the query prelude, needs the palette
 /// prelude)
@@ -22,7 +22,7 @@ const SHADERS: &[(&str, &str, bool, bool, bool)] = &[
 ];
 
 /// The preludes, which are compiled only as part of the files above.
-const PRELUDES: [&str; 5] = ["dim2.wgsl", "common.wgsl", "query.wgsl", "solids.wgsl", "palette.wgsl"];
+const PRELUDES: [&str; 6] = ["dim2.wgsl", "dim3.wgsl", "common.wgsl", "query.wgsl", "solids.wgsl", "palette.wgsl"];
 
 /// The files that sum over boundary particles (solids.wgsl after query.wgsl).
 const WITH_SOLIDS: [&str; 2] = ["iisph.wgsl", "color_field.wgsl"];
@@ -62,5 +62,72 @@ fn every_shader_module_compiles_and_every_compute_entry_point_builds() {
         let error = pollster::block_on(scope.pop());
         assert!(error.is_none(), "{name}: {error:?}");
         eprintln!("{name}: {} compute entry points", entries.len());
+    }
+}
+
+/// A compute shader that calls every function of common.wgsl and query.wgsl that the
+/// neighbour loops use (cell, key, table, the query's runs and images, the kernel, the
+/// minimum image, the open sides, a lattice site).
+const QUERY_PROBE: &str = r#"
+@group(0) @binding(1) var<storage, read_write> pos: array<vecf>;
+@group(0) @binding(2) var<storage, read_write> cell_range: array<vec2<u32>>;
+@group(0) @binding(3) var<storage, read_write> out: array<f32>;
+
+@compute @workgroup_size(WG)
+fn probe(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.x;
+    if (i >= params.n) {
+        return;
+    }
+    let xi = pos[i];
+    let c = cell_of(xi);
+    let slots = query_slots(c);
+    var sum = f32(cell_key(c) + table_len() + DIM) + select(0.0, 1.0, gone(xi)) + lattice_site(i, 4u, 0.5).x;
+    for (var r = 0u; r < query_runs(); r++) {
+        var run = query_run(c, slots, r);
+        while (run.left > 0u) {
+            let xij = run_image(run, xi - pos[run.j]);
+            let d = length(xij);
+            sum += kernel_w(d) + dot(grad_w(xij, d), min_image(xij));
+            run_next(&run);
+        }
+    }
+    out[i] = sum;
+}
+"#;
+
+/// The dimension's files are the one place the axes are spelled out: common.wgsl,
+/// query.wgsl and the sorts compile and build their pipelines with dim3.wgsl as with
+/// dim2.wgsl.
+#[test]
+fn the_preludes_and_the_sorts_compile_in_both_dimensions() {
+    let gpu = &common::gpu();
+    let bits = iisph::sim::radix::digit_bits(gpu.device.adapter_info().backend);
+    let probe = format!("{QUERY}\n{QUERY_PROBE}");
+    let radix = iisph::sim::radix::source(bits);
+    let sources: [(&str, &str); 4] = [
+        ("query probe", &probe),
+        ("sort.wgsl", include_str!("../shaders/sort.wgsl")),
+        ("counting.wgsl", include_str!("../shaders/counting.wgsl")),
+        ("radix.wgsl", &radix),
+    ];
+    for (dim, dimension) in [(2, DIMENSION), (3, DIMENSION_3D)] {
+        for (name, body) in sources {
+            let scope = gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
+            let m = module_in(&gpu.device, name, dimension, body, 1000);
+            let entries: Vec<&str> = body
+                .split("@compute")
+                .skip(1)
+                .filter_map(|rest| rest.split("fn ").nth(1))
+                .filter_map(|rest| rest.split('(').next())
+                .map(str::trim)
+                .collect();
+            assert!(!entries.is_empty(), "{name}");
+            for entry in &entries {
+                iisph::gpu::util::compute_pipeline(&gpu.device, &m, entry);
+            }
+            let error = pollster::block_on(scope.pop());
+            assert!(error.is_none(), "{name} in {dim}D: {error:?}");
+        }
     }
 }

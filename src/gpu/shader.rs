@@ -11,6 +11,9 @@
 /// mix, lattice sites).
 pub const DIMENSION: &str = include_str!("../../shaders/dim2.wgsl");
 
+/// The three-dimensional twin of `DIMENSION` (`shaders/dim3.wgsl`), for `module_in`.
+pub const DIMENSION_3D: &str = include_str!("../../shaders/dim3.wgsl");
+
 /// The shared prelude of every simulation shader (after `DIMENSION`).
 pub const COMMON: &str = include_str!("../../shaders/common.wgsl");
 
@@ -59,10 +62,15 @@ pub fn reduction_workgroup_on_cpu(n: u32) -> u32 {
 /// Compiles `DIMENSION` + `common.wgsl` + `body` into a shader module whose
 /// one-workgroup reductions (if any) cover `n` particles.
 pub fn module_for(device: &wgpu::Device, label: &str, body: &str, n: u32) -> wgpu::ShaderModule {
+    module_in(device, label, DIMENSION, body, n)
+}
+
+/// `module_for` in the dimension whose file is `dimension` (`DIMENSION`, `DIMENSION_3D`).
+pub fn module_in(device: &wgpu::Device, label: &str, dimension: &str, body: &str, n: u32) -> wgpu::ShaderModule {
     let swg = reduction_workgroup(device, n);
     let width = crate::sim::mirror::MIRROR_WIDTH;
     let source =
-        format!("const SWG: u32 = {swg}u;\nconst MIRROR_WIDTH: u32 = {width}u;\n{DIMENSION}\n{COMMON}\n{body}");
+        format!("const SWG: u32 = {swg}u;\nconst MIRROR_WIDTH: u32 = {width}u;\n{dimension}\n{COMMON}\n{body}");
     device.create_shader_module(wgpu::ShaderModuleDescriptor {
         label: Some(label),
         source: wgpu::ShaderSource::Wgsl(source.into()),
