@@ -1,6 +1,7 @@
 //! Error metrics of a simulated state against the analytic Taylor–Green solution and the
 //! hydrostatic field, the fluid's containment by the solids, and the summary statistics
-//! the program reports.
+//! the program reports; the exact 3D ABC flow.
+pub mod abc;
 pub mod cavity;
 pub mod dam_break;
 pub mod data;

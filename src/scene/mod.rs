@@ -6,3 +6,4 @@ pub mod geometry;
 pub mod initial;
 pub mod spec;
 pub mod taylor_green;
+pub mod taylor_green_3d;
