@@ -9,8 +9,8 @@ struct Params {
     n_padded: u32,       // sort length (power of two ≥ n, ≥ 512)
     max_iterations: u32, // Jacobi iteration cap
     min_iterations: u32, // at least this many Jacobi iterations
-    box_size: vecf,      // the domain [0, L_x] × [0, L_y] (the period on periodic axes)
-    grid_n: vecu,        // cells per axis of the dense grid and of the periodic wrap
+    box_size: UniformVecf, // the domain [0, L_x] × [0, L_y] (the period on periodic axes)
+    grid_n: UniformVecu,   // cells per axis of the dense grid and of the periodic wrap
     cell_size: f32,      // cell side d ≥ support (periodic: L / grid_n)
     h: f32,              // smoothing length
     support: f32,        // support radius 2h
@@ -108,7 +108,7 @@ fn texel(j: u32) -> vec2<u32> {
 // Minimum image of a difference vector on the periodic axes (the difference itself on
 // bounded ones).
 fn min_image(d: vecf) -> vecf {
-    let wrapped = d - params.box_size * round(d / params.box_size);
+    let wrapped = d - params.box_size.v * round(d / params.box_size.v);
     return select(d, wrapped, periodic_axes());
 }
 
@@ -119,20 +119,20 @@ fn min_image(d: vecf) -> vecf {
 // hash a bounded axis gives ⌊x/d⌋ as i32, any sign, carried bit for bit in a vecu.
 fn cell_of(x: vecf) -> vecu {
     let c = veci(floor(x / params.cell_size));
-    let g = veci(params.grid_n);
+    let g = veci(params.grid_n.v);
     let wrapped = clamp(c, veci(0), g - veci(1));
     return bitcast<vecu>(select(c, wrapped, periodic_axes() | vecb(!search_hash())));
 }
 
 fn cell_index(c: vecu) -> u32 {
-    return linear_index(c, params.grid_n);
+    return linear_index(c, params.grid_n.v);
 }
 
 // Whether x has left the domain through a side without a wall (over an open top, say):
 // such a particle is out of the simulation — it keeps its place and moves no more
 // (iisph.wgsl `advance`), and the health check counts it as lost.
 fn gone(x: vecf) -> bool {
-    return any(!periodic_axes() & (((x < vecf(0.0)) & !wall_low()) | ((x > params.box_size) & !wall_high())));
+    return any(!periodic_axes() & (((x < vecf(0.0)) & !wall_low()) | ((x > params.box_size.v) & !wall_high())));
 }
 
 // Per axis, whether the domain's low / high side is a wall (params.walls: bit 2a is
@@ -164,7 +164,7 @@ fn table_len() -> u32 {
     if (search_hash()) {
         return params.hash_size + 1u;
     }
-    return cells_of(params.grid_n);
+    return cells_of(params.grid_n.v);
 }
 
 // The BLOCK_CELLS hash slots around cell c that a query visits (query.wgsl; the grid's
@@ -181,7 +181,7 @@ fn table_len() -> u32 {
 fn hash_slots(c: vecu) -> array<u32, BLOCK_CELLS> {
     var cells: array<u32, BLOCK_CELLS>;
     let ci = bitcast<veci>(c);
-    let g = veci(params.grid_n);
+    let g = veci(params.grid_n.v);
     for (var k = 0u; k < BLOCK_CELLS; k++) {
         let nc0 = ci + block_offset(k);
         let nc = select(nc0, (nc0 + g) % g, periodic_axes());

@@ -17,6 +17,19 @@ alias vecu = vec3<u32>;  // cell coordinates, cells per axis
 alias veci = vec3<i32>;  // signed cell coordinates
 alias vecb = vec3<bool>; // a flag per axis
 
+// A spatial vector of a uniform block: 16 bytes in either dimension, so that the blocks
+// have one layout (src/sim/params.rs `UniformVec`). Padded by a member rather than by
+// @size, which naga's GLSL writer does not honour (gfx-rs/wgpu#4374).
+struct UniformVecf {
+    v: vecf,
+    _pad: f32,
+}
+
+struct UniformVecu {
+    v: vecu,
+    _pad: u32,
+}
+
 // Cells of a grid of g cells per axis.
 fn cells_of(g: vecu) -> u32 {
     return g.x * g.y * g.z;

@@ -55,7 +55,7 @@ fn outside(x: vecf) -> vec2<u32> {
         return vec2<u32>(1u, 0u);
     }
     let m = vecf(params.leak_margin);
-    let beyond = ((x < -m) & wall_low()) | ((x > params.box_size + m) & wall_high());
+    let beyond = ((x < -m) & wall_low()) | ((x > params.box_size.v + m) & wall_high());
     let walled = any(!periodic_axes() & beyond);
     return vec2<u32>(0u, u32(walled));
 }

@@ -200,7 +200,7 @@ fn solid_pressure(@builtin(global_invocation_id) gid: vec3<u32>) {
             let w = kernel_w(sqrt(r2));
             let rhof = textureLoad(rho_tex, texel(f), 0).x;
             w_sum += w;
-            p_sum += (p[f] + rhof * dot(scene.gravity, xbf)) * w;
+            p_sum += (p[f] + rhof * dot(scene.gravity.v, xbf)) * w;
         }
     }
     var pb = select(0.0, p_sum / w_sum, w_sum > 0.0);
@@ -365,8 +365,8 @@ fn predict(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (scene.n > 0u) {
         a += solid_viscosity(xi, vi, rhoi, h2);
     }
-    if (any(scene.gravity != vecf(0.0))) {
-        a += scene.gravity;
+    if (any(scene.gravity.v != vecf(0.0))) {
+        a += scene.gravity.v;
     }
     let vsi = vi + params.dt * a;
     v_star[i] = vsi;
@@ -929,7 +929,7 @@ fn advance(i: u32, d: vec4<f32>) {
     }
     let v = v_star[i] + params.dt * a_p[i];
     var x = pos[i] + params.dt * v + d.xy;
-    let l = params.box_size;
+    let l = params.box_size.v;
     var wrapped = x - l * floor(x / l);
     wrapped = select(wrapped, vecf(0.0), wrapped >= l);
     x = select(x, wrapped, periodic_axes());

@@ -64,8 +64,8 @@ fn query_run(c: vecu, slots: array<u32, BLOCK_CELLS>, r: u32) -> Run {
     // cells c.x − 1 … c.x + 1. On a periodic axis the rows and columns wrap (t = 0: the
     // row below the first, whose image is a box lower; t = g + 1: above the last); on a
     // bounded one the block ends at the grid's edge (a row beyond it is an empty run).
-    let g = params.grid_n;
-    let box = params.box_size;
+    let g = params.grid_n.v;
+    let box = params.box_size.v;
     let periodic = periodic_axes();
     let t = c + bitcast<vecu>(row_offset(r) + veci(1));
     let below = t == vecu(0u);

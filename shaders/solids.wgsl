@@ -4,7 +4,7 @@
 //
 // Boundary particles (Akinci et al. 2012) do not move: they are sorted once by their own
 // grid of cells
-// (`scene.grid` cells of `scene.cell` from `scene.origin`, x fastest), cell k holding
+// (`scene.grid.v` cells of `scene.cell.v` from `scene.origin.v`, x fastest), cell k holding
 // [solid_start[k], solid_start[k + 1]). They lend the fluid's sums the mass ψ_b = ρ0 V_b
 // and carry their solid's velocity v_b; iisph.wgsl extrapolates p_b from the fluid each
 // Jacobi iteration (`solid_pressure`, Adami et al. 2012 Eq. 27). With scene.n = 0 (a periodic box) no pass reads
@@ -12,12 +12,12 @@
 struct Scene {
     n: u32,             // boundary particles
     free_surface: u32,  // 1: clamp p ≥ 0 and count only p > 0 in Eq. 31
-    grid: vecu,         // boundary cells per axis
-    origin: vecf,       // lower corner of the boundary grid
-    gravity: vecf,      // body force per unit mass of this frame
-    cell: vecf,         // boundary cell size per axis (≥ the support)
     isolated: f32,      // |a_ii| at or below which a free-surface particle gets p = 0
     smooth_warm: u32,   // 1: the warm start takes the Shepard average of p(t − Δt)
+    grid: UniformVecu,    // boundary cells per axis
+    origin: UniformVecf,  // lower corner of the boundary grid
+    gravity: UniformVecf, // body force per unit mass of this frame
+    cell: UniformVecf,    // boundary cell size per axis (≥ the support)
     grad_scale: f32,    // factor of the pressure force and a_ii: 1/M with solids, else 1
     _pad0: u32,
     _pad1: u32,
@@ -33,28 +33,28 @@ struct Scene {
 // no boundary particle lies in the block (the flags follow the cells + 1 cell starts, one
 // per cell; src/sim/solids.rs). Outside the grid on a bounded axis: BLOCK_CELLS.
 fn solid_cells(x: vecf) -> u32 {
-    let c = veci(floor((x - scene.origin) / scene.cell));
-    let g = veci(scene.grid);
+    let c = veci(floor((x - scene.origin.v) / scene.cell.v));
+    let g = veci(scene.grid.v);
     let w = select(c, (c + g) % g, periodic_axes() & (c >= veci(0)));
     if (any(w < veci(0)) || any(w >= g)) {
         return BLOCK_CELLS;
     }
-    let cells = cells_of(scene.grid);
-    return textureLoad(solid_start, texel(cells + 1u + linear_index(vecu(w), scene.grid)), 0).x;
+    let cells = cells_of(scene.grid.v);
+    return textureLoad(solid_start, texel(cells + 1u + linear_index(vecu(w), scene.grid.v)), 0).x;
 }
 
 // [first, end) of the boundary particles in cell k (block_offset(k), x fastest) of the
 // block around x's boundary cell; empty outside the grid (wrapped on periodic axes).
 fn solid_range(x: vecf, k: u32) -> vec2<u32> {
-    let c = veci(floor((x - scene.origin) / scene.cell)) + block_offset(k);
-    let g = veci(scene.grid);
+    let c = veci(floor((x - scene.origin.v) / scene.cell.v)) + block_offset(k);
+    let g = veci(scene.grid.v);
     // On a periodic axis x lies in [0, L), so c ≥ −1 and c + g ≥ 0: no remainder of a
     // negative number (which GLSL leaves undefined).
     let w = select(c, (c + g) % g, periodic_axes());
     if (any(w < veci(0)) || any(w >= g)) {
         return vec2<u32>(0u, 0u);
     }
-    let cell = linear_index(vecu(w), scene.grid);
+    let cell = linear_index(vecu(w), scene.grid.v);
     return vec2<u32>(textureLoad(solid_start, texel(cell), 0).x, textureLoad(solid_start, texel(cell + 1u), 0).x);
 }
 

@@ -8,7 +8,20 @@ use crate::scene::spec::Side;
 /// u32 per particle of the neighbour lists: a count, then up to `NB_ROW − 1` indices.
 pub const NB_ROW: u32 = 32;
 
-/// Mirror of `struct Params` in common.wgsl (112 bytes, field for field).
+/// A spatial vector in a uniform block: `UniformVecf` / `UniformVecu` in the shaders (the
+/// dimension's file), 16 bytes in 2D and 3D alike, so that the block has one layout
+/// (`vecf` and `vecu` are 2 or 3 wide); the components past the dimension are 0.
+pub type UniformVec<T> = [T; 4];
+
+/// `v` (2 or 3 components) as a `UniformVec`.
+pub fn uniform_vec<T: Copy + Default>(v: &[T]) -> UniformVec<T> {
+    assert!(v.len() <= 4, "a spatial vector has at most 3 components, got {}", v.len());
+    let mut out = [T::default(); 4];
+    out[..v.len()].copy_from_slice(v);
+    out
+}
+
+/// Mirror of `struct Params` in common.wgsl (128 bytes, field for field).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct SimParams {
@@ -17,9 +30,9 @@ pub struct SimParams {
     pub max_iterations: u32,
     pub min_iterations: u32,
     /// The domain [0, L_x] × [0, L_y]: the period on periodic axes.
-    pub box_size: [f32; 2],
+    pub box_size: UniformVec<f32>,
     /// Cells per axis of the dense grid and of the periodic wrap.
-    pub grid_n: [u32; 2],
+    pub grid_n: UniformVec<u32>,
     pub cell_size: f32,
     pub h: f32,
     pub support: f32,
@@ -55,7 +68,7 @@ pub const WALL_RIGHT: u32 = 2;
 pub const WALL_BOTTOM: u32 = 4;
 pub const WALL_TOP: u32 = 8;
 
-const _: () = assert!(std::mem::size_of::<SimParams>() == 112);
+const _: () = assert!(std::mem::size_of::<SimParams>() == 128);
 
 /// Sort length: a power of two ≥ n and ≥ one 512-pair block.
 pub fn padded_len(n: u32) -> u32 {
@@ -69,8 +82,8 @@ impl SimParams {
             n_padded: padded_len(cfg.count),
             max_iterations: cfg.max_iterations,
             min_iterations: cfg.min_iterations,
-            box_size: cfg.domain_size().map(|l| l as f32),
-            grid_n: cfg.grid,
+            box_size: uniform_vec(&cfg.domain_size().map(|l| l as f32)),
+            grid_n: uniform_vec(&cfg.grid),
             cell_size: cfg.cell_size as f32,
             h: cfg.h as f32,
             support: cfg.support as f32,

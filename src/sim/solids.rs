@@ -22,27 +22,29 @@
 use crate::config::SimConfig;
 use crate::scene::builtin::ramp;
 use crate::sim::mirror::MIRROR_WIDTH;
+use crate::sim::params::{uniform_vec, UniformVec};
 
-/// Mirror of `struct Scene` in iisph.wgsl (64 bytes).
+/// Mirror of `struct Scene` in solids.wgsl (96 bytes; its spatial vectors are
+/// `UniformVec`s, one layout in 2D and 3D).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct SceneUniform {
     pub n: u32,
     pub free_surface: u32,
-    pub grid: [u32; 2],
-    pub origin: [f32; 2],
-    pub gravity: [f32; 2],
-    pub cell: [f32; 2],
     pub isolated: f32,
     /// 1: the warm start takes the Shepard average of the last pressure.
     pub smooth_warm: u32,
+    pub grid: UniformVec<u32>,
+    pub origin: UniformVec<f32>,
+    pub gravity: UniformVec<f32>,
+    pub cell: UniformVec<f32>,
     /// The pressure force's factor 1/M (`kernel::lattice_gradient_factor`) with solids,
     /// 1 without (`pressure_gradient_scale`).
     pub grad_scale: f32,
     pub _pad: [u32; 3],
 }
 
-const _: () = assert!(std::mem::size_of::<SceneUniform>() == 64);
+const _: () = assert!(std::mem::size_of::<SceneUniform>() == 96);
 
 /// The factor of the pressure force (Eq. 24) and of a_ii in a scene with solids: 1/M, the
 /// lattice's gradient correction (`kernel::lattice_gradient_factor`), so that the pressure
@@ -194,10 +196,10 @@ impl Solids {
         let base = SceneUniform {
             n,
             free_surface: u32::from(cfg.free_surface),
-            grid,
-            origin: origin.map(|v| v as f32),
-            gravity: [0.0; 2],
-            cell: cell.map(|v| v as f32),
+            grid: uniform_vec(&grid),
+            origin: uniform_vec(&origin.map(|v| v as f32)),
+            gravity: [0.0; 4],
+            cell: uniform_vec(&cell.map(|v| v as f32)),
             isolated: isolated_a_ii(cfg, cfg.dt),
             smooth_warm: u32::from(cfg.free_surface && cfg.warm_start > 0.0),
             grad_scale: pressure_gradient_scale(n > 0) as f32,
@@ -248,7 +250,7 @@ impl Solids {
     /// next: writes the uniform, which takes effect at the next submission.
     pub fn set_time(&self, queue: &wgpu::Queue, t: f64) {
         let f = ramp(t, self.gravity_ramp);
-        let u = SceneUniform { gravity: self.gravity.map(|g| (f * g) as f32), ..self.base };
+        let u = SceneUniform { gravity: uniform_vec(&self.gravity.map(|g| (f * g) as f32)), ..self.base };
         queue.write_buffer(&self.uniform, 0, bytemuck::bytes_of(&u));
     }
 }
