@@ -7,18 +7,24 @@ use iisph::reference::min_image;
 use iisph::scene::taylor_green::{initial_positions, Lattice, BOX_SIZE};
 use std::f64::consts::PI;
 
+/// ∫_0^{2h} shell(r) W(r) dr by the midpoint rule, `shell` the area of the sphere of
+/// radius r (2π r in 2D, 4π r² in 3D).
+fn radial_integral(dim: usize, h: f64, shell: impl Fn(f64) -> f64) -> f64 {
+    let cells = 100_000;
+    let dr = SUPPORT_OVER_H * h / cells as f64;
+    (0..cells)
+        .map(|k| {
+            let r = (k as f64 + 0.5) * dr;
+            shell(r) * w_in(dim, r, h) * dr
+        })
+        .sum()
+}
+
 #[test]
 fn integral_is_one_polar() {
-    // ∫ W dA = ∫_0^{2h} 2π r W(r) dr, midpoint rule.
+    // ∫ W dA = ∫_0^{2h} 2π r W(r) dr.
     for h in [0.1, 1.0, 3.7] {
-        let cells = 100_000;
-        let dr = SUPPORT_OVER_H * h / cells as f64;
-        let sum: f64 = (0..cells)
-            .map(|k| {
-                let r = (k as f64 + 0.5) * dr;
-                2.0 * PI * r * w(r, h) * dr
-            })
-            .sum();
+        let sum = radial_integral(2, h, |r| 2.0 * PI * r);
         assert!((sum - 1.0).abs() < 1e-4, "h = {h}: ∫W = {sum}");
     }
 }
@@ -131,16 +137,9 @@ fn values_are_positive_and_decreasing() {
 
 #[test]
 fn integral_is_one_in_3d() {
-    // ∫ W dV = ∫_0^{2h} 4π r² W(r) dr, midpoint rule.
+    // ∫ W dV = ∫_0^{2h} 4π r² W(r) dr.
     for h in [0.1, 1.0, 3.7] {
-        let cells = 100_000;
-        let dr = SUPPORT_OVER_H * h / cells as f64;
-        let sum: f64 = (0..cells)
-            .map(|k| {
-                let r = (k as f64 + 0.5) * dr;
-                4.0 * PI * r * r * w_in(3, r, h) * dr
-            })
-            .sum();
+        let sum = radial_integral(3, h, |r| 4.0 * PI * r * r);
         assert!((sum - 1.0).abs() < 1e-4, "h = {h}: ∫W = {sum}");
     }
     assert_eq!(w_in(3, 0.0, 1.0), 1.0 / PI);

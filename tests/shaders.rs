@@ -27,6 +27,17 @@ const PRELUDES: [&str; 6] = ["dim2.wgsl", "dim3.wgsl", "common.wgsl", "query.wgs
 /// The files that sum over boundary particles (solids.wgsl after query.wgsl).
 const WITH_SOLIDS: [&str; 2] = ["iisph.wgsl", "color_field.wgsl"];
 
+/// Every `@compute` entry point of a WGSL source.
+fn compute_entries(source: &str) -> Vec<&str> {
+    source
+        .split("@compute")
+        .skip(1)
+        .filter_map(|rest| rest.split("fn ").nth(1))
+        .filter_map(|rest| rest.split('(').next())
+        .map(str::trim)
+        .collect()
+}
+
 #[test]
 fn every_shader_module_compiles_and_every_compute_entry_point_builds() {
     let gpu = &common::gpu();
@@ -48,14 +59,7 @@ fn every_shader_module_compiles_and_every_compute_entry_point_builds() {
         let source = if *name == "radix.wgsl" { iisph::sim::radix::source(bits) } else { source };
         let m =
             if *common { module_with_common(&gpu.device, name, &source) } else { module(&gpu.device, name, &source) };
-        // Every `@compute` entry point of the file.
-        let entries: Vec<&str> = source
-            .split("@compute")
-            .skip(1)
-            .filter_map(|rest| rest.split("fn ").nth(1))
-            .filter_map(|rest| rest.split('(').next())
-            .map(str::trim)
-            .collect();
+        let entries = compute_entries(&source);
         for entry in &entries {
             iisph::gpu::util::compute_pipeline(&gpu.device, &m, entry);
         }
@@ -115,13 +119,7 @@ fn the_preludes_and_the_sorts_compile_in_both_dimensions() {
         for (name, body) in sources {
             let scope = gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
             let m = module_in(&gpu.device, name, dimension, body, 1000);
-            let entries: Vec<&str> = body
-                .split("@compute")
-                .skip(1)
-                .filter_map(|rest| rest.split("fn ").nth(1))
-                .filter_map(|rest| rest.split('(').next())
-                .map(str::trim)
-                .collect();
+            let entries = compute_entries(body);
             assert!(!entries.is_empty(), "{name}");
             for entry in &entries {
                 iisph::gpu::util::compute_pipeline(&gpu.device, &m, entry);
