@@ -2,8 +2,8 @@
 //! vector types and the functions that spell out the axes), `shaders/common.wgsl`
 //! (parameters, kernel, periodic minimum image, cell keys and hash slots), then its own
 //! file, so the kernels and the parameter block exist once and are written for any
-//! dimension; the shaders that walk the neighbour
-//! cells also get `shaders/query.wgsl`, the colour pass `shaders/palette.wgsl`.
+//! dimension; the shaders that walk the neighbour cells also get `shaders/query.wgsl`,
+//! the colour pass `shaders/palette.wgsl`.
 
 /// The dimension of the simulation: the first prelude of every simulation shader, which
 /// names the space's vector types (`vecf`, `vecu`, `veci`, `vecb`) and holds the

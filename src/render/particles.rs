@@ -2,8 +2,9 @@
 //! vertex shader (`shaders/render.wgsl`), draws one triangle per particle as a hard-edged
 //! disc over a dark background, in the per-particle palette indices (src/render/palette.rs)
 //! held in a GPU buffer (`bind_field`, fed by `field::ColorField`: any quantity, viridis or
-//! turbo; the one way frames are coloured). Solids (`set_solids`: positions uploaded once, they never move) are drawn
-//! first, in `palette::SOLID`, whatever the fluid's colours, so the fluid covers them.
+//! turbo; the one way frames are coloured). Solids (`set_solids`: positions uploaded once,
+//! they never move) are drawn first, in `palette::SOLID`, whatever the fluid's colours, so
+//! the fluid covers them.
 //! The frame is `width` × `height` pixels showing the world rectangle `view`
 //! (src/render/mapping.rs).
 //! No blending and no multisampling, so identical input gives identical pixels.
