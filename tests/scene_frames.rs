@@ -2,7 +2,8 @@
 //! frame's size from `--size N` (the long side, the short one from the domain's aspect
 //! ratio) or `--size WxH`, as run.json records it; the walls in the palette's grey
 //! (outside the domain, beneath the fluid) and `--no-walls` without them; the default
-//! speed range from the scene's velocity scale; bad sizes refused naming the flag.
+//! speed range from the scene's velocity scale; bad sizes refused naming the flag; a splash
+//! along a wall's upper end leaves over the top, not through the wall.
 
 mod common;
 
@@ -135,4 +136,22 @@ fn bad_sizes_are_usage_errors_naming_the_flag() {
     assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
     assert!(stderr(&out).contains("'7x' for '--png-size"), "{}", stderr(&out));
     assert!(!dir.path().exists());
+}
+
+/// The dam break's run-up at the fixed Δt of its velocity scale (968 particles) throws
+/// particles up the far wall and over the open top by t = 1.3 s; one skimming the wall's
+/// upper end went through it where the wall stopped at the domain's edge (a leak, which
+/// fails the run). The side walls reach past the open top, so the run completes and the
+/// splash is counted as lost over the top.
+#[test]
+fn a_splash_along_a_walls_upper_end_leaves_over_the_top() {
+    let dir = Scratch::new("splash");
+    let args =
+        ["render", "--scene", "dam-break", "--particles", "968", "--frames", "130", "--dt", "2.0833333333333333e-3"];
+    let out = run(&[&args[..], &["--size", "64", "--out", dir.arg(), "-q"]].concat());
+    assert!(out.status.success(), "{}", stderr(&out));
+    let j = run_json(dir.path());
+    assert_eq!(j["status"], "complete", "{j:#}");
+    let lost = j["frames"].as_array().unwrap().last().unwrap()["fluid_particles_lost"].as_u64().unwrap();
+    assert!(lost > 0, "the run-up threw no particle over the top by frame 129");
 }
