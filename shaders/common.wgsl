@@ -28,8 +28,8 @@ struct Params {
     nb_row: u32,         // u32 per particle of the neighbour lists (iisph.wgsl), 0: no lists
     walls: u32,          // the domain's sides with a wall: WALL_LEFT | WALL_RIGHT | WALL_BOTTOM | WALL_TOP
     leak_margin: f32,    // the walls' thickness: a fluid particle this far beyond a wall went through it
-    _pad0: u32,
-    _pad1: u32,
+    relative_tolerance: f32, // and stop only when the residual is below this fraction of the source's (iisph.wgsl)
+    mean_free: u32,      // 1: that relative bound measures residual and source less their means (a closed periodic box)
     _pad2: u32,
 }
 

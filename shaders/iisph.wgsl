@@ -9,7 +9,8 @@ struct SolverState {
     slot: u32,       // this substep's row in `stats`
     next_slot: u32,  // reset to 0 by the host before each frame
     s_mean: f32,     // box mean of s_i (periodic compatibility, see `center_source`)
-    _pad1: u32,
+    s_err: f32,      // the relative bound's scale: mean |s_i − s̄|/ρ0 (`source_scale`)
+
     _pad2: u32,
 }
 
@@ -33,10 +34,11 @@ struct Stat {
 @group(0) @binding(7) var<storage, read_write> q: array<f32>;
 @group(0) @binding(8) var<storage, read_write> p: array<f32>;
 @group(0) @binding(9) var<storage, read_write> a_p: array<vecf>;
-// |ρ_err,i| of the last Jacobi iteration (Eq. 30), summed by `finalize` for Eq. 31. The
-// particle passes have no workgroup reduction (no barrier): lavapipe runs a shader with a
-// barrier as one fibre per 8 lanes for the whole shader.
-@group(0) @binding(10) var<storage, read_write> err_abs: array<f32>;
+// ((Ap)_i − s_i)/ρ0 of the last Jacobi iteration, whose |·| is |ρ_err,i| (Eq. 30), summed
+// by `finalize` for Eq. 31 and the relative bound. The particle passes have no workgroup
+// reduction (no barrier): lavapipe runs a shader with a barrier as one fibre per 8 lanes
+// for the whole shader.
+@group(0) @binding(10) var<storage, read_write> residual: array<f32>;
 @group(0) @binding(11) var<storage, read_write> state: SolverState;
 // [fluid workgroups, 1, 1, 0, boundary workgroups, 1, 1, 0] of the loop's passes.
 @group(0) @binding(12) var<storage, read_write> indirect: array<u32, 8>;
@@ -279,6 +281,7 @@ fn next_in_cells(it: ptr<function, Cells>) -> u32 {
 
 var<workgroup> wg_sum: array<f32, SWG>;
 var<workgroup> wg_max: array<f32, SWG>;
+var<workgroup> wg_first: u32;
 
 fn workgroups_for_particles() -> u32 {
     return (params.n + WG - 1u) / WG;
@@ -492,15 +495,17 @@ struct SourceSums {
     g: f32,
 }
 
-// (Σ x, max y) over the workgroup, by a fixed tree; returned to all invocations.
-fn workgroup_reduce(t: u32, value: vec2<f32>) -> vec2<f32> {
+// (Σ x, max y) over the workgroup, or (Σ x, Σ y) where `sum_y`, by a fixed tree; returned
+// to all invocations.
+fn workgroup_reduce(t: u32, value: vec2<f32>, sum_y: bool) -> vec2<f32> {
     wg_sum[t] = value.x;
     wg_max[t] = value.y;
     workgroupBarrier();
     for (var stride = SWG / 2u; stride > 0u; stride >>= 1u) {
         if (t < stride) {
             wg_sum[t] += wg_sum[t + stride];
-            wg_max[t] = max(wg_max[t], wg_max[t + stride]);
+            let y = wg_max[t + stride];
+            wg_max[t] = select(max(wg_max[t], y), wg_max[t] + y, sum_y);
         }
         workgroupBarrier();
     }
@@ -516,18 +521,56 @@ fn sum_source(t: u32) -> f32 {
     for (var i = t; i < params.n; i += SWG) {
         acc += sd[i].x;
     }
-    return workgroup_reduce(t, vec2<f32>(acc, 0.0)).x;
+    return workgroup_reduce(t, vec2<f32>(acc, 0.0), false).x;
 }
 
 // (Σ_i |ρ_err,i|, max_i |ρ_err,i|) over all particles, by one workgroup, in the order
-// of `sum_source`.
-fn reduce_errors(t: u32) -> vec2<f32> {
+// of `sum_source`, and the residual's mean absolute deviation over ρ0 from its mean
+// where `params.mean_free` is set (its mean absolute value elsewhere).
+fn reduce_errors(t: u32) -> vec3<f32> {
     var acc = vec2<f32>(0.0);
+    var signed = 0.0;
     for (var i = t; i < params.n; i += SWG) {
-        let e = err_abs[i];
+        let r = residual[i];
+        let e = abs(r);
         acc = vec2<f32>(acc.x + e, max(acc.y, e));
+        signed += r;
     }
-    return workgroup_reduce(t, acc);
+    let total = workgroup_reduce(t, acc, false);
+    if (params.mean_free == 0u || !relative_bound()) {
+        return vec3<f32>(total, total.x / f32(params.n));
+    }
+    let mean = workgroup_reduce(t, vec2<f32>(signed, 0.0), false).x / f32(params.n);
+    var dev = 0.0;
+    for (var i = t; i < params.n; i += SWG) {
+        dev += abs(residual[i] - mean);
+    }
+    return vec3<f32>(total, workgroup_reduce(t, vec2<f32>(dev, 0.0), false).x / f32(params.n));
+}
+
+// Whether the stop criterion has its relative bound (`conclude`).
+fn relative_bound() -> bool {
+    return params.relative_tolerance < 1.0;
+}
+
+// The relative bound's scale, the residual of p = 0 as `reduce_errors` measures it:
+// mean |s_i − s̄|/ρ0 where `params.mean_free` is set, else mean |s_i|/ρ0 (s_i after
+// `center_source`, where it runs).
+fn source_scale(t: u32) -> f32 {
+    var sums = vec2<f32>(0.0);
+    for (var i = t; i < params.n; i += SWG) {
+        let si = sd[i].x;
+        sums += vec2<f32>(si, abs(si));
+    }
+    let total = workgroup_reduce(t, sums, true) / f32(params.n);
+    if (params.mean_free == 0u) {
+        return total.y / params.rho0;
+    }
+    var dev = 0.0;
+    for (var i = t; i < params.n; i += SWG) {
+        dev += abs(sd[i].x - total.x);
+    }
+    return workgroup_reduce(t, vec2<f32>(dev, 0.0), false).x / f32(params.n) / params.rho0;
 }
 
 // Starts the substep's Jacobi loop (`begin_substep`) and records the box mean of s_i;
@@ -685,7 +728,7 @@ fn relax(i: u32, xi: vecf, ap: f32) {
     let d = sd[i];
     let pi = update_pressure(i, xi, d, ap);
     let counted = scene.free_surface == 0u || pi > 0.0;
-    err_abs[i] = select(0.0, density_error(ap, d.x), counted);
+    residual[i] = select(0.0, (ap - d.x) / params.rho0, counted);
 }
 
 // |ρ_err,i| = |(Ap)_i − s_i|/ρ0 (Eq. 30).
@@ -721,18 +764,31 @@ fn update_pressure(i: u32, xi: vecf, d: vec4<f32>, ap: f32) -> f32 {
 
 // Sums the particles' errors in a fixed order (deterministic) and applies the stop
 // criterion (`conclude`).
+// Iteration 0's also records the relative bound's scale (`source_scale`); its invocation 0
+// reads the state before the barrier of `workgroupUniformLoad`, so before `conclude`.
 @compute @workgroup_size(SWG)
 fn finalize(@builtin(local_invocation_id) lid: vec3<u32>) {
-    let total = reduce_errors(lid.x);
-    if (lid.x == 0u) {
+    let t = lid.x;
+    if (t == 0u) {
+        wg_first = u32(state.iterations == 0u);
+    }
+    let first = workgroupUniformLoad(&wg_first);
+    let total = reduce_errors(t);
+    if (first != 0u && relative_bound()) {
+        let scale = source_scale(t);
+        if (t == 0u) {
+            state.s_err = scale;
+        }
+    }
+    if (t == 0u) {
         conclude(total);
     }
 }
 
 // `solver_begin` and `finalize` of iteration 0 after `source_first`, which no pass that
 // reads the solver state precedes: |ρ_err,i| with (Ap)_i = 0 (Eq. 30), as `relax` gives
-// it, and the box mean of s_i (`sum_source`), both from s_i in
-// one sweep in the order of `reduce_errors`.
+// it, and the box mean of s_i (`sum_source`), both from s_i in one sweep in the order of
+// `reduce_errors`; the relative bound's scale, which is this iteration's relative measure.
 @compute @workgroup_size(SWG)
 fn finalize_first(@builtin(local_invocation_id) lid: vec3<u32>) {
     let t = lid.x;
@@ -745,18 +801,25 @@ fn finalize_first(@builtin(local_invocation_id) lid: vec3<u32>) {
         acc = vec2<f32>(acc.x + e, max(acc.y, e));
         s_sum += si;
     }
-    let total = workgroup_reduce(t, acc);
-    let s_total = workgroup_reduce(t, vec2<f32>(s_sum, 0.0)).x;
+    let total = workgroup_reduce(t, acc, false);
+    let s_total = workgroup_reduce(t, vec2<f32>(s_sum, 0.0), false).x;
+    var scale = 0.0;
+    if (relative_bound()) {
+        scale = source_scale(t);
+    }
     if (t == 0u) {
         state.s_mean = s_total / f32(params.n);
-        conclude(total);
+        state.s_err = scale;
+        conclude(vec3<f32>(total, scale));
     }
 }
 
-// Eq. 31 from total = (Σ_i |ρ_err,i|, max_i |ρ_err,i|) and the stop criterion (Algorithm 1,
-// line 16; at least min_iterations, at most max_iterations); once it holds, the indirect
-// workgroup count of the remaining iterations is set to zero.
-fn conclude(total: vec2<f32>) {
+// Eq. 31 from total = (Σ_i |ρ_err,i|, max_i |ρ_err,i|, the relative measure of
+// `reduce_errors`) and the stop criterion: Algorithm 1, line 16, and the relative bound,
+// that measure below relative_tolerance times its value at p = 0 (`source_scale`), unless
+// relative_tolerance ≥ 1 (no bound); at least min_iterations, at most max_iterations. Once it holds, the indirect workgroup
+// count of the remaining iterations is set to zero.
+fn conclude(total: vec3<f32>) {
     if (state.converged != 0u) {
         return;
     }
@@ -764,7 +827,9 @@ fn conclude(total: vec2<f32>) {
     let l = state.iterations + 1u;
     state.iterations = l;
     state.avg_err = avg;
-    if ((l >= params.min_iterations && avg < params.tolerance) || l >= params.max_iterations) {
+    let relative = !relative_bound() || total.z < params.relative_tolerance * state.s_err;
+    let met = avg < params.tolerance && relative;
+    if ((l >= params.min_iterations && met) || l >= params.max_iterations) {
         state.converged = 1u;
         indirect[0] = 0u;
         indirect[4] = 0u;

@@ -78,6 +78,8 @@ pub enum Remedy {
 /// measured as accurate or more than Ihmsen et al. 2014's f = 0.5 on Taylor–Green at the
 /// same iteration counts (docs/validation.md); f ≥ 0.9 went unstable at 12100 particles.
 pub const DEFAULT_WARM_START: f64 = 0.0;
+/// `--relative-tolerance`'s default (src/config.rs `SimArgs`).
+pub const DEFAULT_RELATIVE_TOLERANCE: f64 = 1.0;
 
 /// Default substeps between remeshings (PySPH's IISPH Taylor–Green uses 10 steps).
 pub const DEFAULT_REMESH_INTERVAL: u32 = 10;
@@ -121,6 +123,12 @@ pub struct SimInput {
     /// Stop the Jacobi iterations when the average density error (Eq. 31) is below this fraction (0.001 = 0.1 %).
     #[arg(long, default_value_t = 1e-3, value_parser = values::positive, allow_negative_numbers = true)]
     pub tolerance: f64,
+    /// Stop the Jacobi iterations only once the residual is also below this fraction of
+    /// the source term's (mean |(Ap)_i − s_i| against mean |s_i|, their means taken out in
+    /// a periodic box): it sees a smooth pressure converge where --tolerance is met at
+    /// once. 1 or more: no such bound, Algorithm 1's criterion alone.
+    #[arg(long, default_value_t = DEFAULT_RELATIVE_TOLERANCE, value_parser = values::positive, allow_negative_numbers = true)]
+    pub relative_tolerance: f64,
     /// At most this many Jacobi iterations per substep (at least 2 are always done).
     #[arg(long, default_value_t = 100, value_parser = values::at_least_two, allow_negative_numbers = true)]
     pub max_iterations: u32,
@@ -251,6 +259,8 @@ pub struct SimConfig {
     pub max_substeps: u32,
     pub omega: f64,
     pub tolerance: f64,
+    /// The stop criterion's relative bound on the residual (`--relative-tolerance`; ≥ 1: none).
+    pub relative_tolerance: f64,
     pub min_iterations: u32,
     pub max_iterations: u32,
     /// f of the Jacobi warm start p⁰ = f·p(t − Δt) (0: Algorithm 1's p⁰ = 0).
@@ -290,6 +300,14 @@ impl SimConfig {
             self.scene.name
         );
         lx
+    }
+
+    /// Whether the domain is periodic on every axis without solids or a free surface: a
+    /// uniform pressure then exerts no force, so the mean of the pressure equation's
+    /// residual is outside its operator's range (`--source-mean`), and the stop
+    /// criterion's relative bound measures the residual less its mean.
+    pub fn closed_periodic(&self) -> bool {
+        self.scene.domain.periodic.iter().all(|&p| p) && self.boundary_count == 0 && !self.free_surface
     }
 
     /// How the fluid is placed: "77×77 lattice", or its blocks and the boundary particles.
@@ -344,6 +362,9 @@ impl SimConfig {
         }
         if !(input.tolerance > 0.0 && input.tolerance.is_finite()) {
             return err(format!("--tolerance must be > 0, got {}", input.tolerance));
+        }
+        if !(input.relative_tolerance > 0.0 && input.relative_tolerance.is_finite()) {
+            return err(format!("--relative-tolerance must be > 0, got {}", input.relative_tolerance));
         }
         if !(0.0..=1.0).contains(&input.warm_start) {
             return err(format!("--warm-start must be in [0, 1], got {}", input.warm_start));
@@ -512,6 +533,7 @@ impl SimConfig {
             max_substeps: if adaptive_dt { ADAPTIVE_SUBSTEP_FACTOR * substeps } else { substeps },
             omega: OMEGA,
             tolerance: input.tolerance,
+            relative_tolerance: input.relative_tolerance,
             min_iterations: MIN_ITERATIONS,
             max_iterations: input.max_iterations,
             warm_start: input.warm_start,

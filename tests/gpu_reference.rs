@@ -59,6 +59,7 @@ fn ref_params(cfg: &SimConfig) -> RefParams {
         dt: cfg.dt,
         omega: cfg.omega,
         tolerance: cfg.tolerance,
+        relative_tolerance: cfg.relative_tolerance,
         min_iterations: cfg.min_iterations,
         max_iterations: cfg.max_iterations,
         warm_start: cfg.warm_start,
@@ -173,6 +174,43 @@ fn warm_started_substep_matches_the_reference() {
     assert!(d_p < 1e-3, "pressure {d_p}");
     assert!(d_v < 5e-4, "velocity {d_v}");
     assert!(d_x < 2e-6, "position {d_x}");
+}
+
+/// The relative bound of the stop criterion (`--relative-tolerance`; the residual less its
+/// mean in the periodic box) ends the Jacobi loop where the absolute one never would: GPU
+/// and reference stop within one iteration of each other, after more than the minimum,
+/// from a cold start and from a warm one.
+#[test]
+fn the_relative_bound_stops_the_loop_where_the_reference_does() {
+    let input = SimInput {
+        particles: 1024,
+        tolerance: 1.0,
+        relative_tolerance: 0.05,
+        max_iterations: 100,
+        remedy: Remedy::None,
+        warm_start: 0.5,
+        ..Default::default()
+    };
+    let cfg = SimConfig::new(&input).unwrap();
+    assert!(cfg.closed_periodic());
+    let (x, v) = perturbed_state(&cfg, 31);
+    let gpu = &common::gpu();
+    let mut sim = Simulation::new(gpu, &cfg, &x, &v);
+    let params = ref_params(&cfg);
+    let cold = substep(&params, &to_f64(&x), &to_f64(&v));
+    let first = sim.step(gpu, 1)[0].iterations;
+    let p_prev: Vec<f64> = sim.read_scalar(gpu, Field::Pressure).iter().map(|&p| p as f64).collect();
+    let state = sim.read_state(gpu);
+    let warm = substep_from(&params, &to_f64(&state.pos), &to_f64(&state.vel), &p_prev);
+    let second = sim.step(gpu, 1)[0].iterations;
+    eprintln!(
+        "iterations: cold GPU {first}, reference {}; warm GPU {second}, reference {}",
+        cold.iterations, warm.iterations
+    );
+    for (gpu, reference) in [(first, cold.iterations), (second, warm.iterations)] {
+        assert!(reference > 2 && reference < 100, "the bound did not decide: {reference} iterations");
+        assert!(gpu.abs_diff(reference) <= 1, "GPU {gpu} iterations, reference {reference}");
+    }
 }
 
 /// The neighbour lists hold 31 neighbours per particle; a particle with more walks the

@@ -74,6 +74,7 @@ fn reference_of(cfg: &SimConfig, sim: &Simulation) -> (WallParams, Boundary) {
         gravity: cfg.scene.gravity,
         omega: cfg.omega,
         tolerance: cfg.tolerance,
+        relative_tolerance: cfg.relative_tolerance,
         min_iterations: cfg.min_iterations,
         max_iterations: cfg.max_iterations,
         warm_start: cfg.warm_start,
@@ -161,4 +162,25 @@ fn the_smoothed_warm_start_matches_the_reference() {
     eprintln!("second substep: p {d_p:.2e} rel, v {d_v:.2e}");
     assert!(d_p < 1e-4, "pressure {d_p}");
     assert!(d_v < 1e-4, "velocity {d_v}");
+}
+
+/// The stop criterion's relative bound (`--relative-tolerance`) with walls and a free
+/// surface, where the residual counts only the particles left with p > 0 and keeps its
+/// mean: GPU and reference stop within one iteration of each other, after more than the
+/// minimum and before the cap.
+#[test]
+fn the_relative_bound_stops_the_loop_where_the_reference_does() {
+    let mut cfg = config(100);
+    cfg.tolerance = 1.0;
+    cfg.relative_tolerance = 0.1;
+    assert!(!cfg.closed_periodic());
+    let (x, v) = perturbed(&cfg, 11);
+    let gpu = &common::gpu();
+    let mut sim = Simulation::new(gpu, &cfg, &x, &v);
+    let stats = sim.step(gpu, 1);
+    let (params, boundary) = reference_of(&cfg, &sim);
+    let r = walls::substep(&params, &boundary, &to_f64(&x), &to_f64(&v), &vec![0.0; x.len()]);
+    eprintln!("iterations: GPU {}, reference {}", stats[0].iterations, r.iterations);
+    assert!(r.iterations > 2 && r.iterations < 100, "the bound did not decide: {} iterations", r.iterations);
+    assert!(stats[0].iterations.abs_diff(r.iterations) <= 1, "GPU {}, reference {}", stats[0].iterations, r.iterations);
 }

@@ -70,6 +70,7 @@ impl Tank {
             gravity: [0.0, 0.0],
             omega: 0.5,
             tolerance: 1e-6,
+            relative_tolerance: 1.0,
             min_iterations: 2,
             max_iterations: 1000,
             warm_start: 0.5,

@@ -31,6 +31,7 @@ fn params(domain: Domain, dx: f64, nu: f64, dt: f64) -> WallParams {
         gravity: [0.0, 0.0],
         omega: 0.5,
         tolerance: 1e-3,
+        relative_tolerance: 1.0,
         min_iterations: 2,
         max_iterations: 100,
         warm_start: 0.5,

@@ -128,6 +128,19 @@ pub fn average_density_error(params: &RefParams, ap: &[f64], s: &[f64]) -> f64 {
     sum / (params.rho0 * ap.len() as f64)
 }
 
+/// The relative bound's measure of a residual r (or of the source, r = s at p = 0), as the
+/// GPU's `reduce_errors` and `source_scale` take it: mean |r_i − r̄|/ρ0 with `mean_free`
+/// (a closed periodic box, where the mean is outside the operator's range), else
+/// mean |r_i|/ρ0.
+pub fn relative_measure(rho0: f64, r: &[f64], mean_free: bool) -> f64 {
+    if r.is_empty() {
+        return 0.0;
+    }
+    let n = r.len() as f64;
+    let mean = if mean_free { r.iter().sum::<f64>() / n } else { 0.0 };
+    r.iter().map(|r| (r - mean).abs()).sum::<f64>() / (rho0 * n)
+}
+
 /// Relaxed Jacobi update (Eq. 28): p_i ← p_i + ω (s_i − (Ap)_i) / a_ii, leaving p_i as
 /// it is where |a_ii| < 1e-30 (a particle without neighbours).
 pub fn jacobi_update(params: &RefParams, p: &mut [f64], ap: &[f64], s: &[f64], a_ii: &[f64]) {
@@ -151,8 +164,10 @@ pub struct PressureSolve {
 
 /// Algorithm 1 from the initial iterate `p0` (Algorithm 1 itself: zeros; the warm start:
 /// f·p(t − Δt)), then repeat {a^p, (Ap), error, Jacobi update; l += 1} until
-/// (l ≥ min_iterations and error < tolerance) or l ≥ max_iterations. The error of an
-/// iteration is computed from that iteration's pressure, before its update.
+/// (l ≥ min_iterations and error < tolerance and the residual's [`relative_measure`] <
+/// relative_tolerance · the source's, unless relative_tolerance ≥ 1) or l ≥ max_iterations,
+/// in the periodic box (the mean taken out). The error of an iteration is computed from that iteration's pressure,
+/// before its update.
 pub fn solve_pressure(
     params: &RefParams,
     nb: &[Vec<Neighbor>],
@@ -165,13 +180,17 @@ pub fn solve_pressure(
     let mut p = p0;
     let mut l = 0u32;
     let mut err;
+    let bound = params.relative_tolerance * relative_measure(params.rho0, s, true);
     loop {
         let a_p = pressure_acceleration(params, nb, rho, &p);
         let ap = pressure_laplacian(params, nb, &a_p);
         err = average_density_error(params, &ap, s);
+        let r: Vec<f64> = ap.iter().zip(s).map(|(ap, s)| ap - s).collect();
+        let met = err < params.tolerance
+            && (params.relative_tolerance >= 1.0 || relative_measure(params.rho0, &r, true) < bound);
         jacobi_update(params, &mut p, &ap, s, a_ii);
         l += 1;
-        if (l >= params.min_iterations && err < params.tolerance) || l >= params.max_iterations {
+        if (l >= params.min_iterations && met) || l >= params.max_iterations {
             break;
         }
     }

@@ -42,6 +42,8 @@ pub struct RefParams {
     pub omega: f64,
     /// Stop when the average density error (Eq. 31) falls below this.
     pub tolerance: f64,
+    /// and below this fraction of its value at p = 0 (mean |s_i|/ρ0): the relative bound.
+    pub relative_tolerance: f64,
     /// Run at least this many Jacobi iterations.
     pub min_iterations: u32,
     /// Run at most this many Jacobi iterations.
@@ -64,6 +66,7 @@ impl RefParams {
             dt: 0.01,
             omega: 0.5,
             tolerance: 1e-3,
+            relative_tolerance: 1.0,
             min_iterations: 2,
             max_iterations: 100,
             warm_start: 0.5,
@@ -274,5 +277,35 @@ mod tests {
         assert_eq!(step.p, vec![0.0, 0.0]);
         assert_eq!(step.iterations, params.max_iterations);
         assert!((step.x[0][0] - (1.0 + params.dt * 0.3)).abs() < 1e-15);
+    }
+
+    #[test]
+    fn the_relative_measure_takes_the_mean_out_only_where_asked() {
+        use crate::reference::iisph::relative_measure;
+        let r = [3.0, 1.0, 2.0, 2.0];
+        assert!((relative_measure(2.0, &r, false) - 1.0).abs() < 1e-15);
+        assert!((relative_measure(2.0, &r, true) - 0.25).abs() < 1e-15);
+        assert_eq!(relative_measure(1.0, &[5.0; 3], true), 0.0);
+        assert_eq!(relative_measure(1.0, &[], true), 0.0);
+    }
+
+    #[test]
+    fn the_relative_bound_takes_more_iterations_and_a_smaller_residual() {
+        let n = 16;
+        let params = RefParams { tolerance: 1.0, ..RefParams::taylor_green_lattice(n) };
+        let mut rng = SmallRng::seed_from_u64(3);
+        let lat = Lattice::new(n);
+        let x: Vec<[f64; 2]> = initial_positions(n)
+            .iter()
+            .map(|p| {
+                [p[0] + 0.1 * lat.dx * rng.random_range(-1.0..1.0), p[1] + 0.1 * lat.dx * rng.random_range(-1.0..1.0)]
+            })
+            .collect();
+        let v: Vec<[f64; 2]> = x.iter().map(|p| [p[1].sin(), p[0].cos()]).collect();
+        let loose = substep(&params, &x, &v);
+        let tight = substep(&RefParams { relative_tolerance: 0.1, ..params.clone() }, &x, &v);
+        assert_eq!(loose.iterations, params.min_iterations);
+        assert!(tight.iterations > loose.iterations, "{} iterations", tight.iterations);
+        assert!(tight.avg_density_error < loose.avg_density_error);
     }
 }

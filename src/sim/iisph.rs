@@ -249,7 +249,7 @@ impl IisphSolver {
             accel: make("pressure_accel", &[0, 1, 3, 7, 9, 11, 20, 21, 25, 30, 31, 33, 34, 35, 36]),
             jacobi: make("jacobi", &[0, 1, 3, 6, 7, 8, 9, 10, 20, 26, 29, 31, 33, 34, 35]),
             jacobi_first: make("jacobi_first", &[0, 1, 6, 7, 8, 10, 20, 29]),
-            finalize: make("finalize", &[0, 10, 11, 12, 13]),
+            finalize: make("finalize", &[0, 6, 10, 11, 12, 13]),
             finalize_first: make("finalize_first", &[0, 6, 11, 12, 13, 20, 21]),
             integrate: make("integrate", &[0, 1, 2, 5, 9]),
             shift: make("shift_particles", &[0, 1, 2, 3, 4, 14, 15, 20, 31, 33, 34, 35]),

@@ -59,7 +59,12 @@ pub struct SimParams {
     /// The walls' thickness (`wall_layers` · dx): a fluid particle whose centre lies this
     /// far beyond a wall's surface has gone through the wall (a leak).
     pub leak_margin: f32,
-    pub _pad: [u32; 3],
+    /// The stop criterion's relative bound (`SimConfig::relative_tolerance`).
+    pub relative_tolerance: f32,
+    /// 1 where the relative bound measures the residual less its mean
+    /// (`SimConfig::closed_periodic`).
+    pub mean_free: u32,
+    pub _pad: [u32; 1],
 }
 
 /// Bits of `SimParams::walls` (twins in common.wgsl).
@@ -109,7 +114,9 @@ impl SimParams {
                 }
             }),
             leak_margin: (f64::from(cfg.scene.wall_layers) * cfg.dx) as f32,
-            _pad: [0; 3],
+            relative_tolerance: cfg.relative_tolerance as f32,
+            mean_free: u32::from(cfg.closed_periodic()),
+            _pad: [0; 1],
         }
     }
 }

@@ -139,6 +139,8 @@ pub struct WallParams {
     pub omega: f64,
     /// Stop when the average density error (Eq. 31) falls below this.
     pub tolerance: f64,
+    /// and below this fraction of its value at p = 0 (mean |s_i|/ρ0): the relative bound.
+    pub relative_tolerance: f64,
     /// Run at least this many Jacobi iterations.
     pub min_iterations: u32,
     /// Run at most this many Jacobi iterations.
@@ -169,6 +171,7 @@ impl WallParams {
             gravity: [0.0, 0.0],
             omega: p.omega,
             tolerance: p.tolerance,
+            relative_tolerance: p.relative_tolerance,
             min_iterations: p.min_iterations,
             max_iterations: p.max_iterations,
             warm_start: p.warm_start,

@@ -16,6 +16,7 @@ use super::extrapolate::Extrapolation;
 use super::pairs::Neighbors;
 use super::passes::{diagonal, dot, wall_dji_term};
 use super::{Boundary, BoundaryPressure, WallDiagonal, WallParams};
+use crate::reference::iisph::relative_measure;
 
 /// The pressure system of one substep: what the Jacobi loop reads.
 #[derive(Clone, Debug)]
@@ -160,8 +161,11 @@ pub struct PressureSolve {
 }
 
 /// Algorithm 1 from the initial iterate `p0`: repeat {a^p, (Ap), Jacobi update, error;
-/// l += 1} until (l ≥ min_iterations and error < tolerance) or l ≥ max_iterations, as
-/// [`crate::reference::iisph::solve_pressure`]. With `free_surface` a negative p0 is
+/// l += 1} until (l ≥ min_iterations and error < tolerance and the residual's
+/// [`relative_measure`] < relative_tolerance · the source's) or l ≥ max_iterations, as
+/// [`crate::reference::iisph::solve_pressure`]; the relative bound takes the means out in
+/// a closed periodic box, counts the residual as the error does, and is absent where
+/// relative_tolerance is at least one. With `free_surface` a negative p0 is
 /// clamped to 0 first. The error of iteration l is the residual of its iterate p^(l)
 /// (before the update); only the choice of the particles it counts looks at p^(l+1),
 /// which without `free_surface` does not matter: the numbers are those of computing the
@@ -174,13 +178,19 @@ pub fn solve_pressure(params: &WallParams, sys: &System, s: &[f64], p0: Vec<f64>
     }
     let mut l = 0u32;
     let mut err;
+    let mean_free = params.domain.period.iter().all(Option::is_some) && sys.boundary.is_empty() && !params.free_surface;
+    let bound = params.relative_tolerance * relative_measure(params.rho0, s, mean_free);
     loop {
         let a_p = pressure_acceleration(params, sys, &p);
         let ap = pressure_laplacian(params, sys, &a_p, &p);
         jacobi_update(params, &mut p, &ap, s, &sys.a_ii);
         err = average_density_error(params, &ap, s, &p);
+        let r: Vec<f64> =
+            (0..ap.len()).map(|i| if !params.free_surface || p[i] > 0.0 { ap[i] - s[i] } else { 0.0 }).collect();
+        let met = err < params.tolerance
+            && (params.relative_tolerance >= 1.0 || relative_measure(params.rho0, &r, mean_free) < bound);
         l += 1;
-        if (l >= params.min_iterations && err < params.tolerance) || l >= params.max_iterations {
+        if (l >= params.min_iterations && met) || l >= params.max_iterations {
             break;
         }
     }
