@@ -10,7 +10,6 @@ struct SolverState {
     next_slot: u32,  // reset to 0 by the host before each frame
     s_mean: f32,     // box mean of s_i (periodic compatibility, see `center_source`)
     s_err: f32,      // the relative bound's scale: mean |s_i − s̄|/ρ0 (`source_scale`)
-
     _pad2: u32,
 }
 
@@ -817,8 +816,8 @@ fn finalize_first(@builtin(local_invocation_id) lid: vec3<u32>) {
 // Eq. 31 from total = (Σ_i |ρ_err,i|, max_i |ρ_err,i|, the relative measure of
 // `reduce_errors`) and the stop criterion: Algorithm 1, line 16, and the relative bound,
 // that measure below relative_tolerance times its value at p = 0 (`source_scale`), unless
-// relative_tolerance ≥ 1 (no bound); at least min_iterations, at most max_iterations. Once it holds, the indirect workgroup
-// count of the remaining iterations is set to zero.
+// relative_tolerance ≥ 1 (no bound); at least min_iterations, at most max_iterations.
+// Once it holds, the indirect workgroup count of the remaining iterations is set to zero.
 fn conclude(total: vec3<f32>) {
     if (state.converged != 0u) {
         return;

@@ -166,8 +166,8 @@ pub struct PressureSolve {
 /// f·p(t − Δt)), then repeat {a^p, (Ap), error, Jacobi update; l += 1} until
 /// (l ≥ min_iterations and error < tolerance and the residual's [`relative_measure`] <
 /// relative_tolerance · the source's, unless relative_tolerance ≥ 1) or l ≥ max_iterations,
-/// in the periodic box (the mean taken out). The error of an iteration is computed from that iteration's pressure,
-/// before its update.
+/// in the periodic box (the mean taken out). The error of an iteration is computed from
+/// that iteration's pressure, before its update.
 pub fn solve_pressure(
     params: &RefParams,
     nb: &[Vec<Neighbor>],

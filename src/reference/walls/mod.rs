@@ -139,7 +139,8 @@ pub struct WallParams {
     pub omega: f64,
     /// Stop when the average density error (Eq. 31) falls below this.
     pub tolerance: f64,
-    /// and below this fraction of its value at p = 0 (mean |s_i|/ρ0): the relative bound.
+    /// And only once the residual's relative measure is below this fraction of the
+    /// source's (`iisph::relative_measure`; 1 or more: no such bound).
     pub relative_tolerance: f64,
     /// Run at least this many Jacobi iterations.
     pub min_iterations: u32,
