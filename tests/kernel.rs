@@ -97,15 +97,20 @@ fn zero_at_and_beyond_support() {
     assert!(w(s * (1.0 - 1e-9), h) >= 0.0);
 }
 
-#[test]
-fn derivative_matches_finite_difference() {
-    let h = 1.3;
+/// dW/dr against central differences of W over the support, within 1e-6 σ, given
+/// (W, dW/dr, σ) as functions of (r, h).
+fn assert_derivative_matches(w: impl Fn(f64, f64) -> f64, dw_dr: impl Fn(f64, f64) -> f64, sigma: f64, h: f64) {
     let e = 1e-6;
     for k in 1..400 {
         let r = 2.0 * h * k as f64 / 400.0;
         let fd = (w(r + e, h) - w(r - e, h)) / (2.0 * e);
-        assert!((fd - dw_dr(r, h)).abs() < 1e-6 * sigma(h), "r = {r}: fd {fd}, dw_dr {}", dw_dr(r, h));
+        assert!((fd - dw_dr(r, h)).abs() < 1e-6 * sigma, "r = {r}: fd {fd}, dw_dr {}", dw_dr(r, h));
     }
+}
+
+#[test]
+fn derivative_matches_finite_difference() {
+    assert_derivative_matches(w, dw_dr, sigma(1.3), 1.3);
 }
 
 #[test]
@@ -202,11 +207,5 @@ fn gradient_is_odd_and_points_inward_in_3d() {
 
 #[test]
 fn derivative_matches_finite_difference_in_3d() {
-    let h = 1.3;
-    let e = 1e-6;
-    for k in 1..400 {
-        let r = 2.0 * h * k as f64 / 400.0;
-        let fd = (w_in(3, r + e, h) - w_in(3, r - e, h)) / (2.0 * e);
-        assert!((fd - dw_dr_in(3, r, h)).abs() < 1e-6 * sigma_in(3, h), "r = {r}");
-    }
+    assert_derivative_matches(|r, h| w_in(3, r, h), |r, h| dw_dr_in(3, r, h), sigma_in(3, 1.3), 1.3);
 }
