@@ -30,7 +30,7 @@ struct Params {
     leak_margin: f32,    // the walls' thickness: a fluid particle this far beyond a wall went through it
     relative_tolerance: f32, // and stop only when the residual is below this fraction of the source's (iisph.wgsl)
     mean_free: u32,      // 1: that relative bound measures residual and source less their means (a closed periodic box)
-    _pad2: u32,
+    stiffness: f32,      // B of WCSPH's equation of state p = B ((ρ/ρ0)^γ − 1)
 }
 
 // Bits of `params.walls` (twins in src/sim/params.rs).

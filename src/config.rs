@@ -37,6 +37,39 @@ pub const MIN_ITERATIONS: u32 = 2;
 /// takes the compact hash instead: its table has one slot per particle).
 pub const MAX_GRID_CELLS_PER_PARTICLE: u64 = 64;
 
+/// The pressure solver (`--solver`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Solver {
+    /// Implicit incompressible SPH: the pressure from the relaxed Jacobi solve of the
+    /// pressure Poisson equation (paper §5–6, Algorithm 1).
+    Iisph,
+    /// Weakly compressible SPH: the pressure from Tait's equation of state (the paper's
+    /// §4, Eq. 20 with γ = 7 in place of its linear form), explicit, under the acoustic
+    /// time-step limit.
+    Wcsph,
+}
+
+impl Solver {
+    /// The name of `--solver`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Solver::Iisph => "iisph",
+            Solver::Wcsph => "wcsph",
+        }
+    }
+}
+
+/// WCSPH's default speed of sound, in multiples of the scene's velocity scale: Mach 0.1,
+/// density variations of about 1 % (Monaghan 1994).
+pub const SOUND_SPEED_FACTOR: f64 = 10.0;
+/// The exponent γ of Tait's equation p = B ((ρ/ρ0)^γ − 1), B = ρ0 c0²/γ (Monaghan 1994;
+/// SPlisHSPlasH `TimeStepWCSPH`, PySPH `TaitEOS`). Twin of `TAIT_GAMMA` in iisph.wgsl.
+pub const TAIT_GAMMA: f64 = 7.0;
+/// The acoustic limit of WCSPH's explicit step, λ in Δt ≤ λ h / (c0 + v) (Monaghan 1992
+/// uses 0.25 h/c0 with the speed added for the flow's own CFL condition).
+pub const ACOUSTIC_CFL_LAMBDA: f64 = 0.25;
+
 /// What happens to the box mean of the source term s_i before the Jacobi loop.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -102,6 +135,15 @@ pub struct SimInput {
     /// of the built-in geometry of --flow; src/scene/geometry.rs).
     #[arg(long, hide = true, value_parser = crate::scene::geometry::parse)]
     pub geometry: Option<String>,
+    /// Pressure solver: `iisph` (implicit incompressible SPH, paper §5–6) or `wcsph`
+    /// (weakly compressible SPH: Tait's equation of state, γ = 7, and an explicit step under
+    /// the acoustic limit Δt ≤ 0.25 h/(c0 + v)).
+    #[arg(long, value_enum, default_value_t = Solver::Iisph)]
+    pub solver: Solver,
+    /// WCSPH's speed of sound c0 (box units per time unit) [default: 10 × the scene's
+    /// velocity scale]; the stiffness of its equation of state is ρ0 c0²/7.
+    #[arg(long, value_parser = values::positive, allow_negative_numbers = true)]
+    pub sound_speed: Option<f64>,
     /// Fluid particle count requested; Taylor–Green's lattice is n×n with n = round(√PARTICLES)
     /// (6000 → 77×77 = 5929), other scenes fill their fluid blocks at the spacing nearest it.
     #[arg(long, default_value_t = 6000, value_parser = values::particles, allow_negative_numbers = true)]
@@ -257,6 +299,12 @@ pub struct SimConfig {
     pub adaptive_dt: bool,
     /// The most substeps one frame may take (`substeps` unless Δt adapts).
     pub max_substeps: u32,
+    /// The pressure solver.
+    pub solver: Solver,
+    /// WCSPH's speed of sound c0 (`--sound-speed`; 10 × the velocity scale by default).
+    pub sound_speed: f64,
+    /// The stiffness B = ρ0 c0²/γ of WCSPH's equation of state (`TAIT_GAMMA`).
+    pub stiffness: f64,
     pub omega: f64,
     pub tolerance: f64,
     /// The stop criterion's relative bound on the residual (`--relative-tolerance`; ≥ 1: none).
@@ -331,7 +379,8 @@ impl SimConfig {
         let dt_cfl = if v > 0.0 { ADAPTIVE_CFL_LAMBDA * self.h / v } else { f64::INFINITY };
         let dt_visc = if self.nu > 0.0 { VISCOUS_C * self.h * self.h / self.nu } else { f64::INFINITY };
         let dt_force = if g > 0.0 { 0.25 * (self.h / g).sqrt() } else { f64::INFINITY };
-        let limit = dt_cfl.min(dt_visc).min(dt_force).min(self.frame_dt);
+        let dt_sound = acoustic_limit(self.solver, self.h, self.sound_speed, v);
+        let limit = dt_cfl.min(dt_visc).min(dt_force).min(dt_sound).min(self.frame_dt);
         let n = ((self.frame_dt / limit) * (1.0 - 1e-12)).ceil().clamp(1.0, f64::from(self.max_substeps)) as u32;
         (n, self.frame_dt / f64::from(n))
     }
@@ -468,13 +517,21 @@ impl SimConfig {
         let dt_visc = if nu > 0.0 { VISCOUS_C * h * h / nu } else { f64::INFINITY };
         let g = scene.gravity[0].hypot(scene.gravity[1]);
         let dt_force = if g > 0.0 { 0.25 * (h / g).sqrt() } else { f64::INFINITY };
-        let dt_max = dt_cfl.min(dt_visc).min(dt_force);
+        if input.sound_speed.is_some() && input.solver != Solver::Wcsph {
+            return err("--sound-speed sets WCSPH's equation of state: it needs --solver wcsph".into());
+        }
+        // WCSPH's explicit step also resolves sound: Δt ≤ λ h / (c0 + v).
+        let sound_speed = input.sound_speed.unwrap_or(SOUND_SPEED_FACTOR * v_max);
+        let dt_sound = acoustic_limit(input.solver, h, sound_speed, v_max);
+        let dt_max = dt_cfl.min(dt_visc).min(dt_force).min(dt_sound);
         let which = if dt_max == dt_cfl {
             "CFL"
         } else if dt_max == dt_visc {
             "viscous"
-        } else {
+        } else if dt_max == dt_force {
             "body-force"
+        } else {
+            "acoustic"
         };
         let (dt, substeps, dt_note) = match input.dt {
             Some(dt) => {
@@ -531,6 +588,9 @@ impl SimConfig {
             frame_dt: dt * substeps as f64,
             adaptive_dt,
             max_substeps: if adaptive_dt { ADAPTIVE_SUBSTEP_FACTOR * substeps } else { substeps },
+            solver: input.solver,
+            sound_speed,
+            stiffness: rho0 * sound_speed * sound_speed / TAIT_GAMMA,
             omega: OMEGA,
             tolerance: input.tolerance,
             relative_tolerance: input.relative_tolerance,
@@ -548,6 +608,14 @@ impl SimConfig {
             neighbors: input.neighbors,
             sort: input.sort,
         })
+    }
+}
+
+/// WCSPH's acoustic limit Δt ≤ λ h / (c0 + v) at speed `v`; no limit for IISPH.
+fn acoustic_limit(solver: Solver, h: f64, sound_speed: f64, v: f64) -> f64 {
+    match solver {
+        Solver::Wcsph => ACOUSTIC_CFL_LAMBDA * h / (sound_speed + v),
+        Solver::Iisph => f64::INFINITY,
     }
 }
 
@@ -585,6 +653,25 @@ mod tests {
     fn explicit_unstable_dt_is_refused_with_the_limit() {
         let e = SimConfig::new(&SimInput { dt: Some(0.1), ..Default::default() }).unwrap_err();
         assert!(e.0.contains("largest stable dt"), "{e}");
+    }
+
+    #[test]
+    fn wcsph_takes_the_acoustic_limit_and_the_default_sound_speed() {
+        let input = SimInput { solver: Solver::Wcsph, particles: 10_000, ..Default::default() };
+        let c = SimConfig::new(&input).unwrap();
+        assert_eq!(c.sound_speed, SOUND_SPEED_FACTOR * c.scene.velocity_scale);
+        assert!((c.stiffness - c.rho0 * c.sound_speed.powi(2) / TAIT_GAMMA).abs() < 1e-12);
+        let limit = ACOUSTIC_CFL_LAMBDA * c.h / (c.sound_speed + c.scene.velocity_scale);
+        assert_eq!(c.dt_max, limit);
+        assert!(c.dt <= limit && c.substeps > DEFAULT_SUBSTEPS, "{c:?}");
+        assert!(c.dt_note.as_deref().is_some_and(|n| n.contains("acoustic")), "{:?}", c.dt_note);
+        let e = SimConfig::new(&SimInput { dt: Some(2.0 * limit), ..input.clone() }).unwrap_err();
+        assert!(e.0.contains("acoustic"), "{e}");
+        // IISPH has no acoustic limit, and no speed of sound to set.
+        let iisph = SimConfig::new(&SimInput { solver: Solver::Iisph, ..input.clone() }).unwrap();
+        assert!(iisph.dt_max > limit);
+        let e = SimConfig::new(&SimInput { solver: Solver::Iisph, sound_speed: Some(20.0), ..input }).unwrap_err();
+        assert!(e.0.contains("--solver wcsph"), "{e}");
     }
 
     #[test]

@@ -236,3 +236,28 @@ fn scene_figures_refuse_taylor_green_before_any_run() {
     assert!(common::stderr(&out).contains("the scenes with a figure are"), "{}", common::stderr(&out));
     assert!(!dir.path().exists(), "nothing is written");
 }
+
+#[test]
+fn quick_solver_figure_runs_each_solver_and_draws_their_errors() {
+    let dir = Scratch::new("figures-solvers");
+    let out = iisph(&["figures", "--solvers", "--quick", "-q", "--out", dir.arg()]);
+    assert!(out.status.success(), "{}", common::stderr(&out));
+    let mut l1 = Vec::new();
+    for (name, flags) in iisph::app::solver_figures::SETTINGS {
+        let run = iisph::app::solver_figures::run_dir(dir.path(), name);
+        let json: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(run.join("validate.json")).unwrap()).unwrap();
+        assert_eq!(json["status"], "complete", "{name}: {json}");
+        // Each run is the solver it is named for, and WCSPH runs no Jacobi iteration.
+        assert_eq!(json["arguments"]["solver"], flags[1], "{name}");
+        let iterations = json["summary"]["mean_iterations"].as_f64().unwrap();
+        assert_eq!(iterations == 0.0, flags[1] == "wcsph", "{name}: {iterations} iterations");
+        l1.push(json["summary"]["final_l1"].as_f64().unwrap());
+    }
+    // The runs differ: the figure compares three simulations, not one drawn thrice.
+    assert!(l1[0] != l1[1] && l1[1] != l1[2], "{l1:?}");
+    let img = rgb(&dir.path().join(iisph::app::solver_figures::FIGURE));
+    assert_eq!(img.dimensions(), (1200, 800));
+    let coloured = img.pixels().filter(|p| p.0.iter().max().unwrap() - p.0.iter().min().unwrap() > 80).count();
+    assert!(coloured > 500, "{coloured} coloured pixels");
+}

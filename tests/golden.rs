@@ -368,6 +368,13 @@ fn identical_dam_breaks_write_identical_output() {
     identical_runs(&args, "db", 0);
 }
 
+#[test]
+fn identical_wcsph_dam_breaks_write_identical_output() {
+    // The weakly compressible solver: its equation of state and statistics pass.
+    let args = ["--scene", "dam-break", "--solver", "wcsph", "--particles", "900", "--frames", "6", "--size", "128"];
+    identical_runs(&args, "db-wcsph", 0);
+}
+
 /// Two runs of `args` write the same frames and the same run.json but for its timings;
 /// frame 5 took `substeps` substeps (0: not checked).
 fn identical_runs(args: &[&str], name: &str, substeps: usize) {

@@ -10,7 +10,7 @@ use iisph::gpu::shader::{module, module_in, module_with_common, DIMENSION, DIMEN
 /// (file, source, needs the common prelude, needs the query prelude, needs the palette
 /// prelude)
 const SHADERS: &[(&str, &str, bool, bool, bool)] = &[
-    ("iisph.wgsl", include_str!("../shaders/iisph.wgsl"), true, true, false),
+    ("iisph.wgsl", iisph::sim::iisph::SOURCE, true, true, false),
     ("neighbors.wgsl", include_str!("../shaders/neighbors.wgsl"), true, false, false),
     ("sort.wgsl", include_str!("../shaders/sort.wgsl"), true, false, false),
     ("radix.wgsl", include_str!("../shaders/radix.wgsl"), true, false, false),
@@ -23,6 +23,10 @@ const SHADERS: &[(&str, &str, bool, bool, bool)] = &[
 
 /// The preludes, which are compiled only as part of the files above.
 const PRELUDES: [&str; 6] = ["dim2.wgsl", "dim3.wgsl", "common.wgsl", "query.wgsl", "solids.wgsl", "palette.wgsl"];
+
+/// The files compiled as part of another above: wcsph.wgsl after iisph.wgsl
+/// (`iisph::sim::iisph::SOURCE`), whose bindings and functions it uses.
+const PARTS: [&str; 1] = ["wcsph.wgsl"];
 
 /// The files that sum over boundary particles (solids.wgsl after query.wgsl).
 const WITH_SOLIDS: [&str; 2] = ["iisph.wgsl", "color_field.wgsl"];
@@ -44,7 +48,7 @@ fn every_shader_module_compiles_and_every_compute_entry_point_builds() {
     let listed: Vec<String> = std::fs::read_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/shaders"))
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .filter(|n| n.ends_with(".wgsl") && !PRELUDES.contains(&n.as_str()))
+        .filter(|n| n.ends_with(".wgsl") && !PRELUDES.contains(&n.as_str()) && !PARTS.contains(&n.as_str()))
         .collect();
     for name in &listed {
         assert!(SHADERS.iter().any(|(n, ..)| n == name), "shaders/{name} is not covered by this test");

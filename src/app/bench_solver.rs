@@ -25,7 +25,7 @@ use crate::app::overlap::OverlappedFrames;
 use crate::app::render::{build_gpu_state, GpuState};
 use crate::app::solver_passes::{PassTimes, SolverPasses, NOOP_DISPATCHES};
 use crate::app::AppError;
-use crate::config::{Remedy, SimConfig, SimInput};
+use crate::config::{Remedy, SimConfig, SimInput, Solver};
 use crate::gpu::Gpu;
 use crate::output::FrameWriter;
 use crate::render::color::ColorChoice;
@@ -373,7 +373,12 @@ fn measure(
         if cfg.remedy == Remedy::Remesh && cfg.remesh_interval > 0 { 1.0 / cfg.remesh_interval as f64 } else { 0.0 };
     // The first iteration from p⁰ = 0 visits no neighbours (`Stage::SourceFirst`).
     let first = if sim.solver.cold_start() { 1.0 } else { 0.0 };
-    let neighbour_passes = 4.0 + 2.0 * (iterations - first) + remesh;
+    // IISPH: density, predict, source, the final a^p and two per iteration; WCSPH:
+    // density, predict and a^p (its equation of state reads no neighbour).
+    let neighbour_passes = match cfg.solver {
+        Solver::Iisph => 4.0 + 2.0 * (iterations - first),
+        Solver::Wcsph => 3.0,
+    } + remesh;
     let substep_gpu_ms = (!gpu_ms.is_empty()).then(|| median(gpu_ms));
     let substep_wall_ms = median(walls);
     Ok(SolverRow {

@@ -12,6 +12,7 @@ pub mod progress;
 pub mod render;
 pub mod scene_figures;
 pub mod signals;
+pub mod solver_figures;
 pub mod solver_passes;
 pub mod validate;
 

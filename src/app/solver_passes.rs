@@ -124,7 +124,7 @@ impl SolverPasses {
             .into_iter()
             .map(|st| (Kind::Stage(st), st))
             .chain(
-                (0..self.max_iterations)
+                (0..solver.loop_iterations(self.max_iterations))
                     .flat_map(|l| solver.iteration_stages(l).map(move |st| (Kind::Iteration(l, st), st))),
             )
             .chain(solver.final_stages().into_iter().map(|st| (Kind::Stage(st), st)))

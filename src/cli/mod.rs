@@ -12,7 +12,7 @@ use clap::{Args, CommandFactory, FromArgMatches, Parser, Subcommand};
 
 use crate::app::outputs::OutputChoice;
 use crate::app::{self, render::RenderOptions};
-use crate::config::{Remedy, SimInput};
+use crate::config::{Remedy, SimInput, Solver};
 use crate::gpu::{BackendChoice, GpuOptions};
 use crate::output::video::FrameRate;
 use crate::render::color::{ColorBy, ColorChoice, ColorRange, Colormap};
@@ -101,6 +101,11 @@ pub struct FiguresArgs {
         conflicts_with = "refine_dt"
     )]
     pub scenes: Vec<Flow>,
+    /// Instead of Taylor–Green's figures, the pressure solvers side by side
+    /// (fig_solvers.png): the vortex at Re = 100, 2500 particles, to t = 4π, validated
+    /// with IISPH, WCSPH and WCSPH with `--remedy shift` into OUT/solvers/NAME.
+    #[arg(long, conflicts_with_all = ["scenes", "refine_dt"])]
+    pub solvers: bool,
     /// Refine the time step with the lattice (dt ∝ dx: round(5 n/n₀) substeps per 1/60 frame,
     /// n₀ the coarsest lattice side, remeshing every two frames) — the resolution study in
     /// which the RMSE converges. Default: the paper's five substeps of 1/300 at every resolution.
@@ -115,9 +120,10 @@ pub struct FiguresArgs {
 
 #[derive(Args, Debug)]
 pub struct BenchArgs {
-    /// Measure the solver (the default mode when no mode flag is given).
-    #[arg(long)]
-    pub solver: bool,
+    /// Measure the solver (the default mode when no mode flag is given), with pressure
+    /// solver METHOD (iisph | wcsph) if given [default: the scene's, iisph].
+    #[arg(long, value_name = "METHOD", num_args = 0..=1)]
+    pub solver: Option<Option<Solver>>,
     /// Time the neighbour searches (grid, hash) with each sort (bitonic, radix, counting).
     #[arg(long)]
     pub neighbors: bool,
@@ -327,11 +333,14 @@ impl Cli {
             })
             .map(|_| ()),
             Command::Bench(a) => app::bench::run(&app::bench::BenchOptions {
-                input: match &a.scene {
-                    Some(path) => scene_input(path)?,
-                    None => SimInput::default(),
+                input: {
+                    let input = match &a.scene {
+                        Some(path) => scene_input(path)?,
+                        None => SimInput::default(),
+                    };
+                    SimInput { solver: a.solver.flatten().unwrap_or(input.solver), ..input }
                 },
-                solver: a.solver,
+                solver: a.solver.is_some(),
                 neighbors: a.neighbors,
                 frame_output: a.frame_output,
                 particles: a.particles,
@@ -344,6 +353,19 @@ impl Cli {
                 quiet: a.quiet,
             })
             .map(|_| ()),
+            Command::Figures(a) if a.solvers => {
+                let gpu = a.gpu.options();
+                let runs = app::solver_figures::SETTINGS
+                    .iter()
+                    .map(|(name, flags)| {
+                        let dir = app::solver_figures::run_dir(&a.out, name);
+                        let flow = app::solver_figures::flow_flags(a.quick).iter().chain(flags.iter());
+                        validation(flow.map(OsString::from).collect(), dir, &gpu, a.quiet)
+                            .map(|o| (name.to_string(), o))
+                    })
+                    .collect::<Result<Vec<_>, _>>()?;
+                app::solver_figures::run(&runs, &a.out, a.force, a.quiet).map(|_| ())
+            }
             Command::Figures(a) if !a.scenes.is_empty() => {
                 let gpu = a.gpu.options();
                 let runs = a
@@ -395,12 +417,24 @@ fn scene_validation(
     gpu: &GpuOptions,
     quiet: bool,
 ) -> Result<app::validate::ValidateOptions, app::AppError> {
-    let dir = app::scene_figures::run_dir(out, flow);
-    let mut argv: Vec<OsString> = ["iisph", "validate", "--scene", flow.name(), "--out"].map(OsString::from).into();
-    argv.push(dir.clone().into_os_string());
+    let mut flags: Vec<OsString> = ["--scene", flow.name()].map(OsString::from).into();
     if quick {
-        argv.extend(app::scene_figures::quick_flags(flow).iter().map(OsString::from));
+        flags.extend(app::scene_figures::quick_flags(flow).iter().map(OsString::from));
     }
+    validation(flags, app::scene_figures::run_dir(out, flow), gpu, quiet)
+}
+
+/// The `validate FLAGS --out DIR` run behind a figure, with the arguments validate.json
+/// records.
+fn validation(
+    flags: Vec<OsString>,
+    dir: PathBuf,
+    gpu: &GpuOptions,
+    quiet: bool,
+) -> Result<app::validate::ValidateOptions, app::AppError> {
+    let mut argv: Vec<OsString> = ["iisph", "validate", "--out"].map(OsString::from).into();
+    argv.push(dir.clone().into_os_string());
+    argv.extend(flags);
     let (sub, matches) = subcommand_matches(argv)?;
     let arguments = scene_file::effective_arguments(&sub, &matches);
     let a = ValidateArgs::from_arg_matches(&matches).map_err(|e| app::AppError::Usage(format!("--scene: {e}")))?;

@@ -23,8 +23,12 @@
 //! criterion holds, `finalize` zeroes the loop's indirect workgroup count, and each later
 //! `finalize` is empty too (its own indirect arguments, armed only by its iteration's a^p
 //! pass), so the rest cost almost nothing and no iteration needs a CPU round trip.
+//! Under `--solver wcsph` the same passes serve weakly compressible SPH
+//! (shaders/wcsph.wgsl): the equation of state gives p_i in one pass after `predict`, a
+//! one-workgroup pass records its density errors, and there is no loop
+//! (`prelude_stages`, `loop_iterations`).
 
-use crate::config::{Remedy, SimConfig, SourceMean};
+use crate::config::{Remedy, SimConfig, Solver, SourceMean};
 use crate::gpu::shader::module_with_solids;
 use crate::gpu::util::{bind_group_with, compute_pipeline, storage, Resource};
 use crate::sim::params::SimParams;
@@ -75,7 +79,14 @@ pub enum Stage {
     AccelFinal,
     /// Symplectic Euler (with the shift, under `--remedy shift`).
     Integrate,
+    /// WCSPH: p_i, q_i and the density error from the equation of state (after `Predict`).
+    StateEquation,
+    /// WCSPH, one workgroup: the substep's statistics row from the density errors.
+    StateStats,
 }
+
+/// The solver's WGSL: iisph.wgsl, then wcsph.wgsl, which uses its bindings and functions.
+pub const SOURCE: &str = concat!(include_str!("../../shaders/iisph.wgsl"), include_str!("../../shaders/wcsph.wgsl"));
 
 /// Bytes of `struct Stat` in iisph.wgsl.
 pub const STAT_BYTES: u64 = 16;
@@ -103,6 +114,10 @@ pub struct IisphSolver {
     integrate_shifted: Pass,
     remesh: Pass,
     solid_pressure: Pass,
+    state_equation: Pass,
+    state_stats: Pass,
+    /// The pressure solver: IISPH's loop, or WCSPH's equation of state.
+    method: Solver,
     /// Boundary particles (0: no solids, no `SolidPressure` stages).
     solids: u32,
     /// [workgroups, 1, 1, 0] of the loop's particle passes and, at byte 16, of its
@@ -143,7 +158,7 @@ impl IisphSolver {
         cfg: &SimConfig,
     ) -> IisphSolver {
         let stat_slots = cfg.max_substeps;
-        let module = module_with_solids(device, "iisph.wgsl", include_str!("../../shaders/iisph.wgsl"), p.n);
+        let module = module_with_solids(device, "iisph.wgsl", SOURCE, p.n);
         let err_abs = storage(device, "density errors", 4 * u64::from(p.n));
         let nbr = crate::sim::mirror::neighbour_lists(device, p.n, p.nb_row);
         let shift = storage(device, "shift", 16 * p.n as u64);
@@ -256,6 +271,9 @@ impl IisphSolver {
             integrate_shifted: make("integrate_shifted", &[0, 1, 2, 5, 9, 14]),
             remesh: make("remesh", &[0, 3, 8, 15, 16, 17, 18, 19, 22]),
             solid_pressure: make("solid_pressure", &[0, 3, 8, 20, 22, 23, 33, 37]),
+            state_equation: make("state_equation", &[0, 1, 4, 7, 8, 10, 20, 29]),
+            state_stats: make("state_stats", &[0, 10, 11, 12, 13, 20, 21]),
+            method: cfg.solver,
             solids: solids.count,
             indirect,
             fin_indirect,
@@ -300,13 +318,22 @@ impl IisphSolver {
         for stage in self.prelude_stages() {
             self.encode_stage(pass, stage, b);
         }
-        for l in 0..iterations.min(self.max_iterations) {
+        for l in 0..self.loop_iterations(iterations) {
             for stage in self.iteration_stages(l) {
                 self.encode_stage(pass, stage, b);
             }
         }
         for stage in self.final_stages() {
             self.encode_stage(pass, stage, b);
+        }
+    }
+
+    /// The Jacobi iterations a substep records given a cap of `iterations`: at most
+    /// `max_iterations`, none under WCSPH.
+    pub fn loop_iterations(&self, iterations: u32) -> u32 {
+        match self.method {
+            Solver::Iisph => iterations.min(self.max_iterations),
+            Solver::Wcsph => 0,
         }
     }
 
@@ -324,6 +351,10 @@ impl IisphSolver {
             stages.push(Stage::Shift);
         }
         stages.push(Stage::Predict); // also p⁰ = f·p(t − Δt)
+        if self.method == Solver::Wcsph {
+            stages.extend([Stage::StateEquation, Stage::StateStats]);
+            return stages;
+        }
         if self.first_in_source() {
             stages.push(Stage::SourceFirst);
         } else {
@@ -367,6 +398,8 @@ impl IisphSolver {
             Stage::Integrate => {
                 Self::run(pass, if self.shifting { &self.integrate_shifted } else { &self.integrate }, b, g)
             }
+            Stage::StateEquation => Self::run(pass, &self.state_equation, b, g),
+            Stage::StateStats => Self::run(pass, &self.state_stats, b, 1),
         }
     }
 

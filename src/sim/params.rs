@@ -64,7 +64,8 @@ pub struct SimParams {
     /// 1 where the relative bound measures the residual less its mean
     /// (`SimConfig::closed_periodic`).
     pub mean_free: u32,
-    pub _pad: [u32; 1],
+    /// B of WCSPH's equation of state p = B ((ρ/ρ0)^γ − 1) (`SimConfig::stiffness`).
+    pub stiffness: f32,
 }
 
 /// Bits of `SimParams::walls` (twins in common.wgsl).
@@ -116,7 +117,7 @@ impl SimParams {
             leak_margin: (f64::from(cfg.scene.wall_layers) * cfg.dx) as f32,
             relative_tolerance: cfg.relative_tolerance as f32,
             mean_free: u32::from(cfg.closed_periodic()),
-            _pad: [0; 1],
+            stiffness: cfg.stiffness as f32,
         }
     }
 }

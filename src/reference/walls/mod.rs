@@ -63,6 +63,7 @@ pub mod layout;
 pub mod pairs;
 pub mod passes;
 pub mod solve;
+pub mod wcsph;
 
 pub use boundary::Boundary;
 pub use domain::Domain;
