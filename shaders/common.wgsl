@@ -195,3 +195,10 @@ fn hash_slots(c: vecu) -> array<u32, BLOCK_CELLS> {
     }
     return cells;
 }
+
+// Where DFSPH's divergence pressures start in a set's pressure buffer (after the n
+// pressures of the density solve, at a 256-byte boundary; src/sim/particles.rs). A
+// buffer of n floats (IISPH, WCSPH) holds none.
+fn p_div_offset() -> u32 {
+    return ((params.n + 63u) / 64u) * 64u;
+}

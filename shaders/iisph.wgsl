@@ -10,7 +10,7 @@ struct SolverState {
     next_slot: u32,  // reset to 0 by the host before each frame
     s_mean: f32,     // box mean of s_i (periodic compatibility, see `center_source`)
     s_err: f32,      // the relative bound's scale: mean |s_i − s̄|/ρ0 (`source_scale`)
-    _pad2: u32,
+    phase: u32,      // 1 while DFSPH's divergence loop runs (dfsph.wgsl), else 0
 }
 
 struct Stat {
@@ -18,6 +18,8 @@ struct Stat {
     avg_err: f32,  // ρ_avg,err of the last iteration (Eq. 31)
     s_mean: f32,   // box mean of s_i
     max_err: f32,  // max_i |ρ_err,i| of the last iteration (Eq. 30)
+    div_iterations: u32, // DFSPH: iterations of the divergence loop (0 otherwise)
+    div_err: f32,        // DFSPH: its average error at exit
 }
 
 @group(0) @binding(1) var<storage, read_write> pos: array<vecf>;
@@ -179,7 +181,8 @@ fn solid_laplacian(xi: vecf, api: vecf, h2: f32) -> f32 {
 }
 
 // Boundary pressures of the current iterate (Adami et al. 2012 Eq. 27, the walls at rest
-// or in uniform motion: a_b = 0):
+// or in uniform motion: a_b = 0; in DFSPH's divergence loop without the body force, whose
+// pressure that solve does not hold):
 // p_b = [Σ_f p_f W_bf + Σ_f ρ_f g·(x_b − x_f) W_bf] / Σ_f W_bf over the fluid
 // neighbours f of b, 0 without any, clamped at 0 with a free surface (a wall above the
 // surface would otherwise pull the fluid onto it). Indirect: empty once converged.
@@ -193,6 +196,7 @@ fn solid_pressure(@builtin(global_invocation_id) gid: vec3<u32>) {
     let h2 = params.support * params.support;
     var w_sum = 0.0;
     var p_sum = 0.0;
+    let g = select(scene.gravity.v, vecf(0.0), state.phase == 1u);
     var nb = cells_around(xb);
     for (var f = next_in_cells(&nb); f != NB_END; f = next_in_cells(&nb)) {
         let xbf = min_image(xb - xv_of(f).xy);
@@ -201,7 +205,7 @@ fn solid_pressure(@builtin(global_invocation_id) gid: vec3<u32>) {
             let w = kernel_w(sqrt(r2));
             let rhof = textureLoad(rho_tex, texel(f), 0).x;
             w_sum += w;
-            p_sum += (p[f] + rhof * dot(scene.gravity.v, xbf)) * w;
+            p_sum += (p[f] + rhof * dot(g, xbf)) * w;
         }
     }
     var pb = select(0.0, p_sum / w_sum, w_sum > 0.0);
@@ -598,8 +602,13 @@ fn begin_substep(t: u32) {
     state.iterations = 0u;
     state.converged = 0u;
     state.avg_err = 0.0;
-    state.slot = state.next_slot;
-    state.next_slot = state.next_slot + 1u;
+    if (state.phase == 1u) {
+        // DFSPH's density loop after its divergence loop: the substep's row is taken.
+        state.phase = 0u;
+    } else {
+        state.slot = state.next_slot;
+        state.next_slot = state.next_slot + 1u;
+    }
     indirect[0] = workgroups_for_particles();
     indirect[1] = 1u;
     indirect[2] = 1u;
@@ -826,14 +835,27 @@ fn conclude(total: vec3<f32>) {
     let l = state.iterations + 1u;
     state.iterations = l;
     state.avg_err = avg;
+    // DFSPH's divergence loop: its own tolerance, at least one iteration.
+    let divergence = state.phase == 1u;
+    let tolerance = select(params.tolerance, scene.div_tolerance, divergence);
+    let least = select(params.min_iterations, 1u, divergence);
     let relative = !relative_bound() || total.z < params.relative_tolerance * state.s_err;
-    let met = avg < params.tolerance && relative;
-    if ((l >= params.min_iterations && met) || l >= params.max_iterations) {
+    let met = avg < tolerance && relative;
+    if ((l >= least && met) || l >= params.max_iterations) {
         state.converged = 1u;
         indirect[0] = 0u;
         indirect[4] = 0u;
     }
-    stats[state.slot] = Stat(l, avg, state.s_mean, total.y);
+    let slot = state.slot;
+    if (divergence) {
+        stats[slot].div_iterations = l;
+        stats[slot].div_err = avg;
+    } else {
+        stats[slot].iterations = l;
+        stats[slot].avg_err = avg;
+        stats[slot].s_mean = state.s_mean;
+        stats[slot].max_err = total.y;
+    }
 }
 
 // Particle shifting, computed on the cell-ordered start-of-substep positions (so the
@@ -960,6 +982,9 @@ fn remesh(@builtin(global_invocation_id) gid: vec3<u32>) {
     var wsum = 0.0;
     var vsum = vecf(0.0);
     var psum = 0.0;
+    var pd_sum = 0.0;
+    let off = p_div_offset();
+    let carry_div = arrayLength(&remesh_p) >= off + params.n;
     for (var r = 0u; r < query_runs(); r++) {
         var run = query_run(c, slots, r);
         while (run.left > 0u) {
@@ -973,6 +998,9 @@ fn remesh(@builtin(global_invocation_id) gid: vec3<u32>) {
             wsum += w;
             vsum += w * xvj.zw;
             psum += w * p[j];
+            if (carry_div) {
+                pd_sum += w * p[off + j];
+            }
             run_next(&run);
         }
     }
@@ -981,6 +1009,9 @@ fn remesh(@builtin(global_invocation_id) gid: vec3<u32>) {
     remesh_vel[k] = select(vecf(0.0), vsum / wsum, ok);
     remesh_p[k] = select(0.0, psum / wsum, ok); // the warm start's p(t − Δt) at X_k
     remesh_id[k] = k;
+    if (carry_div) {
+        remesh_p[off + k] = select(0.0, pd_sum / wsum, ok); // DFSPH's divergence pressure
+    }
 }
 
 // Symplectic Euler with the final pressure: v = v* + Δt a^p, x = x + Δt v, then the

@@ -120,5 +120,10 @@ fn reorder_pressure(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (s >= params.n) {
         return;
     }
-    p[s] = p_src[pairs[s].y];
+    let j = pairs[s].y;
+    p[s] = p_src[j];
+    let off = p_div_offset();
+    if (arrayLength(&p) >= off + params.n) {
+        p[off + s] = p_src[off + j]; // DFSPH's divergence pressure
+    }
 }

@@ -19,7 +19,7 @@ struct Scene {
     gravity: UniformVecf, // body force per unit mass of this frame
     cell: UniformVecf,    // boundary cell size per axis (≥ the support)
     grad_scale: f32,    // factor of the pressure force and a_ii: 1/M with solids, else 1
-    _pad0: u32,
+    div_tolerance: f32, // DFSPH: the divergence solve stops below this average error
     _pad1: u32,
     _pad2: u32,
 }

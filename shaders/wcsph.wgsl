@@ -52,6 +52,6 @@ fn state_stats(@builtin(local_invocation_id) lid: vec3<u32>) {
         let avg = total.x / f32(params.n);
         state.avg_err = avg;
         state.converged = 1u;
-        stats[state.slot] = Stat(0u, avg, 0.0, total.y);
+        stats[state.slot] = Stat(0u, avg, 0.0, total.y, 0u, 0.0);
     }
 }

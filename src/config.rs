@@ -48,6 +48,10 @@ pub enum Solver {
     /// §4, Eq. 20 with γ = 7 in place of its linear form), explicit, under the acoustic
     /// time-step limit.
     Wcsph,
+    /// Divergence-free SPH (Bender & Koschier 2015, 2017): a divergence solve makes the
+    /// velocity field divergence-free before the non-pressure forces, then the density
+    /// solve, both with IISPH's relaxed Jacobi iterations.
+    Dfsph,
 }
 
 impl Solver {
@@ -56,6 +60,7 @@ impl Solver {
         match self {
             Solver::Iisph => "iisph",
             Solver::Wcsph => "wcsph",
+            Solver::Dfsph => "dfsph",
         }
     }
 }
@@ -69,6 +74,9 @@ pub const TAIT_GAMMA: f64 = 7.0;
 /// The acoustic limit of WCSPH's explicit step, λ in Δt ≤ λ h / (c0 + v) (Monaghan 1992
 /// uses 0.25 h/c0 with the speed added for the flow's own CFL condition).
 pub const ACOUSTIC_CFL_LAMBDA: f64 = 0.25;
+
+/// `--divergence-tolerance`'s default: SPlisHSPlasH's `maxErrorV` of 0.1 %.
+pub const DEFAULT_DIVERGENCE_TOLERANCE: f64 = 1e-3;
 
 /// What happens to the box mean of the source term s_i before the Jacobi loop.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize, serde::Deserialize)]
@@ -135,11 +143,16 @@ pub struct SimInput {
     /// of the built-in geometry of --flow; src/scene/geometry.rs).
     #[arg(long, hide = true, value_parser = crate::scene::geometry::parse)]
     pub geometry: Option<String>,
-    /// Pressure solver: `iisph` (implicit incompressible SPH, paper §5–6) or `wcsph`
-    /// (weakly compressible SPH: Tait's equation of state, γ = 7, and an explicit step under
-    /// the acoustic limit Δt ≤ 0.25 h/(c0 + v)).
+    /// Pressure solver: `iisph` (implicit incompressible SPH, paper §5–6), `dfsph`
+    /// (divergence-free SPH: a divergence solve of the velocities before IISPH's density
+    /// solve) or `wcsph` (weakly compressible SPH: Tait's equation of state, γ = 7, and an
+    /// explicit step under the acoustic limit Δt ≤ 0.25 h/(c0 + v)).
     #[arg(long, value_enum, default_value_t = Solver::Iisph)]
     pub solver: Solver,
+    /// DFSPH's divergence solve stops once its average error, mean |Δt ∇·v|/ρ0 over the
+    /// particles (Eq. 31 with the divergence source), is below this fraction.
+    #[arg(long, default_value_t = DEFAULT_DIVERGENCE_TOLERANCE, value_parser = values::positive, allow_negative_numbers = true)]
+    pub divergence_tolerance: f64,
     /// WCSPH's speed of sound c0 (box units per time unit) [default: 10 × the scene's
     /// velocity scale]; the stiffness of its equation of state is ρ0 c0²/7.
     #[arg(long, value_parser = values::positive, allow_negative_numbers = true)]
@@ -305,6 +318,8 @@ pub struct SimConfig {
     pub sound_speed: f64,
     /// The stiffness B = ρ0 c0²/γ of WCSPH's equation of state (`TAIT_GAMMA`).
     pub stiffness: f64,
+    /// DFSPH's divergence solve's tolerance (`--divergence-tolerance`).
+    pub divergence_tolerance: f64,
     pub omega: f64,
     pub tolerance: f64,
     /// The stop criterion's relative bound on the residual (`--relative-tolerance`; ≥ 1: none).
@@ -411,6 +426,9 @@ impl SimConfig {
         }
         if !(input.tolerance > 0.0 && input.tolerance.is_finite()) {
             return err(format!("--tolerance must be > 0, got {}", input.tolerance));
+        }
+        if !(input.divergence_tolerance > 0.0 && input.divergence_tolerance.is_finite()) {
+            return err(format!("--divergence-tolerance must be > 0, got {}", input.divergence_tolerance));
         }
         if !(input.relative_tolerance > 0.0 && input.relative_tolerance.is_finite()) {
             return err(format!("--relative-tolerance must be > 0, got {}", input.relative_tolerance));
@@ -591,6 +609,7 @@ impl SimConfig {
             solver: input.solver,
             sound_speed,
             stiffness: rho0 * sound_speed * sound_speed / TAIT_GAMMA,
+            divergence_tolerance: input.divergence_tolerance,
             omega: OMEGA,
             tolerance: input.tolerance,
             relative_tolerance: input.relative_tolerance,
@@ -615,7 +634,7 @@ impl SimConfig {
 fn acoustic_limit(solver: Solver, h: f64, sound_speed: f64, v: f64) -> f64 {
     match solver {
         Solver::Wcsph => ACOUSTIC_CFL_LAMBDA * h / (sound_speed + v),
-        Solver::Iisph => f64::INFINITY,
+        Solver::Iisph | Solver::Dfsph => f64::INFINITY,
     }
 }
 
@@ -672,6 +691,19 @@ mod tests {
         assert!(iisph.dt_max > limit);
         let e = SimConfig::new(&SimInput { solver: Solver::Iisph, sound_speed: Some(20.0), ..input }).unwrap_err();
         assert!(e.0.contains("--solver wcsph"), "{e}");
+    }
+
+    #[test]
+    fn dfsph_keeps_the_implicit_time_step_and_checks_its_divergence_tolerance() {
+        let input = SimInput { solver: Solver::Dfsph, particles: 10_000, ..Default::default() };
+        let c = SimConfig::new(&input).unwrap();
+        let iisph = SimConfig::new(&SimInput { solver: Solver::Iisph, ..input.clone() }).unwrap();
+        assert_eq!((c.dt, c.dt_max, c.omega), (iisph.dt, iisph.dt_max, OMEGA));
+        assert_eq!(c.divergence_tolerance, DEFAULT_DIVERGENCE_TOLERANCE);
+        for bad in [0.0, -1e-3, f64::NAN] {
+            let e = SimConfig::new(&SimInput { divergence_tolerance: bad, ..input.clone() }).unwrap_err();
+            assert!(e.0.contains("--divergence-tolerance"), "{e}");
+        }
     }
 
     #[test]

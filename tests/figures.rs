@@ -248,14 +248,17 @@ fn quick_solver_figure_runs_each_solver_and_draws_their_errors() {
         let json: serde_json::Value =
             serde_json::from_slice(&std::fs::read(run.join("validate.json")).unwrap()).unwrap();
         assert_eq!(json["status"], "complete", "{name}: {json}");
-        // Each run is the solver it is named for, and WCSPH runs no Jacobi iteration.
+        // Each run is the solver it is named for: WCSPH runs no Jacobi iteration, DFSPH a
+        // divergence loop besides the density loop.
         assert_eq!(json["arguments"]["solver"], flags[1], "{name}");
         let iterations = json["summary"]["mean_iterations"].as_f64().unwrap();
         assert_eq!(iterations == 0.0, flags[1] == "wcsph", "{name}: {iterations} iterations");
+        let divergence = json["summary"]["mean_divergence_iterations"].as_f64();
+        assert_eq!(divergence.is_some_and(|d| d >= 1.0), flags[1] == "dfsph", "{name}: {divergence:?}");
         l1.push(json["summary"]["final_l1"].as_f64().unwrap());
     }
-    // The runs differ: the figure compares three simulations, not one drawn thrice.
-    assert!(l1[0] != l1[1] && l1[1] != l1[2], "{l1:?}");
+    // The runs differ: the figure compares four simulations, not one drawn four times.
+    assert!(l1.windows(2).all(|w| w[0] != w[1]), "{l1:?}");
     let img = rgb(&dir.path().join(iisph::app::solver_figures::FIGURE));
     assert_eq!(img.dimensions(), (1200, 800));
     let coloured = img.pixels().filter(|p| p.0.iter().max().unwrap() - p.0.iter().min().unwrap() > 80).count();

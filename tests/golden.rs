@@ -375,6 +375,13 @@ fn identical_wcsph_dam_breaks_write_identical_output() {
     identical_runs(&args, "db-wcsph", 0);
 }
 
+#[test]
+fn identical_dfsph_dam_breaks_write_identical_output() {
+    // The divergence loop and its pressures carried through the sort.
+    let args = ["--scene", "dam-break", "--solver", "dfsph", "--particles", "900", "--frames", "6", "--size", "128"];
+    identical_runs(&args, "db-dfsph", 0);
+}
+
 /// Two runs of `args` write the same frames and the same run.json but for its timings;
 /// frame 5 took `substeps` substeps (0: not checked).
 fn identical_runs(args: &[&str], name: &str, substeps: usize) {

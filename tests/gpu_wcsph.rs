@@ -10,22 +10,14 @@
 //! 2e-5 [1.5e-6]; positions within 1e-6 [6.0e-8]; the pressure against the equation of
 //! state of the GPU's own ρ within 1e-5 of max |p| [2.2e-7].
 mod common;
+use common::walls::{max_abs, perturbed, reference_of, to_f64};
 
 use iisph::config::{Remedy, SimConfig, SimInput, Solver};
 use iisph::reference::walls::wcsph::{self, tait};
-use iisph::reference::walls::{Boundary, BoundaryPressure, Domain, WallDiagonal, WallParams};
+use iisph::reference::walls::Boundary;
 use iisph::scene::builtin::Flow;
 use iisph::sim::neighbors::NeighborMethod;
 use iisph::sim::{Field, Simulation};
-use rand::{Rng, SeedableRng};
-
-fn max_abs(v: impl Iterator<Item = f64>) -> f64 {
-    v.fold(0.0, |a, b| a.max(b.abs()))
-}
-
-fn to_f64(v: &[[f32; 2]]) -> Vec<[f64; 2]> {
-    v.iter().map(|p| [p[0] as f64, p[1] as f64]).collect()
-}
 
 fn config(flow: Flow) -> SimConfig {
     let input = SimInput {
@@ -38,50 +30,6 @@ fn config(flow: Flow) -> SimConfig {
         ..Default::default()
     };
     SimConfig::new(&input).unwrap()
-}
-
-/// The initial lattice, each particle moved by up to 0.15 dx, with a random smooth
-/// velocity of up to about 1 (box units per time unit).
-fn perturbed(cfg: &SimConfig, seed: u64) -> (Vec<[f32; 2]>, Vec<[f32; 2]>) {
-    let mut rng = rand::rngs::SmallRng::seed_from_u64(seed);
-    let (x0, _) = iisph::scene::initial::initial_state(cfg);
-    let d = cfg.dx as f32;
-    let x: Vec<[f32; 2]> = x0
-        .iter()
-        .map(|p| [p[0] + rng.random_range(-0.15..0.15) * d, p[1] + rng.random_range(-0.15..0.15) * d])
-        .collect();
-    let a: [f32; 4] = std::array::from_fn(|_| rng.random_range(-0.5..0.5));
-    let v =
-        x.iter().map(|p| [a[0] * (3.0 * p[1]).sin() + a[1] * p[0], a[2] * (2.0 * p[0]).cos() + a[3] * p[1]]).collect();
-    (x, v)
-}
-
-/// The reference's parameters for the dam break `cfg` and the GPU's boundary particles.
-fn reference_of(cfg: &SimConfig, sim: &Simulation) -> (WallParams, Boundary) {
-    let (xb, vb): (Vec<[f32; 2]>, Vec<[f32; 2]>) = sim.solids.particles.iter().copied().unzip();
-    let surfaces = sim.solids.surfaces.iter().map(|(n, d)| ([n[0] as f64, n[1] as f64], *d as f64)).collect();
-    let boundary = Boundary::with_volume(to_f64(&xb), to_f64(&vb), cfg.dx * cfg.dx)
-        .with_surfaces(surfaces, (0.5 * cfg.dx) as f32 as f64);
-    let params = WallParams {
-        domain: Domain::bounded(),
-        h: cfg.h,
-        mass: cfg.mass,
-        rho0: cfg.rho0,
-        nu: cfg.nu,
-        dt: cfg.dt,
-        gravity: cfg.scene.gravity,
-        omega: cfg.omega,
-        tolerance: cfg.tolerance,
-        relative_tolerance: cfg.relative_tolerance,
-        min_iterations: cfg.min_iterations,
-        max_iterations: cfg.max_iterations,
-        warm_start: cfg.warm_start,
-        boundary_pressure: BoundaryPressure::Extrapolated,
-        wall_diagonal: WallDiagonal::Exact,
-        free_surface: true,
-        pressure_scale: iisph::sim::solids::pressure_gradient_scale(true),
-    };
-    (params, boundary)
 }
 
 #[test]

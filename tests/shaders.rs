@@ -24,9 +24,9 @@ const SHADERS: &[(&str, &str, bool, bool, bool)] = &[
 /// The preludes, which are compiled only as part of the files above.
 const PRELUDES: [&str; 6] = ["dim2.wgsl", "dim3.wgsl", "common.wgsl", "query.wgsl", "solids.wgsl", "palette.wgsl"];
 
-/// The files compiled as part of another above: wcsph.wgsl after iisph.wgsl
+/// The files compiled as part of another above: wcsph.wgsl and dfsph.wgsl after iisph.wgsl
 /// (`iisph::sim::iisph::SOURCE`), whose bindings and functions it uses.
-const PARTS: [&str; 1] = ["wcsph.wgsl"];
+const PARTS: [&str; 2] = ["wcsph.wgsl", "dfsph.wgsl"];
 
 /// The files that sum over boundary particles (solids.wgsl after query.wgsl).
 const WITH_SOLIDS: [&str; 2] = ["iisph.wgsl", "color_field.wgsl"];

@@ -312,7 +312,7 @@ impl NeighborBench {
                 usage: wgpu::BufferUsages::UNIFORM,
             },
         );
-        let particles = ParticleBuffers::new(device, &x, &v);
+        let particles = ParticleBuffers::new(device, &x, &v, false);
         let search = NeighborSearch::new(device, &p, &params, &particles, sort);
         let query = KernelSumPass::new(device, &params, p.n, &particles, &search.cell_range);
         if let Some(e) = pollster::block_on(oom.pop()) {

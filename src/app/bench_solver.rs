@@ -33,7 +33,7 @@ use crate::render::field::ColorField;
 use crate::render::particles::ParticleRenderer;
 use crate::render::FrameSize;
 use crate::sim::frame_start::IterationCap;
-use crate::sim::Simulation;
+use crate::sim::{Simulation, SubstepStat};
 
 /// `--quick` draws frames of at most this size.
 pub const QUICK_MAX_SIZE: u32 = 64;
@@ -322,16 +322,16 @@ fn measure(
     // Single substeps as frames record them: with the adaptive Jacobi cap that the warm-up
     // substep's iterations give (src/sim/frame_start.rs), all iterations once one reaches it.
     let mut cap = IterationCap::new(cfg.max_iterations);
-    cap.observe(warm.iter().map(|s| s.iterations).max().unwrap_or(0));
+    cap.observe(warm.iter().map(SubstepStat::longest_loop).max().unwrap_or(0));
     let mut walls = Vec::new();
     for _ in 0..plan.substeps {
         let start = Instant::now();
         let stats = sim.step_with(gpu, 1, cap.next());
         walls.push(ms_since(start));
-        if stats.iter().any(|s| cap.cut_short(cap.next(), s.iterations)) {
+        if stats.iter().any(|s| cap.cut_short(cap.next(), s.longest_loop())) {
             cap.full();
         }
-        iterations.extend(stats.iter().map(|s| s.iterations));
+        iterations.extend(stats.iter().map(SubstepStat::jacobi_iterations));
     }
 
     // The three frame measurements take turns, round by round, in a rotating order, so
@@ -377,6 +377,9 @@ fn measure(
     // density, predict and a^p (its equation of state reads no neighbour).
     let neighbour_passes = match cfg.solver {
         Solver::Iisph => 4.0 + 2.0 * (iterations - first),
+        // IISPH's, and the divergence source and the divergence loop's final a^p (its
+        // iterations are counted in `iterations`, `SubstepStat::jacobi_iterations`).
+        Solver::Dfsph => 6.0 + 2.0 * (iterations - first),
         Solver::Wcsph => 3.0,
     } + remesh;
     let substep_gpu_ms = (!gpu_ms.is_empty()).then(|| median(gpu_ms));
@@ -448,7 +451,7 @@ fn loop_frames(
         let done = if k <= last { out.advance(gpu, sim, k, color_pass) } else { out.flush(gpu, sim, color_pass) };
         let Some(frame) = done.map_err(frame_error)? else { continue };
         if let Some(stats) = &frame.stats {
-            iterations.extend(stats.substeps.iter().map(|s| s.iterations));
+            iterations.extend(stats.substeps.iter().map(SubstepStat::jacobi_iterations));
             if draw.is_none() {
                 gpu_ms.extend(stats.gpu_ms.map(|t| t / stats.substeps.len().max(1) as f64));
             }

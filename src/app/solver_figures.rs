@@ -1,10 +1,11 @@
 //! `iisph figures --solvers`: the pressure solvers side by side on the Taylor–Green vortex
 //! at Re = 100 (ν = 2π/100, 2500 particles, to t = 4π), one real `validate` run per
-//! solver setting ([`SETTINGS`]) into `OUT/solvers/NAME/` (validate.json, metrics.csv),
+//! solver setting ([`SETTINGS`]: IISPH, DFSPH, WCSPH, WCSPH with shifting) into `OUT/solvers/NAME/` (validate.json, metrics.csv),
 //! drawn from the files they wrote:
 //!
 //! - `fig_solvers.png` — the velocity error l1 against t (log axis), one curve per run,
-//!   with each run's final l1, Jacobi iterations per substep and wall time in the legend.
+//!   with each run's final l1, Jacobi iterations per substep (DFSPH: both loops') and
+//!   wall time in the legend.
 //!
 //! `--quick` runs 256 particles to t = 0.25 (tests). A failed run ends the figure: the
 //! runs before it are drawn and the error is returned.
@@ -27,8 +28,9 @@ pub const FIGURE: &str = "fig_solvers.png";
 /// its solver. WCSPH runs twice: remeshing (the Taylor–Green default remedy) resets the
 /// density, WCSPH's pressure, to the lattice's every 10 substeps, so it is shown with
 /// particle shifting too.
-pub const SETTINGS: [(&str, &[&str]); 3] = [
+pub const SETTINGS: [(&str, &[&str]); 4] = [
     ("iisph", &["--solver", "iisph"]),
+    ("dfsph", &["--solver", "dfsph"]),
     ("wcsph", &["--solver", "wcsph"]),
     ("wcsph-shift", &["--solver", "wcsph", "--remedy", "shift"]),
 ];
@@ -47,7 +49,8 @@ pub fn run_dir(out: &Path, name: &str) -> PathBuf {
     out.join("solvers").join(name)
 }
 
-const COLORS: [RGBColor; 3] = [RGBColor(31, 119, 180), RGBColor(230, 120, 20), RGBColor(44, 160, 44)];
+const COLORS: [RGBColor; 4] =
+    [RGBColor(31, 119, 180), RGBColor(148, 103, 189), RGBColor(230, 120, 20), RGBColor(44, 160, 44)];
 
 /// Runs each setting's validation (`runs`, in the order of [`SETTINGS`], each `out`
 /// already `OUT/solvers/NAME`) and draws the figure into `out`.
@@ -97,10 +100,11 @@ fn draw(runs: &[(String, PathBuf)]) -> anyhow::Result<crate::plot::Canvas> {
         particles = summary["particles"].as_u64().unwrap_or(0);
         let [t, l1] = crate::app::scene_figures::columns(&dir.join("metrics.csv"), ["t", "l1"])?;
         t_end = t_end.max(t.last().copied().unwrap_or(0.0));
+        // DFSPH's iterations are both loops'.
+        let iterations = number("mean_iterations") + summary["mean_divergence_iterations"].as_f64().unwrap_or(0.0);
         let label = format!(
-            "{name}: {:.2} %, {:.1} iterations/substep, {:.1} s",
+            "{name}: {:.2} %, {iterations:.1} iterations/substep, {:.1} s",
             100.0 * number("final_l1"),
-            number("mean_iterations"),
             number("wall_s")
         );
         let points = t.into_iter().zip(l1).filter(|&(t, _)| t > 0.0).collect();

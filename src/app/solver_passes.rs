@@ -94,10 +94,10 @@ impl SolverPasses {
 
     /// Compute passes in one profiled substep, at most.
     pub fn pass_count(&self) -> u32 {
-        // build, reorder, query, at most 6 stages before the loop (`prelude_stages`), 4 per
-        // iteration (with walls), 3 after it (`final_stages`), health, the no-op pass, the
-        // empty pass.
-        15 + 4 * self.max_iterations
+        // build, reorder, query, at most 6 stages before the loop (`prelude_stages`) and
+        // DFSPH's divergence solve (4 + 4 per iteration), 4 per iteration (with walls), 3
+        // after it (`final_stages`), health, the no-op pass, the empty pass.
+        19 + 8 * self.max_iterations
     }
 
     /// `samples` substeps of `sim`, each recorded pass by pass (parities alternating from

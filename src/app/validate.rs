@@ -101,6 +101,10 @@ pub struct MetricsRow {
     pub max_density_error: f64,
     /// Mean Jacobi iterations per substep of the frame.
     pub iterations: f64,
+    /// Mean iterations of DFSPH's divergence loop per substep of the frame (0 for the
+    /// other solvers; in validate.json's summary, not in metrics.csv).
+    #[serde(skip)]
+    pub divergence_iterations: f64,
 }
 
 impl MetricsRow {
@@ -111,6 +115,7 @@ impl MetricsRow {
             avg_density_error: stats.iter().map(|s| s.avg_density_error as f64).fold(0.0, f64::max),
             max_density_error: stats.iter().map(|s| s.max_density_error as f64).fold(0.0, f64::max),
             iterations: crate::analysis::stats::mean(stats.iter().map(|s| s.iterations as f64)),
+            divergence_iterations: crate::analysis::stats::mean(stats.iter().map(|s| s.divergence_iterations as f64)),
         }
     }
 
@@ -244,6 +249,9 @@ pub struct ValidationSummary {
     pub flow: FlowSummary,
     pub worst_avg_density_error: f64,
     pub mean_iterations: f64,
+    /// DFSPH: mean iterations of the divergence loop per substep.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mean_divergence_iterations: Option<f64>,
     pub wall_s: f64,
 }
 
@@ -398,6 +406,8 @@ pub fn summarize(cfg: &SimConfig, rows: &[MetricsRow], wall_s: f64) -> Validatio
         flow,
         worst_avg_density_error: rows.iter().map(|r| r.avg_density_error).fold(0.0, f64::max),
         mean_iterations: crate::analysis::stats::mean(stepped.iter().map(|r| r.iterations)),
+        mean_divergence_iterations: (cfg.solver == crate::config::Solver::Dfsph)
+            .then(|| crate::analysis::stats::mean(stepped.iter().map(|r| r.divergence_iterations))),
         wall_s,
     }
 }

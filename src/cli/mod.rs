@@ -103,7 +103,7 @@ pub struct FiguresArgs {
     pub scenes: Vec<Flow>,
     /// Instead of Taylor–Green's figures, the pressure solvers side by side
     /// (fig_solvers.png): the vortex at Re = 100, 2500 particles, to t = 4π, validated
-    /// with IISPH, WCSPH and WCSPH with `--remedy shift` into OUT/solvers/NAME.
+    /// with IISPH, DFSPH, WCSPH and WCSPH with `--remedy shift` into OUT/solvers/NAME.
     #[arg(long, conflicts_with_all = ["scenes", "refine_dt"])]
     pub solvers: bool,
     /// Refine the time step with the lattice (dt ∝ dx: round(5 n/n₀) substeps per 1/60 frame,
@@ -121,7 +121,7 @@ pub struct FiguresArgs {
 #[derive(Args, Debug)]
 pub struct BenchArgs {
     /// Measure the solver (the default mode when no mode flag is given), with pressure
-    /// solver METHOD (iisph | wcsph) if given [default: the scene's, iisph].
+    /// solver METHOD (iisph | dfsph | wcsph) if given [default: the scene's, iisph].
     #[arg(long, value_name = "METHOD", num_args = 0..=1)]
     pub solver: Option<Option<Solver>>,
     /// Time the neighbour searches (grid, hash) with each sort (bitonic, radix, counting).

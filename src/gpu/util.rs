@@ -59,6 +59,9 @@ pub fn bind_group_with(
             binding: *binding,
             resource: match r {
                 Resource::Buffer(b) => b.as_entire_binding(),
+                Resource::BufferFrom(b, offset) => {
+                    wgpu::BindingResource::Buffer(wgpu::BufferBinding { buffer: b, offset: *offset, size: None })
+                }
                 Resource::Texture(v) => wgpu::BindingResource::TextureView(v),
             },
         })
@@ -74,6 +77,8 @@ pub fn bind_group_with(
 #[derive(Clone, Copy)]
 pub enum Resource<'a> {
     Buffer(&'a wgpu::Buffer),
+    /// The buffer from a byte offset (a multiple of the device's storage-offset alignment) on.
+    BufferFrom(&'a wgpu::Buffer, u64),
     Texture(&'a wgpu::TextureView),
 }
 

@@ -236,6 +236,9 @@ pub struct Summary {
     pub frames_written: u32,
     pub substeps: u64,
     pub mean_iterations: f64,
+    /// DFSPH: mean iterations of the divergence loop per substep (absent for the others).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mean_divergence_iterations: Option<f64>,
     pub max_iterations_seen: u32,
     pub max_avg_density_error: f64,
     /// Median over frames of (ms of the frame) / (its substeps), by `ms_per_substep_clock`;
@@ -350,6 +353,10 @@ impl RunRecord {
             frames_written: self.frames.len() as u32,
             substeps: stats.len() as u64,
             mean_iterations: crate::analysis::stats::mean(stats.iter().map(|s| s.iterations as f64)),
+            mean_divergence_iterations: stats
+                .iter()
+                .any(|s| s.divergence_iterations > 0)
+                .then(|| crate::analysis::stats::mean(stats.iter().map(|s| s.divergence_iterations as f64))),
             max_iterations_seen: stats.iter().map(|s| s.iterations).max().unwrap_or(0),
             max_avg_density_error: stats.iter().map(|s| s.avg_density_error as f64).fold(0.0, f64::max),
             ms_per_substep_median: median,

@@ -26,7 +26,10 @@
 //! Under `--solver wcsph` the same passes serve weakly compressible SPH
 //! (shaders/wcsph.wgsl): the equation of state gives p_i in one pass after `predict`, a
 //! one-workgroup pass records its density errors, and there is no loop
-//! (`prelude_stages`, `loop_iterations`).
+//! (`prelude_stages`, `loop_iterations`). Under `--solver dfsph` a divergence loop
+//! (shaders/dfsph.wgsl) runs before `predict`: the same a^p, Jacobi and finalize passes,
+//! bound to the divergence pressures, on the divergence source of the current velocities,
+//! whose final pressure force corrects v (`divergence_stages`).
 
 use crate::config::{Remedy, SimConfig, Solver, SourceMean};
 use crate::gpu::shader::module_with_solids;
@@ -83,13 +86,32 @@ pub enum Stage {
     StateEquation,
     /// WCSPH, one workgroup: the substep's statistics row from the density errors.
     StateStats,
+    /// DFSPH: the divergence source, a_ii and the divergence loop's warm start.
+    DivSource,
+    /// DFSPH, one workgroup: starts the substep's row and the divergence loop.
+    DivBegin,
+    /// DFSPH's divergence loop: p_b, a^p, the update, the stop criterion (indirect, as
+    /// `SolidPressure`, `Accel`, `Jacobi`, `Finalize`).
+    DivSolidPressure,
+    DivAccel,
+    DivJacobi,
+    DivFinalize(u32),
+    /// p_b and a^p of the divergence loop's final pressure (direct).
+    DivSolidPressureFinal,
+    DivAccelFinal,
+    /// v ← v + Δt a^p of the divergence pressure.
+    DivApply,
 }
 
 /// The solver's WGSL: iisph.wgsl, then wcsph.wgsl, which uses its bindings and functions.
-pub const SOURCE: &str = concat!(include_str!("../../shaders/iisph.wgsl"), include_str!("../../shaders/wcsph.wgsl"));
+pub const SOURCE: &str = concat!(
+    include_str!("../../shaders/iisph.wgsl"),
+    include_str!("../../shaders/wcsph.wgsl"),
+    include_str!("../../shaders/dfsph.wgsl")
+);
 
 /// Bytes of `struct Stat` in iisph.wgsl.
-pub const STAT_BYTES: u64 = 16;
+pub const STAT_BYTES: u64 = 24;
 
 struct Pass {
     pipeline: wgpu::ComputePipeline,
@@ -116,6 +138,14 @@ pub struct IisphSolver {
     solid_pressure: Pass,
     state_equation: Pass,
     state_stats: Pass,
+    /// DFSPH's divergence loop: its own passes, and the loop's passes bound to the
+    /// divergence pressures.
+    div_source: Pass,
+    div_begin: Pass,
+    div_solid_pressure: Pass,
+    div_accel: Pass,
+    div_jacobi: Pass,
+    div_apply: Pass,
     /// The pressure solver: IISPH's loop, or WCSPH's equation of state.
     method: Solver,
     /// Boundary particles (0: no solids, no `SolidPressure` stages).
@@ -196,8 +226,12 @@ impl IisphSolver {
             mapped_at_creation: false,
         });
         let pb = particles;
-        let make = |entry: &str, bindings: &[u32]| {
-            let pipeline = compute_pipeline(device, &module, entry);
+        // The divergence pressures' byte offset in a set's pressure buffer.
+        let p_div = 4 * crate::sim::particles::p_div_offset(p.n);
+        let divergence = cfg.solver == Solver::Dfsph;
+        // A pass of `entry` on `pipeline` with `bindings`; `div`: its pressure binding is
+        // the divergence pressures (DFSPH).
+        let bind = |pipeline: wgpu::ComputePipeline, entry: &str, bindings: &[u32], div: bool| {
             let binds = [0usize, 1].map(|b| {
                 let cur = &pb.sets[1 - b];
                 let other = &pb.sets[b];
@@ -217,10 +251,14 @@ impl IisphSolver {
                             35 => Some(&solids.start.view),
                             36 | 37 => Some(&solids.pressure.view),
                             38 => Some(&solids.surface.view),
+                            39 => Some(&mirrors.xv.view),
                             _ => None,
                         };
                         if let Some(view) = texture {
                             return (k, Resource::Texture(view));
+                        }
+                        if k == 8 && div {
+                            return (k, Resource::BufferFrom(&cur.p, p_div));
                         }
                         let buffer = match k {
                             0 => params,
@@ -254,6 +292,26 @@ impl IisphSolver {
             });
             Pass { pipeline, binds }
         };
+        let make =
+            |entry: &str, bindings: &[u32]| bind(compute_pipeline(device, &module, entry), entry, bindings, false);
+        // The loop's passes and their twins bound to the divergence pressures (on the same
+        // pipelines; without DFSPH the twins are not recorded and bind the pressures).
+        let twins = |entry: &str, bindings: &[u32]| {
+            let pipeline = compute_pipeline(device, &module, entry);
+            (bind(pipeline.clone(), entry, bindings, false), bind(pipeline, entry, bindings, divergence))
+        };
+        const ACCEL: [u32; 15] = [0, 1, 3, 7, 9, 11, 20, 21, 25, 30, 31, 33, 34, 35, 36];
+        const JACOBI: [u32; 15] = [0, 1, 3, 6, 7, 8, 9, 10, 20, 26, 29, 31, 33, 34, 35];
+        const SOLID_PRESSURE: [u32; 9] = [0, 3, 8, 11, 20, 22, 23, 33, 37];
+        let (accel, div_accel) = twins("pressure_accel", &ACCEL);
+        let (jacobi, div_jacobi) = twins("jacobi", &JACOBI);
+        let (solid_pressure, div_solid_pressure) = twins("solid_pressure", &SOLID_PRESSURE);
+        let div_source = bind(
+            compute_pipeline(device, &module, "divergence_source"),
+            "divergence_source",
+            &[0, 1, 2, 3, 4, 6, 7, 8, 20, 22, 29, 31, 33, 34, 35],
+            divergence,
+        );
         IisphSolver {
             density: make("density", &[0, 1, 3, 4, 7, 8, 20, 22, 27, 32, 33, 34, 35]),
             predict: make("predict", &[0, 1, 2, 3, 4, 5, 7, 8, 20, 22, 23, 28, 29, 31, 33, 34, 35, 38]),
@@ -261,18 +319,24 @@ impl IisphSolver {
             source_first: make("source_first", &[0, 1, 3, 4, 5, 6, 7, 8, 20, 24, 29, 31, 33, 34, 35]),
             begin: make("solver_begin", &[0, 6, 11, 12, 20, 21]),
             center: make("center_source", &[0, 6, 11]),
-            accel: make("pressure_accel", &[0, 1, 3, 7, 9, 11, 20, 21, 25, 30, 31, 33, 34, 35, 36]),
-            jacobi: make("jacobi", &[0, 1, 3, 6, 7, 8, 9, 10, 20, 26, 29, 31, 33, 34, 35]),
+            accel,
+            jacobi,
             jacobi_first: make("jacobi_first", &[0, 1, 6, 7, 8, 10, 20, 29]),
-            finalize: make("finalize", &[0, 6, 10, 11, 12, 13]),
+            finalize: make("finalize", &[0, 6, 10, 11, 12, 13, 20]),
             finalize_first: make("finalize_first", &[0, 6, 11, 12, 13, 20, 21]),
             integrate: make("integrate", &[0, 1, 2, 5, 9]),
             shift: make("shift_particles", &[0, 1, 2, 3, 4, 14, 15, 20, 31, 33, 34, 35]),
             integrate_shifted: make("integrate_shifted", &[0, 1, 2, 5, 9, 14]),
             remesh: make("remesh", &[0, 3, 8, 15, 16, 17, 18, 19, 22]),
-            solid_pressure: make("solid_pressure", &[0, 3, 8, 20, 22, 23, 33, 37]),
+            solid_pressure,
             state_equation: make("state_equation", &[0, 1, 4, 7, 8, 10, 20, 29]),
             state_stats: make("state_stats", &[0, 10, 11, 12, 13, 20, 21]),
+            div_source,
+            div_begin: make("divergence_begin", &[0, 11, 12, 20, 21]),
+            div_solid_pressure,
+            div_accel,
+            div_jacobi,
+            div_apply: make("apply_divergence", &[0, 1, 2, 9, 39]),
             method: cfg.solver,
             solids: solids.count,
             indirect,
@@ -315,7 +379,7 @@ impl IisphSolver {
     /// `iterations` Jacobi iterations (at most `max_iterations`; frames record fewer,
     /// src/sim/frame_start.rs).
     pub fn encode(&self, pass: &mut wgpu::ComputePass<'_>, b: usize, iterations: u32) {
-        for stage in self.prelude_stages() {
+        for stage in self.prelude_stages_with(iterations) {
             self.encode_stage(pass, stage, b);
         }
         for l in 0..self.loop_iterations(iterations) {
@@ -332,9 +396,28 @@ impl IisphSolver {
     /// `max_iterations`, none under WCSPH.
     pub fn loop_iterations(&self, iterations: u32) -> u32 {
         match self.method {
-            Solver::Iisph => iterations.min(self.max_iterations),
+            Solver::Iisph | Solver::Dfsph => iterations.min(self.max_iterations),
             Solver::Wcsph => 0,
         }
+    }
+
+    /// DFSPH's divergence solve with `iterations` recorded (at most `max_iterations`): the
+    /// source, the loop's start, its iterations (p_b with solids, a^p, the update, the
+    /// stop criterion), the final pressure's p_b and a^p, and the velocity correction.
+    /// Empty for the other solvers.
+    pub fn divergence_stages(&self, iterations: u32) -> Vec<Stage> {
+        if self.method != Solver::Dfsph {
+            return Vec::new();
+        }
+        let walls = self.solids > 0;
+        let mut stages = vec![Stage::DivSource, Stage::DivBegin];
+        for l in 0..iterations.min(self.max_iterations) {
+            stages.extend(walls.then_some(Stage::DivSolidPressure));
+            stages.extend([Stage::DivAccel, Stage::DivJacobi, Stage::DivFinalize(l)]);
+        }
+        stages.extend(walls.then_some(Stage::DivSolidPressureFinal));
+        stages.extend([Stage::DivAccelFinal, Stage::DivApply]);
+        stages
     }
 
     /// The stages of a substep after its Jacobi loop, in order: the walls' pressure of
@@ -344,12 +427,19 @@ impl IisphSolver {
         walls.into_iter().chain([Stage::AccelFinal, Stage::Integrate]).collect()
     }
 
-    /// The stages of a substep before its Jacobi loop, in order.
+    /// The stages of a substep before its Jacobi loop, in order, with every iteration of
+    /// DFSPH's divergence loop.
     pub fn prelude_stages(&self) -> Vec<Stage> {
+        self.prelude_stages_with(self.max_iterations)
+    }
+
+    /// `prelude_stages` with `iterations` of DFSPH's divergence loop recorded.
+    pub fn prelude_stages_with(&self, iterations: u32) -> Vec<Stage> {
         let mut stages = vec![Stage::Density];
         if self.shifting {
             stages.push(Stage::Shift);
         }
+        stages.extend(self.divergence_stages(iterations));
         stages.push(Stage::Predict); // also p⁰ = f·p(t − Δt)
         if self.method == Solver::Wcsph {
             stages.extend([Stage::StateEquation, Stage::StateStats]);
@@ -400,6 +490,21 @@ impl IisphSolver {
             }
             Stage::StateEquation => Self::run(pass, &self.state_equation, b, g),
             Stage::StateStats => Self::run(pass, &self.state_stats, b, 1),
+            Stage::DivSource => Self::run(pass, &self.div_source, b, g),
+            Stage::DivBegin => Self::run(pass, &self.div_begin, b, 1),
+            Stage::DivSolidPressure => {
+                pass.set_pipeline(&self.div_solid_pressure.pipeline);
+                pass.set_bind_group(0, &self.div_solid_pressure.binds[b], &[]);
+                pass.dispatch_workgroups_indirect(&self.indirect, 16);
+            }
+            Stage::DivAccel => self.run_indirect(pass, &self.div_accel, b),
+            Stage::DivJacobi => self.run_indirect(pass, &self.div_jacobi, b),
+            Stage::DivFinalize(l) => self.encode_stage(pass, Stage::Finalize(l), b),
+            Stage::DivSolidPressureFinal => {
+                Self::run(pass, &self.div_solid_pressure, b, workgroups(self.solids.max(1)))
+            }
+            Stage::DivAccelFinal => Self::run(pass, &self.div_accel, b, g),
+            Stage::DivApply => Self::run(pass, &self.div_apply, b, g),
         }
     }
 

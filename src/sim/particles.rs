@@ -2,7 +2,9 @@
 //! pressure exist twice: each substep gathers one set into the other in cell order, so
 //! `set[b]` is the source and `set[1 − b]` the current state in a substep of parity b (the
 //! pressure travels with its particle, for the warm start p⁰ = f·p(t − Δt)). The other
-//! per-particle solver fields exist once.
+//! per-particle solver fields exist once. Under DFSPH a set's pressure buffer also holds
+//! the divergence solve's pressure, from float `p_div_offset(n)` on (a 256-byte
+//! boundary, so that a binding can start there).
 
 use crate::gpu::util::{storage, storage_init};
 use crate::sim::mirror::Mirrors;
@@ -12,7 +14,8 @@ pub struct ParticleSet {
     pub pos: wgpu::Buffer,
     pub vel: wgpu::Buffer,
     pub id: wgpu::Buffer,
-    /// p_i: the Jacobi iterate during a substep, then the final pressure.
+    /// p_i: the Jacobi iterate during a substep, then the final pressure; under DFSPH
+    /// followed by the divergence solve's p_i at `p_div_offset`.
     pub p: wgpu::Buffer,
 }
 
@@ -34,21 +37,23 @@ pub struct ParticleBuffers {
 }
 
 impl ParticleBuffers {
-    /// Uploads the initial state into set 0 (set 1 is filled by the first reorder).
-    pub fn new(device: &wgpu::Device, x: &[[f32; 2]], v: &[[f32; 2]]) -> ParticleBuffers {
+    /// Uploads the initial state into set 0 (set 1 is filled by the first reorder);
+    /// `divergence`: room for the divergence solve's pressure (DFSPH).
+    pub fn new(device: &wgpu::Device, x: &[[f32; 2]], v: &[[f32; 2]], divergence: bool) -> ParticleBuffers {
         let n = x.len() as u64;
+        let p_len = if divergence { p_div_offset(x.len() as u32) + n } else { n };
         let ids: Vec<u32> = (0..x.len() as u32).collect();
         let set0 = ParticleSet {
             pos: storage_init(device, "pos0", bytemuck::cast_slice(x)),
             vel: storage_init(device, "vel0", bytemuck::cast_slice(v)),
             id: storage_init(device, "id0", bytemuck::cast_slice(&ids)),
-            p: storage(device, "p0", 4 * n),
+            p: storage(device, "p0", 4 * p_len),
         };
         let set1 = ParticleSet {
             pos: storage(device, "pos1", 8 * n),
             vel: storage(device, "vel1", 8 * n),
             id: storage(device, "id1", 4 * n),
-            p: storage(device, "p1", 4 * n),
+            p: storage(device, "p1", 4 * p_len),
         };
         ParticleBuffers {
             sets: [set0, set1],
@@ -60,4 +65,11 @@ impl ParticleBuffers {
             mirrors: Mirrors::new(device, x.len() as u32),
         }
     }
+}
+
+/// The float index in a set's pressure buffer where DFSPH's divergence pressures start:
+/// n rounded up to 64 floats (256 bytes, the storage-binding offset alignment). Twin of
+/// `p_div_offset` in common.wgsl.
+pub fn p_div_offset(n: u32) -> u64 {
+    u64::from(n).div_ceil(64) * 64
 }

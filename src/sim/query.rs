@@ -44,7 +44,7 @@ pub fn search_once(gpu: &Gpu, p: &SimParams, sort: SortMethod, x: &[[f32; 2]], c
             usage: wgpu::BufferUsages::UNIFORM,
         },
     );
-    let particles = ParticleBuffers::new(device, x, &vec![[0.0; 2]; x.len()]);
+    let particles = ParticleBuffers::new(device, x, &vec![[0.0; 2]; x.len()], false);
     let search = NeighborSearch::new(device, p, &params, &particles, sort);
     let mut encoder = device.create_command_encoder(&Default::default());
     {

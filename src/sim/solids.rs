@@ -41,7 +41,9 @@ pub struct SceneUniform {
     /// The pressure force's factor 1/M (`kernel::lattice_gradient_factor`) with solids,
     /// 1 without (`pressure_gradient_scale`).
     pub grad_scale: f32,
-    pub _pad: [u32; 3],
+    /// DFSPH's divergence solve's tolerance (`SimConfig::divergence_tolerance`).
+    pub div_tolerance: f32,
+    pub _pad: [u32; 2],
 }
 
 const _: () = assert!(std::mem::size_of::<SceneUniform>() == 96);
@@ -201,9 +203,15 @@ impl Solids {
             gravity: [0.0; 4],
             cell: uniform_vec(&cell.map(|v| v as f32)),
             isolated: isolated_a_ii(cfg, cfg.dt),
-            smooth_warm: u32::from(cfg.free_surface && cfg.warm_start > 0.0),
+            // IISPH's: WCSPH has no solve to start, and DFSPH starts its solves from the
+            // plain last pressures, as Bender & Koschier do (the Shepard average would have
+            // to outlive the divergence loop, which uses its scratch).
+            smooth_warm: u32::from(
+                cfg.free_surface && cfg.warm_start > 0.0 && cfg.solver == crate::config::Solver::Iisph,
+            ),
             grad_scale: pressure_gradient_scale(n > 0) as f32,
-            _pad: [0; 3],
+            div_tolerance: cfg.divergence_tolerance as f32,
+            _pad: [0; 2],
         };
         let uniform = wgpu::util::DeviceExt::create_buffer_init(
             device,

@@ -27,6 +27,23 @@ pub struct SubstepStat {
     pub source_mean: f32,
     /// max_i |ρ_err,i| (Eq. 30) of the last iteration.
     pub max_density_error: f32,
+    /// DFSPH: iterations of the divergence loop (0 for the other solvers).
+    pub divergence_iterations: u32,
+    /// DFSPH: the divergence loop's average error at its exit, mean |Δt ∇·v|/ρ0 (Eq. 31
+    /// with the divergence source).
+    pub avg_divergence_error: f32,
+}
+
+impl SubstepStat {
+    /// Jacobi iterations of both loops (DFSPH's divergence loop and the density loop).
+    pub fn jacobi_iterations(&self) -> u32 {
+        self.iterations + self.divergence_iterations
+    }
+
+    /// The longer loop's iterations: what the frame's cap bounds.
+    pub fn longest_loop(&self) -> u32 {
+        self.iterations.max(self.divergence_iterations)
+    }
 }
 
 /// Particle state read back to the host, indexed by original particle id.
@@ -112,7 +129,7 @@ impl Simulation {
                 usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             },
         );
-        let particles = ParticleBuffers::new(device, x, v);
+        let particles = ParticleBuffers::new(device, x, v, cfg.solver == crate::config::Solver::Dfsph);
         let search = NeighborSearch::new(device, &params, &params_buffer, &particles, cfg.sort);
         let stat_slots = cfg.max_substeps;
         let solids = Solids::new(device, &gpu.queue, cfg);
@@ -245,7 +262,7 @@ impl Simulation {
         let cap = self.starts.state(slot).map_or(self.params.max_iterations, |s| s.cap);
         Ok(FrameStats {
             dt,
-            cut_short: substeps.iter().any(|s| self.cap.cut_short(cap, s.iterations)),
+            cut_short: substeps.iter().any(|s| self.cap.cut_short(cap, s.longest_loop())),
             cap,
             substeps,
             health: self.health.read(&gpu.device, slot, submission.clone())?.into_iter().take(count as usize).collect(),
@@ -256,7 +273,7 @@ impl Simulation {
     /// After a frame was read and kept: the next frames' cap follows its iterations, the
     /// clock advances by one frame, and an adaptive Δt follows the frame's largest speed.
     pub fn accept_frame(&mut self, stats: &FrameStats) {
-        self.cap.observe(stats.substeps.iter().map(|s| s.iterations).max().unwrap_or(0));
+        self.cap.observe(stats.substeps.iter().map(SubstepStat::longest_loop).max().unwrap_or(0));
         self.time += self.cfg.frame_dt;
         if self.cfg.adaptive_dt {
             let v = stats.health.iter().map(|h| f64::from(h.max_speed)).fold(0.0, f64::max);
@@ -397,19 +414,24 @@ impl Simulation {
         state
     }
 
-    /// A per-particle scalar field of the last substep (ρ, s, a_ii, p), by original id.
+    /// A per-particle scalar field of the last substep (ρ, s, a_ii, p, DFSPH's p_div), by
+    /// original id.
     pub fn read_scalar(&self, gpu: &Gpu, field: Field) -> Vec<f32> {
         let b = &self.particles;
-        // The buffer, and the field's component and count of f32 per particle in it.
-        let (buffer, k, stride) = match field {
-            Field::Density => (&b.rho, 0, 1),
-            Field::Source => (&b.sd, 0, 4),
-            Field::Diagonal => (&b.sd, 1, 4),
-            Field::Pressure => (&b.sets[self.current_set()].p, 0, 1),
+        // The buffer, the field's first f32, its component and count of f32 per particle.
+        let (buffer, first, k, stride) = match field {
+            Field::Density => (&b.rho, 0, 0, 1),
+            Field::Source => (&b.sd, 0, 0, 4),
+            Field::Diagonal => (&b.sd, 0, 1, 4),
+            Field::Pressure => (&b.sets[self.current_set()].p, 0, 0, 1),
+            Field::DivergencePressure => {
+                let first = crate::sim::particles::p_div_offset(self.count()) as usize;
+                (&b.sets[self.current_set()].p, first, 0, 1)
+            }
         };
         let n = self.count() as usize;
         let bytes = read_buffer(&gpu.device, &gpu.queue, buffer);
-        let all: &[f32] = bytemuck::cast_slice(&bytes[..4 * stride * n]);
+        let all: &[f32] = bytemuck::cast_slice(&bytes[4 * first..4 * (first + stride * n)]);
         let values: Vec<f32> = all.iter().skip(k).step_by(stride).copied().collect();
         let mut out = vec![0.0; n];
         for (slot, id) in self.read_ids(gpu).into_iter().enumerate() {
@@ -432,6 +454,8 @@ pub enum Field {
     Source,
     Diagonal,
     Pressure,
+    /// DFSPH's divergence pressure (the pressure buffer holds it only under DFSPH).
+    DivergencePressure,
 }
 
 fn parse_stats(bytes: &[u8], count: u32) -> Vec<SubstepStat> {
@@ -443,6 +467,8 @@ fn parse_stats(bytes: &[u8], count: u32) -> Vec<SubstepStat> {
             avg_density_error: f32::from_le_bytes(c[4..8].try_into().unwrap()),
             source_mean: f32::from_le_bytes(c[8..12].try_into().unwrap()),
             max_density_error: f32::from_le_bytes(c[12..16].try_into().unwrap()),
+            divergence_iterations: u32::from_le_bytes(c[16..20].try_into().unwrap()),
+            avg_divergence_error: f32::from_le_bytes(c[20..24].try_into().unwrap()),
         })
         .collect()
 }

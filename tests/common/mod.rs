@@ -12,6 +12,8 @@
 //! device from one thread only, so it never meets that lock from two threads.
 #![allow(dead_code)]
 
+pub mod walls;
+
 use std::sync::OnceLock;
 
 use iisph::config::{SimConfig, SimInput};

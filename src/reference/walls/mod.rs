@@ -57,6 +57,7 @@
 //! reference (no clamp, all particles counted).
 
 pub mod boundary;
+pub mod dfsph;
 pub mod domain;
 pub mod extrapolate;
 pub mod layout;
@@ -232,15 +233,27 @@ pub fn warm_start(params: &WallParams, nb: &Neighbors, p_prev: &[f64]) -> Vec<f6
 /// One IISPH substep of the fluid at `x`, `v` against `boundary` (passes a–f above), the
 /// Jacobi loop starting from p⁰ = f·p_prev, f = `params.warm_start`.
 pub fn substep(params: &WallParams, boundary: &Boundary, x: &[[f64; 2]], v: &[[f64; 2]], p_prev: &[f64]) -> WallStep {
-    assert_eq!(x.len(), v.len(), "positions and velocities differ in length");
     assert_eq!(x.len(), p_prev.len(), "positions and previous pressures differ in length");
+    substep_from(params, boundary, x, v, |nb| warm_start(params, nb, p_prev))
+}
+
+/// [`substep`] with the Jacobi loop's first iterate given by `start` from the substep's
+/// neighbours.
+pub fn substep_from(
+    params: &WallParams,
+    boundary: &Boundary,
+    x: &[[f64; 2]],
+    v: &[[f64; 2]],
+    start: impl FnOnce(&Neighbors) -> Vec<f64>,
+) -> WallStep {
+    assert_eq!(x.len(), v.len(), "positions and velocities differ in length");
     let nb = Neighbors::find(&params.domain, params.h, x, &boundary.x);
     let rho = passes::density(params, &nb, boundary);
     let a_visc = passes::viscous_acceleration(params, &nb, boundary, &rho, v);
     let v_star = passes::predict_velocity(params, v, &a_visc);
     let s = passes::source_term(params, &nb, boundary, &rho, &v_star);
     let system = solve::System::new(params, &nb, boundary, &rho);
-    let p0 = warm_start(params, &nb, p_prev);
+    let p0 = start(&nb);
     let result = solve::solve_pressure(params, &system, &s, p0);
     let a_p = solve::pressure_acceleration(params, &system, &result.p);
     let p_boundary = system.boundary_pressures(&result.p);
