@@ -182,6 +182,30 @@ fn bench_scene_measures_the_scene_with_its_walls() {
     assert!(dt > 0.0 && dt < 0.01, "{row}");
 }
 
+/// Each pressure solver on a scene with walls and shifting (the most stages a substep
+/// has): the pass-by-pass profile holds every stage, DFSPH counts both loops'
+/// iterations and its two extra neighbour passes, WCSPH none and its three.
+#[test]
+fn bench_measures_each_solver_on_the_cavity() {
+    let mut passes = Vec::new();
+    for solver in ["iisph", "dfsph", "wcsph"] {
+        let dir = Scratch::new(&format!("bench-solver-{solver}"));
+        let args = ["bench", "--quick", "--scene", "cavity", "--solver", solver, "--particles", "256"];
+        let out = run(&[&args[..], &["--out", dir.arg(), "-q"]].concat());
+        assert!(out.status.success(), "{solver}: {}", stderr(&out));
+        let json: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(dir.path().join("solver.json")).unwrap()).unwrap();
+        let row = &json["rows"][0];
+        let (iterations, nbr) = (row["iterations"].as_f64().unwrap(), row["neighbour_passes"].as_f64().unwrap());
+        assert!(row["particle_substeps_per_s"].as_f64().unwrap() > 0.0, "{solver}: {row}");
+        passes.push((iterations, nbr));
+    }
+    let [(iisph_it, iisph_nbr), (dfsph_it, dfsph_nbr), (wcsph_it, wcsph_nbr)] = passes[..] else { unreachable!() };
+    assert!(iisph_it >= 2.0 && dfsph_it >= 3.0 && wcsph_it == 0.0, "{passes:?}");
+    assert!((dfsph_nbr - iisph_nbr - (2.0 + 2.0 * (dfsph_it - iisph_it))).abs() < 1e-9, "{passes:?}");
+    assert_eq!(wcsph_nbr, 3.0, "{passes:?}");
+}
+
 #[test]
 fn bench_refuses_a_scene_for_the_neighbour_mode_and_a_bad_scene() {
     let dir = Scratch::new("bench-scene-refused");

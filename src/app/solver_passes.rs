@@ -71,6 +71,8 @@ pub struct SolverPasses {
     query: KernelSumPass,
     zero_indirect: wgpu::Buffer,
     max_iterations: u32,
+    /// The solver stages of one profiled substep.
+    stages: u32,
 }
 
 impl SolverPasses {
@@ -85,19 +87,33 @@ impl SolverPasses {
             },
         );
         let (params, cell_range) = (sim.params_buffer(), &sim.search.cell_range);
+        let max_iterations = sim.params.max_iterations;
         SolverPasses {
             query: KernelSumPass::new(device, params, sim.count(), &sim.particles, cell_range),
             zero_indirect,
-            max_iterations: sim.params.max_iterations,
+            max_iterations,
+            stages: Self::stages(&sim.solver, max_iterations).len() as u32,
         }
     }
 
-    /// Compute passes in one profiled substep, at most.
+    /// Compute passes in one profiled substep: build, reorder, query, the solver's stages,
+    /// health, the no-op pass, the empty pass.
     pub fn pass_count(&self) -> u32 {
-        // build, reorder, query, at most 6 stages before the loop (`prelude_stages`) and
-        // DFSPH's divergence solve (4 + 4 per iteration), 4 per iteration (with walls), 3
-        // after it (`final_stages`), health, the no-op pass, the empty pass.
-        19 + 8 * self.max_iterations
+        6 + self.stages
+    }
+
+    /// The solver's stages of a substep with every iteration recorded, and their kinds.
+    fn stages(solver: &crate::sim::iisph::IisphSolver, max_iterations: u32) -> Vec<(Kind, Stage)> {
+        solver
+            .prelude_stages()
+            .into_iter()
+            .map(|st| (Kind::Stage(st), st))
+            .chain(
+                (0..solver.loop_iterations(max_iterations))
+                    .flat_map(|l| solver.iteration_stages(l).map(move |st| (Kind::Iteration(l, st), st))),
+            )
+            .chain(solver.final_stages().into_iter().map(|st| (Kind::Stage(st), st)))
+            .collect()
     }
 
     /// `samples` substeps of `sim`, each recorded pass by pass (parities alternating from
@@ -119,16 +135,7 @@ impl SolverPasses {
 
     fn sample(&self, gpu: &Gpu, sim: &Simulation, timer: &mut Timer, b: usize) -> (Vec<f64>, Vec<Kind>) {
         let solver = &sim.solver;
-        let stages: Vec<(Kind, Stage)> = solver
-            .prelude_stages()
-            .into_iter()
-            .map(|st| (Kind::Stage(st), st))
-            .chain(
-                (0..solver.loop_iterations(self.max_iterations))
-                    .flat_map(|l| solver.iteration_stages(l).map(move |st| (Kind::Iteration(l, st), st))),
-            )
-            .chain(solver.final_stages().into_iter().map(|st| (Kind::Stage(st), st)))
-            .collect();
+        let stages = Self::stages(solver, self.max_iterations);
         let stage_passes: Vec<_> = stages
             .iter()
             .map(|&(_, st)| move |pass: &mut wgpu::ComputePass<'_>| solver.encode_stage(pass, st, b))
@@ -148,7 +155,7 @@ impl SolverPasses {
         }
         passes.extend([&health as Encode<'_>, &noop, &empty]);
         kinds.extend([Kind::Health, Kind::Noop, Kind::Empty]);
-        debug_assert!(passes.len() as u32 <= self.pass_count());
+        debug_assert_eq!(passes.len() as u32, self.pass_count());
         (timer.time(gpu, &passes), kinds)
     }
 }
