@@ -1,5 +1,5 @@
 //! The solver's passes one by one, for `iisph bench`: a `Simulation`'s own solver stages
-//! (`IisphSolver::encode_stage`, the dispatches its substep records), so that one substep
+//! (`PressureSolver::encode_stage`, the dispatches its substep records), so that one substep
 //! of the default configuration (remedy `remesh` aside, `--source-mean keep`) can be run
 //! one pass at a time, each submitted alone and timed by the wall clock (`Timer::wall`: lavapipe's timestamps misplace work between the
 //! passes of one submission). Also a bare neighbour pass (Σ_j W_ij, src/sim/query.rs),
@@ -103,7 +103,7 @@ impl SolverPasses {
     }
 
     /// The solver's stages of a substep with every iteration recorded, and their kinds.
-    fn stages(solver: &crate::sim::iisph::IisphSolver, max_iterations: u32) -> Vec<(Kind, Stage)> {
+    fn stages(solver: &crate::sim::iisph::PressureSolver, max_iterations: u32) -> Vec<(Kind, Stage)> {
         solver
             .prelude_stages()
             .into_iter()

@@ -119,7 +119,9 @@ struct Pass {
     binds: [wgpu::BindGroup; 2],
 }
 
-pub struct IisphSolver {
+/// The substep's pressure solver and the passes around it (IISPH, DFSPH or WCSPH by
+/// `SimConfig::solver`), over the particle buffers of both parities.
+pub struct PressureSolver {
     density: Pass,
     predict: Pass,
     source: Pass,
@@ -143,7 +145,6 @@ pub struct IisphSolver {
     div_source: Pass,
     div_begin: Pass,
     div_solid_pressure: Pass,
-    div_accel: Pass,
     div_jacobi: Pass,
     div_apply: Pass,
     /// The pressure solver: IISPH's loop, or WCSPH's equation of state.
@@ -175,7 +176,7 @@ pub struct IisphSolver {
     cold_start: bool,
 }
 
-impl IisphSolver {
+impl PressureSolver {
     /// `cfg` gives the most substeps per frame (rows of `stats`), whether the box mean of s_i is
     /// removed and which disorder remedy runs.
     pub fn new(
@@ -186,7 +187,7 @@ impl IisphSolver {
         cell_range: &wgpu::Buffer,
         solids: &Solids,
         cfg: &SimConfig,
-    ) -> IisphSolver {
+    ) -> PressureSolver {
         let stat_slots = cfg.max_substeps;
         let module = module_with_solids(device, "iisph.wgsl", SOURCE, p.n);
         let err_abs = storage(device, "density errors", 4 * u64::from(p.n));
@@ -294,16 +295,16 @@ impl IisphSolver {
         };
         let make =
             |entry: &str, bindings: &[u32]| bind(compute_pipeline(device, &module, entry), entry, bindings, false);
-        // The loop's passes and their twins bound to the divergence pressures (on the same
-        // pipelines; without DFSPH the twins are not recorded and bind the pressures).
+        // The loop's passes that read p_i and their twins bound to the divergence pressures
+        // (on the same pipelines; without DFSPH the twins are not recorded and bind the
+        // pressures). The a^p pass reads q_i, which each loop writes, so it serves both.
         let twins = |entry: &str, bindings: &[u32]| {
             let pipeline = compute_pipeline(device, &module, entry);
             (bind(pipeline.clone(), entry, bindings, false), bind(pipeline, entry, bindings, divergence))
         };
-        const ACCEL: [u32; 15] = [0, 1, 3, 7, 9, 11, 20, 21, 25, 30, 31, 33, 34, 35, 36];
         const JACOBI: [u32; 15] = [0, 1, 3, 6, 7, 8, 9, 10, 20, 26, 29, 31, 33, 34, 35];
         const SOLID_PRESSURE: [u32; 9] = [0, 3, 8, 11, 20, 22, 23, 33, 37];
-        let (accel, div_accel) = twins("pressure_accel", &ACCEL);
+        let accel = make("pressure_accel", &[0, 1, 3, 7, 9, 11, 20, 21, 25, 30, 31, 33, 34, 35, 36]);
         let (jacobi, div_jacobi) = twins("jacobi", &JACOBI);
         let (solid_pressure, div_solid_pressure) = twins("solid_pressure", &SOLID_PRESSURE);
         let div_source = bind(
@@ -312,7 +313,7 @@ impl IisphSolver {
             &[0, 1, 2, 3, 4, 6, 7, 8, 20, 22, 29, 31, 33, 34, 35],
             divergence,
         );
-        IisphSolver {
+        PressureSolver {
             density: make("density", &[0, 1, 3, 4, 7, 8, 20, 22, 27, 32, 33, 34, 35]),
             predict: make("predict", &[0, 1, 2, 3, 4, 5, 7, 8, 20, 22, 23, 28, 29, 31, 33, 34, 35, 38]),
             source: make("source", &[0, 1, 3, 4, 5, 6, 20, 24, 31, 33, 34, 35]),
@@ -334,7 +335,6 @@ impl IisphSolver {
             div_source,
             div_begin: make("divergence_begin", &[0, 11, 12, 20, 21]),
             div_solid_pressure,
-            div_accel,
             div_jacobi,
             div_apply: make("apply_divergence", &[0, 1, 2, 9, 39]),
             method: cfg.solver,
@@ -497,13 +497,13 @@ impl IisphSolver {
                 pass.set_bind_group(0, &self.div_solid_pressure.binds[b], &[]);
                 pass.dispatch_workgroups_indirect(&self.indirect, 16);
             }
-            Stage::DivAccel => self.run_indirect(pass, &self.div_accel, b),
+            Stage::DivAccel => self.run_indirect(pass, &self.accel, b),
             Stage::DivJacobi => self.run_indirect(pass, &self.div_jacobi, b),
             Stage::DivFinalize(l) => self.encode_stage(pass, Stage::Finalize(l), b),
             Stage::DivSolidPressureFinal => {
                 Self::run(pass, &self.div_solid_pressure, b, workgroups(self.solids.max(1)))
             }
-            Stage::DivAccelFinal => Self::run(pass, &self.div_accel, b, g),
+            Stage::DivAccelFinal => Self::run(pass, &self.accel, b, g),
             Stage::DivApply => Self::run(pass, &self.div_apply, b, g),
         }
     }

@@ -1,5 +1,5 @@
 //! `Simulation`: owns the parameter block, the particle buffers, the neighbour search and
-//! the IISPH solver, and records substeps — all substeps of a frame into one compute pass
+//! the pressure solver (IISPH, DFSPH or WCSPH), and records substeps — all substeps of a frame into one compute pass
 //! of one submission. Statistics stay on the GPU until the host reads them once a frame.
 //! Frames record an adaptive number of Jacobi iterations and are recomputed when that cap
 //! may have cut a substep short (src/sim/frame_start.rs).
@@ -10,7 +10,7 @@ use crate::gpu::util::{read_buffer, read_buffers, try_map_and_read_after};
 use crate::gpu::Gpu;
 use crate::sim::frame_start::{FrameStarts, IterationCap, StartState};
 use crate::sim::health::{HealthCheck, SubstepHealth};
-use crate::sim::iisph::{IisphSolver, STAT_BYTES};
+use crate::sim::iisph::{PressureSolver, STAT_BYTES};
 use crate::sim::neighbors::NeighborSearch;
 use crate::sim::params::SimParams;
 use crate::sim::particles::ParticleBuffers;
@@ -58,7 +58,7 @@ pub struct Simulation {
     params_buffer: wgpu::Buffer,
     pub particles: ParticleBuffers,
     pub search: NeighborSearch,
-    pub solver: IisphSolver,
+    pub solver: PressureSolver,
     /// The boundary particles and the scene's per-frame uniform (body force).
     pub solids: Solids,
     /// The run's parameters (the adaptive Δt's limits).
@@ -133,7 +133,7 @@ impl Simulation {
         let search = NeighborSearch::new(device, &params, &params_buffer, &particles, cfg.sort);
         let stat_slots = cfg.max_substeps;
         let solids = Solids::new(device, &gpu.queue, cfg);
-        let solver = IisphSolver::new(device, &params, &params_buffer, &particles, &search.cell_range, &solids, cfg);
+        let solver = PressureSolver::new(device, &params, &params_buffer, &particles, &search.cell_range, &solids, cfg);
         let health = HealthCheck::new(device, &params_buffer, &particles, params.n, stat_slots);
         let stats_staging = [0, 1].map(|_| {
             device.create_buffer(&wgpu::BufferDescriptor {
