@@ -54,17 +54,6 @@ pub enum Solver {
     Dfsph,
 }
 
-impl Solver {
-    /// The name of `--solver`.
-    pub fn name(self) -> &'static str {
-        match self {
-            Solver::Iisph => "iisph",
-            Solver::Wcsph => "wcsph",
-            Solver::Dfsph => "dfsph",
-        }
-    }
-}
-
 /// WCSPH's default speed of sound, in multiples of the scene's velocity scale: Mach 0.1,
 /// density variations of about 1 % (Monaghan 1994).
 pub const SOUND_SPEED_FACTOR: f64 = 10.0;
