@@ -371,6 +371,11 @@ fn predict(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (scene.n > 0u) {
         a += solid_viscosity(xi, vi, rhoi, h2);
     }
+    if (scene.visc_correction > 0.0) {
+        // a^visc for `viscous_correction`, in the a^p mirror that no pass reads before
+        // the pressure loop's first a^p pass writes it.
+        textureStore(ap_out, texel(i), vec4<f32>(a, xi));
+    }
     if (any(scene.gravity.v != vecf(0.0))) {
         a += scene.gravity.v;
     }
@@ -410,6 +415,54 @@ fn add_viscosity(
         let mu_sum = params.nu * (rhoi + rhoj);
         let gw = grad_w(xij, sqrt(r2));
         *a += params.mass * mu_sum / (rhoi * rhoj) * dot(xij, gw) / (r2 + params.eps_visc) * (vi - xvj.zw);
+    }
+}
+
+// The viscous term less its smoothing error (`--viscous-operator corrected`; after
+// `predict`): Morris's a_i = ν L v_i is ν (∇²v + β h² ∇⁴v) + O(h⁴) over a full support
+// (src/kernel.rs `laplacian_smoothing_coefficient`), so v*_i −= Δt β h² L(a^visc)_i with
+// L(a)_i = Σ_j m_j (ρ_i+ρ_j)/(ρ_i ρ_j) (x_ij·∇W_ij)/(|x_ij|² + 0.01h²) (a_i − a_j), Morris's
+// operator with μ = ρ, over `predict`'s a^visc_j in the a^p mirror. A particle whose
+// support holds a boundary particle keeps Morris's term: a^visc is missing at the wall.
+@compute @workgroup_size(WG)
+fn viscous_correction(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.x;
+    if (i >= params.n) {
+        return;
+    }
+    let xi = pos[i];
+    let h2 = params.support * params.support;
+    if (scene.n > 0u && solid_within(xi, h2)) {
+        return;
+    }
+    let ai = textureLoad(ap_tex, texel(i), 0).xy;
+    let rhoi = rho[i];
+    var lap = vecf(0.0);
+    let list = list_of(i);
+    if (list.y != NB_END) {
+        for (var k = list.x; k < list.y; k++) {
+            let j = nbr_at(i, k);
+            add_laplacian(&lap, i, xi, ai, rhoi, j, textureLoad(ap_tex, texel(j), 0), h2);
+        }
+    } else {
+        var nb = cells_around(xi);
+        for (var j = next_in_cells(&nb); j != NB_END; j = next_in_cells(&nb)) {
+            add_laplacian(&lap, i, xi, ai, rhoi, j, textureLoad(ap_tex, texel(j), 0), h2);
+        }
+    }
+    let vsi = v_star[i] - params.dt * scene.visc_correction * params.mass * lap;
+    v_star[i] = vsi;
+    textureStore(vs_out, texel(i), vec4<f32>(vsi, xi));
+}
+
+// Adds j's term of L(a)_i (before the factor m), given apj = (a_j, x_j).
+fn add_laplacian(lap: ptr<function, vecf>, i: u32, xi: vecf, ai: vecf, rhoi: f32, j: u32, apj: vec4<f32>, h2: f32) {
+    let xij = min_image(xi - apj.zw);
+    let r2 = dot(xij, xij);
+    if (r2 < h2 && j != i) {
+        let rhoj = textureLoad(rho_tex, texel(j), 0).x;
+        let f = (rhoi + rhoj) / (rhoi * rhoj) * dot(xij, grad_w(xij, sqrt(r2))) / (r2 + params.eps_visc);
+        *lap += f * (ai - apj.xy);
     }
 }
 

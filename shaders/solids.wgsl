@@ -20,7 +20,7 @@ struct Scene {
     cell: UniformVecf,    // boundary cell size per axis (≥ the support)
     grad_scale: f32,    // factor of the pressure force and a_ii: 1/M with solids, else 1
     div_tolerance: f32, // DFSPH: the divergence solve stops below this average error
-    _pad1: u32,
+    visc_correction: f32, // β h² of the viscous term's correction (iisph.wgsl `viscous_correction`; 0: none)
     _pad2: u32,
 }
 
@@ -71,6 +71,20 @@ fn solid_neighbor(xi: vecf, b: u32) -> SolidNeighbor {
     let xv = textureLoad(solid_xv, texel(b), 0);
     let xib = min_image(xi - xv.xy);
     return SolidNeighbor(xib, dot(xib, xib), xv);
+}
+
+// Whether a boundary particle lies within the support of x (h2 = support²).
+fn solid_within(xi: vecf, h2: f32) -> bool {
+    let cells = solid_cells(xi);
+    for (var k = 0u; k < cells; k++) {
+        let range = solid_range(xi, k);
+        for (var b = range.x; b < range.y; b++) {
+            if (solid_neighbor(xi, b).r2 < h2) {
+                return true;
+            }
+        }
+    }
+    return false;
 }
 
 fn psi_of(b: u32) -> f32 {

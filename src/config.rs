@@ -89,6 +89,20 @@ pub enum PressureClamp {
     Off,
 }
 
+/// The viscous term's Laplacian (`--viscous-operator`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ViscousOperator {
+    /// `corrected` where the fluid has no free surface, else `morris`.
+    Auto,
+    /// Morris et al. 1997 as printed: its smoothing error is second order in h.
+    Morris,
+    /// Morris's operator less its smoothing error, β h² L(L v) (`kernel::laplacian_smoothing_coefficient`),
+    /// at the particles whose support holds no boundary particle; needs a fluid without a
+    /// free surface.
+    Corrected,
+}
+
 /// The particle-disorder remedy.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -108,8 +122,20 @@ pub enum Remedy {
 /// measured as accurate or more than Ihmsen et al. 2014's f = 0.5 on Taylor–Green at the
 /// same iteration counts (docs/validation.md); f ≥ 0.9 went unstable at 12100 particles.
 pub const DEFAULT_WARM_START: f64 = 0.0;
-/// `--relative-tolerance`'s default (src/config.rs `SimArgs`).
+/// `--relative-tolerance`'s default where the fluid has walls or a free surface: no
+/// relative bound (Algorithm 1's criterion alone). There the density error is what the
+/// solve must remove and the average-error criterion sees it; the bound buys nothing
+/// (the dam break's front: 9.92 % off Koshizuka & Oka with 0.8, 9.82 % without) at 3.6×
+/// the cost (docs/validation.md, "The stop criterion and resolution").
 pub const DEFAULT_RELATIVE_TOLERANCE: f64 = 1.0;
+/// `--relative-tolerance`'s default in a closed periodic box (`SimConfig::closed_periodic`)
+/// whose particles are remeshed (`--remedy remesh`): there the density error is met after
+/// the minimum of iterations while the pressure that keeps the flow divergence-free is
+/// still far from converged, and Taylor–Green's error grows with the resolution without
+/// the bound (docs/validation.md). Without remeshing the disorder's residual keeps the
+/// bound from being met: the loop runs to its cap and the vortex is lost (`--remedy none`:
+/// 40 iterations per substep and an rmse of 0.33 at t = 0.5, 1600 particles).
+pub const DEFAULT_RELATIVE_TOLERANCE_PERIODIC: f64 = 0.8;
 
 /// Default substeps between remeshings (PySPH's IISPH Taylor–Green uses 10 steps).
 pub const DEFAULT_REMESH_INTERVAL: u32 = 10;
@@ -153,6 +179,13 @@ pub struct SimInput {
     /// Kinematic viscosity ν (box units²/time unit).
     #[arg(long, default_value_t = 0.1, value_parser = values::non_negative, allow_negative_numbers = true)]
     pub viscosity: f64,
+    /// The viscous term's Laplacian: `morris` is Morris et al. 1997's, whose smoothing
+    /// error slows a vortex's decay at second order in h (0.43 % at 50² Taylor–Green
+    /// particles); `corrected` subtracts that error, β h² L(L v) with β = 31/392 in 2D,
+    /// at every particle whose support holds no wall particle (one more neighbour pass);
+    /// `auto` is `corrected` where the fluid has no free surface, else `morris`.
+    #[arg(long, value_enum, default_value_t = ViscousOperator::Auto)]
+    pub viscous_operator: ViscousOperator,
     /// Time step of one substep (time units) [default: 1/300, lowered automatically when
     /// unstable; an explicit value beyond the CFL/viscous limit is refused].
     #[arg(long, value_parser = values::positive, allow_negative_numbers = true)]
@@ -170,9 +203,10 @@ pub struct SimInput {
     /// Stop the Jacobi iterations only once the residual is also below this fraction of
     /// the source term's (mean |(Ap)_i − s_i| against mean |s_i|, their means taken out in
     /// a periodic box): it sees a smooth pressure converge where --tolerance is met at
-    /// once. 1 or more: no such bound, Algorithm 1's criterion alone.
-    #[arg(long, default_value_t = DEFAULT_RELATIVE_TOLERANCE, value_parser = values::positive, allow_negative_numbers = true)]
-    pub relative_tolerance: f64,
+    /// once. 1 or more: no such bound, Algorithm 1's criterion alone [default: 0.8 in a
+    /// periodic box without walls or a free surface under --remedy remesh, else 1].
+    #[arg(long, value_parser = values::positive, allow_negative_numbers = true)]
+    pub relative_tolerance: Option<f64>,
     /// At most this many Jacobi iterations per substep (at least 2 are always done).
     #[arg(long, default_value_t = 100, value_parser = values::at_least_two, allow_negative_numbers = true)]
     pub max_iterations: u32,
@@ -290,6 +324,10 @@ pub struct SimConfig {
     /// m = ρ0 dx².
     pub mass: f64,
     pub nu: f64,
+    /// The viscous term's Laplacian, resolved (`morris` or `corrected`, never `auto`).
+    pub viscous_operator: ViscousOperator,
+    /// β h² of the corrected viscous term a = L v − β h² L(L v) times ν (0: `morris`).
+    pub viscous_correction: f64,
     /// Δt of one substep.
     pub dt: f64,
     pub substeps: u32,
@@ -419,8 +457,8 @@ impl SimConfig {
         if !(input.divergence_tolerance > 0.0 && input.divergence_tolerance.is_finite()) {
             return err(format!("--divergence-tolerance must be > 0, got {}", input.divergence_tolerance));
         }
-        if !(input.relative_tolerance > 0.0 && input.relative_tolerance.is_finite()) {
-            return err(format!("--relative-tolerance must be > 0, got {}", input.relative_tolerance));
+        if let Some(r) = input.relative_tolerance.filter(|r| !(*r > 0.0 && r.is_finite())) {
+            return err(format!("--relative-tolerance must be > 0, got {r}"));
         }
         if !(0.0..=1.0).contains(&input.warm_start) {
             return err(format!("--warm-start must be in [0, 1], got {}", input.warm_start));
@@ -511,6 +549,18 @@ impl SimConfig {
                     .iter()
                     .any(|(_, side)| !scene.walls.iter().any(|w| w.side == *side))
         });
+        let viscous_operator = match (input.viscous_operator, open_side) {
+            (ViscousOperator::Corrected, true) => {
+                return err(format!(
+                    "--viscous-operator corrected needs a fluid without a free surface: scene {} has a bounded \
+                     side without a wall (use morris or auto)",
+                    scene.name
+                ))
+            }
+            (ViscousOperator::Auto, true) => ViscousOperator::Morris,
+            (ViscousOperator::Auto, false) => ViscousOperator::Corrected,
+            (chosen, _) => chosen,
+        };
         let free_surface = match input.pressure_clamp {
             PressureClamp::Auto => open_side,
             PressureClamp::On => true,
@@ -575,6 +625,16 @@ impl SimConfig {
             }
         };
         let adaptive_dt = input.dt.is_none() && (scene.gravity != [0.0, 0.0] || boundary_count > 0);
+        // A closed periodic box (`SimConfig::closed_periodic`) whose particles are remeshed.
+        let default_relative_tolerance = if scene.domain.periodic.iter().all(|&p| p)
+            && boundary_count == 0
+            && !free_surface
+            && input.remedy == Remedy::Remesh
+        {
+            DEFAULT_RELATIVE_TOLERANCE_PERIODIC
+        } else {
+            DEFAULT_RELATIVE_TOLERANCE
+        };
         Ok(SimConfig {
             flow: input.flow,
             requested_particles: input.particles,
@@ -590,6 +650,12 @@ impl SimConfig {
             rho0,
             mass: rho0 * dx * dx,
             nu,
+            viscous_operator,
+            viscous_correction: if viscous_operator == ViscousOperator::Corrected {
+                crate::kernel::laplacian_smoothing_coefficient(2) * h * h
+            } else {
+                0.0
+            },
             dt,
             substeps,
             frame_dt: dt * substeps as f64,
@@ -601,7 +667,7 @@ impl SimConfig {
             divergence_tolerance: input.divergence_tolerance,
             omega: OMEGA,
             tolerance: input.tolerance,
-            relative_tolerance: input.relative_tolerance,
+            relative_tolerance: input.relative_tolerance.unwrap_or(default_relative_tolerance),
             min_iterations: MIN_ITERATIONS,
             max_iterations: input.max_iterations,
             warm_start: input.warm_start,

@@ -110,6 +110,37 @@ pub fn lattice_gradient_factor(h_over_dx: f64) -> f64 {
     m
 }
 
+/// ∫ q^k w(q) dq over the support, w the spline's shape W/σ_d at q = r/h (exact: the
+/// polynomial pieces integrated term by term).
+fn shape_moment(k: i32) -> f64 {
+    let k = f64::from(k);
+    // ∫_0^1 q^k (1 − 1.5 q² + 0.75 q³) dq
+    let inner = 1.0 / (k + 1.0) - 1.5 / (k + 3.0) + 0.75 / (k + 4.0);
+    // ∫_1^2 q^k (2 − q)³/4 dq, (2 − q)³ = 8 − 12q + 6q² − q³
+    let from_1_to_2 = |m: f64| (2f64.powf(m + 1.0) - 1.0) / (m + 1.0);
+    let outer =
+        0.25 * (8.0 * from_1_to_2(k) - 12.0 * from_1_to_2(k + 1.0) + 6.0 * from_1_to_2(k + 2.0) - from_1_to_2(k + 3.0));
+    inner + outer
+}
+
+/// The kernel's second moment over h², ∫ |r|² W dV / h² in `dim` dimensions (2D: 0.6327,
+/// 3D: 0.9), the ratio of the radial moments ∫ q^(d+1) w dq / ∫ q^(d−1) w dq.
+pub fn second_moment_over_h2(dim: usize) -> f64 {
+    assert!(dim == 2 || dim == 3, "the cubic spline is normalised for 2 and 3 dimensions, not {dim}");
+    let d = dim as i32;
+    shape_moment(d + 1) / shape_moment(d - 1)
+}
+
+/// β of the SPH Laplacian's smoothing error: the Brookshaw / Morris operator
+/// L u_i = 2 Σ_j V_j (u_i − u_j)(x_ij·∇W_ij)/|x_ij|² is, for a smooth u over a full
+/// support, ∇²u + β h² ∇⁴u + O(h⁴) with β = (∫ |r|² W dV / h²) / (4d): the Taylor series of
+/// u_j about x_i, whose fourth-order term the kernel's second moment weighs (second order
+/// normalised to 1 by ∫ W dV = 1). So ∇²u = L u − β h² L(L u) + O(h⁴), the viscous term's
+/// correction (shaders/iisph.wgsl `viscous_correction`). 2D: 0.0791, 3D: 0.075.
+pub fn laplacian_smoothing_coefficient(dim: usize) -> f64 {
+    second_moment_over_h2(dim) / (4.0 * dim as f64)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -146,5 +177,26 @@ mod tests {
         let h = 1.0;
         let eps = 1e-12;
         assert!((dw_dr(1.0 - eps, h) - dw_dr(1.0, h)).abs() < 1e-9);
+    }
+
+    #[test]
+    fn the_second_moment_and_the_normalisation() {
+        // ∫ W dV = 1: S_d σ_d h^d ∫ q^(d−1) w dq with S_2 = 2π, S_3 = 4π.
+        let h = 1.0;
+        assert!((2.0 * PI * sigma_in(2, h) * shape_moment(1) - 1.0).abs() < 1e-14);
+        assert!((4.0 * PI * sigma_in(3, h) * shape_moment(2) - 1.0).abs() < 1e-14);
+        // The second moment by quadrature of the 2D kernel on a fine polar grid.
+        let steps = 200_000;
+        let dr = 2.0 / steps as f64;
+        let m2: f64 = (0..steps)
+            .map(|k| {
+                let r = (k as f64 + 0.5) * dr;
+                2.0 * PI * r * r * r * w(r, h) * dr
+            })
+            .sum();
+        assert!((m2 - second_moment_over_h2(2)).abs() < 1e-8, "{m2}");
+        assert!((second_moment_over_h2(2) - 31.0 / 49.0).abs() < 1e-12);
+        assert!((second_moment_over_h2(3) - 0.9).abs() < 1e-12);
+        assert!((laplacian_smoothing_coefficient(2) - 31.0 / 392.0).abs() < 1e-12);
     }
 }

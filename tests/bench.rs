@@ -203,7 +203,8 @@ fn bench_measures_each_solver_on_the_cavity() {
     let [(iisph_it, iisph_nbr), (dfsph_it, dfsph_nbr), (wcsph_it, wcsph_nbr)] = passes[..] else { unreachable!() };
     assert!(iisph_it >= 2.0 && dfsph_it >= 3.0 && wcsph_it == 0.0, "{passes:?}");
     assert!((dfsph_nbr - iisph_nbr - (2.0 + 2.0 * (dfsph_it - iisph_it))).abs() < 1e-9, "{passes:?}");
-    assert_eq!(wcsph_nbr, 3.0, "{passes:?}");
+    // Density, predict, the viscous term's correction (the closed cavity's default) and a^p.
+    assert_eq!(wcsph_nbr, 4.0, "{passes:?}");
 }
 
 #[test]

@@ -56,6 +56,7 @@ fn ref_params(cfg: &SimConfig) -> RefParams {
         mass: cfg.mass,
         rho0: cfg.rho0,
         nu: cfg.nu,
+        viscous_correction: cfg.viscous_correction,
         dt: cfg.dt,
         omega: cfg.omega,
         tolerance: cfg.tolerance,
@@ -185,7 +186,7 @@ fn the_relative_bound_stops_the_loop_where_the_reference_does() {
     let input = SimInput {
         particles: 1024,
         tolerance: 1.0,
-        relative_tolerance: 0.05,
+        relative_tolerance: Some(0.05),
         max_iterations: 100,
         remedy: Remedy::None,
         warm_start: 0.5,

@@ -12,7 +12,7 @@
 mod common;
 use common::walls::{max_abs, perturbed, reference_of, to_f64};
 
-use iisph::config::{Remedy, SimConfig, SimInput};
+use iisph::config::{PressureClamp, Remedy, SimConfig, SimInput};
 use iisph::reference::walls;
 use iisph::scene::builtin::Flow;
 use iisph::sim::neighbors::NeighborMethod;
@@ -130,4 +130,53 @@ fn the_relative_bound_stops_the_loop_where_the_reference_does() {
     eprintln!("iterations: GPU {}, reference {}", stats[0].iterations, r.iterations);
     assert!(r.iterations > 2 && r.iterations < 100, "the bound did not decide: {} iterations", r.iterations);
     assert!(stats[0].iterations.abs_diff(r.iterations) <= 1, "GPU {}, reference {}", stats[0].iterations, r.iterations);
+}
+
+/// The corrected viscous term (`--viscous-operator corrected`, the default in the closed
+/// cavity) with walls: the GPU's substep against the reference's, which subtracts
+/// β h² L(a^visc) only at the particles without boundary neighbours; the correction
+/// moves the velocities by far more than the tolerance, and the particles next to a wall
+/// keep Morris's term.
+#[test]
+fn the_corrected_viscous_term_matches_the_reference_beside_walls() {
+    let input = SimInput {
+        flow: Flow::Cavity,
+        particles: 400,
+        neighbors: NeighborMethod::Hash,
+        remedy: Remedy::None,
+        // The reference clamps p ≥ 0 (`reference_of`).
+        pressure_clamp: PressureClamp::On,
+        tolerance: 1e-12,
+        max_iterations: 20,
+        ..Default::default()
+    };
+    let cfg = SimConfig::new(&input).unwrap();
+    assert!(cfg.has_walls() && cfg.viscous_correction > 0.0, "{:?}", cfg.viscous_operator);
+    let (x, v) = perturbed(&cfg, 5);
+    let gpu = &common::gpu();
+    let mut sim = Simulation::new(gpu, &cfg, &x, &v);
+    sim.step(gpu, 1);
+    let state = sim.read_state(gpu);
+
+    let (params, boundary) = reference_of(&cfg, &sim);
+    let n = x.len();
+    let (x64, v64) = (to_f64(&x), to_f64(&v));
+    let r = walls::substep(&params, &boundary, &x64, &v64, &vec![0.0; n]);
+    let morris = walls::substep(
+        &walls::WallParams { viscous_correction: 0.0, ..params.clone() },
+        &boundary,
+        &x64,
+        &v64,
+        &vec![0.0; n],
+    );
+    let gap = |a: &[[f64; 2]], i: usize| (a[i][0] - r.v[i][0]).abs().max((a[i][1] - r.v[i][1]).abs());
+    let (gpu_v, ref_v) = (&state.vel, &r.v);
+    let d_v = max_abs((0..n).flat_map(|i| (0..2).map(move |k| gpu_v[i][k] as f64 - ref_v[i][k])));
+    let moved = (0..n).map(|i| gap(&morris.v, i)).fold(0.0, f64::max);
+    let nb = iisph::reference::walls::pairs::Neighbors::find(&params.domain, params.h, &x64, &boundary.x);
+    let interior = (0..n).filter(|&i| nb.boundary[i].is_empty()).count();
+    eprintln!("{n} fluid ({interior} without boundary neighbours): v {d_v:.2e}; the correction moved v by {moved:.2e}");
+    assert!(interior > 0 && interior < n);
+    assert!(d_v < 1e-4, "velocity {d_v}");
+    assert!(moved > 100.0 * d_v.max(1e-6), "the correction is too small to test: {moved}");
 }

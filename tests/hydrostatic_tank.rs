@@ -66,6 +66,7 @@ impl Tank {
             mass: dx * dx,
             rho0: 1.0,
             nu: G.sqrt() / 100.0,
+            viscous_correction: 0.0,
             dt: s.dt,
             gravity: [0.0, 0.0],
             omega: 0.5,

@@ -72,10 +72,13 @@ fn the_first_iteration_in_the_source_pass_gives_the_same_bits() {
     let input = SimInput { particles: 1024, ..Default::default() };
     let (_, sim) = common::taylor_green(input.clone());
     assert!(sim.solver.cold_start());
-    assert_eq!(sim.solver.prelude_stages(), [Stage::Density, Stage::Predict, Stage::SourceFirst]);
+    assert_eq!(
+        sim.solver.prelude_stages(),
+        [Stage::Density, Stage::Predict, Stage::ViscousCorrection, Stage::SourceFirst]
+    );
     assert_eq!(sim.solver.iteration_stages(0).collect::<Vec<_>>(), [Stage::FinalizeFirst]);
     assert_eq!(sim.solver.iteration_stages(1).collect::<Vec<_>>(), [Stage::Accel, Stage::Jacobi, Stage::Finalize(1)]);
-    compare(input, &[Stage::Density, Stage::Predict, Stage::Source, Stage::Begin]);
+    compare(input, &[Stage::Density, Stage::Predict, Stage::ViscousCorrection, Stage::Source, Stage::Begin]);
 }
 
 #[test]
@@ -83,7 +86,8 @@ fn the_first_iteration_after_removing_the_mean_gives_the_same_bits() {
     let _gpu = common::gpu();
     let input = SimInput { particles: 1024, source_mean: SourceMean::Remove, ..Default::default() };
     let (_, sim) = common::taylor_green(input.clone());
-    let prelude = [Stage::Density, Stage::Predict, Stage::Source, Stage::Begin, Stage::Center];
+    let prelude =
+        [Stage::Density, Stage::Predict, Stage::ViscousCorrection, Stage::Source, Stage::Begin, Stage::Center];
     assert_eq!(sim.solver.prelude_stages(), prelude);
     assert_eq!(sim.solver.iteration_stages(0).collect::<Vec<_>>(), [Stage::JacobiFirst, Stage::Finalize(0)]);
     compare(input, &prelude);

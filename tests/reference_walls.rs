@@ -27,6 +27,7 @@ fn params(domain: Domain, dx: f64, nu: f64, dt: f64) -> WallParams {
         mass: dx * dx,
         rho0: 1.0,
         nu,
+        viscous_correction: 0.0,
         dt,
         gravity: [0.0, 0.0],
         omega: 0.5,

@@ -374,14 +374,18 @@ fn measure(
     // The first iteration from p⁰ = 0 visits no neighbours (`Stage::SourceFirst`).
     let first = if sim.solver.cold_start() { 1.0 } else { 0.0 };
     // IISPH: density, predict, source, the final a^p and two per iteration; WCSPH:
-    // density, predict and a^p (its equation of state reads no neighbour).
-    let neighbour_passes = match cfg.solver {
-        Solver::Iisph => 4.0 + 2.0 * (iterations - first),
-        // IISPH's, and the divergence source and the divergence loop's final a^p (its
-        // iterations are counted in `iterations`, `SubstepStat::jacobi_iterations`).
-        Solver::Dfsph => 6.0 + 2.0 * (iterations - first),
-        Solver::Wcsph => 3.0,
-    } + remesh;
+    // density, predict and a^p (its equation of state reads no neighbour); one more for
+    // the viscous term's correction.
+    let correction = if cfg.viscous_correction > 0.0 { 1.0 } else { 0.0 };
+    let neighbour_passes = correction
+        + match cfg.solver {
+            Solver::Iisph => 4.0 + 2.0 * (iterations - first),
+            // IISPH's, and the divergence source and the divergence loop's final a^p (its
+            // iterations are counted in `iterations`, `SubstepStat::jacobi_iterations`).
+            Solver::Dfsph => 6.0 + 2.0 * (iterations - first),
+            Solver::Wcsph => 3.0,
+        }
+        + remesh;
     let substep_gpu_ms = (!gpu_ms.is_empty()).then(|| median(gpu_ms));
     let substep_wall_ms = median(walls);
     Ok(SolverRow {
@@ -475,12 +479,13 @@ fn ms_since(start: Instant) -> f64 {
 }
 
 /// The per-pass columns: printed heading, CSV name, width and decimals of the table, value.
-fn pass_columns(p: &PassTimes) -> [(&'static str, &'static str, usize, usize, f64); 18] {
+fn pass_columns(p: &PassTimes) -> [(&'static str, &'static str, usize, usize, f64); 19] {
     [
         ("build", "build_ms", 8, 3, p.build),
         ("reorder", "reorder_ms", 8, 3, p.reorder),
         ("density", "density_ms", 8, 3, p.density),
         ("predict", "predict_ms", 8, 3, p.predict),
+        ("visc.c", "viscous_correction_ms", 8, 3, p.viscous_correction),
         ("source", "source_ms", 8, 3, p.source),
         ("wall p", "solid_pressure_ms", 8, 3, p.solid_pressure),
         ("accel", "accel_ms", 8, 3, p.accel),

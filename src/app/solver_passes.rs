@@ -27,6 +27,9 @@ pub struct PassTimes {
     pub reorder: f64,
     pub density: f64,
     pub predict: f64,
+    /// The viscous term's correction after `predict` (`--viscous-operator corrected`;
+    /// NaN where it is not run).
+    pub viscous_correction: f64,
     /// s_i and a_ii; from p⁰ = 0 (the default) also the first Jacobi iteration's update,
     /// which needs no neighbours (`Stage::SourceFirst`).
     pub source: f64,
@@ -209,6 +212,7 @@ fn summarize(runs: &[Run]) -> PassTimes {
         query: kind(Kind::Query),
         density: stage(Stage::Density),
         predict: stage(Stage::Predict),
+        viscous_correction: stage(Stage::ViscousCorrection),
         source: med(of(&|x, _| matches!(x, Kind::Stage(Stage::Source | Stage::SourceFirst)))),
         solid_pressure: working(Stage::SolidPressure),
         accel: working(Stage::Accel),

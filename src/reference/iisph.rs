@@ -38,6 +38,20 @@ pub fn viscous_acceleration(params: &RefParams, nb: &[Vec<Neighbor>], rho: &[f64
         .collect()
 }
 
+/// The viscous term of the substep: [`viscous_acceleration`], less its smoothing error
+/// where `params.viscous_correction` = β h² > 0 (`--viscous-operator corrected`,
+/// `crate::kernel::laplacian_smoothing_coefficient`): a_i − β h² L(a)_i, L Morris's
+/// operator with μ = ρ (the viscous acceleration at ν = 1) applied to a itself.
+pub fn viscous_term(params: &RefParams, nb: &[Vec<Neighbor>], rho: &[f64], v: &[[f64; 2]]) -> Vec<[f64; 2]> {
+    let a = viscous_acceleration(params, nb, rho, v);
+    if params.viscous_correction == 0.0 {
+        return a;
+    }
+    let lap = viscous_acceleration(&RefParams { nu: 1.0, ..params.clone() }, nb, rho, &a);
+    let c = params.viscous_correction;
+    a.iter().zip(&lap).map(|(a, l)| [a[0] - c * l[0], a[1] - c * l[1]]).collect()
+}
+
 /// Advection prediction v*_i = v_i + Δt a_i^nonp.
 pub fn predict_velocity(params: &RefParams, v: &[[f64; 2]], a_nonp: &[[f64; 2]]) -> Vec<[f64; 2]> {
     v.iter().zip(a_nonp).map(|(v, a)| [v[0] + params.dt * a[0], v[1] + params.dt * a[1]]).collect()

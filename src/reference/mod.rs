@@ -36,6 +36,8 @@ pub struct RefParams {
     pub rho0: f64,
     /// Kinematic viscosity ν (μ = ρν).
     pub nu: f64,
+    /// β h² of the viscous term's correction (`iisph::viscous_term`; 0: Morris's term).
+    pub viscous_correction: f64,
     /// Time step Δt.
     pub dt: f64,
     /// Jacobi relaxation ω (Eq. 28).
@@ -64,6 +66,7 @@ impl RefParams {
             mass: lat.dx * lat.dx,
             rho0: 1.0,
             nu: 0.1,
+            viscous_correction: 0.0,
             dt: 0.01,
             omega: 0.5,
             tolerance: 1e-3,
@@ -110,7 +113,7 @@ pub fn substep_from(params: &RefParams, x: &[[f64; 2]], v: &[[f64; 2]], p_prev: 
     assert_eq!(x.len(), p_prev.len(), "positions and previous pressures differ in length");
     let nb = neighbors::brute_force(x, params.box_size, params.h);
     let rho = iisph::density(params, &nb);
-    let a_visc = iisph::viscous_acceleration(params, &nb, &rho, v);
+    let a_visc = iisph::viscous_term(params, &nb, &rho, v);
     let v_star = iisph::predict_velocity(params, v, &a_visc);
     let s = iisph::source_term(params, &nb, &rho, &v_star);
     let a_ii = iisph::diagonal(params, &nb, &rho);

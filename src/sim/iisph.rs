@@ -1,7 +1,8 @@
 //! The IISPH passes (paper §5–6, Algorithm 1; shaders/iisph.wgsl): density by summation
 //! (which also records each particle's neighbour list, in cell order, for the passes after
 //! it: they visit only the particles within the support instead of all in the 3×3 cells,
-//! with the same sums in the same order), v* with Morris viscosity, s_i and a_ii, then the
+//! with the same sums in the same order), v* with Morris viscosity (less its smoothing
+//! error under `--viscous-operator corrected`, one more pass), s_i and a_ii, then the
 //! relaxed Jacobi loop — a^p (Eq. 24), (Ap)_i and the update (Eq. 26, 28) with the
 //! per-particle error of Eq. 30 — whose average (Eq. 31) one workgroup reduces on the GPU.
 //! The particle passes use no workgroup barrier.
@@ -48,6 +49,8 @@ pub enum Stage {
     Shift,
     /// v* and p⁰ = f·p(t − Δt).
     Predict,
+    /// v* less the viscous term's smoothing error (`--viscous-operator corrected`).
+    ViscousCorrection,
     /// s_i and a_ii.
     Source,
     /// `Source` and the first Jacobi iteration from p⁰ = 0, whose update needs no
@@ -124,6 +127,7 @@ struct Pass {
 pub struct PressureSolver {
     density: Pass,
     predict: Pass,
+    viscous_correction: Pass,
     source: Pass,
     source_first: Pass,
     begin: Pass,
@@ -149,6 +153,8 @@ pub struct PressureSolver {
     div_apply: Pass,
     /// The pressure solver: IISPH's loop, or WCSPH's equation of state.
     method: Solver,
+    /// `--viscous-operator corrected`: the `ViscousCorrection` stage follows `Predict`.
+    viscous_correction_on: bool,
     /// Boundary particles (0: no solids, no `SolidPressure` stages).
     solids: u32,
     /// [workgroups, 1, 1, 0] of the loop's particle passes and, at byte 16, of its
@@ -315,7 +321,8 @@ impl PressureSolver {
         );
         PressureSolver {
             density: make("density", &[0, 1, 3, 4, 7, 8, 20, 22, 27, 32, 33, 34, 35]),
-            predict: make("predict", &[0, 1, 2, 3, 4, 5, 7, 8, 20, 22, 23, 28, 29, 31, 33, 34, 35, 38]),
+            predict: make("predict", &[0, 1, 2, 3, 4, 5, 7, 8, 20, 22, 23, 28, 29, 30, 31, 33, 34, 35, 38]),
+            viscous_correction: make("viscous_correction", &[0, 1, 3, 4, 5, 20, 23, 26, 28, 31, 33, 35]),
             source: make("source", &[0, 1, 3, 4, 5, 6, 20, 24, 31, 33, 34, 35]),
             source_first: make("source_first", &[0, 1, 3, 4, 5, 6, 7, 8, 20, 24, 29, 31, 33, 34, 35]),
             begin: make("solver_begin", &[0, 6, 11, 12, 20, 21]),
@@ -338,6 +345,7 @@ impl PressureSolver {
             div_jacobi,
             div_apply: make("apply_divergence", &[0, 1, 2, 9, 39]),
             method: cfg.solver,
+            viscous_correction_on: cfg.viscous_correction > 0.0,
             solids: solids.count,
             indirect,
             fin_indirect,
@@ -441,6 +449,9 @@ impl PressureSolver {
         }
         stages.extend(self.divergence_stages(iterations));
         stages.push(Stage::Predict); // also p⁰ = f·p(t − Δt)
+        if self.viscous_correction_on {
+            stages.push(Stage::ViscousCorrection);
+        }
         if self.method == Solver::Wcsph {
             stages.extend([Stage::StateEquation, Stage::StateStats]);
             return stages;
@@ -465,6 +476,7 @@ impl PressureSolver {
             Stage::Density => Self::run(pass, &self.density, b, g),
             Stage::Shift => Self::run(pass, &self.shift, b, g),
             Stage::Predict => Self::run(pass, &self.predict, b, g),
+            Stage::ViscousCorrection => Self::run(pass, &self.viscous_correction, b, g),
             Stage::Source => Self::run(pass, &self.source, b, g),
             Stage::SourceFirst => Self::run(pass, &self.source_first, b, g),
             Stage::Begin => Self::run(pass, &self.begin, b, 1),

@@ -43,7 +43,9 @@ pub struct SceneUniform {
     pub grad_scale: f32,
     /// DFSPH's divergence solve's tolerance (`SimConfig::divergence_tolerance`).
     pub div_tolerance: f32,
-    pub _pad: [u32; 2],
+    /// β h² of the corrected viscous term (`SimConfig::viscous_correction`; 0: Morris's).
+    pub visc_correction: f32,
+    pub _pad: u32,
 }
 
 const _: () = assert!(std::mem::size_of::<SceneUniform>() == 96);
@@ -211,7 +213,8 @@ impl Solids {
             ),
             grad_scale: pressure_gradient_scale(n > 0) as f32,
             div_tolerance: cfg.divergence_tolerance as f32,
-            _pad: [0; 2],
+            visc_correction: cfg.viscous_correction as f32,
+            _pad: 0,
         };
         let uniform = wgpu::util::DeviceExt::create_buffer_init(
             device,

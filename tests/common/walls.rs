@@ -46,6 +46,7 @@ pub fn reference_of(cfg: &SimConfig, sim: &Simulation) -> (WallParams, Boundary)
         mass: cfg.mass,
         rho0: cfg.rho0,
         nu: cfg.nu,
+        viscous_correction: cfg.viscous_correction,
         dt: cfg.dt,
         gravity: cfg.scene.gravity,
         omega: cfg.omega,

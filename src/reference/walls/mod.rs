@@ -133,6 +133,8 @@ pub struct WallParams {
     pub rho0: f64,
     /// Kinematic viscosity ν (μ = ρν).
     pub nu: f64,
+    /// β h² of the viscous term's correction (`passes::viscous_term`; 0: Morris's term).
+    pub viscous_correction: f64,
     /// Time step Δt.
     pub dt: f64,
     /// Body force per unit mass (gravity), added to v*.
@@ -170,6 +172,7 @@ impl WallParams {
             mass: p.mass,
             rho0: p.rho0,
             nu: p.nu,
+            viscous_correction: p.viscous_correction,
             dt: p.dt,
             gravity: [0.0, 0.0],
             omega: p.omega,
@@ -249,7 +252,7 @@ pub fn substep_from(
     assert_eq!(x.len(), v.len(), "positions and velocities differ in length");
     let nb = Neighbors::find(&params.domain, params.h, x, &boundary.x);
     let rho = passes::density(params, &nb, boundary);
-    let a_visc = passes::viscous_acceleration(params, &nb, boundary, &rho, v);
+    let a_visc = passes::viscous_term(params, &nb, boundary, &rho, v);
     let v_star = passes::predict_velocity(params, v, &a_visc);
     let s = passes::source_term(params, &nb, boundary, &rho, &v_star);
     let system = solve::System::new(params, &nb, boundary, &rho);

@@ -67,6 +67,29 @@ pub fn viscous_acceleration(
         .collect()
 }
 
+/// The viscous term of the substep: [`viscous_acceleration`], less its smoothing error
+/// where `params.viscous_correction` = β h² > 0, as `crate::reference::iisph::viscous_term`
+/// but only at the particles without boundary neighbours (the others keep Morris's term:
+/// a^visc is not known at the boundary particles).
+pub fn viscous_term(
+    params: &WallParams,
+    nb: &Neighbors,
+    boundary: &Boundary,
+    rho: &[f64],
+    v: &[[f64; 2]],
+) -> Vec<[f64; 2]> {
+    let a = viscous_acceleration(params, nb, boundary, rho, v);
+    if params.viscous_correction == 0.0 {
+        return a;
+    }
+    // Morris's operator at ν = 1 on a: its boundary sums are empty where it is used.
+    let lap = viscous_acceleration(&WallParams { nu: 1.0, ..params.clone() }, nb, boundary, rho, &a);
+    let c = params.viscous_correction;
+    (0..a.len())
+        .map(|i| if nb.boundary[i].is_empty() { [a[i][0] - c * lap[i][0], a[i][1] - c * lap[i][1]] } else { a[i] })
+        .collect()
+}
+
 /// The factor β of the no-slip term (Morris et al. 1997, Eq. 29–30): the fluid's velocity
 /// relative to the wall, v_i − v_b, continued linearly through the wall's surface to the
 /// boundary particle, β = 1 + d_b/d_i with d_b the particle's depth below the surface and

@@ -53,7 +53,7 @@ pub fn substep(params: &WallParams, stiffness: f64, boundary: &Boundary, x: &[[f
     assert_eq!(x.len(), v.len(), "positions and velocities differ in length");
     let nb = Neighbors::find(&params.domain, params.h, x, &boundary.x);
     let rho = passes::density(params, &nb, boundary);
-    let a_visc = passes::viscous_acceleration(params, &nb, boundary, &rho, v);
+    let a_visc = passes::viscous_term(params, &nb, boundary, &rho, v);
     let v_star = passes::predict_velocity(params, v, &a_visc);
     let (p, e): (Vec<f64>, Vec<f64>) =
         rho.iter().map(|&r| tait(params.rho0, stiffness, r, params.free_surface)).unzip();
