@@ -180,7 +180,7 @@ pub struct SimInput {
     #[arg(long, default_value_t = 0.1, value_parser = values::non_negative, allow_negative_numbers = true)]
     pub viscosity: f64,
     /// The viscous term's Laplacian: `morris` is Morris et al. 1997's, whose smoothing
-    /// error slows a vortex's decay at second order in h (0.43 % at 50² Taylor–Green
+    /// error slows a vortex's decay at second order in h (0.44 % at 50² Taylor–Green
     /// particles); `corrected` subtracts that error, β h² L(L v) with β = 31/392 in 2D,
     /// at every particle whose support holds no wall particle (one more neighbour pass);
     /// `auto` is `corrected` where the fluid has no free surface, else `morris`.
@@ -759,6 +759,42 @@ mod tests {
             let e = SimConfig::new(&SimInput { divergence_tolerance: bad, ..input.clone() }).unwrap_err();
             assert!(e.0.contains("--divergence-tolerance"), "{e}");
         }
+    }
+
+    #[test]
+    fn the_viscous_operator_and_the_relative_bound_follow_the_scene() {
+        let tg = SimConfig::new(&SimInput::default()).unwrap();
+        assert_eq!((tg.viscous_operator, tg.relative_tolerance), (ViscousOperator::Corrected, 0.8));
+        let beta = crate::kernel::laplacian_smoothing_coefficient(2);
+        assert!((tg.viscous_correction - beta * tg.h * tg.h).abs() < 1e-15);
+        let dam =
+            SimConfig::new(&SimInput { flow: Flow::DamBreak, remedy: Remedy::None, ..Default::default() }).unwrap();
+        assert_eq!(
+            (dam.viscous_operator, dam.viscous_correction, dam.relative_tolerance),
+            (ViscousOperator::Morris, 0.0, 1.0)
+        );
+        let cavity =
+            SimConfig::new(&SimInput { flow: Flow::Cavity, remedy: Remedy::Shift, ..Default::default() }).unwrap();
+        assert_eq!((cavity.viscous_operator, cavity.relative_tolerance), (ViscousOperator::Corrected, 1.0));
+        let plain = SimConfig::new(&SimInput { remedy: Remedy::None, ..Default::default() }).unwrap();
+        assert_eq!(plain.relative_tolerance, 1.0);
+        let chosen =
+            SimInput { relative_tolerance: Some(0.5), viscous_operator: ViscousOperator::Morris, ..Default::default() };
+        let c = SimConfig::new(&chosen).unwrap();
+        assert_eq!(
+            (c.viscous_operator, c.viscous_correction, c.relative_tolerance),
+            (ViscousOperator::Morris, 0.0, 0.5)
+        );
+        let e = SimConfig::new(&SimInput {
+            flow: Flow::DamBreak,
+            remedy: Remedy::None,
+            viscous_operator: ViscousOperator::Corrected,
+            ..Default::default()
+        })
+        .unwrap_err();
+        assert!(e.0.contains("free surface"), "{e}");
+        let e = SimConfig::new(&SimInput { relative_tolerance: Some(0.0), ..Default::default() }).unwrap_err();
+        assert!(e.0.contains("--relative-tolerance"), "{e}");
     }
 
     #[test]
