@@ -625,17 +625,7 @@ impl SimConfig {
             }
         };
         let adaptive_dt = input.dt.is_none() && (scene.gravity != [0.0, 0.0] || boundary_count > 0);
-        // A closed periodic box (`SimConfig::closed_periodic`) whose particles are remeshed.
-        let default_relative_tolerance = if scene.domain.periodic.iter().all(|&p| p)
-            && boundary_count == 0
-            && !free_surface
-            && input.remedy == Remedy::Remesh
-        {
-            DEFAULT_RELATIVE_TOLERANCE_PERIODIC
-        } else {
-            DEFAULT_RELATIVE_TOLERANCE
-        };
-        Ok(SimConfig {
+        let mut cfg = SimConfig {
             flow: input.flow,
             requested_particles: input.particles,
             n_side,
@@ -667,7 +657,7 @@ impl SimConfig {
             divergence_tolerance: input.divergence_tolerance,
             omega: OMEGA,
             tolerance: input.tolerance,
-            relative_tolerance: input.relative_tolerance.unwrap_or(default_relative_tolerance),
+            relative_tolerance: input.relative_tolerance.unwrap_or(DEFAULT_RELATIVE_TOLERANCE),
             min_iterations: MIN_ITERATIONS,
             max_iterations: input.max_iterations,
             warm_start: input.warm_start,
@@ -681,7 +671,12 @@ impl SimConfig {
             remesh_interval: input.remesh_interval,
             neighbors: input.neighbors,
             sort: input.sort,
-        })
+        };
+        // The bound's default in a closed periodic box whose particles are remeshed.
+        if input.relative_tolerance.is_none() && cfg.closed_periodic() && cfg.remedy == Remedy::Remesh {
+            cfg.relative_tolerance = DEFAULT_RELATIVE_TOLERANCE_PERIODIC;
+        }
+        Ok(cfg)
     }
 }
 
