@@ -23,7 +23,7 @@ fn divergence_source(@builtin(global_invocation_id) gid: vec3<u32>) {
     let xi = pos[i];
     let vi = vel[i];
     let h2 = params.support * params.support;
-    var sums = SourceSums(0.0, vecf(0.0), 0.0);
+    var sums = SourceSums(0.0, vecf(0.0), 0.0, 0.0);
     let list = list_of(i);
     if (list.y != NB_END) {
         for (var k = list.x; k < list.y; k++) {

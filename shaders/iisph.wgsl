@@ -121,29 +121,43 @@ fn solid_viscosity(xi: vecf, vi: vecf, rhoi: f32, h2: f32) -> vecf {
     return a;
 }
 
-// (Σ_b ψ_b (v*_i − v_b)·∇W_ib, D^b_i = Σ_b ψ_b ∇W_ib): the solids' part of the source
-// term (the wall's velocity drives the flow) and of the diagonal.
+// (Σ_b ψ_b (v*_i − v_b)·∇W_ib, D^b_i = Σ_b ψ_b ∇W_ib, and where `scene.summation` is set
+// Σ_b ψ_b [W(x_ib + δ) − W_ib − δ·∇W_ib], δ = Δt (v*_i − v_b)): the solids' part of the
+// source term (the wall's velocity drives the flow) and of the diagonal.
 fn solid_source(xi: vecf, vsi: vecf, h2: f32) -> SolidSource {
     var div = 0.0;
     var d = vecf(0.0);
+    var beyond = 0.0;
     let cells = solid_cells(xi);
     for (var k = 0u; k < cells; k++) {
         let range = solid_range(xi, k);
         for (var b = range.x; b < range.y; b++) {
             let nb = solid_neighbor(xi, b);
             if (nb.r2 < h2) {
-                let gw = psi_of(b) * grad_w(nb.xib, sqrt(nb.r2));
+                let r = sqrt(nb.r2);
+                let gw = psi_of(b) * grad_w(nb.xib, r);
                 div += dot(vsi - nb.xv.zw, gw);
                 d += gw;
+                if (scene.summation != 0u) {
+                    let delta = params.dt * (vsi - nb.xv.zw);
+                    beyond += psi_of(b) * beyond_first_order(nb.xib, r, delta, grad_w(nb.xib, r));
+                }
             }
         }
     }
-    return SolidSource(div, d);
+    return SolidSource(div, d, beyond);
 }
 
 struct SolidSource {
-    div: f32, // Σ_b ψ_b (v*_i − v_b)·∇W_ib
-    d: vecf,  // D^b_i
+    div: f32,    // Σ_b ψ_b (v*_i − v_b)·∇W_ib
+    d: vecf,     // D^b_i
+    beyond: f32, // Σ_b ψ_b [W(x_ib + δ) − W_ib − δ·∇W_ib]
+}
+
+// W(x + δ) − W(x) − δ·∇W(x) at |x| = r, ∇W(x) = gw: the kernel's change over the drift δ
+// beyond first order (the summation prediction's remainder over the linear one).
+fn beyond_first_order(x: vecf, r: f32, delta: vecf, gw: vecf) -> f32 {
+    return kernel_w(length(x + delta)) - kernel_w(r) - dot(delta, gw);
 }
 
 // −Σ_b ψ_b (q_i + p_b/ρ0²) ∇W_ib: the solids' pressure force (Eq. 24 with j = b, ρ_b = ρ0).
@@ -418,9 +432,12 @@ fn add_viscosity(
     }
 }
 
-// The viscous term less its smoothing error (`--viscous-operator corrected`; after
-// `predict`): Morris's a_i = ν L v_i is ν (∇²v + β h² ∇⁴v) + O(h⁴) over a full support
-// (src/kernel.rs `laplacian_smoothing_coefficient`), so v*_i −= Δt β h² L(a^visc)_i with
+// The viscous term less its smoothing error and with the explicit step's second-order term
+// (`--viscous-operator corrected`; after `predict`): Morris's a_i = ν L v_i is
+// ν (∇²v + β h² ∇⁴v) + O(h⁴) over a full support (src/kernel.rs
+// `laplacian_smoothing_coefficient`), and v(t + Δt) = v + Δt ν∇²v + (Δt²/2) ν² ∇⁴v + O(Δt³)
+// for the viscous part, so v*_i −= Δt c L(a^visc)_i with c = β h² − ν Δt/2 (positive below
+// the viscous limit Δt ≤ 0.125 h²/ν, β > 1/16) and
 // L(a)_i = Σ_j m_j (ρ_i+ρ_j)/(ρ_i ρ_j) (x_ij·∇W_ij)/(|x_ij|² + 0.01h²) (a_i − a_j), Morris's
 // operator with μ = ρ, over `predict`'s a^visc_j in the a^p mirror. A particle whose
 // support holds a boundary particle keeps Morris's term: a^visc is missing at the wall.
@@ -450,7 +467,8 @@ fn viscous_correction(@builtin(global_invocation_id) gid: vec3<u32>) {
             add_laplacian(&lap, i, xi, ai, rhoi, j, textureLoad(ap_tex, texel(j), 0), h2);
         }
     }
-    let vsi = v_star[i] - params.dt * scene.visc_correction * params.mass * lap;
+    let c = scene.visc_correction - 0.5 * params.nu * params.dt;
+    let vsi = v_star[i] - params.dt * c * params.mass * lap;
     v_star[i] = vsi;
     textureStore(vs_out, texel(i), vec4<f32>(vsi, xi));
 }
@@ -466,7 +484,10 @@ fn add_laplacian(lap: ptr<function, vecf>, i: u32, xi: vecf, ai: vecf, rhoi: f32
     }
 }
 
-// Source term s_i = ρ0 − ρ_i − Δt Σ_j m_j (v*_i − v*_j)·∇W_ij (Eq. 23, 27) and the
+// Source term s_i = ρ0 − ρ*_i with ρ*_i = ρ_i + Δt Σ_j m_j (v*_i − v*_j)·∇W_ij (Eq. 23, 27),
+// or, where `scene.summation` is set, the summation density at the drifted positions
+// ρ*_i = Σ_j m_j W(x_ij + Δt (v*_i − v*_j)) (+ Σ_b ψ_b W(x_ib + Δt (v*_i − v_b)) with
+// solids): the same plus `SourceSums.beyond`, the terms beyond first order in Δt. And the
 // diagonal a_ii (Eq. 29, as the coefficient of p_i in Eq. 26):
 // a_ii = −Δt² (D_i·D_i + m_i G_i)/ρ_i², D_i = Σ_j m_j ∇W_ij, G_i = Σ_j m_j |∇W_ij|².
 @compute @workgroup_size(WG)
@@ -498,7 +519,7 @@ fn source_first(@builtin(global_invocation_id) gid: vec3<u32>) {
 fn source_terms(i: u32, xi: vecf) -> vec4<f32> {
     let vi = v_star[i];
     let h2 = params.support * params.support;
-    var sums = SourceSums(0.0, vecf(0.0), 0.0);
+    var sums = SourceSums(0.0, vecf(0.0), 0.0, 0.0);
     let list = list_of(i);
     if (list.y != NB_END) {
         for (var k = list.x; k < list.y; k++) {
@@ -516,13 +537,13 @@ fn source_terms(i: u32, xi: vecf) -> vec4<f32> {
     let g = sums.g;
     let m = params.mass;
     let rhoi = rho[i];
-    var si = params.rho0 - rhoi - params.dt * m * div;
+    var si = params.rho0 - rhoi - params.dt * m * div - m * sums.beyond;
     d *= m;
     if (scene.n > 0u) {
         // s_i − Δt Σ_b ψ_b (v*_i − v_b)·∇W_ib; a_ii with D_i + D^b_i (the reference's
         // `diagonal`, γ = 1: p_b is taken as given).
         let solid = solid_source(xi, vi, h2);
-        si -= params.dt * solid.div;
+        si -= params.dt * solid.div + solid.beyond;
         d += solid.d;
     }
     if (scene.free_surface != 0u) {
@@ -532,7 +553,8 @@ fn source_terms(i: u32, xi: vecf) -> vec4<f32> {
     return vec4<f32>(si, -scene.grad_scale * params.dt * params.dt * (dot(d, d) + m * m * g) / rho2, rho2, 0.0);
 }
 
-// Adds to sums = (Σ (v*_i − v*_j)·∇W_ij, Σ ∇W_ij, Σ |∇W_ij|²), given j's texel
+// Adds to sums = (Σ (v*_i − v*_j)·∇W_ij, Σ ∇W_ij, Σ |∇W_ij|², and where `scene.summation`
+// is set Σ [W(x_ij + δ) − W_ij − δ·∇W_ij], δ = Δt (v*_i − v*_j)), given j's texel
 // vsj = (v*_j, x_j) (x_ij = min_image(x_i − x_j)).
 fn add_source(sums: ptr<function, SourceSums>, xi: vecf, vi: vecf, vsj: vec4<f32>, h2: f32) {
     let xij = min_image(xi - vsj.zw);
@@ -540,6 +562,9 @@ fn add_source(sums: ptr<function, SourceSums>, xi: vecf, vi: vecf, vsj: vec4<f32
     if (r2 < h2) {
         let gw = grad_w(xij, sqrt(r2));
         (*sums).div += dot(vi - vsj.xy, gw);
+        if (scene.summation != 0u) {
+            (*sums).beyond += beyond_first_order(xij, sqrt(r2), params.dt * (vi - vsj.xy), gw);
+        }
         (*sums).d += gw;
         (*sums).g += dot(gw, gw);
     }
@@ -549,6 +574,7 @@ struct SourceSums {
     div: f32,
     d: vecf,
     g: f32,
+    beyond: f32, // Σ_j [W(x_ij + δ) − W_ij − δ·∇W_ij] (`beyond_first_order`)
 }
 
 // (Σ x, max y) over the workgroup, or (Σ x, Σ y) where `sum_y`, by a fixed tree; returned

@@ -21,7 +21,7 @@ struct Scene {
     grad_scale: f32,    // factor of the pressure force and a_ii: 1/M with solids, else 1
     div_tolerance: f32, // DFSPH: the divergence solve stops below this average error
     visc_correction: f32, // β h² of the viscous term's correction (iisph.wgsl `viscous_correction`; 0: none)
-    _pad2: u32,
+    summation: u32,     // 1: the source term's ρ*_i by summation at the drifted positions (iisph.wgsl `source_terms`)
 }
 
 @group(0) @binding(20) var<uniform> scene: Scene;

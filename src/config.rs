@@ -98,9 +98,25 @@ pub enum ViscousOperator {
     /// Morris et al. 1997 as printed: its smoothing error is second order in h.
     Morris,
     /// Morris's operator less its smoothing error, β h² L(L v) (`kernel::laplacian_smoothing_coefficient`),
-    /// at the particles whose support holds no boundary particle; needs a fluid without a
-    /// free surface.
+    /// with the explicit step's second-order term (Δt/2) ν L(L v), at the particles whose
+    /// support holds no boundary particle; needs a fluid without a free surface.
     Corrected,
+}
+
+/// The predicted density ρ*_i of the source term s_i = ρ0 − ρ*_i (`--density-prediction`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum DensityPrediction {
+    /// `summation` for IISPH where the particles are remeshed (a closed periodic box under
+    /// `--remedy remesh`), else `linear`.
+    Auto,
+    /// Eq. 27 as printed: ρ*_i = ρ_i + Δt Σ_j m (v*_i − v*_j)·∇W_ij, first order in Δt.
+    Linear,
+    /// The summation density at the positions v* carries the particles to,
+    /// ρ*_i = Σ_j m W(x_ij + Δt (v*_i − v*_j)) (and the walls' ψ_b W(x_ib + Δt (v*_i − v_b))):
+    /// it holds the O(Δt²) compression of the drift that the linear prediction leaves to the
+    /// next substep's density error, which remeshing erases.
+    Summation,
 }
 
 /// The particle-disorder remedy.
@@ -135,7 +151,7 @@ pub const DEFAULT_RELATIVE_TOLERANCE: f64 = 1.0;
 /// the bound (docs/validation.md). Without remeshing the disorder's residual keeps the
 /// bound from being met: the loop runs to its cap and the vortex is lost (`--remedy none`:
 /// 40 iterations per substep and an rmse of 0.33 at t = 0.5, 1600 particles).
-pub const DEFAULT_RELATIVE_TOLERANCE_PERIODIC: f64 = 0.8;
+pub const DEFAULT_RELATIVE_TOLERANCE_PERIODIC: f64 = 0.7;
 
 /// Default substeps between remeshings (PySPH's IISPH Taylor–Green uses 10 steps).
 pub const DEFAULT_REMESH_INTERVAL: u32 = 10;
@@ -182,7 +198,8 @@ pub struct SimInput {
     /// The viscous term's Laplacian: `morris` is Morris et al. 1997's, whose smoothing
     /// error slows a vortex's decay at second order in h (0.44 % at 50² Taylor–Green
     /// particles); `corrected` subtracts that error, β h² L(L v) with β = 31/392 in 2D,
-    /// at every particle whose support holds no wall particle (one more neighbour pass);
+    /// and adds the explicit step's second-order term (Δt/2) ν L(L v), at every particle
+    /// whose support holds no wall particle (one more neighbour pass);
     /// `auto` is `corrected` where the fluid has no free surface, else `morris`.
     #[arg(long, value_enum, default_value_t = ViscousOperator::Auto)]
     pub viscous_operator: ViscousOperator,
@@ -203,7 +220,7 @@ pub struct SimInput {
     /// Stop the Jacobi iterations only once the residual is also below this fraction of
     /// the source term's (mean |(Ap)_i − s_i| against mean |s_i|, their means taken out in
     /// a periodic box): it sees a smooth pressure converge where --tolerance is met at
-    /// once. 1 or more: no such bound, Algorithm 1's criterion alone [default: 0.8 in a
+    /// once. 1 or more: no such bound, Algorithm 1's criterion alone [default: 0.7 in a
     /// periodic box without walls or a free surface under --remedy remesh, else 1].
     #[arg(long, value_parser = values::positive, allow_negative_numbers = true)]
     pub relative_tolerance: Option<f64>,
@@ -219,6 +236,14 @@ pub struct SimInput {
     /// a disorder remedy, `remove` lets particles clump and the run fails near t ≈ 2.
     #[arg(long, value_enum, default_value_t = SourceMean::Keep)]
     pub source_mean: SourceMean,
+    /// The source term's predicted density ρ*_i (IISPH's and DFSPH's density solve):
+    /// `linear` is Eq. 27, ρ_i + Δt Σ_j m v*_ij·∇W_ij; `summation` is Σ_j m W(x_ij + Δt v*_ij),
+    /// the density at the positions v* carries the particles to, which also holds the
+    /// drift's O(Δt²) compression; `auto` is `summation` for IISPH where the particles are
+    /// remeshed (a closed periodic box under --remedy remesh: remeshing erases the density
+    /// error that carries that compression to the next substep), else `linear`.
+    #[arg(long, value_enum, default_value_t = DensityPrediction::Auto)]
+    pub density_prediction: DensityPrediction,
     /// The pressure clamp p ≥ 0 of the free surface (and Eq. 31 over the particles with
     /// p > 0): `auto` where the domain has a bounded side without a wall; `on` also in a
     /// closed one, where it keeps the fluid from tension (the lid-driven cavity).
@@ -326,7 +351,8 @@ pub struct SimConfig {
     pub nu: f64,
     /// The viscous term's Laplacian, resolved (`morris` or `corrected`, never `auto`).
     pub viscous_operator: ViscousOperator,
-    /// β h² of the corrected viscous term a = L v − β h² L(L v) times ν (0: `morris`).
+    /// β h² of the corrected viscous term a = ν (L v − β h² L(L v)) (0: `morris`); the step
+    /// takes c = β h² − ν Δt/2 (`reference::iisph::correction_coefficient`).
     pub viscous_correction: f64,
     /// Δt of one substep.
     pub dt: f64,
@@ -364,6 +390,8 @@ pub struct SimConfig {
     /// Set when the default Δt was lowered for stability.
     pub dt_note: Option<String>,
     pub source_mean: SourceMean,
+    /// The source term's predicted density, resolved (`linear` or `summation`, never `auto`).
+    pub density_prediction: DensityPrediction,
     pub remedy: Remedy,
     /// A in the shifting diffusion D = A h U Δt (used by `Remedy::Shift`).
     pub shift_coefficient: f64,
@@ -398,6 +426,12 @@ impl SimConfig {
     /// criterion's relative bound measures the residual less its mean.
     pub fn closed_periodic(&self) -> bool {
         self.scene.domain.periodic.iter().all(|&p| p) && self.boundary_count == 0 && !self.free_surface
+    }
+
+    /// IISPH in a closed periodic box whose particles are remeshed: where `auto` resolves
+    /// `--density-prediction` to `summation`.
+    fn remeshed_iisph(&self) -> bool {
+        self.solver == Solver::Iisph && self.closed_periodic() && self.remedy == Remedy::Remesh
     }
 
     /// How the fluid is placed: "77×77 lattice", or its blocks and the boundary particles.
@@ -577,6 +611,12 @@ impl SimConfig {
         if input.sound_speed.is_some() && input.solver != Solver::Wcsph {
             return err("--sound-speed sets WCSPH's equation of state: it needs --solver wcsph".into());
         }
+        if input.density_prediction == DensityPrediction::Summation && input.solver == Solver::Wcsph {
+            return err(
+                "--density-prediction summation is the pressure solve's source term: WCSPH has no solve (use iisph or dfsph)"
+                    .into(),
+            );
+        }
         // WCSPH's explicit step also resolves sound: Δt ≤ λ h / (c0 + v).
         let sound_speed = input.sound_speed.unwrap_or(SOUND_SPEED_FACTOR * v_max);
         let dt_sound = acoustic_limit(input.solver, h, sound_speed, v_max);
@@ -666,6 +706,10 @@ impl SimConfig {
             dt_max,
             dt_note,
             source_mean: input.source_mean,
+            density_prediction: match input.density_prediction {
+                DensityPrediction::Auto => DensityPrediction::Linear,
+                chosen => chosen,
+            },
             remedy: input.remedy,
             shift_coefficient: input.shift_coefficient,
             remesh_interval: input.remesh_interval,
@@ -675,6 +719,9 @@ impl SimConfig {
         // The bound's default in a closed periodic box whose particles are remeshed.
         if input.relative_tolerance.is_none() && cfg.closed_periodic() && cfg.remedy == Remedy::Remesh {
             cfg.relative_tolerance = DEFAULT_RELATIVE_TOLERANCE_PERIODIC;
+        }
+        if cfg.remeshed_iisph() && input.density_prediction == DensityPrediction::Auto {
+            cfg.density_prediction = DensityPrediction::Summation;
         }
         Ok(cfg)
     }
@@ -759,7 +806,10 @@ mod tests {
     #[test]
     fn the_viscous_operator_and_the_relative_bound_follow_the_scene() {
         let tg = SimConfig::new(&SimInput::default()).unwrap();
-        assert_eq!((tg.viscous_operator, tg.relative_tolerance), (ViscousOperator::Corrected, 0.8));
+        assert_eq!(
+            (tg.viscous_operator, tg.relative_tolerance),
+            (ViscousOperator::Corrected, DEFAULT_RELATIVE_TOLERANCE_PERIODIC)
+        );
         let beta = crate::kernel::laplacian_smoothing_coefficient(2);
         assert!((tg.viscous_correction - beta * tg.h * tg.h).abs() < 1e-15);
         let dam =
@@ -790,6 +840,27 @@ mod tests {
         assert!(e.0.contains("free surface"), "{e}");
         let e = SimConfig::new(&SimInput { relative_tolerance: Some(0.0), ..Default::default() }).unwrap_err();
         assert!(e.0.contains("--relative-tolerance"), "{e}");
+    }
+
+    #[test]
+    fn the_density_prediction_follows_the_remeshing() {
+        let of = |input: SimInput| SimConfig::new(&input).unwrap().density_prediction;
+        assert_eq!(of(SimInput::default()), DensityPrediction::Summation);
+        assert_eq!(of(SimInput { remedy: Remedy::None, ..Default::default() }), DensityPrediction::Linear);
+        assert_eq!(of(SimInput { solver: Solver::Dfsph, ..Default::default() }), DensityPrediction::Linear);
+        let dam = SimInput { flow: Flow::DamBreak, remedy: Remedy::None, ..Default::default() };
+        assert_eq!(of(dam.clone()), DensityPrediction::Linear);
+        let chosen = SimInput { density_prediction: DensityPrediction::Summation, ..dam };
+        assert_eq!(of(chosen), DensityPrediction::Summation);
+        let kept = SimInput { density_prediction: DensityPrediction::Linear, ..Default::default() };
+        assert_eq!(of(kept), DensityPrediction::Linear);
+        let e = SimConfig::new(&SimInput {
+            solver: Solver::Wcsph,
+            density_prediction: DensityPrediction::Summation,
+            ..Default::default()
+        })
+        .unwrap_err();
+        assert!(e.0.contains("--density-prediction"), "{e}");
     }
 
     #[test]

@@ -13,7 +13,7 @@
 //! [3.7e-7].
 mod common;
 
-use iisph::config::{Remedy, SimConfig, SimInput};
+use iisph::config::{DensityPrediction, Remedy, SimConfig, SimInput};
 use iisph::reference::{min_image, substep, substep_from, RefParams};
 use iisph::sim::{Field, Simulation};
 use rand::{Rng, SeedableRng};
@@ -58,6 +58,7 @@ fn ref_params(cfg: &SimConfig) -> RefParams {
         nu: cfg.nu,
         viscous_correction: cfg.viscous_correction,
         dt: cfg.dt,
+        summation_prediction: cfg.density_prediction == DensityPrediction::Summation,
         omega: cfg.omega,
         tolerance: cfg.tolerance,
         relative_tolerance: cfg.relative_tolerance,
@@ -133,6 +134,58 @@ fn one_substep_matches_the_f64_reference_pass_by_pass() {
     assert!(d_x < 2e-6, "position {d_x}");
     let d_err = (stats[0].avg_density_error as f64 - r.avg_density_error).abs() / r.avg_density_error;
     assert!(d_err < 2e-2, "average density error {} vs {}", stats[0].avg_density_error, r.avg_density_error);
+}
+
+/// The source term's summation prediction (`--density-prediction summation`):
+/// ρ*_i = Σ_j m W(x_ij + Δt v*_ij) on the GPU as in the reference, at a Δt where it differs
+/// from Eq. 27's linear prediction by far more than the f32 round-off; the pressure and
+/// the state after the substep follow it.
+#[test]
+fn the_summation_prediction_matches_the_reference() {
+    let input = SimInput {
+        particles: 1024,
+        tolerance: 1e-12,
+        max_iterations: 20,
+        remedy: Remedy::None,
+        density_prediction: DensityPrediction::Summation,
+        dt: Some(0.03),
+        ..Default::default()
+    };
+    let cfg = SimConfig::new(&input).unwrap();
+    let l = cfg.periodic_box();
+    let (x, v) = perturbed_state(&cfg, 4711);
+    let gpu = &common::gpu();
+    let mut sim = Simulation::new(gpu, &cfg, &x, &v);
+    sim.step(gpu, 1);
+    let s = sim.read_scalar(gpu, Field::Source);
+    let p = sim.read_scalar(gpu, Field::Pressure);
+    let state = sim.read_state(gpu);
+
+    let params = ref_params(&cfg);
+    assert!(params.summation_prediction);
+    let (x64, v64) = (to_f64(&x), to_f64(&v));
+    let r = substep(&params, &x64, &v64);
+    let linear = substep(&RefParams { summation_prediction: false, ..params }, &x64, &v64);
+    let count = x.len();
+    let d_s = max_abs((0..count).map(|i| s[i] as f64 - r.s[i]));
+    let beyond = max_abs((0..count).map(|i| r.s[i] - linear.s[i]));
+    let d_p = max_abs((0..count).map(|i| p[i] as f64 - r.p[i])) / max_abs(r.p.iter().copied());
+    let d_v =
+        max_abs((0..count).flat_map(|i| (0..2).map(move |k| (i, k))).map(|(i, k)| state.vel[i][k] as f64 - r.v[i][k]));
+    let d_x = max_abs(
+        (0..count)
+            .flat_map(|i| (0..2).map(move |k| (i, k)))
+            .map(|(i, k)| min_image(state.pos[i][k] as f64 - r.x[i][k], l)),
+    );
+    eprintln!(
+        "summation prediction: s {d_s:.2e} (it moves s by {beyond:.2e} from the linear one), p {d_p:.2e} rel, \
+         v {d_v:.2e}, x {d_x:.2e}"
+    );
+    assert!(beyond > 50.0 * d_s.max(1e-7), "the prediction moved s by only {beyond:.2e}: the test would not see it");
+    assert!(d_s < 2e-5, "source {d_s}");
+    assert!(d_p < 1e-3, "pressure {d_p}");
+    assert!(d_v < 5e-4, "velocity {d_v}");
+    assert!(d_x < 1e-5, "position {d_x}");
 }
 
 /// The warm start: the second substep starts its Jacobi loop from f·p of the first, which

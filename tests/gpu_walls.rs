@@ -12,7 +12,7 @@
 mod common;
 use common::walls::{max_abs, perturbed, reference_of, to_f64};
 
-use iisph::config::{PressureClamp, Remedy, SimConfig, SimInput};
+use iisph::config::{DensityPrediction, PressureClamp, Remedy, SimConfig, SimInput};
 use iisph::reference::walls;
 use iisph::scene::builtin::Flow;
 use iisph::sim::neighbors::NeighborMethod;
@@ -81,6 +81,60 @@ fn one_wall_substep_matches_the_f64_reference_pass_by_pass() {
     assert!(d_x < 1e-6, "position {d_x}");
     let d_err = (stats[0].avg_density_error as f64 - r.avg_density_error).abs() / r.avg_density_error;
     assert!(d_err < 2e-2, "average density error {} vs {}", stats[0].avg_density_error, r.avg_density_error);
+}
+
+/// The source term's summation prediction beside walls and a free surface
+/// (`--density-prediction summation`: ρ*_i = Σ_f m W(x_if + Δt v*_if) + Σ_b ψ_b W(x_ib + Δt v*_ib)),
+/// at the largest stable Δt, where it moves s_i by far more than the f32 round-off.
+#[test]
+fn the_summation_prediction_matches_the_reference_beside_walls() {
+    let base = config(20);
+    let input = SimInput {
+        flow: iisph::scene::builtin::Flow::DamBreak,
+        particles: 400,
+        neighbors: NeighborMethod::Hash,
+        remedy: Remedy::None,
+        viscosity: 0.01,
+        tolerance: 1e-12,
+        max_iterations: 20,
+        density_prediction: DensityPrediction::Summation,
+        dt: Some(base.dt_max),
+        ..Default::default()
+    };
+    let cfg = SimConfig::new(&input).unwrap();
+    let (x, v) = perturbed(&cfg, 11);
+    let gpu = &common::gpu();
+    let mut sim = Simulation::new(gpu, &cfg, &x, &v);
+    sim.step(gpu, 1);
+    let s = sim.read_scalar(gpu, Field::Source);
+    let p = sim.read_scalar(gpu, Field::Pressure);
+    let state = sim.read_state(gpu);
+
+    let (params, boundary) = reference_of(&cfg, &sim);
+    assert!(params.summation_prediction);
+    let n = x.len();
+    let (x64, v64) = (to_f64(&x), to_f64(&v));
+    let r = walls::substep(&params, &boundary, &x64, &v64, &vec![0.0; n]);
+    let linear = walls::substep(
+        &walls::WallParams { summation_prediction: false, ..params.clone() },
+        &boundary,
+        &x64,
+        &v64,
+        &vec![0.0; n],
+    );
+    let d_s = max_abs((0..n).map(|i| s[i] as f64 - r.s[i])) / cfg.rho0;
+    let beyond = max_abs((0..n).map(|i| r.s[i] - linear.s[i])) / cfg.rho0;
+    let d_p = max_abs((0..n).map(|i| p[i] as f64 - r.p[i])) / max_abs(r.p.iter().copied());
+    let pairs = || (0..n).flat_map(|i| (0..2).map(move |k| (i, k)));
+    let d_v = max_abs(pairs().map(|(i, k)| state.vel[i][k] as f64 - r.v[i][k]));
+    eprintln!(
+        "dt {:.3e}: s {d_s:.2e} ρ0 (the prediction moves s by {beyond:.2e} ρ0), p {d_p:.2e} rel, v {d_v:.2e}",
+        cfg.dt
+    );
+    assert!(beyond > 50.0 * d_s.max(1e-8), "the prediction moved s by only {beyond:.2e}: the test would not see it");
+    assert!(d_s < 2e-6, "source {d_s}");
+    assert!(d_p < 1e-4, "pressure {d_p}");
+    assert!(d_v < 1e-4, "velocity {d_v}");
 }
 
 /// The warm start of the second substep, p⁰ = f·(Shepard average of p(t − Δt)): GPU and

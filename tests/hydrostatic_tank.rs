@@ -68,6 +68,7 @@ impl Tank {
             nu: G.sqrt() / 100.0,
             viscous_correction: 0.0,
             dt: s.dt,
+            summation_prediction: false,
             gravity: [0.0, 0.0],
             omega: 0.5,
             tolerance: 1e-6,

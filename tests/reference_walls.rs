@@ -29,6 +29,7 @@ fn params(domain: Domain, dx: f64, nu: f64, dt: f64) -> WallParams {
         nu,
         viscous_correction: 0.0,
         dt,
+        summation_prediction: false,
         gravity: [0.0, 0.0],
         omega: 0.5,
         tolerance: 1e-3,

@@ -42,7 +42,8 @@ fn the_corrected_viscous_term_removes_the_smoothing_error() {
     let corrected = |n: u32| {
         let p = RefParams::taylor_green_lattice(n);
         let c = iisph::kernel::laplacian_smoothing_coefficient(2) * p.h * p.h;
-        deficit_of(&RefParams { viscous_correction: c, ..p }, n)
+        // Δt = 0: the operator alone, without the step's second-order term.
+        deficit_of(&RefParams { viscous_correction: c, dt: 0.0, ..p }, n)
     };
     let (morris, fixed) = (deficit(50), [50, 100].map(corrected));
     eprintln!(
@@ -58,4 +59,25 @@ fn the_corrected_viscous_term_removes_the_smoothing_error() {
         100.0 * morris
     );
     assert!(fixed[1].abs() < 5e-4, "{:.4} % at 100²", 100.0 * fixed[1]);
+}
+
+/// The corrected step's second-order term (c = β h² − ν Δt/2, `iisph::correction_coefficient`):
+/// one viscous step v + Δt a of the vortex on the 50² lattice multiplies it by
+/// 1 + Δt (a·v)/(v·v); with the term that factor is within O(Δt³) of the exact e^(−2νΔt)
+/// (plus the operator's small remainder), without it within O(Δt²), the explicit step's
+/// error, which over t = 4π at Δt = 0.04 and ν = 0.0628 leaves the vortex 0.4 % weak.
+#[test]
+fn the_corrected_step_is_second_order_in_time() {
+    let n = 50;
+    let lattice = RefParams::taylor_green_lattice(n);
+    let beta_h2 = iisph::kernel::laplacian_smoothing_coefficient(2) * lattice.h * lattice.h;
+    let dt = 0.04;
+    let p = RefParams { nu: 0.0628319, viscous_correction: beta_h2, ..lattice };
+    let exact = (-2.0 * p.nu * dt).exp();
+    // The factor of one step whose viscous term is computed at `term_dt` (0: no time term).
+    let factor = |term_dt: f64| 1.0 - dt * 2.0 * p.nu * (1.0 - deficit_of(&RefParams { dt: term_dt, ..p.clone() }, n));
+    let (first, second) = (factor(0.0) - exact, factor(dt) - exact);
+    eprintln!("one step's factor minus e^(-2νΔt): {first:.3e} without the Δt term, {second:.3e} with it");
+    assert!(first < 0.0, "the explicit step decays too fast: {first:.3e}");
+    assert!(second.abs() < first.abs() / 5.0, "{second:.3e} against {first:.3e}");
 }

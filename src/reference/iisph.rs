@@ -39,17 +39,26 @@ pub fn viscous_acceleration(params: &RefParams, nb: &[Vec<Neighbor>], rho: &[f64
 }
 
 /// The viscous term of the substep: [`viscous_acceleration`], less its smoothing error
-/// where `params.viscous_correction` = β h² > 0 (`--viscous-operator corrected`,
-/// `crate::kernel::laplacian_smoothing_coefficient`): a_i − β h² L(a)_i, L Morris's
-/// operator with μ = ρ (the viscous acceleration at ν = 1) applied to a itself.
+/// and with the explicit step's second-order term where `params.viscous_correction` =
+/// β h² > 0 (`--viscous-operator corrected`, `crate::kernel::laplacian_smoothing_coefficient`):
+/// a_i − c L(a)_i with c = [`correction_coefficient`], L Morris's operator with μ = ρ (the
+/// viscous acceleration at ν = 1) applied to a itself.
 pub fn viscous_term(params: &RefParams, nb: &[Vec<Neighbor>], rho: &[f64], v: &[[f64; 2]]) -> Vec<[f64; 2]> {
     let a = viscous_acceleration(params, nb, rho, v);
     if params.viscous_correction == 0.0 {
         return a;
     }
     let lap = viscous_acceleration(&RefParams { nu: 1.0, ..params.clone() }, nb, rho, &a);
-    let c = params.viscous_correction;
+    let c = correction_coefficient(params.viscous_correction, params.nu, params.dt);
     a.iter().zip(&lap).map(|(a, l)| [a[0] - c * l[0], a[1] - c * l[1]]).collect()
+}
+
+/// c = β h² − ν Δt/2 of the corrected viscous step v* = v + Δt (a − c L(a)), a = ν L v:
+/// β h² removes the operator's smoothing error (L v = ∇²v + β h² ∇⁴v + O(h⁴)), −ν Δt/2 adds
+/// the exact step's second-order term (Δt²/2) ν² ∇⁴v, so the viscous part of the step is
+/// second order in Δt. Positive below the viscous limit Δt ≤ 0.125 h²/ν (β ≥ 1/16).
+pub fn correction_coefficient(beta_h2: f64, nu: f64, dt: f64) -> f64 {
+    beta_h2 - 0.5 * nu * dt
 }
 
 /// Advection prediction v*_i = v_i + Δt a_i^nonp.
@@ -57,21 +66,29 @@ pub fn predict_velocity(params: &RefParams, v: &[[f64; 2]], a_nonp: &[[f64; 2]])
     v.iter().zip(a_nonp).map(|(v, a)| [v[0] + params.dt * a[0], v[1] + params.dt * a[1]]).collect()
 }
 
-/// Source term (Eq. 23, 27): s_i = ρ0 − ρ*_i = ρ0 − ρ_i − Δt Σ_j m (v*_i − v*_j)·∇W_ij.
+/// Source term (Eq. 23, 27): s_i = ρ0 − ρ*_i = ρ0 − ρ_i − Δt Σ_j m (v*_i − v*_j)·∇W_ij, or
+/// with `params.summation_prediction` ρ*_i = ρ_i + Σ_j m [W(x_ij + Δt (v*_i − v*_j)) − W_ij],
+/// which is Σ_j m W(x_ij + Δt (v*_i − v*_j)), the summation density at the drifted
+/// positions (over the same neighbours).
 pub fn source_term(params: &RefParams, nb: &[Vec<Neighbor>], rho: &[f64], v_star: &[[f64; 2]]) -> Vec<f64> {
     nb.iter()
         .enumerate()
         .map(|(i, ni)| {
-            let div: f64 = ni
-                .iter()
-                .map(|n| {
-                    let vij = [v_star[i][0] - v_star[n.j][0], v_star[i][1] - v_star[n.j][1]];
-                    params.mass * dot(vij, n.grad_w)
-                })
-                .sum();
+            let vij = |n: &Neighbor| [v_star[i][0] - v_star[n.j][0], v_star[i][1] - v_star[n.j][1]];
+            if params.summation_prediction {
+                let change: f64 = ni.iter().map(|n| drifted_w(n.xij, vij(n), params.dt, params.h) - n.w).sum();
+                return params.rho0 - rho[i] - params.mass * change;
+            }
+            let div: f64 = ni.iter().map(|n| params.mass * dot(vij(n), n.grad_w)).sum();
             params.rho0 - rho[i] - params.dt * div
         })
         .collect()
+}
+
+/// W(x_ij + Δt v_ij): the kernel between two particles once Δt v_ij has moved them apart.
+pub fn drifted_w(xij: [f64; 2], vij: [f64; 2], dt: f64, h: f64) -> f64 {
+    let x = [xij[0] + dt * vij[0], xij[1] + dt * vij[1]];
+    crate::kernel::w(x[0].hypot(x[1]), h)
 }
 
 /// Per-particle gradient sums of the diagonal: D_i = Σ_j m ∇W_ij and G_i = Σ_j m |∇W_ij|².

@@ -40,6 +40,9 @@ pub struct RefParams {
     pub viscous_correction: f64,
     /// Time step Δt.
     pub dt: f64,
+    /// The source term's ρ*_i by summation at the drifted positions (`iisph::source_term`;
+    /// false: Eq. 27's linear prediction).
+    pub summation_prediction: bool,
     /// Jacobi relaxation ω (Eq. 28).
     pub omega: f64,
     /// Stop when the average density error (Eq. 31) falls below this.
@@ -68,6 +71,7 @@ impl RefParams {
             nu: 0.1,
             viscous_correction: 0.0,
             dt: 0.01,
+            summation_prediction: false,
             omega: 0.5,
             tolerance: 1e-3,
             relative_tolerance: 1.0,

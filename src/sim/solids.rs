@@ -43,9 +43,12 @@ pub struct SceneUniform {
     pub grad_scale: f32,
     /// DFSPH's divergence solve's tolerance (`SimConfig::divergence_tolerance`).
     pub div_tolerance: f32,
-    /// β h² of the corrected viscous term (`SimConfig::viscous_correction`; 0: Morris's).
+    /// β h² of the corrected viscous term (`SimConfig::viscous_correction`; 0: Morris's);
+    /// the pass takes β h² − ν Δt/2.
     pub visc_correction: f32,
-    pub _pad: u32,
+    /// 1: the source term predicts ρ*_i by summation at the drifted positions
+    /// (`DensityPrediction::Summation`), 0: linearly (Eq. 27).
+    pub summation_prediction: u32,
 }
 
 const _: () = assert!(std::mem::size_of::<SceneUniform>() == 96);
@@ -214,7 +217,7 @@ impl Solids {
             grad_scale: pressure_gradient_scale(n > 0) as f32,
             div_tolerance: cfg.divergence_tolerance as f32,
             visc_correction: cfg.viscous_correction as f32,
-            _pad: 0,
+            summation_prediction: u32::from(cfg.density_prediction == crate::config::DensityPrediction::Summation),
         };
         let uniform = wgpu::util::DeviceExt::create_buffer_init(
             device,

@@ -2,7 +2,7 @@
 //! reference on (tests/gpu_walls.rs, gpu_wcsph.rs, gpu_dfsph.rs), and the reference's
 //! parameters for a run's configuration and boundary particles.
 
-use iisph::config::SimConfig;
+use iisph::config::{DensityPrediction, SimConfig};
 use iisph::reference::walls::{Boundary, BoundaryPressure, Domain, WallDiagonal, WallParams};
 use iisph::sim::Simulation;
 use rand::{Rng, SeedableRng};
@@ -48,6 +48,7 @@ pub fn reference_of(cfg: &SimConfig, sim: &Simulation) -> (WallParams, Boundary)
         nu: cfg.nu,
         viscous_correction: cfg.viscous_correction,
         dt: cfg.dt,
+        summation_prediction: cfg.density_prediction == DensityPrediction::Summation,
         gravity: cfg.scene.gravity,
         omega: cfg.omega,
         tolerance: cfg.tolerance,

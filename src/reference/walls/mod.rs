@@ -137,6 +137,9 @@ pub struct WallParams {
     pub viscous_correction: f64,
     /// Time step Δt.
     pub dt: f64,
+    /// The source term's ρ*_i by summation at the drifted positions (`passes::source_term`;
+    /// false: Eq. 27's linear prediction).
+    pub summation_prediction: bool,
     /// Body force per unit mass (gravity), added to v*.
     pub gravity: [f64; 2],
     /// Jacobi relaxation ω (Eq. 28).
@@ -174,6 +177,7 @@ impl WallParams {
             nu: p.nu,
             viscous_correction: p.viscous_correction,
             dt: p.dt,
+            summation_prediction: p.summation_prediction,
             gravity: [0.0, 0.0],
             omega: p.omega,
             tolerance: p.tolerance,

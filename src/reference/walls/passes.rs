@@ -8,6 +8,8 @@
 
 use super::pairs::Neighbors;
 use super::{Boundary, WallParams};
+use crate::reference::iisph::drifted_w;
+use crate::reference::neighbors::Neighbor;
 
 pub(super) fn dot(a: [f64; 2], b: [f64; 2]) -> f64 {
     a[0] * b[0] + a[1] * b[1]
@@ -67,8 +69,9 @@ pub fn viscous_acceleration(
         .collect()
 }
 
-/// The viscous term of the substep: [`viscous_acceleration`], less its smoothing error
-/// where `params.viscous_correction` = β h² > 0, as `crate::reference::iisph::viscous_term`
+/// The viscous term of the substep: [`viscous_acceleration`], less its smoothing error and
+/// with the explicit step's second-order term where `params.viscous_correction` = β h² > 0,
+/// as `crate::reference::iisph::viscous_term`
 /// but only at the particles without boundary neighbours (the others keep Morris's term:
 /// a^visc is not known at the boundary particles).
 pub fn viscous_term(
@@ -84,7 +87,7 @@ pub fn viscous_term(
     }
     // Morris's operator at ν = 1 on a: its boundary sums are empty where it is used.
     let lap = viscous_acceleration(&WallParams { nu: 1.0, ..params.clone() }, nb, boundary, rho, &a);
-    let c = params.viscous_correction;
+    let c = crate::reference::iisph::correction_coefficient(params.viscous_correction, params.nu, params.dt);
     (0..a.len())
         .map(|i| if nb.boundary[i].is_empty() { [a[i][0] - c * lap[i][0], a[i][1] - c * lap[i][1]] } else { a[i] })
         .collect()
@@ -111,7 +114,9 @@ pub fn predict_velocity(params: &WallParams, v: &[[f64; 2]], a_visc: &[[f64; 2]]
 /// Source term (c, Eq. 23, 27) with the walls' motion (SPlisHSPlasH `predictAdvection`,
 /// PySPH `ComputeRhoBoundary`):
 /// s_i = ρ0 − ρ_i − Δt [Σ_f m (v*_i − v*_f)·∇W_if + Σ_b ψ_b (v*_i − v_b)·∇W_ib],
-/// at most 0 with the free surface ([`super`]).
+/// at most 0 with the free surface ([`super`]); with `params.summation_prediction`
+/// ρ*_i = ρ_i + Σ_f m [W(x_if + Δt (v*_i − v*_f)) − W_if] + Σ_b ψ_b [W(x_ib + Δt (v*_i − v_b)) − W_ib],
+/// the summation density at the drifted positions (over the same neighbours).
 pub fn source_term(
     params: &WallParams,
     nb: &Neighbors,
@@ -121,22 +126,23 @@ pub fn source_term(
 ) -> Vec<f64> {
     (0..nb.fluid.len())
         .map(|i| {
-            let fluid: f64 = nb.fluid[i]
-                .iter()
-                .map(|n| {
-                    let vij = [v_star[i][0] - v_star[n.j][0], v_star[i][1] - v_star[n.j][1]];
-                    params.mass * dot(vij, n.grad_w)
-                })
-                .sum();
-            let wall: f64 = nb.boundary[i]
-                .iter()
-                .map(|n| {
-                    let v_b = boundary.v[n.j];
-                    let vib = [v_star[i][0] - v_b[0], v_star[i][1] - v_b[1]];
-                    params.rho0 * boundary.volume[n.j] * dot(vib, n.grad_w)
-                })
-                .sum();
-            let s = params.rho0 - rho[i] - params.dt * (fluid + wall);
+            let vif = |n: &Neighbor| [v_star[i][0] - v_star[n.j][0], v_star[i][1] - v_star[n.j][1]];
+            let vib = |n: &Neighbor| {
+                let v_b = boundary.v[n.j];
+                [v_star[i][0] - v_b[0], v_star[i][1] - v_b[1]]
+            };
+            let psi = |n: &Neighbor| params.rho0 * boundary.volume[n.j];
+            let s = if params.summation_prediction {
+                let (dt, h) = (params.dt, params.h);
+                let fluid: f64 =
+                    nb.fluid[i].iter().map(|n| params.mass * (drifted_w(n.xij, vif(n), dt, h) - n.w)).sum();
+                let wall: f64 = nb.boundary[i].iter().map(|n| psi(n) * (drifted_w(n.xij, vib(n), dt, h) - n.w)).sum();
+                params.rho0 - rho[i] - (fluid + wall)
+            } else {
+                let fluid: f64 = nb.fluid[i].iter().map(|n| params.mass * dot(vif(n), n.grad_w)).sum();
+                let wall: f64 = nb.boundary[i].iter().map(|n| psi(n) * dot(vib(n), n.grad_w)).sum();
+                params.rho0 - rho[i] - params.dt * (fluid + wall)
+            };
             if params.free_surface {
                 s.min(0.0)
             } else {
