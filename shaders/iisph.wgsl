@@ -437,7 +437,9 @@ fn add_viscosity(
 // ν (∇²v + β h² ∇⁴v) + O(h⁴) over a full support (src/kernel.rs
 // `laplacian_smoothing_coefficient`), and v(t + Δt) = v + Δt ν∇²v + (Δt²/2) ν² ∇⁴v + O(Δt³)
 // for the viscous part, so v*_i −= Δt c L(a^visc)_i with c = β h² − ν Δt/2 (positive below
-// the viscous limit Δt ≤ 0.125 h²/ν, β > 1/16) and
+// the viscous limit Δt ≤ 0.125 h²/ν, β > 1/16) where no solid is in the scene; beside
+// solids c = β h², as the particles within a support of a wall keep Morris's explicit step
+// and a Δt term in the interior alone made the cavity unsteady (docs/algorithm.md); and
 // L(a)_i = Σ_j m_j (ρ_i+ρ_j)/(ρ_i ρ_j) (x_ij·∇W_ij)/(|x_ij|² + 0.01h²) (a_i − a_j), Morris's
 // operator with μ = ρ, over `predict`'s a^visc_j in the a^p mirror. A particle whose
 // support holds a boundary particle keeps Morris's term: a^visc is missing at the wall.
@@ -467,7 +469,7 @@ fn viscous_correction(@builtin(global_invocation_id) gid: vec3<u32>) {
             add_laplacian(&lap, i, xi, ai, rhoi, j, textureLoad(ap_tex, texel(j), 0), h2);
         }
     }
-    let c = scene.visc_correction - 0.5 * params.nu * params.dt;
+    let c = scene.visc_correction - select(0.0, 0.5 * params.nu * params.dt, scene.n == 0u);
     let vsi = v_star[i] - params.dt * c * params.mass * lap;
     v_star[i] = vsi;
     textureStore(vs_out, texel(i), vec4<f32>(vsi, xi));

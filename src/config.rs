@@ -98,8 +98,9 @@ pub enum ViscousOperator {
     /// Morris et al. 1997 as printed: its smoothing error is second order in h.
     Morris,
     /// Morris's operator less its smoothing error, β h² L(L v) (`kernel::laplacian_smoothing_coefficient`),
-    /// with the explicit step's second-order term (Δt/2) ν L(L v), at the particles whose
-    /// support holds no boundary particle; needs a fluid without a free surface.
+    /// with the explicit step's second-order term (Δt/2) ν L(L v) where the scene has no
+    /// solids, at the particles whose support holds no boundary particle; needs a fluid
+    /// without a free surface.
     Corrected,
 }
 
@@ -198,8 +199,9 @@ pub struct SimInput {
     /// The viscous term's Laplacian: `morris` is Morris et al. 1997's, whose smoothing
     /// error slows a vortex's decay at second order in h (0.44 % at 50² Taylor–Green
     /// particles); `corrected` subtracts that error, β h² L(L v) with β = 31/392 in 2D,
-    /// and adds the explicit step's second-order term (Δt/2) ν L(L v), at every particle
-    /// whose support holds no wall particle (one more neighbour pass);
+    /// and, where the scene has no solids, the explicit step's second-order term
+    /// (Δt/2) ν L(L v), at every particle whose support holds no wall particle (one more
+    /// neighbour pass);
     /// `auto` is `corrected` where the fluid has no free surface, else `morris`.
     #[arg(long, value_enum, default_value_t = ViscousOperator::Auto)]
     pub viscous_operator: ViscousOperator,
@@ -352,7 +354,7 @@ pub struct SimConfig {
     /// The viscous term's Laplacian, resolved (`morris` or `corrected`, never `auto`).
     pub viscous_operator: ViscousOperator,
     /// β h² of the corrected viscous term a = ν (L v − β h² L(L v)) (0: `morris`); the step
-    /// takes c = β h² − ν Δt/2 (`reference::iisph::correction_coefficient`).
+    /// takes c = β h² − ν Δt/2 where the scene has no solids (`reference::iisph::correction_coefficient`).
     pub viscous_correction: f64,
     /// Δt of one substep.
     pub dt: f64,

@@ -44,7 +44,7 @@ pub struct SceneUniform {
     /// DFSPH's divergence solve's tolerance (`SimConfig::divergence_tolerance`).
     pub div_tolerance: f32,
     /// β h² of the corrected viscous term (`SimConfig::viscous_correction`; 0: Morris's);
-    /// the pass takes β h² − ν Δt/2.
+    /// the pass takes β h² − ν Δt/2 where there are no solids.
     pub visc_correction: f32,
     /// 1: the source term predicts ρ*_i by summation at the drifted positions
     /// (`DensityPrediction::Summation`), 0: linearly (Eq. 27).

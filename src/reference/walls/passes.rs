@@ -69,9 +69,9 @@ pub fn viscous_acceleration(
         .collect()
 }
 
-/// The viscous term of the substep: [`viscous_acceleration`], less its smoothing error and
-/// with the explicit step's second-order term where `params.viscous_correction` = β h² > 0,
-/// as `crate::reference::iisph::viscous_term`
+/// The viscous term of the substep: [`viscous_acceleration`], less its smoothing error
+/// where `params.viscous_correction` = β h² > 0, and with the explicit step's second-order
+/// term too where there are no boundary particles, as `crate::reference::iisph::viscous_term`
 /// but only at the particles without boundary neighbours (the others keep Morris's term:
 /// a^visc is not known at the boundary particles).
 pub fn viscous_term(
@@ -87,7 +87,12 @@ pub fn viscous_term(
     }
     // Morris's operator at ν = 1 on a: its boundary sums are empty where it is used.
     let lap = viscous_acceleration(&WallParams { nu: 1.0, ..params.clone() }, nb, boundary, rho, &a);
-    let c = crate::reference::iisph::correction_coefficient(params.viscous_correction, params.nu, params.dt);
+    // The step's Δt term only without boundary particles, as the GPU's `viscous_correction`.
+    let c = if boundary.is_empty() {
+        crate::reference::iisph::correction_coefficient(params.viscous_correction, params.nu, params.dt)
+    } else {
+        params.viscous_correction
+    };
     (0..a.len())
         .map(|i| if nb.boundary[i].is_empty() { [a[i][0] - c * lap[i][0], a[i][1] - c * lap[i][1]] } else { a[i] })
         .collect()
