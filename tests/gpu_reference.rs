@@ -68,6 +68,15 @@ fn ref_params(cfg: &SimConfig) -> RefParams {
     }
 }
 
+/// The largest |v − v_ref| and |x − x_ref| (minimum image in the box of side `l`) over
+/// all particles and axes.
+fn state_errors(vel: &[[f32; 2]], pos: &[[f32; 2]], v_ref: &[[f64; 2]], x_ref: &[[f64; 2]], l: f64) -> (f64, f64) {
+    let pairs = || (0..vel.len()).flat_map(|i| (0..2).map(move |k| (i, k)));
+    let d_v = max_abs(pairs().map(|(i, k)| vel[i][k] as f64 - v_ref[i][k]));
+    let d_x = max_abs(pairs().map(|(i, k)| min_image(pos[i][k] as f64 - x_ref[i][k], l)));
+    (d_v, d_x)
+}
+
 fn to_f64(v: &[[f32; 2]]) -> Vec<[f64; 2]> {
     v.iter().map(|p| [p[0] as f64, p[1] as f64]).collect()
 }
@@ -114,13 +123,7 @@ fn one_substep_matches_the_f64_reference_pass_by_pass() {
     let d_s = max_abs((0..count).map(|i| s[i] as f64 - r.s[i]));
     let p_scale = max_abs(r.p.iter().copied());
     let d_p = max_abs((0..count).map(|i| p[i] as f64 - r.p[i])) / p_scale;
-    let d_v =
-        max_abs((0..count).flat_map(|i| (0..2).map(move |k| (i, k))).map(|(i, k)| state.vel[i][k] as f64 - r.v[i][k]));
-    let d_x = max_abs(
-        (0..count)
-            .flat_map(|i| (0..2).map(move |k| (i, k)))
-            .map(|(i, k)| min_image(state.pos[i][k] as f64 - r.x[i][k], l)),
-    );
+    let (d_v, d_x) = state_errors(&state.vel, &state.pos, &r.v, &r.x, l);
     eprintln!(
         "max errors: rho {d_rho:.2e}, a_ii {d_aii:.2e} rel, s {d_s:.2e} (|s| ≤ {s_scale:.2e}), p {d_p:.2e} rel \
          (|p| ≤ {p_scale:.3e}), v {d_v:.2e}, x {d_x:.2e}; reference error {:.3e}, GPU {:.3e}",
@@ -170,13 +173,7 @@ fn the_summation_prediction_matches_the_reference() {
     let d_s = max_abs((0..count).map(|i| s[i] as f64 - r.s[i]));
     let beyond = max_abs((0..count).map(|i| r.s[i] - linear.s[i]));
     let d_p = max_abs((0..count).map(|i| p[i] as f64 - r.p[i])) / max_abs(r.p.iter().copied());
-    let d_v =
-        max_abs((0..count).flat_map(|i| (0..2).map(move |k| (i, k))).map(|(i, k)| state.vel[i][k] as f64 - r.v[i][k]));
-    let d_x = max_abs(
-        (0..count)
-            .flat_map(|i| (0..2).map(move |k| (i, k)))
-            .map(|(i, k)| min_image(state.pos[i][k] as f64 - r.x[i][k], l)),
-    );
+    let (d_v, d_x) = state_errors(&state.vel, &state.pos, &r.v, &r.x, l);
     eprintln!(
         "summation prediction: s {d_s:.2e} (it moves s by {beyond:.2e} from the linear one), p {d_p:.2e} rel, \
          v {d_v:.2e}, x {d_x:.2e}"
@@ -215,14 +212,7 @@ fn warm_started_substep_matches_the_reference() {
     let p_scale = max_abs(warm.p.iter().copied());
     let d_p = max_abs((0..count).map(|i| p[i] as f64 - warm.p[i])) / p_scale;
     let d_cold = max_abs((0..count).map(|i| cold.p[i] - warm.p[i])) / p_scale;
-    let d_v = max_abs(
-        (0..count).flat_map(|i| (0..2).map(move |k| (i, k))).map(|(i, k)| state.vel[i][k] as f64 - warm.v[i][k]),
-    );
-    let d_x = max_abs(
-        (0..count)
-            .flat_map(|i| (0..2).map(move |k| (i, k)))
-            .map(|(i, k)| min_image(state.pos[i][k] as f64 - warm.x[i][k], l)),
-    );
+    let (d_v, d_x) = state_errors(&state.vel, &state.pos, &warm.v, &warm.x, l);
     eprintln!("warm start: p {d_p:.2e} rel (cold start differs by {d_cold:.2e}), v {d_v:.2e}, x {d_x:.2e}");
     assert!(d_cold > 0.1, "the warm start made no difference ({d_cold:.2e}): the test would not see it");
     assert!(d_p < 1e-3, "pressure {d_p}");
