@@ -135,12 +135,14 @@ fn solid_source(xi: vecf, vsi: vecf, h2: f32) -> SolidSource {
             let nb = solid_neighbor(xi, b);
             if (nb.r2 < h2) {
                 let r = sqrt(nb.r2);
-                let gw = psi_of(b) * grad_w(nb.xib, r);
-                div += dot(vsi - nb.xv.zw, gw);
+                let psi = psi_of(b);
+                let g = grad_w(nb.xib, r);
+                let gw = psi * g;
+                let vib = vsi - nb.xv.zw;
+                div += dot(vib, gw);
                 d += gw;
                 if (scene.summation != 0u) {
-                    let delta = params.dt * (vsi - nb.xv.zw);
-                    beyond += psi_of(b) * beyond_first_order(nb.xib, r, delta, grad_w(nb.xib, r));
+                    beyond += psi * beyond_first_order(nb.xib, r, params.dt * vib, g);
                 }
             }
         }
@@ -562,10 +564,12 @@ fn add_source(sums: ptr<function, SourceSums>, xi: vecf, vi: vecf, vsj: vec4<f32
     let xij = min_image(xi - vsj.zw);
     let r2 = dot(xij, xij);
     if (r2 < h2) {
-        let gw = grad_w(xij, sqrt(r2));
-        (*sums).div += dot(vi - vsj.xy, gw);
+        let r = sqrt(r2);
+        let gw = grad_w(xij, r);
+        let vij = vi - vsj.xy;
+        (*sums).div += dot(vij, gw);
         if (scene.summation != 0u) {
-            (*sums).beyond += beyond_first_order(xij, sqrt(r2), params.dt * (vi - vsj.xy), gw);
+            (*sums).beyond += beyond_first_order(xij, r, params.dt * vij, gw);
         }
         (*sums).d += gw;
         (*sums).g += dot(gw, gw);

@@ -708,10 +708,7 @@ impl SimConfig {
             dt_max,
             dt_note,
             source_mean: input.source_mean,
-            density_prediction: match input.density_prediction {
-                DensityPrediction::Auto => DensityPrediction::Linear,
-                chosen => chosen,
-            },
+            density_prediction: input.density_prediction,
             remedy: input.remedy,
             shift_coefficient: input.shift_coefficient,
             remesh_interval: input.remesh_interval,
@@ -722,8 +719,9 @@ impl SimConfig {
         if input.relative_tolerance.is_none() && cfg.closed_periodic() && cfg.remedy == Remedy::Remesh {
             cfg.relative_tolerance = DEFAULT_RELATIVE_TOLERANCE_PERIODIC;
         }
-        if cfg.remeshed_iisph() && input.density_prediction == DensityPrediction::Auto {
-            cfg.density_prediction = DensityPrediction::Summation;
+        if cfg.density_prediction == DensityPrediction::Auto {
+            cfg.density_prediction =
+                if cfg.remeshed_iisph() { DensityPrediction::Summation } else { DensityPrediction::Linear };
         }
         Ok(cfg)
     }
