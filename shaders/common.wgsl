@@ -105,6 +105,13 @@ fn texel(j: u32) -> vec2<u32> {
     return vec2<u32>(j % MIRROR_WIDTH, j / MIRROR_WIDTH);
 }
 
+// Texel t < PAIR_TEXELS of particle j in a mirror of two vectors per particle (the
+// dimension's `pair_lo` … `pair_b`): the rows of MIRROR_WIDTH particles come in groups
+// of PAIR_TEXELS, texel t of each particle in row t of its group (in 2D, `texel`).
+fn pair_texel(j: u32, t: u32) -> vec2<u32> {
+    return vec2<u32>(j % MIRROR_WIDTH, (j / MIRROR_WIDTH) * PAIR_TEXELS + t);
+}
+
 // Minimum image of a difference vector on the periodic axes (the difference itself on
 // bounded ones).
 fn min_image(d: vecf) -> vecf {

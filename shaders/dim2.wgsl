@@ -2,8 +2,9 @@
 // (src/gpu/shader.rs `DIMENSION`): the vector types of a point, of a cell and of a flag
 // per axis, and the few functions whose body spells out the axes. The shaders after it
 // write positions, cells and blocks in these terms, so that another dimension is another
-// file of this shape rather than a second copy of the solver. (The texture mirrors pack
-// two 2D vectors into one texel: their .xy/.zw are of this dimension.)
+// file of this shape rather than a second copy of the solver. (The texture mirrors of two
+// vectors per particle go through `pair_lo` … `pair_b` below; the solver's and the colour
+// pass's, which pack two 2D vectors into one texel by hand, are of this dimension.)
 
 const DIM: u32 = 2u;
 // Cells of the block around a cell that a query visits, 3^DIM, and its rows along x
@@ -63,4 +64,26 @@ fn hash_mix(c: veci) -> u32 {
 // Site k of an n_side^DIM lattice of spacing dx (cell centres, x fastest).
 fn lattice_site(k: u32, n_side: u32, dx: f32) -> vecf {
     return (vecf(f32(k % n_side), f32(k / n_side)) + 0.5) * dx;
+}
+
+// A mirror of two vectors (a, b) per particle (src/sim/mirror.rs): PAIR_TEXELS rgba32
+// texels per particle, `pair_texel(j, t)` in common.wgsl. In 2D one texel, (a.xy, b.xy);
+// `pair_lo` is its texel 0 and `pair_hi` its texel 1 (none here), `pair_a` reads a from
+// texel 0 alone and `pair_b` reads b from both.
+const PAIR_TEXELS: u32 = 1u;
+
+fn pair_lo(a: vecf, b: vecf) -> vec4<f32> {
+    return vec4<f32>(a, b);
+}
+
+fn pair_hi(a: vecf, b: vecf) -> vec4<f32> {
+    return vec4<f32>(0.0);
+}
+
+fn pair_a(lo: vec4<f32>) -> vecf {
+    return lo.xy;
+}
+
+fn pair_b(lo: vec4<f32>, hi: vec4<f32>) -> vecf {
+    return lo.zw;
 }

@@ -1,8 +1,9 @@
 // dim3.wgsl — the three-dimensional twin of dim2.wgsl (see there): the space's vector
 // types and the functions that spell out its axes, for a build of the shaders in 3D
 // (src/gpu/shader.rs `DIMENSION_3D`). common.wgsl, query.wgsl and the sorts compile with
-// it (tests/shaders.rs); the shaders that pack two vectors into one texel of a texture
-// mirror (the search's reorder, the solver, the colour pass) are written for 2D still.
+// it (tests/shaders.rs), and so do the search's reorder and the benchmark's kernel sum,
+// which reach their texture mirror through `pair_lo` … `pair_b` (tests/search.rs runs
+// them); the solver and the colour pass pack their mirrors by hand, for 2D still.
 
 const DIM: u32 = 3u;
 // Cells of the block around a cell, 3^DIM, and its rows along x, 3^(DIM−1).
@@ -68,4 +69,24 @@ fn hash_mix(c: veci) -> u32 {
 // Site k of an n_side^DIM lattice of spacing dx (cell centres, x fastest, then y).
 fn lattice_site(k: u32, n_side: u32, dx: f32) -> vecf {
     return (vecf(f32(k % n_side), f32((k / n_side) % n_side), f32(k / (n_side * n_side))) + 0.5) * dx;
+}
+
+// A mirror of two vectors (a, b) per particle (see dim2.wgsl): two texels per particle,
+// (a.xyz, b.x) and (b.yz, 0, 0), so that a alone is still one fetch.
+const PAIR_TEXELS: u32 = 2u;
+
+fn pair_lo(a: vecf, b: vecf) -> vec4<f32> {
+    return vec4<f32>(a, b.x);
+}
+
+fn pair_hi(a: vecf, b: vecf) -> vec4<f32> {
+    return vec4<f32>(b.yz, 0.0, 0.0);
+}
+
+fn pair_a(lo: vec4<f32>) -> vecf {
+    return lo.xyz;
+}
+
+fn pair_b(lo: vec4<f32>, hi: vec4<f32>) -> vecf {
+    return vec3<f32>(lo.w, hi.xy);
 }

@@ -107,7 +107,10 @@ fn reorder(@builtin(global_invocation_id) gid: vec3<u32>) {
     pos[s] = x;
     vel[s] = v;
     id[s] = id_src[j];
-    textureStore(xv_out, texel(s), vec4<f32>(x, v));
+    textureStore(xv_out, pair_texel(s, 0u), pair_lo(x, v));
+    if (PAIR_TEXELS > 1u) {
+        textureStore(xv_out, pair_texel(s, 1u), pair_hi(x, v));
+    }
 }
 
 // The pressure's gather, like `reorder` (its own entry point: WebGPU allows 8 storage

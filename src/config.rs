@@ -470,9 +470,7 @@ impl SimConfig {
 
     /// `params.search`: the method's bit and a bit per bounded axis.
     pub fn search_bits(&self) -> u32 {
-        use crate::sim::neighbors::{SEARCH_OPEN_X, SEARCH_OPEN_Y};
-        let p = self.scene.domain.periodic;
-        self.neighbors.search_bits() | if p[0] { 0 } else { SEARCH_OPEN_X } | if p[1] { 0 } else { SEARCH_OPEN_Y }
+        self.neighbors.search_bits() | crate::sim::neighbors::open_bits(&self.scene.domain.periodic)
     }
 
     pub fn new(input: &SimInput) -> Result<SimConfig, ConfigError> {
@@ -549,17 +547,8 @@ impl SimConfig {
         let rho0 = scene.rho0;
         let nu = input.viscosity;
         let size = scene.domain.rect.size();
-        // One cell size for both axes: the first periodic axis's L / ⌊L / support⌋, else
-        // the support.
-        let cell_size =
-            (0..2).find(|&a| scene.domain.periodic[a]).map_or(support, |a| size[a] / (size[a] / support).floor());
-        let grid = [0, 1].map(|a| {
-            if scene.domain.periodic[a] {
-                (size[a] / support).floor() as u32
-            } else {
-                (size[a] / cell_size).ceil().max(1.0) as u32
-            }
-        });
+        let (cell_size, grid) = crate::sim::neighbors::grid_for(&size, &scene.domain.periodic, support);
+        let grid = [grid[0], grid[1]];
         if scene.domain.periodic == [true, true]
             && (size[0] / grid[0] as f64 - size[1] / grid[1] as f64).abs() > 1e-12 * size[0]
         {

@@ -9,6 +9,7 @@ pub mod analysis;
 pub mod app;
 pub mod cli;
 pub mod config;
+pub mod dim;
 pub mod gpu;
 pub mod kernel;
 pub mod output;

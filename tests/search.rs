@@ -3,14 +3,18 @@
 //! sorted keys are the CPU's keys and the neighbour sets equal a brute-force search —
 //! random particles, forced hash collisions (tiny tables), N not a power of two, N = 1,
 //! all particles in one cell, far from the origin and at negative coordinates (unbounded),
-//! periodic wrap; and the same Taylor–Green run with each method gives the same physics.
+//! periodic wrap — in 2D and in 3D (the cube, a bounded tank, a channel, the 3D hash's
+//! collisions, the cube's faces, edges and corners, and the 3D kernel sum on the lattice
+//! against its f64 value); and the same Taylor–Green run with each method gives the same
+//! physics.
 mod common;
 
 use iisph::config::{Remedy, SimConfig, SimInput};
+use iisph::dim::Dim;
 use iisph::scene::builtin::Flow;
-use iisph::sim::neighbors::{hash_cell, NeighborMethod, SEARCH_HASH, SEARCH_OPEN_X, SEARCH_OPEN_Y};
+use iisph::sim::neighbors::{hash_cell, hash_cell_3d, NeighborMethod, SEARCH_HASH, SEARCH_OPEN_X, SEARCH_UNBOUNDED_3D};
 use iisph::sim::params::{padded_len, SimParams};
-use iisph::sim::query::{search_once, unbounded_params};
+use iisph::sim::query::{box_params, search_once_in, unbounded_params, unbounded_params_in};
 use iisph::sim::sort::{sort_pairs, SortMethod};
 use rand::{Rng, SeedableRng};
 
@@ -94,8 +98,9 @@ fn bitonic_sorts_by_index_and_radix_is_stable() {
 /// A search setup: parameters plus what the CPU needs to check it.
 struct Setup {
     p: SimParams,
+    dim: Dim,
     /// Per axis `Some(L)`: periodic over [0, L); `None`: bounded or unbounded.
-    periodic: [Option<f64>; 2],
+    periodic: Vec<Option<f64>>,
 }
 
 /// The periodic Taylor–Green box and kernel of `lattice` particles, with `n` particles of
@@ -104,7 +109,7 @@ fn periodic(lattice: u32, n: usize, method: NeighborMethod, hash_size: u32) -> S
     let cfg = SimConfig::new(&SimInput { particles: lattice, neighbors: method, ..Default::default() }).unwrap();
     let n = n as u32;
     let p = SimParams { n, n_padded: padded_len(n), hash_size, ..SimParams::new(&cfg) };
-    Setup { p, periodic: [Some(cfg.periodic_box()); 2] }
+    Setup { p, dim: Dim::Two, periodic: vec![Some(cfg.periodic_box()); 2] }
 }
 
 /// A scene's domain and kernel at `particles`, with `n` particles of any placement,
@@ -115,12 +120,12 @@ fn scene(flow: Flow, particles: u32, n: usize, method: NeighborMethod) -> Setup 
     let n = n as u32;
     let p = SimParams { n, n_padded: padded_len(n), hash_size: n, ..SimParams::new(&cfg) };
     let size = cfg.domain_size();
-    let periodic = [0, 1].map(|a| cfg.scene.domain.periodic[a].then_some(size[a]));
-    Setup { p, periodic }
+    let periodic = (0..2).map(|a| cfg.scene.domain.periodic[a].then_some(size[a])).collect();
+    Setup { p, dim: Dim::Two, periodic }
 }
 
 fn unbounded(n: usize, h: f32, hash_size: u32) -> Setup {
-    Setup { p: unbounded_params(n as u32, h, hash_size), periodic: [None; 2] }
+    Setup { p: unbounded_params(n as u32, h, hash_size), dim: Dim::Two, periodic: vec![None; 2] }
 }
 
 fn min_image(d: f64, l: Option<f64>) -> f64 {
@@ -130,56 +135,64 @@ fn min_image(d: f64, l: Option<f64>) -> f64 {
     }
 }
 
-/// The CPU key of a particle, or `None` when it lies so close to a cell border that f32
-/// division may put it either side.
-fn cpu_key(p: &SimParams, x: [f32; 2]) -> Option<u32> {
+/// The CPU key of a particle at `x` (`setup.dim` coordinates), or `None` when it lies so
+/// close to a cell border that f32 division may put it either side.
+fn cpu_key(setup: &Setup, x: &[f32]) -> Option<u32> {
+    let p = &setup.p;
     let d = p.cell_size as f64;
-    let mut c = [0i64; 2];
-    for k in 0..2 {
+    let mut c = [0i64; 3];
+    for k in 0..setup.dim.n() {
         let q = x[k] as f64 / d;
         if (q - q.round()).abs() < 1e-5 * q.abs().max(1.0) {
             return None;
         }
         c[k] = q.floor() as i64;
         // A periodic axis, and any axis of the dense grid, clamps into the grid.
-        let open = p.search & [SEARCH_OPEN_X, SEARCH_OPEN_Y][k] != 0;
+        let open = p.search & (SEARCH_OPEN_X << k) != 0;
         if !open || p.search & SEARCH_HASH == 0 {
             c[k] = c[k].clamp(0, p.grid_n[k] as i64 - 1);
         }
     }
-    Some(if p.search & SEARCH_HASH != 0 {
-        hash_cell(c[0] as i32, c[1] as i32, p.hash_size)
-    } else {
-        (c[1] * p.grid_n[0] as i64 + c[0]) as u32
+    let g = p.grid_n.map(i64::from);
+    Some(match (p.search & SEARCH_HASH != 0, setup.dim) {
+        (true, Dim::Two) => hash_cell(c[0] as i32, c[1] as i32, p.hash_size),
+        (true, Dim::Three) => hash_cell_3d(c.map(|c| c as i32), p.hash_size),
+        (false, _) => ((c[2] * g[1] + c[1]) * g[0] + c[0]) as u32,
     })
 }
 
 /// Every sort: the sorted pairs are the CPU's (key, index) order, and each particle's
 /// neighbours equal the brute-force set, up to pairs within f32 rounding of the support.
 fn check(setup: &Setup, x: &[[f32; 2]], what: &str) {
+    check_in(setup, x.as_flattened(), what);
+}
+
+/// `check` of particles in `setup.dim`, `x` holding `setup.dim.n()` floats each.
+fn check_in(setup: &Setup, x: &[f32], what: &str) {
     let p = &setup.p;
+    let d = setup.dim.n();
     let support = p.support as f64;
-    let x64: Vec<[f64; 2]> = x.iter().map(|q| [q[0] as f64, q[1] as f64]).collect();
-    let far = x64.iter().flat_map(|q| [q[0].abs(), q[1].abs()]).fold(0.0, f64::max);
+    let x64: Vec<f64> = x.iter().map(|&q| q as f64).collect();
+    let far = x64.iter().map(|q| q.abs()).fold(0.0, f64::max);
     // f32 positions are exact; the GPU rounds x/d (cell choice) and r² (distance).
     let ambiguous = 1e-5 * support.max(1.0) + 4.0 * far * f32::EPSILON as f64;
+    let n = x.len() / d;
+    let at = |i: usize| &x[d * i..d * i + d];
     let dist = |i: usize, j: usize| {
-        let d =
-            [min_image(x64[i][0] - x64[j][0], setup.periodic[0]), min_image(x64[i][1] - x64[j][1], setup.periodic[1])];
-        d[0].hypot(d[1])
+        (0..d).map(|k| min_image(x64[d * i + k] - x64[d * j + k], setup.periodic[k]).powi(2)).sum::<f64>().sqrt()
     };
     let want: Vec<Vec<u32>> =
-        (0..x.len()).map(|i| (0..x.len()).filter(|&j| dist(i, j) < support).map(|j| j as u32).collect()).collect();
+        (0..n).map(|i| (0..n).filter(|&j| dist(i, j) < support).map(|j| j as u32).collect()).collect();
     for sort in SortMethod::ALL {
-        let out = search_once(&common::gpu(), p, sort, x, 1024);
+        let out = search_once_in(&common::gpu(), setup.dim, p, sort, x, 1024);
         // Keys and order.
-        let mut seen = vec![false; x.len()];
+        let mut seen = vec![false; n];
         for (s, pair) in out.pairs.iter().enumerate() {
             let i = pair[1] as usize;
-            assert!(i < x.len() && !seen[i], "{what}, {sort:?}: slot {s} holds {pair:?}, not a fresh particle index");
+            assert!(i < n && !seen[i], "{what}, {sort:?}: slot {s} holds {pair:?}, not a fresh particle index");
             seen[i] = true;
-            if let Some(k) = cpu_key(p, x[i]) {
-                assert_eq!(pair[0], k, "{what}, {sort:?}: key of particle {i} at {:?}", x[i]);
+            if let Some(k) = cpu_key(setup, at(i)) {
+                assert_eq!(pair[0], k, "{what}, {sort:?}: key of particle {i} at {:?}", at(i));
             }
             if s > 0 {
                 assert!(out.pairs[s - 1] < *pair, "{what}, {sort:?}: pairs out of order at {s}");
@@ -193,8 +206,8 @@ fn check(setup: &Setup, x: &[[f32; 2]], what: &str) {
                     (r - support).abs() < ambiguous,
                     "{what}, {sort:?}: particle {i} at {:?}: neighbour {j} at {:?}, r = {r} (support {support}), \
                      found by only one search\nGPU {g:?}\nbrute force {w:?}",
-                    x[i],
-                    x[j as usize]
+                    at(i),
+                    at(j as usize)
                 );
             }
             assert!(g.contains(&(i as u32)), "{what}, {sort:?}: particle {i} is not its own neighbour");
@@ -334,6 +347,179 @@ fn periodic_wrap_at_box_edges_and_corners() {
     check(&setup, &x, "grid, box edges");
     check(&periodic(1024, 500, NeighborMethod::Hash, 500), &x, "hash, box edges");
     check(&periodic(1024, 500, NeighborMethod::Hash, 3), &x, "hash m = 3, box edges");
+}
+
+// ---------------------------------------------------------------------------------------
+// Three dimensions: the same shaders built with dim3.wgsl (27-cell blocks, 9 rows, the
+// hash's third prime), 16-byte vectors and two-texel (x, v) mirrors.
+
+/// A 3D box [0, size) whose axes `periodic` wrap, smoothing length h, `n` particles,
+/// searched by `method` (hash: `hash_size` slots).
+fn box_3d(size: [f64; 3], periodic: [bool; 3], h: f64, n: usize, method: NeighborMethod, hash_size: u32) -> Setup {
+    let p = box_params(Dim::Three, n as u32, h, &size, &periodic, method, hash_size);
+    let periodic = (0..3).map(|a| periodic[a].then_some(size[a])).collect();
+    Setup { p, dim: Dim::Three, periodic }
+}
+
+/// `n` points uniform in [lo, hi), three floats each.
+fn uniform_3d(n: usize, lo: [f32; 3], hi: [f32; 3], seed: u64) -> Vec<f32> {
+    let mut rng = rand::rngs::SmallRng::seed_from_u64(seed);
+    (0..n).flat_map(|_| (0..3).map(|a| rng.random_range(lo[a]..hi[a])).collect::<Vec<_>>()).collect()
+}
+
+/// The periodic cube [0, 2π)³ at h = 0.3 (support 0.6: 10 cells per axis).
+const CUBE: [f64; 3] = [std::f64::consts::TAU; 3];
+
+#[test]
+fn random_particles_in_the_periodic_cube_every_method() {
+    let x = uniform_3d(1500, [0.0; 3], [TAU; 3], 31);
+    let grid = box_3d(CUBE, [true; 3], 0.3, 1500, NeighborMethod::Grid, 0);
+    assert_eq!(&grid.p.grid_n[..3], &[10, 10, 10]);
+    check_in(&grid, &x, "3D grid, random");
+    check_in(&box_3d(CUBE, [true; 3], 0.3, 1500, NeighborMethod::Hash, 1500), &x, "3D hash m = N, random");
+}
+
+#[test]
+fn bounded_and_mixed_3d_boxes_with_particles_beyond_them() {
+    // A tank [0, 2] × [0, 1] × [0, 1], bounded on every axis, with particles beyond its
+    // sides and far above its top (the grid's edge cells hold them); and a channel,
+    // periodic in x and bounded in y and z.
+    for method in NeighborMethod::ALL {
+        let tank = box_3d([2.0, 1.0, 1.0], [false; 3], 0.06, 1200, method, 1200);
+        let mut x = uniform_3d(1100, [-0.1; 3], [2.1, 1.1, 1.1], 32);
+        x.extend(uniform_3d(100, [0.0, 0.0, 1.0], [2.0, 1.0, 3.0], 33));
+        check_in(&tank, &x, &format!("3D tank, {method:?}"));
+        let channel = box_3d([2.0, 1.0, 0.5], [true, false, false], 0.06, 1000, method, 1000);
+        let x = uniform_3d(1000, [0.0, -0.1, -0.05], [2.0 * (1.0 - 1e-6), 1.1, 0.55], 34);
+        check_in(&channel, &x, &format!("3D channel, {method:?}"));
+    }
+}
+
+#[test]
+fn forced_3d_hash_collisions_far_cells_and_negative_coordinates() {
+    // m = 1, 2, 3, 7 in the cube: a block's 27 cells repeat slots (the repeated-slot
+    // path), and far cells collide into visited slots (rejected by distance).
+    let x = uniform_3d(700, [0.0; 3], [TAU; 3], 35);
+    for m in [1, 2, 3, 7] {
+        let setup = box_3d(CUBE, [true; 3], 0.3, 700, NeighborMethod::Hash, m);
+        check_in(&setup, &x, &format!("3D periodic hash, m = {m}"));
+        let g = setup.p.grid_n[0] as i32;
+        let repeats = (0..g * g * g).any(|c| {
+            let mut slots: Vec<u32> = (0..27)
+                .map(|k| {
+                    let cell = [c % g + k % 3 - 1, (c / g) % g + (k / 3) % 3 - 1, c / (g * g) + k / 9 - 1];
+                    hash_cell_3d(cell.map(|a| a.rem_euclid(g)), m)
+                })
+                .collect();
+            slots.sort_unstable();
+            slots.dedup();
+            slots.len() < 27
+        });
+        assert!(repeats, "m = {m}: no block repeats a slot");
+    }
+    // Unbounded space: a patch far out at negative coordinates, one across the origin,
+    // tiny tables, and a single particle.
+    let unbounded = |n: usize, m: u32| {
+        let p = unbounded_params_in(Dim::Three, n as u32, 0.1, m);
+        assert_eq!(p.search, SEARCH_HASH | SEARCH_UNBOUNDED_3D);
+        Setup { p, dim: Dim::Three, periodic: vec![None; 3] }
+    };
+    let far = uniform_3d(600, [-1234.5, -988.0, -3.0], [-1233.5, -987.0, -2.0], 36);
+    check_in(&unbounded(600, 600), &far, "3D unbounded hash, far");
+    let across = uniform_3d(800, [-0.8; 3], [0.8; 3], 37);
+    for m in [800, 13, 2] {
+        check_in(&unbounded(800, m), &across, &format!("3D unbounded hash, across the axes, m = {m}"));
+    }
+    check_in(&unbounded(1, 1), &[-3.5, 1e4, 7.25], "3D unbounded hash, N = 1");
+}
+
+#[test]
+fn periodic_wrap_at_the_cube_faces_edges_and_corners() {
+    let l = TAU;
+    let below_l = f32::from_bits(l.to_bits() - 1);
+    let band = 0.9;
+    let mut rng = rand::rngs::SmallRng::seed_from_u64(38);
+    // The eight corners, then particles within 1.5 supports of one, two or three faces.
+    let mut x: Vec<f32> =
+        (0..8).flat_map(|k| (0..3).map(move |a| if k >> a & 1 == 1 { below_l } else { 0.0 })).collect();
+    while x.len() < 3 * 600 {
+        let faces = rng.random_range(1..8u32);
+        for a in 0..3 {
+            let e: f32 = rng.random_range(0.0..band);
+            let q = if faces >> a & 1 == 0 {
+                rng.random_range(0.0..l)
+            } else if rng.random_bool(0.5) {
+                e
+            } else {
+                (l - e).min(below_l)
+            };
+            x.push(q);
+        }
+    }
+    check_in(&box_3d(CUBE, [true; 3], 0.3, 600, NeighborMethod::Grid, 0), &x, "3D grid, cube faces");
+    check_in(&box_3d(CUBE, [true; 3], 0.3, 600, NeighborMethod::Hash, 600), &x, "3D hash, cube faces");
+    check_in(&box_3d(CUBE, [true; 3], 0.3, 600, NeighborMethod::Hash, 3), &x, "3D hash m = 3, cube faces");
+}
+
+/// The benchmark's kernel-sum pass reads x_j from the two-texel (x, v) mirror the
+/// search's reorder wrote: on the periodic cubic lattice every particle's Σ_j W_ij dx³
+/// is the f64 lattice sum of the 3D kernel (0.99726 at h = 1.3 dx).
+#[test]
+fn the_3d_kernel_sum_on_the_lattice_matches_the_f64_sum() {
+    use iisph::sim::neighbors::NeighborSearch;
+    use iisph::sim::particles::ParticleBuffers;
+    use iisph::sim::query::KernelSumPass;
+    let gpu = &common::gpu();
+    let device = &gpu.device;
+    let side = 12usize;
+    let dx = std::f64::consts::TAU / side as f64;
+    let h = iisph::kernel::H_OVER_DX * dx;
+    let n = side * side * side;
+    let x: Vec<f32> = (0..n)
+        .flat_map(|k| [k % side, (k / side) % side, k / (side * side)].map(|c| ((c as f64 + 0.5) * dx) as f32))
+        .collect();
+    // Velocities, which the mirror's second texel carries: x's permutation, to catch a mixed-up layout.
+    let v: Vec<f32> = x.iter().rev().copied().collect();
+    let reach = (iisph::kernel::SUPPORT_OVER_H * iisph::kernel::H_OVER_DX).ceil() as i32;
+    let mut want = 0.0;
+    for a in -reach..=reach {
+        for b in -reach..=reach {
+            for c in -reach..=reach {
+                let r = dx * f64::from(a * a + b * b + c * c).sqrt();
+                want += iisph::kernel::w_in(3, r, h) * dx.powi(3);
+            }
+        }
+    }
+    for method in NeighborMethod::ALL {
+        let p = box_params(Dim::Three, n as u32, h, &CUBE, &[true; 3], method, n as u32);
+        let params = iisph::gpu::util::uniform_init(device, "params", bytemuck::bytes_of(&p));
+        let particles = ParticleBuffers::in_dim(device, Dim::Three, &x, &v, false);
+        let search = NeighborSearch::new(device, &p, &params, &particles, SortMethod::Counting);
+        let pass = KernelSumPass::new(device, &params, n as u32, &particles, &search.cell_range);
+        let mut encoder = device.create_command_encoder(&Default::default());
+        {
+            let mut cpass = encoder.begin_compute_pass(&Default::default());
+            search.encode(&mut cpass, 0);
+            pass.encode(&mut cpass, 1);
+        }
+        gpu.queue.submit([encoder.finish()]);
+        let sums: Vec<f32> =
+            bytemuck::cast_slice(&iisph::gpu::util::read_buffer(device, &gpu.queue, &pass.sums)).to_vec();
+        let worst = sums.iter().map(|&s| (s as f64 * dx.powi(3) - want).abs()).fold(0.0, f64::max);
+        eprintln!("{method:?}: Σ W dx³ = {want:.6} (f64), worst GPU difference {worst:.2e}");
+        assert!((want - 0.99726).abs() < 1e-5, "{want}");
+        assert!(worst < 1e-5, "{method:?}: a lattice particle's Σ W dx³ is {worst} from {want}");
+        // The reorder's positions, read back, are the lattice's sites in sorted order.
+        let raw = iisph::gpu::util::read_buffer(device, &gpu.queue, &particles.sets[1].pos);
+        let sorted = Dim::Three.unpack(bytemuck::cast_slice(&raw));
+        let mut got: Vec<[u32; 3]> =
+            sorted.chunks_exact(3).map(|q| [q[0].to_bits(), q[1].to_bits(), q[2].to_bits()]).collect();
+        let mut sites: Vec<[u32; 3]> =
+            x.chunks_exact(3).map(|q| [q[0].to_bits(), q[1].to_bits(), q[2].to_bits()]).collect();
+        got.sort_unstable();
+        sites.sort_unstable();
+        assert_eq!(got, sites, "{method:?}: the sorted set is not the lattice");
+    }
 }
 
 // ---------------------------------------------------------------------------------------

@@ -105,19 +105,22 @@ fn probe(@builtin(global_invocation_id) gid: vec3<u32>) {
 "#;
 
 /// The dimension's files are the one place the axes are spelled out: common.wgsl,
-/// query.wgsl and the sorts compile and build their pipelines with dim3.wgsl as with
-/// dim2.wgsl.
+/// query.wgsl, the sorts and the search's passes (neighbors.wgsl, neighbor_query.wgsl)
+/// compile and build their pipelines with dim3.wgsl as with dim2.wgsl.
 #[test]
-fn the_preludes_and_the_sorts_compile_in_both_dimensions() {
+fn the_preludes_the_sorts_and_the_search_compile_in_both_dimensions() {
     let gpu = &common::gpu();
     let bits = iisph::sim::radix::digit_bits(gpu.device.adapter_info().backend);
     let probe = format!("{QUERY}\n{QUERY_PROBE}");
     let radix = iisph::sim::radix::source(bits);
-    let sources: [(&str, &str); 4] = [
+    let query = format!("{QUERY}\n{}", include_str!("../shaders/neighbor_query.wgsl"));
+    let sources: [(&str, &str); 6] = [
         ("query probe", &probe),
         ("sort.wgsl", include_str!("../shaders/sort.wgsl")),
         ("counting.wgsl", include_str!("../shaders/counting.wgsl")),
         ("radix.wgsl", &radix),
+        ("neighbors.wgsl", include_str!("../shaders/neighbors.wgsl")),
+        ("neighbor_query.wgsl", &query),
     ];
     for (dim, dimension) in [(2, DIMENSION), (3, DIMENSION_3D)] {
         for (name, body) in sources {

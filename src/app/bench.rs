@@ -17,6 +17,7 @@ use anyhow::Context;
 
 use crate::app::AppError;
 use crate::config::{SimConfig, SimInput};
+use crate::gpu::util::uniform_init;
 use crate::gpu::{Gpu, GpuOptions};
 use crate::scene::initial::initial_state;
 use crate::sim::neighbors::{NeighborMethod, NeighborSearch};
@@ -304,14 +305,7 @@ impl NeighborBench {
         jitter(&mut x, 0.25 * cfg.dx as f32, cfg.periodic_box() as f32);
         let oom = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
         let p = SimParams::new(&cfg);
-        let params = wgpu::util::DeviceExt::create_buffer_init(
-            device,
-            &wgpu::util::BufferInitDescriptor {
-                label: Some("params"),
-                contents: bytemuck::bytes_of(&p),
-                usage: wgpu::BufferUsages::UNIFORM,
-            },
-        );
+        let params = uniform_init(device, "params", bytemuck::bytes_of(&p));
         let particles = ParticleBuffers::new(device, &x, &v, false);
         let search = NeighborSearch::new(device, &p, &params, &particles, sort);
         let query = KernelSumPass::new(device, &params, p.n, &particles, &search.cell_range);

@@ -5,6 +5,8 @@
 //! dimension; the shaders that walk the neighbour cells also get `shaders/query.wgsl`,
 //! the colour pass `shaders/palette.wgsl`.
 
+use crate::dim::Dim;
+
 /// The dimension of the simulation: the first prelude of every simulation shader, which
 /// names the space's vector types (`vecf`, `vecu`, `veci`, `vecb`) and holds the
 /// functions whose body lists the axes (cell indices, the block's offsets, the hash's
@@ -96,6 +98,16 @@ pub fn module_with_solids(device: &wgpu::Device, label: &str, body: &str, n: u32
 /// particles (its `SWG` is that of a small count).
 pub fn module_with_common(device: &wgpu::Device, label: &str, body: &str) -> wgpu::ShaderModule {
     module_for(device, label, body, 0)
+}
+
+/// `module_with_common` in dimension `dim`.
+pub fn module_with_common_in(device: &wgpu::Device, dim: Dim, label: &str, body: &str) -> wgpu::ShaderModule {
+    module_in(device, label, dim.prelude(), body, 0)
+}
+
+/// `module_with_query` in dimension `dim`.
+pub fn module_with_query_in(device: &wgpu::Device, dim: Dim, label: &str, body: &str, n: u32) -> wgpu::ShaderModule {
+    module_in(device, label, dim.prelude(), &format!("{QUERY}\n{body}"), n)
 }
 
 /// Compiles a standalone WGSL source.

@@ -22,6 +22,15 @@ pub fn storage_init(device: &wgpu::Device, label: &str, data: &[u8]) -> wgpu::Bu
     })
 }
 
+/// A uniform buffer initialised with `data`.
+pub fn uniform_init(device: &wgpu::Device, label: &str, data: &[u8]) -> wgpu::Buffer {
+    device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some(label),
+        contents: data,
+        usage: wgpu::BufferUsages::UNIFORM,
+    })
+}
+
 /// A compute pipeline whose layout is derived from the entry point's bindings.
 pub fn compute_pipeline(device: &wgpu::Device, module: &wgpu::ShaderModule, entry: &str) -> wgpu::ComputePipeline {
     device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {

@@ -8,10 +8,9 @@
 //! drawn positions stays available (VTK output).
 
 use bytemuck::{Pod, Zeroable};
-use wgpu::util::DeviceExt;
 
 use crate::gpu::shader;
-use crate::gpu::util::{bind_group, compute_pipeline, storage, try_map_and_read_after};
+use crate::gpu::util::{bind_group, compute_pipeline, storage, try_map_and_read_after, uniform_init};
 use crate::gpu::Gpu;
 use crate::render::color::{ColorBy, ColorChoice, ColorRange};
 use crate::sim::{workgroups, Simulation};
@@ -89,11 +88,7 @@ impl ColorField {
             })
         });
         let fp = FieldParams { mode: choice.by.code(), _pad: 0, lo, hi };
-        let fp = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("color field params"),
-            contents: bytemuck::bytes_of(&fp),
-            usage: wgpu::BufferUsages::UNIFORM,
-        });
+        let fp = uniform_init(device, "color field params", bytemuck::bytes_of(&fp));
         let params = sim.params_buffer();
         let cells = &sim.search.cell_range;
         let bind_density = [0, 1].map(|k| {

@@ -11,7 +11,7 @@
 //! it, so do the cell walks of the solver's passes).
 
 use crate::gpu::shader::module_with_common;
-use crate::gpu::util::{bind_group, compute_pipeline, storage};
+use crate::gpu::util::{bind_group, compute_pipeline, storage, uniform_init};
 use crate::sim::workgroups;
 
 /// The most blocks of keys of the prefix sum (one invocation scans their sums, within
@@ -76,14 +76,7 @@ impl CountingSort {
         let scattered = storage(device, "counting scattered", 8 * u64::from(n));
         let own_table = table.is_none().then(|| storage(device, "counting runs", 8 * u64::from(keys)));
         let table = table.or(own_table.as_ref()).expect("a table");
-        let sizes = wgpu::util::DeviceExt::create_buffer_init(
-            device,
-            &wgpu::util::BufferInitDescriptor {
-                label: Some("counting sizes"),
-                contents: bytemuck::cast_slice(&[n, keys, blocks, block]),
-                usage: wgpu::BufferUsages::UNIFORM,
-            },
-        );
+        let sizes = uniform_init(device, "counting sizes", bytemuck::cast_slice(&[n, keys, blocks, block]));
         let buffer = |b: u32| match b {
             1 => &input,
             2 => pairs,

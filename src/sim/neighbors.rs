@@ -1,20 +1,24 @@
 //! Neighbour search on the GPU (paper §7), in two flavours behind one `NeighborSearch`:
 //!
 //! - **grid**: a dense uniform grid over the domain's box; key = row-major cell index;
-//!   `cell_range` has one entry per cell (grid_n.x · grid_n.y), so the three cells of a row
+//!   `cell_range` has one entry per cell (grid_n.x · grid_n.y [· grid_n.z]), so the three cells of a row
 //!   are consecutive keys and one range of the sorted order. A periodic axis wraps; on a
 //!   bounded one the edge cells also hold the particles beyond the box (common.wgsl
-//!   `cell_of` clamps), and a query's 3×3 block ends at the grid's edge.
+//!   `cell_of` clamps), and a query's block of 3^d cells ends at the grid's edge.
 //! - **hash**: compact hashing (§7.1–7.2, after Ihmsen et al. 2011): key = hash slot
-//!   c = ((⌊x/d⌋·p1) xor (⌊y/d⌋·p2)) mod m, p1 = 73856093, p2 = 19349663, with a table of
-//!   m = N slots allocated up front (§7.2); the cell coordinates may be any i32, so the
-//!   domain is unbounded (negative coordinates included), or wrapped into the periodic box.
+//!   c = ((⌊x/d⌋·p1) xor (⌊y/d⌋·p2) [xor (⌊z/d⌋·p3) in 3D]) mod m, p1 = 73856093,
+//!   p2 = 19349663, p3 = 83492791, with a table of m = N slots allocated up front (§7.2);
+//!   the cell coordinates may be any i32, so the domain is unbounded (negative coordinates
+//!   included), or wrapped into the periodic box.
 //!   The particles are sorted by slot, so every non-empty slot's particles form one run of
 //!   the sorted array: the runs, in slot order, are the compact list of non-empty cells,
 //!   and the table entry of a slot holds its run's [start, end) directly (the handle and
 //!   the compact-list entry of Fig. 1 folded into one, which saves an indirection on every
 //!   cell visit). `cell_range` has m + 1 entries; the last is always empty and is what the
-//!   query visits for a slot repeated among its 9 cells (common.wgsl, `hash_slots`).
+//!   query visits for a slot repeated among its 3^d cells (common.wgsl, `hash_slots`).
+//!
+//! The dimension (2 or 3) is that of the particle buffers (`ParticleBuffers::dim`), and
+//! the search's shaders are built in it.
 //!
 //! One build: cell key per particle → sort of (key, index) pairs (`SortMethod`: bitonic,
 //! radix or counting, all in (key, index) order) → [start, end) of every key's run (by
@@ -23,11 +27,12 @@
 //! takes a row's three cells as one range; on the hash the runs' bounds, into a table
 //! emptied with the keys) → gather the particle data into sorted order. The cell size d is
 //! ≥ the support radius (L / ⌊L / support⌋ in the periodic box; the support itself when
-//! unbounded), so the 3×3 cells around a particle hold all its neighbours. Queries:
-//! shaders/query.wgsl (the grid's 3×3 cells as three row ranges, the hash's 9 slots),
+//! unbounded), so the 3^d cells around a particle hold all its neighbours. Queries:
+//! shaders/query.wgsl (the grid's 3^d cells as 3^(d−1) row ranges, the hash's 3^d slots),
 //! used by every pass that walks the cells.
 
-use crate::gpu::shader::module_with_common;
+use crate::dim::Dim;
+use crate::gpu::shader::module_with_common_in;
 use crate::gpu::util::{bind_group, bind_group_with, compute_pipeline, storage, storage_init, Resource};
 use crate::sim::params::SimParams;
 use crate::sim::particles::ParticleBuffers;
@@ -40,11 +45,16 @@ pub const SEARCH_HASH: u32 = 1;
 pub const SEARCH_OPEN_X: u32 = 2;
 /// `params.search` bit: y is bounded, likewise.
 pub const SEARCH_OPEN_Y: u32 = 4;
-/// `params.search` bits of a domain bounded on both axes.
+/// `params.search` bit: z is bounded, likewise (3D).
+pub const SEARCH_OPEN_Z: u32 = 8;
+/// `params.search` bits of a plane bounded on both axes.
 pub const SEARCH_UNBOUNDED: u32 = SEARCH_OPEN_X | SEARCH_OPEN_Y;
+/// `params.search` bits of a space bounded on all three axes.
+pub const SEARCH_UNBOUNDED_3D: u32 = SEARCH_UNBOUNDED | SEARCH_OPEN_Z;
 /// Primes of the spatial hash (paper §7.1.1).
 pub const HASH_P1: u32 = 73_856_093;
 pub const HASH_P2: u32 = 19_349_663;
+pub const HASH_P3: u32 = 83_492_791;
 
 /// Which neighbour search a simulation uses (`--neighbors`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize, serde::Deserialize)]
@@ -84,12 +94,39 @@ pub fn hash_cell(cx: i32, cy: i32, m: u32) -> u32 {
     ((cx as u32).wrapping_mul(HASH_P1) ^ (cy as u32).wrapping_mul(HASH_P2)) % m
 }
 
-/// Entries of `cell_range` for the search described by `p`.
-pub fn table_len(p: &SimParams) -> u32 {
+/// The 3D `hash_cell` (dim3.wgsl `hash_mix`): ((cx·p1) xor (cy·p2) xor (cz·p3)) mod m.
+pub fn hash_cell_3d(c: [i32; 3], m: u32) -> u32 {
+    ((c[0] as u32).wrapping_mul(HASH_P1) ^ (c[1] as u32).wrapping_mul(HASH_P2) ^ (c[2] as u32).wrapping_mul(HASH_P3))
+        % m
+}
+
+/// The `params.search` bits of the axes that do not wrap (`SEARCH_OPEN_X` for axis 0, …),
+/// for the axes' `periodic` flags.
+pub fn open_bits(periodic: &[bool]) -> u32 {
+    periodic.iter().enumerate().filter(|(_, &wraps)| !wraps).fold(0, |bits, (a, _)| bits | SEARCH_OPEN_X << a)
+}
+
+/// The cell size d and the cells per axis of a domain of sides `size` whose axes
+/// `periodic` wrap, for a kernel of `support`: one d for every axis, the first periodic
+/// axis's L / ⌊L / support⌋ (so its cells tile the period), else the support itself;
+/// ⌊L / support⌋ cells on a periodic axis, ⌈L / d⌉ (at least one) on a bounded one.
+pub fn grid_for(size: &[f64], periodic: &[bool], support: f64) -> (f64, Vec<u32>) {
+    assert_eq!(size.len(), periodic.len());
+    let cell_size = (0..size.len()).find(|&a| periodic[a]).map_or(support, |a| size[a] / (size[a] / support).floor());
+    let grid = size
+        .iter()
+        .zip(periodic)
+        .map(|(&l, &wraps)| if wraps { (l / support).floor() as u32 } else { (l / cell_size).ceil().max(1.0) as u32 })
+        .collect();
+    (cell_size, grid)
+}
+
+/// Entries of `cell_range` for the search described by `p` in dimension `dim`.
+pub fn table_len(p: &SimParams, dim: Dim) -> u32 {
     if p.search & SEARCH_HASH != 0 {
         p.hash_size + 1
     } else {
-        p.grid_n[0] * p.grid_n[1]
+        dim.cells(&p.grid_n)
     }
 }
 
@@ -136,7 +173,8 @@ pub struct NeighborSearch {
 }
 
 impl NeighborSearch {
-    /// The search that `p.search` describes, sorting with `sort`.
+    /// The search that `p.search` describes over `particles`, in their dimension,
+    /// sorting with `sort`.
     pub fn new(
         device: &wgpu::Device,
         p: &SimParams,
@@ -148,9 +186,10 @@ impl NeighborSearch {
         assert!(!hash || p.hash_size >= 1, "a hash table needs at least one slot");
         assert!(p.n >= 1);
         let method = if hash { NeighborMethod::Hash } else { NeighborMethod::Grid };
-        let module = module_with_common(device, "neighbors.wgsl", include_str!("../../shaders/neighbors.wgsl"));
-        let table_len = table_len(p);
-        let key_bound = if hash { p.hash_size } else { p.grid_n[0] * p.grid_n[1] };
+        let dim = particles.dim;
+        let module = module_with_common_in(device, dim, "neighbors.wgsl", include_str!("../../shaders/neighbors.wgsl"));
+        let table_len = table_len(p, dim);
+        let key_bound = if hash { p.hash_size } else { dim.cells(&p.grid_n) };
         let pairs = storage_init(device, "pairs", &vec![0xff; 8 * sort.buffer_len(p.n) as usize]);
         let cell_range = storage(device, "cell_range", 8 * table_len as u64);
         let pair_sort = PairSort::new(device, sort, params, &pairs, p, key_bound, Some(&cell_range));
@@ -283,6 +322,39 @@ impl NeighborSearch {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn open_bits_name_the_axes_that_do_not_wrap() {
+        assert_eq!(open_bits(&[true, true]), 0);
+        assert_eq!(open_bits(&[false, true]), SEARCH_OPEN_X);
+        assert_eq!(open_bits(&[false, false]), SEARCH_UNBOUNDED);
+        assert_eq!(open_bits(&[true, true, false]), SEARCH_OPEN_Z);
+        assert_eq!(open_bits(&[false; 3]), SEARCH_UNBOUNDED_3D);
+    }
+
+    #[test]
+    fn grids_tile_periodic_axes_and_cover_bounded_ones() {
+        let (d, g) = grid_for(&[6.0, 6.0, 6.0], &[true; 3], 1.1);
+        assert_eq!(g, [5, 5, 5]);
+        assert!((d - 1.2).abs() < 1e-12);
+        let (d, g) = grid_for(&[6.0, 2.5, 1.0], &[true, false, false], 1.1);
+        assert_eq!(g, [5, 3, 1]);
+        assert!((d - 1.2).abs() < 1e-12);
+        let (d, g) = grid_for(&[3.0, 1.0], &[false, false], 1.1);
+        assert_eq!((d, g), (1.1, vec![3, 1]));
+    }
+
+    #[test]
+    fn the_3d_hash_mixes_the_third_prime() {
+        assert_eq!(hash_cell_3d([0, 0, 1], u32::MAX), HASH_P3);
+        assert_eq!(hash_cell_3d([3, -2, 0], 1000), hash_cell(3, -2, 1000));
+        let c = [-7, 11, -13];
+        let want = ((-7i32 as u32).wrapping_mul(HASH_P1)
+            ^ 11u32.wrapping_mul(HASH_P2)
+            ^ (-13i32 as u32).wrapping_mul(HASH_P3))
+            % 977;
+        assert_eq!(hash_cell_3d(c, 977), want);
+    }
 
     #[test]
     fn hash_of_negative_cells_is_in_range_and_matches_the_formula() {

@@ -4,8 +4,11 @@
 //! pressure travels with its particle, for the warm start p⁰ = f·p(t − Δt)). The other
 //! per-particle solver fields exist once. Under DFSPH a set's pressure buffer also holds
 //! the divergence solve's pressure, from float `p_div_offset(n)` on (a 256-byte
-//! boundary, so that a binding can start there).
+//! boundary, so that a binding can start there). The vector buffers (x, v, v*, a^p) hold
+//! one vector per particle at the dimension's stride (`Dim::vector_bytes`: 8 bytes in 2D,
+//! 16 in 3D).
 
+use crate::dim::Dim;
 use crate::gpu::util::{storage, storage_init};
 use crate::sim::mirror::Mirrors;
 
@@ -34,35 +37,48 @@ pub struct ParticleBuffers {
     pub a_p: wgpu::Buffer,
     /// Texture copies of x, v, ρ, v*, q and a^p for the neighbour loops (src/sim/mirror.rs).
     pub mirrors: Mirrors,
+    /// The dimension the buffers are laid out for: a vector buffer holds one
+    /// `dim.vector_bytes()` vector per particle.
+    pub dim: Dim,
 }
 
 impl ParticleBuffers {
-    /// Uploads the initial state into set 0 (set 1 is filled by the first reorder);
+    /// Uploads the initial 2D state into set 0 (set 1 is filled by the first reorder);
     /// `divergence`: room for the divergence solve's pressure (DFSPH).
     pub fn new(device: &wgpu::Device, x: &[[f32; 2]], v: &[[f32; 2]], divergence: bool) -> ParticleBuffers {
-        let n = x.len() as u64;
-        let p_len = if divergence { p_div_offset(x.len() as u32) + n } else { n };
-        let ids: Vec<u32> = (0..x.len() as u32).collect();
+        ParticleBuffers::in_dim(device, Dim::Two, x.as_flattened(), v.as_flattened(), divergence)
+    }
+
+    /// `new` in dimension `dim`: `x` and `v` hold `dim.n()` floats per particle, laid
+    /// out at the buffers' stride here (`Dim::pack`).
+    pub fn in_dim(device: &wgpu::Device, dim: Dim, x: &[f32], v: &[f32], divergence: bool) -> ParticleBuffers {
+        assert_eq!(x.len(), v.len(), "positions and velocities of different counts");
+        let count = (x.len() / dim.n()) as u32;
+        let n = u64::from(count);
+        let vector = dim.vector_bytes();
+        let p_len = if divergence { p_div_offset(count) + n } else { n };
+        let ids: Vec<u32> = (0..count).collect();
         let set0 = ParticleSet {
-            pos: storage_init(device, "pos0", bytemuck::cast_slice(x)),
-            vel: storage_init(device, "vel0", bytemuck::cast_slice(v)),
+            pos: storage_init(device, "pos0", bytemuck::cast_slice(&dim.pack(x))),
+            vel: storage_init(device, "vel0", bytemuck::cast_slice(&dim.pack(v))),
             id: storage_init(device, "id0", bytemuck::cast_slice(&ids)),
             p: storage(device, "p0", 4 * p_len),
         };
         let set1 = ParticleSet {
-            pos: storage(device, "pos1", 8 * n),
-            vel: storage(device, "vel1", 8 * n),
+            pos: storage(device, "pos1", vector * n),
+            vel: storage(device, "vel1", vector * n),
             id: storage(device, "id1", 4 * n),
             p: storage(device, "p1", 4 * p_len),
         };
         ParticleBuffers {
             sets: [set0, set1],
             rho: storage(device, "rho", 4 * n),
-            v_star: storage(device, "v_star", 8 * n),
+            v_star: storage(device, "v_star", vector * n),
             sd: storage(device, "s, a_ii, rho^2", 16 * n),
             q: storage(device, "p/rho^2", 4 * n),
-            a_p: storage(device, "a_p", 8 * n),
-            mirrors: Mirrors::new(device, x.len() as u32),
+            a_p: storage(device, "a_p", vector * n),
+            mirrors: Mirrors::new(device, count, dim),
+            dim,
         }
     }
 }

@@ -7,7 +7,7 @@
 //! `input` says where the unsorted pairs must go so that the sorted ones end in `pairs`.
 
 use crate::gpu::shader::module_with_common;
-use crate::gpu::util::{compute_pipeline, storage};
+use crate::gpu::util::{compute_pipeline, storage, uniform_init};
 
 /// Key bits per pass (`RADIX_BITS` in radix.wgsl) on `backend`: 6 (two passes instead of
 /// three for up to 4096 cells); 4 on GL, whose Mesa shader compiler is several times
@@ -83,14 +83,7 @@ impl RadixSort {
             let at = p * STAGE_STRIDE as usize;
             data[at..at + 8].copy_from_slice(bytemuck::cast_slice(&[p as u32 * bits, tiles]));
         }
-        let stages = wgpu::util::DeviceExt::create_buffer_init(
-            device,
-            &wgpu::util::BufferInitDescriptor {
-                label: Some("radix stages"),
-                contents: &data,
-                usage: wgpu::BufferUsages::UNIFORM,
-            },
-        );
+        let stages = uniform_init(device, "radix stages", &data);
         let input_is_tmp = count % 2 == 1;
         let passes = (0..count as u64)
             .map(|p| {

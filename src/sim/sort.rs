@@ -11,7 +11,7 @@
 //! made at start-up.
 
 use crate::gpu::shader::module_with_common;
-use crate::gpu::util::{compute_pipeline, read_buffer, storage_init};
+use crate::gpu::util::{compute_pipeline, read_buffer, storage_init, uniform_init};
 use crate::gpu::Gpu;
 use crate::sim::counting::CountingSort;
 use crate::sim::params::{padded_len, SimParams};
@@ -122,14 +122,7 @@ pub fn sort_pairs(gpu: &Gpu, method: SortMethod, pairs: &[[u32; 2]], key_bound: 
     let n = pairs.len() as u32;
     assert!(n >= 1);
     let p = SimParams { n, n_padded: padded_len(n), ..bytemuck::Zeroable::zeroed() };
-    let params = wgpu::util::DeviceExt::create_buffer_init(
-        device,
-        &wgpu::util::BufferInitDescriptor {
-            label: Some("sort params"),
-            contents: bytemuck::bytes_of(&p),
-            usage: wgpu::BufferUsages::UNIFORM,
-        },
-    );
+    let params = uniform_init(device, "sort params", bytemuck::bytes_of(&p));
     let len = method.buffer_len(n) as usize;
     let buffer = storage_init(device, "pairs", &vec![0xff; 8 * len]);
     let sort = PairSort::new(device, method, &params, &buffer, &p, key_bound, None);
@@ -201,14 +194,7 @@ impl BitonicSort {
             let at = i * STAGE_STRIDE as usize;
             data[at..at + 8].copy_from_slice(bytemuck::cast_slice(&[k, j]));
         }
-        let stages = wgpu::util::DeviceExt::create_buffer_init(
-            device,
-            &wgpu::util::BufferInitDescriptor {
-                label: Some("sort stages"),
-                contents: &data,
-                usage: wgpu::BufferUsages::UNIFORM,
-            },
-        );
+        let stages = uniform_init(device, "sort stages", &data);
         let block_bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("sort_block"),
             layout: &block.get_bind_group_layout(0),
