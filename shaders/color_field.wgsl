@@ -62,15 +62,16 @@ fn color_density(@builtin(global_invocation_id) gid: vec3<u32>) {
     rho[i] = rhoi;
 }
 
-// ω_i = Σ_j (m/ρ_j) ∇_i W_ij × (v_j − v_i) (2D: the z component), which for a linear
-// field is exactly ∂v_y/∂x − ∂v_x/∂y where the kernel sums are complete.
+// ω_i = Σ_j (m/ρ_j) ∇_i W_ij × (v_j − v_i), which for a linear field is exactly ∇ × v
+// where the kernel sums are complete; shown as `curl_scalar` (2D: ω_z = ∂v_y/∂x −
+// ∂v_x/∂y; 3D: |ω|).
 fn vorticity(i: u32) -> f32 {
     let xi = pos[i];
     let vi = vel[i];
     let c = cell_of(xi);
     let slots = query_slots(c);
     let h2 = params.support * params.support;
-    var w = 0.0;
+    var w = curlf(0.0);
     for (var r = 0u; r < query_runs(); r++) {
         var run = query_run(c, slots, r);
         while (run.left > 0u) {
@@ -81,12 +82,12 @@ fn vorticity(i: u32) -> f32 {
             if (r2 < h2 && j != i) {
                 let g = grad_w(xij, sqrt(r2));
                 let dv = vel[j] - vi;
-                w += params.mass / rho[j] * (g.x * dv.y - g.y * dv.x);
+                w += params.mass / rho[j] * cross_d(g, dv);
             }
             run_next(&run);
         }
     }
-    return w;
+    return curl_scalar(w);
 }
 
 fn scalar_of(i: u32) -> f32 {

@@ -112,6 +112,27 @@ fn pair_texel(j: u32, t: u32) -> vec2<u32> {
     return vec2<u32>(j % MIRROR_WIDTH, (j / MIRROR_WIDTH) * PAIR_TEXELS + t);
 }
 
+// The two vectors of particle j in a mirror of pairs `t`: its texel 0, and texel 1 only
+// where PAIR_TEXELS > 1.
+struct Pair {
+    a: vecf,
+    b: vecf,
+}
+
+fn load_pair(t: texture_2d<f32>, j: u32) -> Pair {
+    let lo = textureLoad(t, pair_texel(j, 0u), 0);
+    var hi = vec4<f32>(0.0);
+    if (PAIR_TEXELS > 1u) {
+        hi = textureLoad(t, pair_texel(j, 1u), 0);
+    }
+    return Pair(pair_a(lo), pair_b(lo, hi));
+}
+
+// The first vector of particle j in a mirror of pairs `t` (one texel in either dimension).
+fn load_pair_a(t: texture_2d<f32>, j: u32) -> vecf {
+    return pair_a(textureLoad(t, pair_texel(j, 0u), 0));
+}
+
 // Minimum image of a difference vector on the periodic axes (the difference itself on
 // bounded ones).
 fn min_image(d: vecf) -> vecf {

@@ -28,13 +28,13 @@ fn divergence_source(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (list.y != NB_END) {
         for (var k = list.x; k < list.y; k++) {
             let xv = xv_of(nbr_at(i, k));
-            add_source(&sums, xi, vi, vec4<f32>(xv.zw, xv.xy), h2);
+            add_source(&sums, xi, vi, Pair(xv.b, xv.a), h2);
         }
     } else {
         var nb = cells_around(xi);
         for (var j = next_in_cells(&nb); j != NB_END; j = next_in_cells(&nb)) {
             let xv = xv_of(j);
-            add_source(&sums, xi, vi, vec4<f32>(xv.zw, xv.xy), h2);
+            add_source(&sums, xi, vi, Pair(xv.b, xv.a), h2);
         }
     }
     let m = params.mass;
@@ -56,7 +56,7 @@ fn divergence_source(@builtin(global_invocation_id) gid: vec3<u32>) {
     p[i] = p0;
     let qi = p0 / rho2;
     q[i] = qi;
-    textureStore(q_out, texel(i), vec4<f32>(qi, 0.0, xi));
+    textureStore(q_out, texel(i), scalar_pack(qi, xi));
 }
 
 // One workgroup: starts the substep's row of `stats` and the divergence loop
@@ -86,5 +86,8 @@ fn apply_divergence(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     let v = vel[i] + params.dt * a_p[i];
     vel[i] = v;
-    textureStore(xv_out, texel(i), vec4<f32>(xi, v));
+    textureStore(xv_out, pair_texel(i, 0u), pair_lo(xi, v));
+    if (PAIR_TEXELS > 1u) {
+        textureStore(xv_out, pair_texel(i, 1u), pair_hi(xi, v));
+    }
 }

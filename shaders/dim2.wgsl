@@ -2,9 +2,9 @@
 // (src/gpu/shader.rs `DIMENSION`): the vector types of a point, of a cell and of a flag
 // per axis, and the few functions whose body spells out the axes. The shaders after it
 // write positions, cells and blocks in these terms, so that another dimension is another
-// file of this shape rather than a second copy of the solver. (The texture mirrors of two
-// vectors per particle go through `pair_lo` … `pair_b` below; the solver's and the colour
-// pass's, which pack two 2D vectors into one texel by hand, are of this dimension.)
+// file of this shape rather than a second copy of the solver; the texture mirrors of two
+// vectors per particle, or of a scalar and a vector, go through `pair_lo` … `scalar_vec`
+// below.
 
 const DIM: u32 = 2u;
 // Cells of the block around a cell that a query visits, 3^DIM, and its rows along x
@@ -86,4 +86,27 @@ fn pair_a(lo: vec4<f32>) -> vecf {
 
 fn pair_b(lo: vec4<f32>, hi: vec4<f32>) -> vecf {
     return lo.zw;
+}
+
+// A mirror of a scalar s and a vector v per particle (q_j with x_j): one texel in either
+// dimension, (s, 0, v.xy) here; s is its .x.
+fn scalar_pack(s: f32, v: vecf) -> vec4<f32> {
+    return vec4<f32>(s, 0.0, v);
+}
+
+fn scalar_vec(t: vec4<f32>) -> vecf {
+    return t.zw;
+}
+
+// The curl of the space, ∇ × v: a scalar in 2D (its z component), a vector in 3D.
+// `cross_d` is a × b in these terms, and `curl_scalar` what a colour map shows of a curl
+// (ω_z itself here; |ω| in 3D).
+alias curlf = f32;
+
+fn cross_d(a: vecf, b: vecf) -> curlf {
+    return a.x * b.y - a.y * b.x;
+}
+
+fn curl_scalar(w: curlf) -> f32 {
+    return w;
 }

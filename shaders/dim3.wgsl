@@ -1,9 +1,8 @@
 // dim3.wgsl — the three-dimensional twin of dim2.wgsl (see there): the space's vector
 // types and the functions that spell out its axes, for a build of the shaders in 3D
-// (src/gpu/shader.rs `DIMENSION_3D`). common.wgsl, query.wgsl and the sorts compile with
-// it (tests/shaders.rs), and so do the search's reorder and the benchmark's kernel sum,
-// which reach their texture mirror through `pair_lo` … `pair_b` (tests/search.rs runs
-// them); the solver and the colour pass pack their mirrors by hand, for 2D still.
+// (src/gpu/shader.rs `DIMENSION_3D`). Every simulation shader compiles with it
+// (tests/shaders.rs); the neighbour search and the benchmark's kernel sum also run in 3D
+// (tests/search.rs).
 
 const DIM: u32 = 3u;
 // Cells of the block around a cell, 3^DIM, and its rows along x, 3^(DIM−1).
@@ -89,4 +88,24 @@ fn pair_a(lo: vec4<f32>) -> vecf {
 
 fn pair_b(lo: vec4<f32>, hi: vec4<f32>) -> vecf {
     return vec3<f32>(lo.w, hi.xy);
+}
+
+// A mirror of a scalar s and a vector v per particle (see dim2.wgsl): (s, v.xyz).
+fn scalar_pack(s: f32, v: vecf) -> vec4<f32> {
+    return vec4<f32>(s, v);
+}
+
+fn scalar_vec(t: vec4<f32>) -> vecf {
+    return t.yzw;
+}
+
+// The curl (see dim2.wgsl): a vector, shown by its magnitude.
+alias curlf = vec3<f32>;
+
+fn cross_d(a: vecf, b: vecf) -> curlf {
+    return cross(a, b);
+}
+
+fn curl_scalar(w: curlf) -> f32 {
+    return length(w);
 }

@@ -15,7 +15,7 @@ struct HealthRow {
     bad_vel: u32,         // … velocity
     bad_p: u32,           // … pressure
     bad_rho: u32,         // … density
-    momentum: vec2<f32>,  // Σ m v
+    momentum: UniformVecf, // Σ m v (16 bytes in either dimension: one layout)
     max_speed: f32,       // largest finite |v|
     kinetic: f32,         // Σ ½ m |v|²
     lost: u32,            // outside the domain through a side without a wall
@@ -37,12 +37,18 @@ struct Counter {
 @group(0) @binding(7) var<storage, read_write> counter: Counter;
 
 var<workgroup> wg_count: array<vec4<u32>, SWG>;
-var<workgroup> wg_sum: array<vec4<f32>, SWG>; // momentum.xy, max speed, kinetic energy
+var<workgroup> wg_momentum: array<vecf, SWG>;
+var<workgroup> wg_sum: array<vec2<f32>, SWG>; // max speed, kinetic energy
 var<workgroup> wg_out: array<vec2<u32>, SWG>; // lost, leaked
 
 // Infinity or NaN, by the exponent bits (comparisons such as x != x may be folded away).
 fn non_finite(x: f32) -> bool {
     return (bitcast<u32>(x) & 0x7f800000u) == 0x7f800000u;
+}
+
+// Any component of v non-finite.
+fn any_non_finite(v: vecf) -> bool {
+    return any((bitcast<vecu>(v) & vecu(0x7f800000u)) == vecu(0x7f800000u));
 }
 
 // Where x lies: (0, 0) inside the domain or on a periodic axis; (1, 0) outside through a
@@ -60,9 +66,11 @@ fn outside(x: vecf) -> vec2<u32> {
     return vec2<u32>(0u, u32(walled));
 }
 
-// Tree reduction of (counts, sums, outside) over the workgroup; the result is in slot 0.
-fn reduce(t: u32, c: vec4<u32>, f: vec4<f32>, o: vec2<u32>) {
+// Tree reduction of (counts, momentum, (max speed, energy), outside) over the workgroup;
+// the result is in slot 0.
+fn reduce(t: u32, c: vec4<u32>, mv: vecf, f: vec2<f32>, o: vec2<u32>) {
     wg_count[t] = c;
+    wg_momentum[t] = mv;
     wg_sum[t] = f;
     wg_out[t] = o;
     workgroupBarrier();
@@ -70,16 +78,19 @@ fn reduce(t: u32, c: vec4<u32>, f: vec4<f32>, o: vec2<u32>) {
         if (t < stride) {
             wg_count[t] += wg_count[t + stride];
             wg_out[t] += wg_out[t + stride];
+            wg_momentum[t] += wg_momentum[t + stride];
             let a = wg_sum[t];
             let b = wg_sum[t + stride];
-            wg_sum[t] = vec4<f32>(a.xy + b.xy, max(a.z, b.z), a.w + b.w);
+            wg_sum[t] = vec2<f32>(max(a.x, b.x), a.y + b.y);
         }
         workgroupBarrier();
     }
 }
 
-fn row_of(c: vec4<u32>, f: vec4<f32>, o: vec2<u32>) -> HealthRow {
-    return HealthRow(c.x, c.y, c.z, c.w, f.xy, f.z, f.w, o.x, o.y);
+fn row_of(c: vec4<u32>, mv: vecf, f: vec2<f32>, o: vec2<u32>) -> HealthRow {
+    var momentum: UniformVecf;
+    momentum.v = mv;
+    return HealthRow(c.x, c.y, c.z, c.w, momentum, f.x, f.y, o.x, o.y);
 }
 
 @compute @workgroup_size(SWG)
@@ -87,27 +98,29 @@ fn health_row(@builtin(local_invocation_id) lid: vec3<u32>) {
     let t = lid.x;
     let m = params.mass;
     var c = vec4<u32>(0u);
-    var f = vec4<f32>(0.0);
+    var mv = vecf(0.0);
+    var f = vec2<f32>(0.0);
     var o = vec2<u32>(0u);
     for (var i = t; i < params.n; i += SWG) {
         let x = pos[i];
         o += outside(x);
         let v = vel[i];
         c += vec4<u32>(
-            u32(non_finite(x.x) || non_finite(x.y)),
-            u32(non_finite(v.x) || non_finite(v.y)),
+            u32(any_non_finite(x)),
+            u32(any_non_finite(v)),
             u32(non_finite(p[i])),
             u32(non_finite(rho[i])),
         );
         let v2 = dot(v, v);
         let speed = sqrt(v2);
-        f = vec4<f32>(f.xy + m * v, max(f.z, select(speed, 0.0, non_finite(speed))), f.w + 0.5 * m * v2);
+        mv += m * v;
+        f = vec2<f32>(max(f.x, select(speed, 0.0, non_finite(speed))), f.y + 0.5 * m * v2);
     }
-    reduce(t, c, f, o);
+    reduce(t, c, mv, f, o);
     if (t == 0u) {
         let slot = counter.next_slot;
         if (slot < arrayLength(&rows)) {
-            rows[slot] = row_of(wg_count[0], wg_sum[0], wg_out[0]);
+            rows[slot] = row_of(wg_count[0], wg_momentum[0], wg_sum[0], wg_out[0]);
         }
         counter.next_slot = slot + 1u;
     }

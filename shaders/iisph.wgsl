@@ -49,7 +49,13 @@ struct Stat {
 // indirect arguments, hence one entry per iteration).
 @group(0) @binding(21) var<storage, read_write> fin_indirect: array<vec4<u32>>;
 @group(0) @binding(13) var<storage, read_write> stats: array<Stat>;
-@group(0) @binding(14) var<storage, read_write> shift: array<vec4<f32>>; // (δr_i, δv_i)
+// A particle's shift (δr_i, δv_i) (`shift_particles`).
+struct Shift {
+    dr: vecf,
+    dv: vecf,
+}
+
+@group(0) @binding(14) var<storage, read_write> shift: array<Shift>;
 @group(0) @binding(15) var<uniform> remedy: Remedy;
 
 // Particle shifting (Lind et al. 2012 with Skillen et al. 2013's D = A h U Δt and
@@ -76,11 +82,13 @@ struct Remedy {
 // bounds-checked load per SIMD lane). Each texel holds the buffer's f32: the same bits.
 @group(0) @binding(22) var xv_tex: texture_2d<f32>;  // (x_j, v_j) of the sorted set (the search's reorder)
 @group(0) @binding(23) var rho_tex: texture_2d<f32>; // ρ_j (density)
-// The three mirrors a pass reads beside the lists hold x_j in .zw as well (the position of
-// the substep, which holds from the search's reorder to `integrate`), so that those
-// passes fetch one texel per neighbour beside its list entry instead of two.
+// The three mirrors a pass reads beside the lists hold x_j as well (the position of the
+// substep, which holds from the search's reorder to `integrate`), so that those passes
+// fetch one record per neighbour beside its list entry instead of two. (x, v), v* and a^p
+// are mirrors of pairs (`pair_texel`: one texel per particle in 2D, two in 3D); q with
+// x_j is one texel in either dimension (`scalar_pack`).
 @group(0) @binding(24) var vs_tex: texture_2d<f32>;  // (v*_j, x_j) (predict)
-@group(0) @binding(25) var q_tex: texture_2d<f32>;   // (q_j, 0, x_j) (predict, update_pressure)
+@group(0) @binding(25) var q_tex: texture_2d<f32>;   // (q_j, x_j) (predict, update_pressure)
 @group(0) @binding(26) var ap_tex: texture_2d<f32>;  // (a^p_j, x_j) (pressure_accel)
 @group(0) @binding(27) var rho_out: texture_storage_2d<r32float, write>;
 @group(0) @binding(28) var vs_out: texture_storage_2d<rgba32float, write>;
@@ -94,9 +102,13 @@ struct Remedy {
 // The solids' boundary pressures and surfaces (solids.wgsl has the rest).
 @group(0) @binding(36) var solid_p: texture_2d<f32>;     // p_b of the current iterate
 @group(0) @binding(37) var solid_p_out: texture_storage_2d<r32float, write>;
-// (n_b, d_b, d_min): the outward normal of b's solid surface, b's depth below it and the
-// least fluid distance above it that the no-slip term counts.
+// (n_b, (d_b, d_min)): the outward normal of b's solid surface, and b's depth below it and
+// the least fluid distance above it that the no-slip term counts (a mirror of pairs).
 @group(0) @binding(38) var solid_n: texture_2d<f32>;
+
+fn solid_n_of(b: u32) -> Pair {
+    return load_pair(solid_n, b);
+}
 
 // No-slip viscosity of the solids, the fluid term with m_b = ψ_b, ρ_b = ρ_i and the
 // velocity relative to the wall continued linearly through its surface (Morris et al.
@@ -111,10 +123,10 @@ fn solid_viscosity(xi: vecf, vi: vecf, rhoi: f32, h2: f32) -> vecf {
             let nb = solid_neighbor(xi, b);
             if (nb.r2 < h2) {
                 let gw = grad_w(nb.xib, sqrt(nb.r2));
-                let nd = textureLoad(solid_n, texel(b), 0);
-                let beta = 1.0 + nd.z / max(dot(nd.xy, nb.xib) - nd.z, nd.w);
+                let nd = solid_n_of(b);
+                let beta = 1.0 + nd.b.x / max(dot(nd.a, nb.xib) - nd.b.x, nd.b.y);
                 a += psi_of(b) * 2.0 * params.nu / rhoi * dot(nb.xib, gw) / (nb.r2 + params.eps_visc) * beta
-                    * (vi - nb.xv.zw);
+                    * (vi - nb.vb);
             }
         }
     }
@@ -138,7 +150,7 @@ fn solid_source(xi: vecf, vsi: vecf, h2: f32) -> SolidSource {
                 let psi = psi_of(b);
                 let g = grad_w(nb.xib, r);
                 let gw = psi * g;
-                let vib = vsi - nb.xv.zw;
+                let vib = vsi - nb.vb;
                 div += dot(vib, gw);
                 d += gw;
                 if (scene.summation != 0u) {
@@ -208,14 +220,14 @@ fn solid_pressure(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (b >= scene.n) {
         return;
     }
-    let xb = textureLoad(solid_xv, texel(b), 0).xy;
+    let xb = solid_x_of(b);
     let h2 = params.support * params.support;
     var w_sum = 0.0;
     var p_sum = 0.0;
     let g = select(scene.gravity.v, vecf(0.0), state.phase == 1u);
     var nb = cells_around(xb);
     for (var f = next_in_cells(&nb); f != NB_END; f = next_in_cells(&nb)) {
-        let xbf = min_image(xb - xv_of(f).xy);
+        let xbf = min_image(xb - x_of(f));
         let r2 = dot(xbf, xbf);
         if (r2 < h2) {
             let w = kernel_w(sqrt(r2));
@@ -237,8 +249,39 @@ fn nbr_at(i: u32, k: u32) -> u32 {
 }
 
 // (x_j, v_j) from its mirror.
-fn xv_of(j: u32) -> vec4<f32> {
-    return textureLoad(xv_tex, texel(j), 0);
+fn xv_of(j: u32) -> Pair {
+    return load_pair(xv_tex, j);
+}
+
+// x_j alone (one texel in either dimension).
+fn x_of(j: u32) -> vecf {
+    return load_pair_a(xv_tex, j);
+}
+
+// (v*_j, x_j) from its mirror.
+fn vs_of(j: u32) -> Pair {
+    return load_pair(vs_tex, j);
+}
+
+// (a^p_j, x_j) from its mirror.
+fn ap_of(j: u32) -> Pair {
+    return load_pair(ap_tex, j);
+}
+
+// Stores (v*_i, x_i) into its mirror.
+fn store_vs(i: u32, vsi: vecf, xi: vecf) {
+    textureStore(vs_out, pair_texel(i, 0u), pair_lo(vsi, xi));
+    if (PAIR_TEXELS > 1u) {
+        textureStore(vs_out, pair_texel(i, 1u), pair_hi(vsi, xi));
+    }
+}
+
+// Stores (a_i, x_i) into the a^p mirror.
+fn store_ap(i: u32, ai: vecf, xi: vecf) {
+    textureStore(ap_out, pair_texel(i, 0u), pair_lo(ai, xi));
+    if (PAIR_TEXELS > 1u) {
+        textureStore(ap_out, pair_texel(i, 1u), pair_hi(ai, xi));
+    }
 }
 
 // Neighbour lists: layer 0 of nbr_tex at texel(i) holds the count of the j with
@@ -325,7 +368,7 @@ fn density(@builtin(global_invocation_id) gid: vec3<u32>) {
         var run = query_run(c, slots, r);
         while (run.left > 0u) {
             let j = run.j;
-            let xij = run_image(run, xi - xv_of(j).xy);
+            let xij = run_image(run, xi - x_of(j));
             let r2 = dot(xij, xij);
             if (r2 < h2) {
                 let w = kernel_w(sqrt(r2));
@@ -390,14 +433,14 @@ fn predict(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (scene.visc_correction > 0.0) {
         // a^visc for `viscous_correction`, in the a^p mirror that no pass reads before
         // the pressure loop's first a^p pass writes it.
-        textureStore(ap_out, texel(i), vec4<f32>(a, xi));
+        store_ap(i, a, xi);
     }
     if (any(scene.gravity.v != vecf(0.0))) {
         a += scene.gravity.v;
     }
     let vsi = vi + params.dt * a;
     v_star[i] = vsi;
-    textureStore(vs_out, texel(i), vec4<f32>(vsi, xi));
+    store_vs(i, vsi, xi);
     // p⁰ = f·p(t − Δt): f = 0 is Algorithm 1, line 4; Ihmsen et al. 2014 (the IISPH
     // paper, [6]) start from f = 0.5 of the last substep's pressure, which the neighbour
     // search carried along with its particle (only then: from p⁰ = 0 it does not).
@@ -409,7 +452,7 @@ fn predict(@builtin(global_invocation_id) gid: vec3<u32>) {
     p[i] = p0;
     let qi = p0 / (rhoi * rhoi);
     q[i] = qi;
-    textureStore(q_out, texel(i), vec4<f32>(qi, 0.0, xi));
+    textureStore(q_out, texel(i), scalar_pack(qi, xi));
 }
 
 // Adds j's term of the viscous acceleration a_i, given xvj = (x_j, v_j)
@@ -421,16 +464,16 @@ fn add_viscosity(
     vi: vecf,
     rhoi: f32,
     j: u32,
-    xvj: vec4<f32>,
+    xvj: Pair,
     h2: f32,
 ) {
-    let xij = min_image(xi - xvj.xy);
+    let xij = min_image(xi - xvj.a);
     let r2 = dot(xij, xij);
     if (r2 < h2 && j != i) {
         let rhoj = textureLoad(rho_tex, texel(j), 0).x;
         let mu_sum = params.nu * (rhoi + rhoj);
         let gw = grad_w(xij, sqrt(r2));
-        *a += params.mass * mu_sum / (rhoi * rhoj) * dot(xij, gw) / (r2 + params.eps_visc) * (vi - xvj.zw);
+        *a += params.mass * mu_sum / (rhoi * rhoj) * dot(xij, gw) / (r2 + params.eps_visc) * (vi - xvj.b);
     }
 }
 
@@ -456,35 +499,35 @@ fn viscous_correction(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (scene.n > 0u && solid_within(xi, h2)) {
         return;
     }
-    let ai = textureLoad(ap_tex, texel(i), 0).xy;
+    let ai = load_pair_a(ap_tex, i);
     let rhoi = rho[i];
     var lap = vecf(0.0);
     let list = list_of(i);
     if (list.y != NB_END) {
         for (var k = list.x; k < list.y; k++) {
             let j = nbr_at(i, k);
-            add_laplacian(&lap, i, xi, ai, rhoi, j, textureLoad(ap_tex, texel(j), 0), h2);
+            add_laplacian(&lap, i, xi, ai, rhoi, j, ap_of(j), h2);
         }
     } else {
         var nb = cells_around(xi);
         for (var j = next_in_cells(&nb); j != NB_END; j = next_in_cells(&nb)) {
-            add_laplacian(&lap, i, xi, ai, rhoi, j, textureLoad(ap_tex, texel(j), 0), h2);
+            add_laplacian(&lap, i, xi, ai, rhoi, j, ap_of(j), h2);
         }
     }
     let c = scene.visc_correction - select(0.0, 0.5 * params.nu * params.dt, scene.n == 0u);
     let vsi = v_star[i] - params.dt * c * params.mass * lap;
     v_star[i] = vsi;
-    textureStore(vs_out, texel(i), vec4<f32>(vsi, xi));
+    store_vs(i, vsi, xi);
 }
 
 // Adds j's term of L(a)_i (before the factor m), given apj = (a_j, x_j).
-fn add_laplacian(lap: ptr<function, vecf>, i: u32, xi: vecf, ai: vecf, rhoi: f32, j: u32, apj: vec4<f32>, h2: f32) {
-    let xij = min_image(xi - apj.zw);
+fn add_laplacian(lap: ptr<function, vecf>, i: u32, xi: vecf, ai: vecf, rhoi: f32, j: u32, apj: Pair, h2: f32) {
+    let xij = min_image(xi - apj.b);
     let r2 = dot(xij, xij);
     if (r2 < h2 && j != i) {
         let rhoj = textureLoad(rho_tex, texel(j), 0).x;
         let f = (rhoi + rhoj) / (rhoi * rhoj) * dot(xij, grad_w(xij, sqrt(r2))) / (r2 + params.eps_visc);
-        *lap += f * (ai - apj.xy);
+        *lap += f * (ai - apj.a);
     }
 }
 
@@ -528,12 +571,12 @@ fn source_terms(i: u32, xi: vecf) -> vec4<f32> {
     if (list.y != NB_END) {
         for (var k = list.x; k < list.y; k++) {
             let j = nbr_at(i, k);
-            add_source(&sums, xi, vi, textureLoad(vs_tex, texel(j), 0), h2);
+            add_source(&sums, xi, vi, vs_of(j), h2);
         }
     } else {
         var nb = cells_around(xi);
         for (var j = next_in_cells(&nb); j != NB_END; j = next_in_cells(&nb)) {
-            add_source(&sums, xi, vi, textureLoad(vs_tex, texel(j), 0), h2);
+            add_source(&sums, xi, vi, vs_of(j), h2);
         }
     }
     let div = sums.div;
@@ -560,13 +603,13 @@ fn source_terms(i: u32, xi: vecf) -> vec4<f32> {
 // Adds to sums = (Σ (v*_i − v*_j)·∇W_ij, Σ ∇W_ij, Σ |∇W_ij|², and where `scene.summation`
 // is set Σ [W(x_ij + δ) − W_ij − δ·∇W_ij], δ = Δt (v*_i − v*_j)), given j's texel
 // vsj = (v*_j, x_j) (x_ij = min_image(x_i − x_j)).
-fn add_source(sums: ptr<function, SourceSums>, xi: vecf, vi: vecf, vsj: vec4<f32>, h2: f32) {
-    let xij = min_image(xi - vsj.zw);
+fn add_source(sums: ptr<function, SourceSums>, xi: vecf, vi: vecf, vsj: Pair, h2: f32) {
+    let xij = min_image(xi - vsj.b);
     let r2 = dot(xij, xij);
     if (r2 < h2) {
         let r = sqrt(r2);
         let gw = grad_w(xij, r);
-        let vij = vi - vsj.xy;
+        let vij = vi - vsj.a;
         (*sums).div += dot(vij, gw);
         if (scene.summation != 0u) {
             (*sums).beyond += beyond_first_order(xij, r, params.dt * vij, gw);
@@ -749,12 +792,13 @@ fn pressure_accel(@builtin(global_invocation_id) gid: vec3<u32>) {
         api = scene.grad_scale * (api + solid_pressure_accel(xi, pi_term, h2));
     }
     a_p[i] = api;
-    textureStore(ap_out, texel(i), vec4<f32>(api, xi));
+    store_ap(i, api, xi);
 }
 
-// Adds j's term of a^p_i (before the factor m), given j's texel qj = (q_j, 0, x_j).
+// Adds j's term of a^p_i (before the factor m), given j's texel qj = (q_j, x_j)
+// (`scalar_pack`).
 fn add_accel(a: ptr<function, vecf>, xi: vecf, pi_term: f32, qj: vec4<f32>, h2: f32) {
-    let xij = min_image(xi - qj.zw);
+    let xij = min_image(xi - scalar_vec(qj));
     let r2 = dot(xij, xij);
     if (r2 < h2) {
         *a -= (pi_term + qj.x) * grad_w(xij, sqrt(r2));
@@ -776,12 +820,12 @@ fn jacobi(@builtin(global_invocation_id) gid: vec3<u32>) {
         if (list.y != NB_END) {
             for (var k = list.x; k < list.y; k++) {
                 let j = nbr_at(i, k);
-                add_ap(&sum, xi, api, textureLoad(ap_tex, texel(j), 0), h2);
+                add_ap(&sum, xi, api, ap_of(j), h2);
             }
         } else {
             var nb = cells_around(xi);
             for (var j = next_in_cells(&nb); j != NB_END; j = next_in_cells(&nb)) {
-                add_ap(&sum, xi, api, textureLoad(ap_tex, texel(j), 0), h2);
+                add_ap(&sum, xi, api, ap_of(j), h2);
             }
         }
         if (scene.n > 0u) {
@@ -793,12 +837,12 @@ fn jacobi(@builtin(global_invocation_id) gid: vec3<u32>) {
 }
 
 // Adds j's term (a^p_i − a^p_j)·∇W_ij of (Ap)_i (before the factor Δt² m), given j's
-// texel apj = (a^p_j, x_j).
-fn add_ap(sum: ptr<function, f32>, xi: vecf, api: vecf, apj: vec4<f32>, h2: f32) {
-    let xij = min_image(xi - apj.zw);
+// record apj = (a^p_j, x_j).
+fn add_ap(sum: ptr<function, f32>, xi: vecf, api: vecf, apj: Pair, h2: f32) {
+    let xij = min_image(xi - apj.b);
     let r2 = dot(xij, xij);
     if (r2 < h2) {
-        *sum += dot(api - apj.xy, grad_w(xij, sqrt(r2)));
+        *sum += dot(api - apj.a, grad_w(xij, sqrt(r2)));
     }
 }
 
@@ -841,7 +885,7 @@ fn update_pressure(i: u32, xi: vecf, d: vec4<f32>, ap: f32) -> f32 {
         p[i] = pi;
         let qi = pi / d.z;
         q[i] = qi;
-        textureStore(q_out, texel(i), vec4<f32>(qi, 0.0, xi));
+        textureStore(q_out, texel(i), scalar_pack(qi, xi));
         return pi;
     }
     if (abs(d.y) > 1e-30) {
@@ -849,7 +893,7 @@ fn update_pressure(i: u32, xi: vecf, d: vec4<f32>, ap: f32) -> f32 {
         p[i] = pi;
         let qi = pi / d.z;
         q[i] = qi;
-        textureStore(q_out, texel(i), vec4<f32>(qi, 0.0, xi));
+        textureStore(q_out, texel(i), scalar_pack(qi, xi));
         return pi;
     }
     return p[i];
@@ -987,7 +1031,7 @@ fn shift_particles(@builtin(global_invocation_id) gid: vec3<u32>) {
             add_velocity_carry(&dv, i, xi, vi, dr, j, min_image(xi - pos[j]), h2);
         }
     }
-    shift[i] = vec4<f32>(dr, params.mass * dv);
+    shift[i] = Shift(dr, params.mass * dv);
 }
 
 // The solids' part of δr_i's sum (before the factor m): boundary particles count as
@@ -1075,13 +1119,13 @@ fn remesh(@builtin(global_invocation_id) gid: vec3<u32>) {
         while (run.left > 0u) {
             let j = run.j;
             let xvj = xv_of(j); // the set the search just sorted
-            let q = min_image(xk - xvj.xy) / remedy.dx;
+            let q = min_image(xk - xvj.a) / remedy.dx;
             var w = 1.0;
             for (var a = 0u; a < DIM; a++) {
                 w *= m4prime(q[a]);
             }
             wsum += w;
-            vsum += w * xvj.zw;
+            vsum += w * xvj.b;
             psum += w * p[j];
             if (carry_div) {
                 pd_sum += w * p[off + j];
@@ -1102,25 +1146,25 @@ fn remesh(@builtin(global_invocation_id) gid: vec3<u32>) {
 // Symplectic Euler with the final pressure: v = v* + Δt a^p, x = x + Δt v, then the
 // particle shift d = (δr, δv) if any, wrapped into [0, L) on the periodic axes. A particle
 // that has left through a side without a wall (`gone`) stays where it is, at rest.
-fn advance(i: u32, d: vec4<f32>) {
+fn advance(i: u32, d: Shift) {
     if (any(!periodic_axes()) && gone(pos[i])) {
         vel[i] = vecf(0.0);
         return;
     }
     let v = v_star[i] + params.dt * a_p[i];
-    var x = pos[i] + params.dt * v + d.xy;
+    var x = pos[i] + params.dt * v + d.dr;
     let l = params.box_size.v;
     var wrapped = x - l * floor(x / l);
     wrapped = select(wrapped, vecf(0.0), wrapped >= l);
     x = select(x, wrapped, periodic_axes());
-    vel[i] = v + d.zw;
+    vel[i] = v + d.dv;
     pos[i] = x;
 }
 
 @compute @workgroup_size(WG)
 fn integrate(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (gid.x < params.n) {
-        advance(gid.x, vec4<f32>(0.0));
+        advance(gid.x, Shift(vecf(0.0), vecf(0.0)));
     }
 }
 

@@ -61,7 +61,7 @@ fn kernel_sum(@builtin(global_invocation_id) gid: vec3<u32>) {
         var run = query_run(c, slots, r);
         while (run.left > 0u) {
             let j = run.j;
-            let xij = run_image(run, xi - pair_a(textureLoad(xv_tex, pair_texel(j, 0u), 0)));
+            let xij = run_image(run, xi - load_pair_a(xv_tex, j));
             let r2 = dot(xij, xij);
             if (r2 < h2) {
                 sum += kernel_w(sqrt(r2));

@@ -25,7 +25,7 @@ struct Scene {
 }
 
 @group(0) @binding(20) var<uniform> scene: Scene;
-@group(0) @binding(33) var solid_xv: texture_2d<f32>;    // (x_b, v_b)
+@group(0) @binding(33) var solid_xv: texture_2d<f32>;    // (x_b, v_b), a mirror of pairs (`pair_texel`)
 @group(0) @binding(34) var solid_psi: texture_2d<f32>;   // ψ_b = ρ0 V_b
 @group(0) @binding(35) var solid_start: texture_2d<u32>; // first boundary particle of each cell, then the block flags
 
@@ -59,18 +59,28 @@ fn solid_range(x: vecf, k: u32) -> vec2<u32> {
 }
 
 // A boundary particle b seen from a fluid particle: x_ib = x_i − x_b (minimum image),
-// |x_ib|², and b's texel (x_b, v_b).
+// |x_ib|², and v_b.
 struct SolidNeighbor {
     xib: vecf,
     r2: f32,
-    xv: vec4<f32>,
+    vb: vecf,
+}
+
+// (x_b, v_b) from the solids' mirror of pairs.
+fn solid_xv_of(b: u32) -> Pair {
+    return load_pair(solid_xv, b);
+}
+
+// x_b alone (one texel in either dimension).
+fn solid_x_of(b: u32) -> vecf {
+    return load_pair_a(solid_xv, b);
 }
 
 // Boundary particle b seen from x_i (the caller tests |x_ib|² < support²).
 fn solid_neighbor(xi: vecf, b: u32) -> SolidNeighbor {
-    let xv = textureLoad(solid_xv, texel(b), 0);
-    let xib = min_image(xi - xv.xy);
-    return SolidNeighbor(xib, dot(xib, xib), xv);
+    let xv = solid_xv_of(b);
+    let xib = min_image(xi - xv.a);
+    return SolidNeighbor(xib, dot(xib, xib), xv.b);
 }
 
 // Whether a boundary particle lies within the support of x (h2 = support²).

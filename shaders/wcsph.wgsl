@@ -35,7 +35,7 @@ fn state_equation(@builtin(global_invocation_id) gid: vec3<u32>) {
     p[i] = pi;
     let qi = pi / (rhoi * rhoi);
     q[i] = qi;
-    textureStore(q_out, texel(i), vec4<f32>(qi, 0.0, pos[i]));
+    textureStore(q_out, texel(i), scalar_pack(qi, pos[i]));
     residual[i] = e;
 }
 

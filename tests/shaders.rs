@@ -105,22 +105,29 @@ fn probe(@builtin(global_invocation_id) gid: vec3<u32>) {
 "#;
 
 /// The dimension's files are the one place the axes are spelled out: common.wgsl,
-/// query.wgsl, the sorts and the search's passes (neighbors.wgsl, neighbor_query.wgsl)
-/// compile and build their pipelines with dim3.wgsl as with dim2.wgsl.
+/// query.wgsl, the sorts, the search's passes (neighbors.wgsl, neighbor_query.wgsl), the
+/// solvers (iisph.wgsl with wcsph.wgsl and dfsph.wgsl, after solids.wgsl), the health
+/// check and the colour pass compile and build their pipelines with dim3.wgsl as with
+/// dim2.wgsl.
 #[test]
-fn the_preludes_the_sorts_and_the_search_compile_in_both_dimensions() {
+fn the_simulation_shaders_compile_in_both_dimensions() {
     let gpu = &common::gpu();
     let bits = iisph::sim::radix::digit_bits(gpu.device.adapter_info().backend);
     let probe = format!("{QUERY}\n{QUERY_PROBE}");
     let radix = iisph::sim::radix::source(bits);
     let query = format!("{QUERY}\n{}", include_str!("../shaders/neighbor_query.wgsl"));
-    let sources: [(&str, &str); 6] = [
+    let solver = format!("{QUERY}\n{SOLIDS}\n{}", iisph::sim::iisph::SOURCE);
+    let colour = format!("{QUERY}\n{SOLIDS}\n{PALETTE}\n{}", include_str!("../shaders/color_field.wgsl"));
+    let sources: [(&str, &str); 9] = [
         ("query probe", &probe),
         ("sort.wgsl", include_str!("../shaders/sort.wgsl")),
         ("counting.wgsl", include_str!("../shaders/counting.wgsl")),
         ("radix.wgsl", &radix),
         ("neighbors.wgsl", include_str!("../shaders/neighbors.wgsl")),
         ("neighbor_query.wgsl", &query),
+        ("iisph.wgsl", &solver),
+        ("health.wgsl", include_str!("../shaders/health.wgsl")),
+        ("color_field.wgsl", &colour),
     ];
     for (dim, dimension) in [(2, DIMENSION), (3, DIMENSION_3D)] {
         for (name, body) in sources {

@@ -91,7 +91,12 @@ pub const SOLIDS: &str = include_str!("../../shaders/solids.wgsl");
 /// `module_with_query` with solids.wgsl before `body` (the shaders that sum over
 /// boundary neighbours).
 pub fn module_with_solids(device: &wgpu::Device, label: &str, body: &str, n: u32) -> wgpu::ShaderModule {
-    module_with_query(device, label, &format!("{SOLIDS}\n{body}"), n)
+    module_with_solids_in(device, Dim::Two, label, body, n)
+}
+
+/// `module_with_solids` in dimension `dim`.
+pub fn module_with_solids_in(device: &wgpu::Device, dim: Dim, label: &str, body: &str, n: u32) -> wgpu::ShaderModule {
+    module_with_query_in(device, dim, label, &format!("{SOLIDS}\n{body}"), n)
 }
 
 /// Compiles `common.wgsl` + `body` into a shader module without reductions over all

@@ -7,13 +7,13 @@
 
 use std::fmt;
 
-use crate::gpu::shader::module_for;
+use crate::gpu::shader::module_in;
 use crate::gpu::util::{bind_group, compute_pipeline, storage};
 use crate::sim::particles::ParticleBuffers;
 use crate::sim::step::SubstepStat;
 
 /// Bytes of `struct HealthRow` in health.wgsl.
-pub const HEALTH_BYTES: u64 = 40;
+pub const HEALTH_BYTES: u64 = 48;
 
 /// Average density error (Eq. 31, as a fraction) beyond which a substep counts as blown
 /// up, unless ten times the tolerance is larger. The plain algorithm's worst measured
@@ -59,11 +59,12 @@ impl SubstepHealth {
                 bad_vel: word(c, 1),
                 bad_p: word(c, 2),
                 bad_rho: word(c, 3),
+                // Words 4 … 7: the momentum's 16-byte slot (`UniformVecf`).
                 momentum: [float(c, 4), float(c, 5)],
-                max_speed: float(c, 6),
-                kinetic: float(c, 7),
-                lost: word(c, 8),
-                leaked: word(c, 9),
+                max_speed: float(c, 8),
+                kinetic: float(c, 9),
+                lost: word(c, 10),
+                leaked: word(c, 11),
             })
             .collect()
     }
@@ -252,7 +253,8 @@ impl HealthCheck {
         n: u32,
         slots: u32,
     ) -> HealthCheck {
-        let module = module_for(device, "health.wgsl", include_str!("../../shaders/health.wgsl"), n);
+        let module =
+            module_in(device, "health.wgsl", particles.dim.prelude(), include_str!("../../shaders/health.wgsl"), n);
         let rows = storage(device, "health rows", HEALTH_BYTES * slots.max(1) as u64);
         let counter = storage(device, "health counter", 16);
         let staging = [0, 1].map(|_| {

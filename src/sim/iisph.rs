@@ -33,7 +33,7 @@
 //! whose final pressure force corrects v (`divergence_stages`).
 
 use crate::config::{Remedy, SimConfig, Solver, SourceMean};
-use crate::gpu::shader::module_with_solids;
+use crate::gpu::shader::module_with_solids_in;
 use crate::gpu::util::{bind_group_with, compute_pipeline, storage, Resource};
 use crate::sim::params::SimParams;
 use crate::sim::particles::ParticleBuffers;
@@ -195,10 +195,11 @@ impl PressureSolver {
         cfg: &SimConfig,
     ) -> PressureSolver {
         let stat_slots = cfg.max_substeps;
-        let module = module_with_solids(device, "iisph.wgsl", SOURCE, p.n);
+        let module = module_with_solids_in(device, particles.dim, "iisph.wgsl", SOURCE, p.n);
         let err_abs = storage(device, "density errors", 4 * u64::from(p.n));
         let nbr = crate::sim::mirror::neighbour_lists(device, p.n, p.nb_row);
-        let shift = storage(device, "shift", 16 * p.n as u64);
+        // (δr_i, δv_i) per particle (`struct Shift`).
+        let shift = storage(device, "shift", 2 * particles.dim.vector_bytes() * u64::from(p.n));
         let remedy = wgpu::util::DeviceExt::create_buffer_init(
             device,
             &wgpu::util::BufferInitDescriptor {

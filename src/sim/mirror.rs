@@ -10,6 +10,8 @@
 //! A mirror of two vectors per particle ((x, v), v*, a^p) has `Dim::pair_texels` texels
 //! per particle: one in 2D, two in 3D, in the rows of a group per row of particles
 //! (common.wgsl `pair_texel`; the dimension's `pair_lo` … `pair_b` pack and unpack them).
+//! q_j with x_j is one texel in either dimension (`scalar_pack`: (q, 0, x) in 2D,
+//! (q, x) in 3D).
 //!
 //! The mirrors of v*_j, q_j and a^p_j also hold x_j (the substep's position, which the
 //! neighbour search's reorder fixed): the source, a^p and Jacobi loops then fetch one
@@ -105,7 +107,7 @@ pub struct Mirrors {
     pub rho: Mirror,
     /// (v*_j, x_j), written by `predict`.
     pub v_star: Mirror,
-    /// (q_j, 0, x_j), q_j = p_j/ρ_j², written wherever p_j is.
+    /// (q_j, x_j) (`scalar_pack`), q_j = p_j/ρ_j², written wherever p_j is.
     pub q: Mirror,
     /// (a^p_j, x_j), written by the pressure-acceleration pass.
     pub a_p: Mirror,
