@@ -19,9 +19,26 @@
 
 use std::f64::consts::PI;
 
-/// Smoothing length over particle spacing: h = 1.3·dx. At this ratio the Shepard sum
-/// Σ_j dx² W_ij on the square lattice is 0.99995.
+/// Smoothing length over particle spacing in 2D: h = 1.3·dx. At this ratio the Shepard
+/// sum Σ_j dx² W_ij on the square lattice is 0.99995.
 pub const H_OVER_DX: f64 = 1.3;
+
+/// Smoothing length over particle spacing in 3D: h = dx (support 2 dx, 27 lattice
+/// neighbours, as SPlisHSPlasH's support of four particle radii). On the cubic lattice the
+/// Shepard sum is then 0.99997, and the relaxed Jacobi of IISPH with ω = 0.5 converges:
+/// it needs the largest eigenvalue of D⁻¹A (D the diagonal a_ii) below 2/ω = 4, which is
+/// 2.92 at h = dx and 5.04 at 1.3 dx (2D at 1.3 dx: 2.97; the reference's power
+/// iteration on a lattice jittered by 0.05 dx, docs/algorithm.md).
+pub const H_OVER_DX_3D: f64 = 1.0;
+
+/// h/dx in `dim` (2 or 3) dimensions: `H_OVER_DX` or `H_OVER_DX_3D`.
+pub fn h_over_dx(dim: usize) -> f64 {
+    match dim {
+        2 => H_OVER_DX,
+        3 => H_OVER_DX_3D,
+        _ => panic!("the cubic spline is normalised for 2 and 3 dimensions, not {dim}"),
+    }
+}
 
 /// Support radius over smoothing length: W vanishes for r ≥ 2h.
 pub const SUPPORT_OVER_H: f64 = 2.0;
@@ -108,6 +125,21 @@ pub fn lattice_gradient_factor(h_over_dx: f64) -> f64 {
         }
     }
     m
+}
+
+/// The summation density of the square (2D) or cubic (3D) lattice at one of its sites,
+/// relative to the particles' m/dx^d: Σ_j dx^d W(x_j − x_i) at h = `h_over_dx`·dx (1 in
+/// the continuum limit; 2D at h = 1.3 dx: 0.99995, 3D: 0.99726). A lattice of mass
+/// ρ0 dx^d / this factor is at rest density exactly.
+pub fn lattice_density_factor(dim: usize, h_over_dx: f64) -> f64 {
+    let reach = (SUPPORT_OVER_H * h_over_dx).ceil() as i32;
+    let axis = || -reach..=reach;
+    let offsets: Vec<[i32; 3]> = match dim {
+        2 => axis().flat_map(|a| axis().map(move |b| [a, b, 0])).collect(),
+        3 => axis().flat_map(|a| axis().flat_map(move |b| axis().map(move |c| [a, b, c]))).collect(),
+        _ => panic!("the cubic spline is normalised for 2 and 3 dimensions, not {dim}"),
+    };
+    offsets.iter().map(|k| w_in(dim, f64::from(k[0] * k[0] + k[1] * k[1] + k[2] * k[2]).sqrt(), h_over_dx)).sum()
 }
 
 /// ∫ q^k w(q) dq over the support, w the spline's shape W/σ_d at q = r/h (exact: the

@@ -3,35 +3,56 @@
 //!
 //! All particles have the same mass m = `params.mass`. Every sum runs over the
 //! neighbour lists of [`super::neighbors::brute_force`], which include j = i (with
-//! W_ii = σ and ∇W_ii = 0).
+//! W_ii = σ and ∇W_ii = 0). Each pass is written for vectors of D = 2 or 3 components
+//! (the kernel normalised in D dimensions); in 2D the sums run in the order they always
+//! have.
 
 use super::neighbors::Neighbor;
 use super::RefParams;
 
-fn dot(a: [f64; 2], b: [f64; 2]) -> f64 {
-    a[0] * b[0] + a[1] * b[1]
+fn dot<const D: usize>(a: [f64; D], b: [f64; D]) -> f64 {
+    (0..D).map(|k| a[k] * b[k]).fold(0.0, |s, t| s + t)
+}
+
+/// a − b.
+fn sub<const D: usize>(a: [f64; D], b: [f64; D]) -> [f64; D] {
+    std::array::from_fn(|k| a[k] - b[k])
+}
+
+/// a + f b.
+fn add_scaled<const D: usize>(a: [f64; D], f: f64, b: [f64; D]) -> [f64; D] {
+    std::array::from_fn(|k| a[k] + f * b[k])
+}
+
+/// |x| by `hypot` (in 2D x₀.hypot(x₁) exactly, as hypot(0, a) = |a|).
+fn norm<const D: usize>(x: [f64; D]) -> f64 {
+    x.iter().fold(0.0, |r: f64, &c| r.hypot(c))
 }
 
 /// Density by summation: ρ_i = Σ_j m W_ij (j = i included).
-pub fn density(params: &RefParams, nb: &[Vec<Neighbor>]) -> Vec<f64> {
+pub fn density<const D: usize>(params: &RefParams, nb: &[Vec<Neighbor<D>>]) -> Vec<f64> {
     nb.iter().map(|ni| params.mass * ni.iter().map(|n| n.w).sum::<f64>()).collect()
 }
 
 /// Laminar viscosity of Morris et al. 1997 with μ = ρν:
 /// a_i = Σ_{j≠i} m (μ_i+μ_j)/(ρ_i ρ_j) · (x_ij·∇W_ij)/(|x_ij|² + 0.01h²) · v_ij.
-pub fn viscous_acceleration(params: &RefParams, nb: &[Vec<Neighbor>], rho: &[f64], v: &[[f64; 2]]) -> Vec<[f64; 2]> {
+pub fn viscous_acceleration<const D: usize>(
+    params: &RefParams,
+    nb: &[Vec<Neighbor<D>>],
+    rho: &[f64],
+    v: &[[f64; D]],
+) -> Vec<[f64; D]> {
     let eta2 = 0.01 * params.h * params.h;
     nb.iter()
         .enumerate()
         .map(|(i, ni)| {
             let mu_i = rho[i] * params.nu;
-            let mut a = [0.0, 0.0];
+            let mut a = [0.0; D];
             for n in ni.iter().filter(|n| n.j != i) {
                 let j = n.j;
                 let mu_j = rho[j] * params.nu;
                 let f = params.mass * (mu_i + mu_j) / (rho[i] * rho[j]) * dot(n.xij, n.grad_w) / (n.r * n.r + eta2);
-                a[0] += f * (v[i][0] - v[j][0]);
-                a[1] += f * (v[i][1] - v[j][1]);
+                a = add_scaled(a, f, sub(v[i], v[j]));
             }
             a
         })
@@ -43,14 +64,19 @@ pub fn viscous_acceleration(params: &RefParams, nb: &[Vec<Neighbor>], rho: &[f64
 /// β h² > 0 (`--viscous-operator corrected`, `crate::kernel::laplacian_smoothing_coefficient`):
 /// a_i − c L(a)_i with c = [`correction_coefficient`], L Morris's operator with μ = ρ (the
 /// viscous acceleration at ν = 1) applied to a itself.
-pub fn viscous_term(params: &RefParams, nb: &[Vec<Neighbor>], rho: &[f64], v: &[[f64; 2]]) -> Vec<[f64; 2]> {
+pub fn viscous_term<const D: usize>(
+    params: &RefParams,
+    nb: &[Vec<Neighbor<D>>],
+    rho: &[f64],
+    v: &[[f64; D]],
+) -> Vec<[f64; D]> {
     let a = viscous_acceleration(params, nb, rho, v);
     if params.viscous_correction == 0.0 {
         return a;
     }
     let lap = viscous_acceleration(&RefParams { nu: 1.0, ..params.clone() }, nb, rho, &a);
     let c = correction_coefficient(params.viscous_correction, params.nu, params.dt);
-    a.iter().zip(&lap).map(|(a, l)| [a[0] - c * l[0], a[1] - c * l[1]]).collect()
+    a.iter().zip(&lap).map(|(&a, &l)| add_scaled(a, -c, l)).collect()
 }
 
 /// c = β h² − ν Δt/2 of the corrected viscous step v* = v + Δt (a − c L(a)), a = ν L v:
@@ -62,19 +88,24 @@ pub fn correction_coefficient(beta_h2: f64, nu: f64, dt: f64) -> f64 {
 }
 
 /// Advection prediction v*_i = v_i + Δt a_i^nonp.
-pub fn predict_velocity(params: &RefParams, v: &[[f64; 2]], a_nonp: &[[f64; 2]]) -> Vec<[f64; 2]> {
-    v.iter().zip(a_nonp).map(|(v, a)| [v[0] + params.dt * a[0], v[1] + params.dt * a[1]]).collect()
+pub fn predict_velocity<const D: usize>(params: &RefParams, v: &[[f64; D]], a_nonp: &[[f64; D]]) -> Vec<[f64; D]> {
+    v.iter().zip(a_nonp).map(|(&v, &a)| add_scaled(v, params.dt, a)).collect()
 }
 
 /// Source term (Eq. 23, 27): s_i = ρ0 − ρ*_i = ρ0 − ρ_i − Δt Σ_j m (v*_i − v*_j)·∇W_ij, or
 /// with `params.summation_prediction` ρ*_i = ρ_i + Σ_j m [W(x_ij + Δt (v*_i − v*_j)) − W_ij],
 /// which is Σ_j m W(x_ij + Δt (v*_i − v*_j)), the summation density at the drifted
 /// positions (over the same neighbours).
-pub fn source_term(params: &RefParams, nb: &[Vec<Neighbor>], rho: &[f64], v_star: &[[f64; 2]]) -> Vec<f64> {
+pub fn source_term<const D: usize>(
+    params: &RefParams,
+    nb: &[Vec<Neighbor<D>>],
+    rho: &[f64],
+    v_star: &[[f64; D]],
+) -> Vec<f64> {
     nb.iter()
         .enumerate()
         .map(|(i, ni)| {
-            let vij = |n: &Neighbor| [v_star[i][0] - v_star[n.j][0], v_star[i][1] - v_star[n.j][1]];
+            let vij = |n: &Neighbor<D>| sub(v_star[i], v_star[n.j]);
             if params.summation_prediction {
                 let change: f64 = ni.iter().map(|n| drifted_w(n.xij, vij(n), params.dt, params.h) - n.w).sum();
                 return params.rho0 - rho[i] - params.mass * change;
@@ -86,20 +117,18 @@ pub fn source_term(params: &RefParams, nb: &[Vec<Neighbor>], rho: &[f64], v_star
 }
 
 /// W(x_ij + Δt v_ij): the kernel between two particles once Δt v_ij has moved them apart.
-pub fn drifted_w(xij: [f64; 2], vij: [f64; 2], dt: f64, h: f64) -> f64 {
-    let x = [xij[0] + dt * vij[0], xij[1] + dt * vij[1]];
-    crate::kernel::w(x[0].hypot(x[1]), h)
+pub fn drifted_w<const D: usize>(xij: [f64; D], vij: [f64; D], dt: f64, h: f64) -> f64 {
+    crate::kernel::w_in(D, norm(add_scaled(xij, dt, vij)), h)
 }
 
 /// Per-particle gradient sums of the diagonal: D_i = Σ_j m ∇W_ij and G_i = Σ_j m |∇W_ij|².
-pub fn gradient_sums(params: &RefParams, nb: &[Vec<Neighbor>]) -> (Vec<[f64; 2]>, Vec<f64>) {
+pub fn gradient_sums<const D: usize>(params: &RefParams, nb: &[Vec<Neighbor<D>>]) -> (Vec<[f64; D]>, Vec<f64>) {
     nb.iter()
         .map(|ni| {
-            let mut d = [0.0, 0.0];
+            let mut d = [0.0; D];
             let mut g = 0.0;
             for n in ni {
-                d[0] += params.mass * n.grad_w[0];
-                d[1] += params.mass * n.grad_w[1];
+                d = add_scaled(d, params.mass, n.grad_w);
                 g += params.mass * dot(n.grad_w, n.grad_w);
             }
             (d, g)
@@ -109,23 +138,27 @@ pub fn gradient_sums(params: &RefParams, nb: &[Vec<Neighbor>]) -> (Vec<[f64; 2]>
 
 /// Diagonal element (Eq. 29, corrected as in DESIGN.md): the coefficient of p_i in (Ap)_i,
 /// a_ii = −Δt² (D_i·D_i + m G_i) / ρ_i² (< 0 for any particle with neighbours).
-pub fn diagonal(params: &RefParams, nb: &[Vec<Neighbor>], rho: &[f64]) -> Vec<f64> {
+pub fn diagonal<const D: usize>(params: &RefParams, nb: &[Vec<Neighbor<D>>], rho: &[f64]) -> Vec<f64> {
     let (d, g) = gradient_sums(params, nb);
     let dt2 = params.dt * params.dt;
     (0..nb.len()).map(|i| -dt2 * (dot(d[i], d[i]) + params.mass * g[i]) / (rho[i] * rho[i])).collect()
 }
 
 /// Pressure acceleration (Eq. 24): a^p_i = −Σ_j m (p_i/ρ_i² + p_j/ρ_j²) ∇W_ij.
-pub fn pressure_acceleration(params: &RefParams, nb: &[Vec<Neighbor>], rho: &[f64], p: &[f64]) -> Vec<[f64; 2]> {
+pub fn pressure_acceleration<const D: usize>(
+    params: &RefParams,
+    nb: &[Vec<Neighbor<D>>],
+    rho: &[f64],
+    p: &[f64],
+) -> Vec<[f64; D]> {
     nb.iter()
         .enumerate()
         .map(|(i, ni)| {
             let pi = p[i] / (rho[i] * rho[i]);
-            let mut a = [0.0, 0.0];
+            let mut a = [0.0; D];
             for n in ni {
                 let f = -params.mass * (pi + p[n.j] / (rho[n.j] * rho[n.j]));
-                a[0] += f * n.grad_w[0];
-                a[1] += f * n.grad_w[1];
+                a = add_scaled(a, f, n.grad_w);
             }
             a
         })
@@ -133,18 +166,12 @@ pub fn pressure_acceleration(params: &RefParams, nb: &[Vec<Neighbor>], rho: &[f6
 }
 
 /// Pressure Laplacian (Eq. 26): (Ap)_i = Δt² Σ_j m (a^p_i − a^p_j)·∇W_ij.
-pub fn pressure_laplacian(params: &RefParams, nb: &[Vec<Neighbor>], a_p: &[[f64; 2]]) -> Vec<f64> {
+pub fn pressure_laplacian<const D: usize>(params: &RefParams, nb: &[Vec<Neighbor<D>>], a_p: &[[f64; D]]) -> Vec<f64> {
     let dt2 = params.dt * params.dt;
     nb.iter()
         .enumerate()
         .map(|(i, ni)| {
-            let sum: f64 = ni
-                .iter()
-                .map(|n| {
-                    let aij = [a_p[i][0] - a_p[n.j][0], a_p[i][1] - a_p[n.j][1]];
-                    params.mass * dot(aij, n.grad_w)
-                })
-                .sum();
+            let sum: f64 = ni.iter().map(|n| params.mass * dot(sub(a_p[i], a_p[n.j]), n.grad_w)).sum();
             dt2 * sum
         })
         .collect()
@@ -199,9 +226,9 @@ pub struct PressureSolve {
 /// relative_tolerance · the source's, unless relative_tolerance ≥ 1) or l ≥ max_iterations,
 /// in the periodic box (the mean taken out). The error of an iteration is computed from
 /// that iteration's pressure, before its update.
-pub fn solve_pressure(
+pub fn solve_pressure<const D: usize>(
     params: &RefParams,
-    nb: &[Vec<Neighbor>],
+    nb: &[Vec<Neighbor<D>>],
     rho: &[f64],
     s: &[f64],
     a_ii: &[f64],
@@ -238,17 +265,15 @@ pub fn wrap(x: f64, l: f64) -> f64 {
     }
 }
 
-/// Symplectic Euler: v_i = v*_i + Δt a^p_i, then x_i ← x_i + Δt v_i wrapped into [0, L)².
-pub fn integrate(
+/// Symplectic Euler: v_i = v*_i + Δt a^p_i, then x_i ← x_i + Δt v_i wrapped into [0, L)^D.
+pub fn integrate<const D: usize>(
     params: &RefParams,
-    x: &[[f64; 2]],
-    v_star: &[[f64; 2]],
-    a_p: &[[f64; 2]],
-) -> (Vec<[f64; 2]>, Vec<[f64; 2]>) {
+    x: &[[f64; D]],
+    v_star: &[[f64; D]],
+    a_p: &[[f64; D]],
+) -> (Vec<[f64; D]>, Vec<[f64; D]>) {
     let l = params.box_size;
-    let v: Vec<[f64; 2]> =
-        v_star.iter().zip(a_p).map(|(vs, a)| [vs[0] + params.dt * a[0], vs[1] + params.dt * a[1]]).collect();
-    let x =
-        x.iter().zip(&v).map(|(x, v)| [wrap(x[0] + params.dt * v[0], l), wrap(x[1] + params.dt * v[1], l)]).collect();
+    let v: Vec<[f64; D]> = v_star.iter().zip(a_p).map(|(&vs, &a)| add_scaled(vs, params.dt, a)).collect();
+    let x = x.iter().zip(&v).map(|(&x, &v)| add_scaled(x, params.dt, v).map(|c| wrap(c, l))).collect();
     (x, v)
 }

@@ -1,7 +1,8 @@
 //! The CPU f64 reference of one IISPH substep: the oracle that the GPU passes are tested
 //! against, pass by pass. Not a user-facing backend.
 //!
-//! Periodic square box of side L. Neighbours of i are all j (j = i included) with
+//! Periodic box [0, L)^D, D = 2 or 3 (the passes are generic over D; the kernel is
+//! normalised in D). Neighbours of i are all j (j = i included) with
 //! minimum-image |x_ij| < 2h, found by brute force once per substep. [`substep`] runs,
 //! with every particle of mass m:
 //!
@@ -13,7 +14,7 @@
 //! f. symplectic Euler and the periodic wrap.
 //!
 //! The passes themselves are public in [`iisph`], the neighbour search in [`neighbors`].
-//! [`walls`] is the same substep with solid and moving walls (Akinci et al. 2012 boundary
+//! [`walls`] (2D) is the same substep with solid and moving walls (Akinci et al. 2012 boundary
 //! particles), gravity and a free surface; with no boundary particles in this periodic
 //! box it gives these numbers bit for bit.
 
@@ -82,13 +83,14 @@ impl RefParams {
     }
 }
 
-/// Everything one substep computes, in the order of the passes.
+/// Everything one substep computes, in the order of the passes, in D dimensions (2 unless
+/// named).
 #[derive(Clone, Debug)]
-pub struct RefStep {
+pub struct RefStep<const D: usize = 2> {
     /// Density ρ_i at the start positions.
     pub rho: Vec<f64>,
     /// Predicted velocity v*_i = v_i + Δt a_i^visc.
-    pub v_star: Vec<[f64; 2]>,
+    pub v_star: Vec<[f64; D]>,
     /// Source term s_i = ρ0 − ρ*_i (Eq. 27).
     pub s: Vec<f64>,
     /// Diagonal element a_ii (Eq. 29, corrected).
@@ -99,20 +101,20 @@ pub struct RefStep {
     pub iterations: u32,
     /// Average density error (Eq. 31) of the last iteration, before its update.
     pub avg_density_error: f64,
-    /// New positions, wrapped into [0, L)².
-    pub x: Vec<[f64; 2]>,
+    /// New positions, wrapped into [0, L)^D.
+    pub x: Vec<[f64; D]>,
     /// New velocities.
-    pub v: Vec<[f64; 2]>,
+    pub v: Vec<[f64; D]>,
 }
 
 /// One IISPH substep from positions `x` and velocities `v` (steps a–f above), the
 /// Jacobi loop starting from p⁰ = 0 (Algorithm 1).
-pub fn substep(params: &RefParams, x: &[[f64; 2]], v: &[[f64; 2]]) -> RefStep {
+pub fn substep<const D: usize>(params: &RefParams, x: &[[f64; D]], v: &[[f64; D]]) -> RefStep<D> {
     substep_from(params, x, v, &vec![0.0; x.len()])
 }
 
 /// [`substep`] with the warm start p⁰ = f·p_prev, f = `params.warm_start`.
-pub fn substep_from(params: &RefParams, x: &[[f64; 2]], v: &[[f64; 2]], p_prev: &[f64]) -> RefStep {
+pub fn substep_from<const D: usize>(params: &RefParams, x: &[[f64; D]], v: &[[f64; D]], p_prev: &[f64]) -> RefStep<D> {
     assert_eq!(x.len(), v.len(), "positions and velocities differ in length");
     assert_eq!(x.len(), p_prev.len(), "positions and previous pressures differ in length");
     let nb = neighbors::brute_force(x, params.box_size, params.h);

@@ -1,7 +1,7 @@
 //! Brute-force O(N²) periodic neighbour search for the CPU reference, with the kernel
-//! values of each pair precomputed.
+//! values of each pair precomputed, in D = 2 or 3 dimensions (the kernel normalised in D).
 
-use crate::kernel::{grad_w, w, SUPPORT_OVER_H};
+use crate::kernel::{grad_w, w_in, SUPPORT_OVER_H};
 
 /// Minimum-image wrap of one coordinate difference into [−L/2, L/2).
 pub fn min_image(d: f64, l: f64) -> f64 {
@@ -15,33 +15,34 @@ pub fn min_image(d: f64, l: f64) -> f64 {
     r
 }
 
-/// One neighbour j of a particle i, with the pair quantities the solver needs.
+/// One neighbour j of a particle i, with the pair quantities the solver needs, in D
+/// dimensions (2 unless named).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Neighbor {
+pub struct Neighbor<const D: usize = 2> {
     /// Index of the neighbour (i itself is included, with r = 0).
     pub j: usize,
     /// x_ij = x_i − x_j, minimum image.
-    pub xij: [f64; 2],
+    pub xij: [f64; D],
     /// |x_ij|.
     pub r: f64,
     /// W(|x_ij|, h).
     pub w: f64,
     /// ∇_i W_ij = grad_w(x_ij, h) (zero for j = i).
-    pub grad_w: [f64; 2],
+    pub grad_w: [f64; D],
 }
 
-/// For every particle i, all j (i included) with minimum-image |x_ij| < 2h, in
-/// increasing j. The relation is symmetric.
-pub fn brute_force(x: &[[f64; 2]], box_size: f64, h: f64) -> Vec<Vec<Neighbor>> {
+/// For every particle i, all j (i included) with minimum-image |x_ij| < 2h in the
+/// periodic box [0, L)^D, in increasing j. The relation is symmetric.
+pub fn brute_force<const D: usize>(x: &[[f64; D]], box_size: f64, h: f64) -> Vec<Vec<Neighbor<D>>> {
     let support = SUPPORT_OVER_H * h;
     x.iter()
         .map(|xi| {
             x.iter()
                 .enumerate()
                 .filter_map(|(j, xj)| {
-                    let xij = [min_image(xi[0] - xj[0], box_size), min_image(xi[1] - xj[1], box_size)];
-                    let r = (xij[0] * xij[0] + xij[1] * xij[1]).sqrt();
-                    (r < support).then(|| Neighbor { j, xij, r, w: w(r, h), grad_w: grad_w(xij, h) })
+                    let xij: [f64; D] = std::array::from_fn(|k| min_image(xi[k] - xj[k], box_size));
+                    let r = xij.iter().map(|c| c * c).fold(0.0, |s, t| s + t).sqrt();
+                    (r < support).then(|| Neighbor { j, xij, r, w: w_in(D, r, h), grad_w: grad_w(xij, h) })
                 })
                 .collect()
         })

@@ -355,12 +355,14 @@ mod tests {
         for w in [1u32, 2, 3, 4] {
             bytes.extend_from_slice(&w.to_le_bytes());
         }
-        for f in [0.5f32, -0.25, 2.0, 8.0] {
+        // The momentum's 16-byte slot (its last two floats: a 3D z and padding, unread).
+        for f in [0.5f32, -0.25, 7.0, 0.0, 2.0, 8.0] {
             bytes.extend_from_slice(&f.to_le_bytes());
         }
         for w in [5u32, 6] {
             bytes.extend_from_slice(&w.to_le_bytes());
         }
+        assert_eq!(bytes.len() as u64, HEALTH_BYTES);
         let h = SubstepHealth::parse(&bytes, 1);
         assert_eq!(
             h,
