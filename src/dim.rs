@@ -11,10 +11,12 @@
 
 use crate::gpu::shader::{DIMENSION, DIMENSION_3D};
 
-/// The dimension of a simulation or of a search.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+/// The dimension of a simulation or of a search (`--dim 2|3`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, clap::ValueEnum)]
 pub enum Dim {
+    #[value(name = "2")]
     Two,
+    #[value(name = "3")]
     Three,
 }
 

@@ -616,7 +616,40 @@ fn bench_neighbors_writes_one_csv_row_per_method() {
     assert!(lines[1..].iter().all(|l| l.splitn(width, ',').count() == width), "{csv}");
     assert_eq!(lines.len(), 1 + 2 * 6, "{csv}");
     for method in ["grid,bitonic", "grid,radix", "grid,counting", "hash,bitonic", "hash,radix", "hash,counting"] {
-        assert!(lines.iter().any(|l| l.starts_with(&format!("100,{method},"))), "{method} missing:\n{csv}");
-        assert!(lines.iter().any(|l| l.starts_with(&format!("289,{method},"))), "{method} missing:\n{csv}");
+        assert!(lines.iter().any(|l| l.starts_with(&format!("100,2,{method},"))), "{method} missing:\n{csv}");
+        assert!(lines.iter().any(|l| l.starts_with(&format!("289,2,{method},"))), "{method} missing:\n{csv}");
+    }
+}
+
+#[test]
+fn bench_neighbors_in_3d_times_the_cube_and_the_other_modes_refuse_it() {
+    let dir = common::Scratch::new("search-bench-3d");
+    let out = iisph(&[
+        "bench",
+        "--neighbors",
+        "--dim",
+        "3",
+        "--sizes",
+        "200,500",
+        "--repeats",
+        "1",
+        "-q",
+        "--out",
+        dir.arg(),
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let csv = std::fs::read_to_string(dir.join("neighbors.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines.len(), 1 + 2 * 6, "{csv}");
+    // 200 and 500 particles: the 6³ and 8³ lattices.
+    for method in ["grid,bitonic", "hash,radix", "hash,counting"] {
+        for n in [216, 512] {
+            assert!(lines.iter().any(|l| l.starts_with(&format!("{n},3,{method},"))), "{n} {method}:\n{csv}");
+        }
+    }
+    for mode in ["--solver", "--frame-output"] {
+        let bad = iisph(&["bench", mode, "--dim", "3", "--quick", "-q", "--out", dir.arg()]);
+        assert_eq!(bad.status.code(), Some(2));
+        assert!(String::from_utf8_lossy(&bad.stderr).contains("--dim 3"), "{}", String::from_utf8_lossy(&bad.stderr));
     }
 }

@@ -17,6 +17,7 @@ use anyhow::Context;
 
 use crate::app::AppError;
 use crate::config::{SimConfig, SimInput};
+use crate::dim::Dim;
 use crate::gpu::util::uniform_init;
 use crate::gpu::{Gpu, GpuOptions};
 use crate::scene::initial::initial_state;
@@ -36,6 +37,9 @@ pub struct BenchOptions {
     pub solver: bool,
     /// Run the neighbour-search mode.
     pub neighbors: bool,
+    /// The dimension of the neighbour-search mode (3: the periodic cube's lattice; the
+    /// solver and frame-output modes are 2D).
+    pub dim: Dim,
     /// Run the frame-output mode (draw, readback, PNG one by one).
     pub frame_output: bool,
     /// Requested particle counts (each rounded to its n×n lattice); `None`: each mode's
@@ -85,6 +89,8 @@ impl PassTiming {
 
 /// The default particle counts of the neighbour mode: 10³ … 10⁶.
 pub const DEFAULT_SIZES: [u32; 4] = [1_000, 10_000, 100_000, 1_000_000];
+/// `--neighbors --dim 3`: the cubic lattices nearest these counts (22³, 46³, 100³).
+pub const DEFAULT_SIZES_3D: [u32; 3] = [10_000, 100_000, 1_000_000];
 
 /// The default particle counts of the solver mode.
 pub const DEFAULT_SOLVER_PARTICLES: [u32; 5] = [1_500, 6_000, 12_000, 100_000, 1_000_000];
@@ -100,15 +106,16 @@ pub const QUICK_REPEATS: u32 = 2;
 #[derive(Clone, Debug)]
 pub struct NeighborRow {
     pub particles: u32,
+    pub dim: Dim,
     pub method: NeighborMethod,
     pub sort: SortMethod,
     /// Keys + sort + clear + cell ranges, ms.
     pub build_ms: f64,
     /// Gather of the particle data into sorted order, ms.
     pub reorder_ms: f64,
-    /// One query pass (Σ_j W_ij over the 9 cells), ms.
+    /// One query pass (Σ_j W_ij over the block of 3^d cells), ms.
     pub query_ms: f64,
-    /// Entries of the cell table (grid_n² or m + 1).
+    /// Entries of the cell table (grid_n^d or m + 1).
     pub table_entries: u32,
     /// Dispatches of one build and reorder.
     pub dispatches: usize,
@@ -162,7 +169,23 @@ pub fn run(opts: &BenchOptions) -> Result<BenchOutcome, AppError> {
     let scene_counts = if on_taylor_green { &DEFAULT_SOLVER_PARTICLES[..] } else { &DEFAULT_SCENE_PARTICLES };
     let solver_configs = if solver { configs(counts(scene_counts), &opts.input)? } else { Vec::new() };
     let output_configs = if opts.frame_output { configs(counts(scene_counts), &opts.input)? } else { Vec::new() };
-    let neighbor_configs = if opts.neighbors { configs(counts(&DEFAULT_SIZES), &taylor_green)? } else { Vec::new() };
+    if opts.dim == Dim::Three && (solver || opts.frame_output) {
+        return Err(AppError::Usage(
+            "--dim 3 times the neighbour search (--neighbors) on the periodic cube; the solver and --frame-output \
+             modes run in 2D only, as the 3D scenes and solver are not built yet"
+                .into(),
+        ));
+    }
+    let neighbor_configs = if opts.neighbors && opts.dim == Dim::Two {
+        configs(counts(&DEFAULT_SIZES), &taylor_green)?
+    } else {
+        Vec::new()
+    };
+    let cube_sides: Vec<u32> = if opts.neighbors && opts.dim == Dim::Three {
+        counts(&DEFAULT_SIZES_3D).into_iter().map(cube_side).collect()
+    } else {
+        Vec::new()
+    };
     let frames = solver || opts.frame_output;
     if frames && opts.size == 0 {
         return Err(AppError::Usage("--size must be ≥ 1 pixel".into()));
@@ -171,6 +194,14 @@ pub fn run(opts: &BenchOptions) -> Result<BenchOutcome, AppError> {
     let gpu = Gpu::new(&opts.gpu).map_err(|e| AppError::Usage(e.to_string()))?;
     for cfg in solver_configs.iter().chain(&output_configs).chain(&neighbor_configs) {
         crate::app::frame_loop::check_particles(cfg, &gpu.limits).map_err(AppError::Usage)?;
+    }
+    for &side in &cube_sides {
+        let (max_n, why) = crate::app::frame_loop::max_particles_in(&gpu.limits, Dim::Three);
+        if u64::from(side).pow(3) > max_n {
+            return Err(AppError::Usage(format!(
+                "--dim 3: the {side}³ lattice exceeds what this adapter's limits allow: at most {max_n} particles ({why})"
+            )));
+        }
     }
     if frames {
         let given = format!("--size {}", opts.size);
@@ -212,8 +243,10 @@ pub fn run(opts: &BenchOptions) -> Result<BenchOutcome, AppError> {
         };
         say(&format!("neighbour search, median of {repeats} runs, ms ({how})"));
         say(&format!("{:>9}  {:<6} {:<8} {:>9} {:>9} {:>9}", "N", "search", "sort", "build", "reorder", "query"));
-        for cfg in &neighbor_configs {
-            for row in bench_neighbors(&gpu, cfg, repeats, timing)? {
+        let mut cases: Vec<Lattice> = neighbor_configs.iter().map(Lattice::Plane).collect();
+        cases.extend(cube_sides.iter().map(|&side| Lattice::Cube { side }));
+        for case in &cases {
+            for row in bench_neighbors(&gpu, case, repeats, timing)? {
                 say(&format!(
                     "{:>9}  {:<6} {:<8} {:>9.3} {:>9.3} {:>9.3}",
                     row.particles,
@@ -234,21 +267,38 @@ pub fn run(opts: &BenchOptions) -> Result<BenchOutcome, AppError> {
     Ok(outcome)
 }
 
-/// Median ms of build, reorder and query of every search × sort on the Taylor–Green
-/// lattice of `cfg`, jittered by ±0.25 dx so that cells hold uneven counts as in a run,
-/// timed as `timing` (resolved) says: GPU timestamps, or each pass submitted alone by the
-/// wall clock (lavapipe puts a direct dispatch's work between later timestamps). The
-/// combinations take turns within each repetition, so a busy machine slows them alike.
+/// The particles the neighbour-search mode times.
+pub enum Lattice<'a> {
+    /// The Taylor–Green lattice of a configuration (2D).
+    Plane(&'a SimConfig),
+    /// The side³ lattice of the periodic cube [0, 2π)³ at 3D's h = dx.
+    Cube { side: u32 },
+}
+
+/// The side of the cubic lattice nearest `n` particles, at least 6 (three cells of the
+/// support 2 dx per axis).
+pub fn cube_side(n: u32) -> u32 {
+    (f64::from(n).cbrt().round() as u32).max(6)
+}
+
+/// Median ms of build, reorder and query of every search × sort on `lattice`, jittered by
+/// ±0.25 dx so that cells hold uneven counts as in a run, timed as `timing` (resolved)
+/// says: GPU timestamps, or each pass submitted alone by the wall clock (lavapipe puts a
+/// direct dispatch's work between later timestamps). The combinations take turns within
+/// each repetition, so a busy machine slows them alike.
 pub fn bench_neighbors(
     gpu: &Gpu,
-    cfg: &SimConfig,
+    lattice: &Lattice<'_>,
     repeats: u32,
     timing: PassTiming,
 ) -> Result<Vec<NeighborRow>, AppError> {
     let mut benches = Vec::new();
     for method in NeighborMethod::ALL {
         for sort in SortMethod::ALL {
-            benches.push(NeighborBench::new(gpu, cfg, method, sort)?);
+            benches.push(match lattice {
+                Lattice::Plane(cfg) => NeighborBench::new(gpu, cfg, method, sort)?,
+                Lattice::Cube { side } => NeighborBench::cube(gpu, *side, method, sort)?,
+            });
         }
     }
     let mut timer = match timing {
@@ -273,6 +323,7 @@ pub fn bench_neighbors(
             let [build_ms, reorder_ms, query_ms] = samples.map(median);
             NeighborRow {
                 particles: bench.count,
+                dim: bench.dim,
                 method: bench.search.method(),
                 sort: bench.search.sort_method(),
                 build_ms,
@@ -291,6 +342,7 @@ struct NeighborBench {
     search: NeighborSearch,
     query: KernelSumPass,
     count: u32,
+    dim: Dim,
     /// The particle set the next build reads.
     parity: usize,
     _params: wgpu::Buffer,
@@ -299,20 +351,47 @@ struct NeighborBench {
 
 impl NeighborBench {
     fn new(gpu: &Gpu, cfg: &SimConfig, method: NeighborMethod, sort: SortMethod) -> Result<NeighborBench, AppError> {
-        let device = &gpu.device;
         let cfg = SimConfig { neighbors: method, sort, ..cfg.clone() };
         let (mut x, v) = initial_state(&cfg);
-        jitter(&mut x, 0.25 * cfg.dx as f32, cfg.periodic_box() as f32);
-        let oom = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+        jitter(x.as_flattened_mut(), 0.25 * cfg.dx as f32, cfg.periodic_box() as f32);
         let p = SimParams::new(&cfg);
-        let params = uniform_init(device, "params", bytemuck::bytes_of(&p));
-        let particles = ParticleBuffers::new(device, &x, &v, false);
-        let search = NeighborSearch::new(device, &p, &params, &particles, sort);
+        NeighborBench::build(gpu, Dim::Two, &p, x.as_flattened(), v.as_flattened(), sort)
+    }
+
+    /// The side³ lattice of the periodic cube [0, 2π)³ at h = dx (`H_OVER_DX_3D`), at rest.
+    fn cube(gpu: &Gpu, side: u32, method: NeighborMethod, sort: SortMethod) -> Result<NeighborBench, AppError> {
+        let l = std::f64::consts::TAU;
+        let dx = l / f64::from(side);
+        let n = side.pow(3);
+        let s = side as usize;
+        let mut x: Vec<f32> = (0..n as usize)
+            .flat_map(|k| [k % s, (k / s) % s, k / (s * s)].map(|c| ((c as f64 + 0.5) * dx) as f32))
+            .collect();
+        jitter(&mut x, 0.25 * dx as f32, l as f32);
+        let h = crate::kernel::H_OVER_DX_3D * dx;
+        let p = crate::sim::query::box_params(Dim::Three, n, h, &[l; 3], &[true; 3], method, n);
+        NeighborBench::build(gpu, Dim::Three, &p, &x, &vec![0.0; x.len()], sort)
+    }
+
+    /// The search and query of `p` over the particles x (`dim.n()` floats each), v.
+    fn build(
+        gpu: &Gpu,
+        dim: Dim,
+        p: &SimParams,
+        x: &[f32],
+        v: &[f32],
+        sort: SortMethod,
+    ) -> Result<NeighborBench, AppError> {
+        let device = &gpu.device;
+        let oom = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+        let params = uniform_init(device, "params", bytemuck::bytes_of(p));
+        let particles = ParticleBuffers::in_dim(device, dim, x, v, false);
+        let search = NeighborSearch::new(device, p, &params, &particles, sort);
         let query = KernelSumPass::new(device, &params, p.n, &particles, &search.cell_range);
         if let Some(e) = pollster::block_on(oom.pop()) {
-            return Err(AppError::Usage(format!("this adapter cannot hold {} particles: {e}", cfg.count)));
+            return Err(AppError::Usage(format!("this adapter cannot hold {} particles: {e}", p.n)));
         }
-        Ok(NeighborBench { search, query, count: cfg.count, parity: 0, _params: params, _particles: particles })
+        Ok(NeighborBench { search, query, count: p.n, dim, parity: 0, _params: params, _particles: particles })
     }
 
     /// ms of one build, one reorder and one query pass (on what the build sorted).
@@ -333,7 +412,7 @@ impl NeighborBench {
 }
 
 /// A deterministic jitter of every coordinate by up to ±`amount`, wrapped into [0, L).
-fn jitter(x: &mut [[f32; 2]], amount: f32, l: f32) {
+fn jitter(x: &mut [f32], amount: f32, l: f32) {
     let mut state = 0x9e37_79b9_7f4a_7c15u64;
     let mut next = || {
         // xorshift64*: uniform in [−1, 1).
@@ -343,11 +422,9 @@ fn jitter(x: &mut [[f32; 2]], amount: f32, l: f32) {
         let r = state.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 40;
         r as f32 / (1u64 << 23) as f32 - 1.0
     };
-    for p in x.iter_mut() {
-        for c in p.iter_mut() {
-            let y = (*c + amount * next()).rem_euclid(l);
-            *c = if y >= l { 0.0 } else { y };
-        }
+    for c in x.iter_mut() {
+        let y = (*c + amount * next()).rem_euclid(l);
+        *c = if y >= l { 0.0 } else { y };
     }
 }
 
@@ -453,8 +530,9 @@ impl Timer {
 }
 
 /// The columns of neighbors.csv, in order.
-pub const NEIGHBORS_CSV_COLUMNS: [&str; 11] = [
+pub const NEIGHBORS_CSV_COLUMNS: [&str; 12] = [
     "particles",
+    "dim",
     "search",
     "sort",
     "build_ms",
@@ -471,8 +549,9 @@ fn write_neighbors_csv(path: &Path, rows: &[NeighborRow], adapter: &str, repeats
     let mut text = NEIGHBORS_CSV_COLUMNS.join(",") + "\n";
     for r in rows {
         text.push_str(&format!(
-            "{},{},{},{:.4},{:.4},{:.4},{},{},{},{},\"{}\"\n",
+            "{},{},{},{},{:.4},{:.4},{:.4},{},{},{},{},\"{}\"\n",
             r.particles,
+            r.dim.n(),
             r.method.name(),
             r.sort.name(),
             r.build_ms,

@@ -9,6 +9,7 @@
 use std::sync::{Arc, Mutex};
 
 use crate::config::SimConfig;
+use crate::dim::Dim;
 use crate::gpu::Gpu;
 use crate::sim::health::{check_frame, density_error_limit, BlowUp, FramePlace};
 use crate::sim::{FrameStats, Simulation};
@@ -199,25 +200,32 @@ impl FrameLoop {
 }
 
 /// The largest particle count whose buffers, dispatches and texture mirrors fit the
-/// device's limits, and the limit that decides it. The widest per-particle array has 16
-/// bytes (the shifting remedy's vec4; x, v, v*, a^p are 8); the sort's (cell, index) pairs
-/// (8 bytes) are padded to the next power of two ≥ n; every particle pass is a
-/// one-dimensional dispatch of 256-invocation workgroups over up to that padded length;
-/// the mirrors (src/sim/mirror.rs) are `MIRROR_WIDTH` texels wide and n / width rows high.
+/// device's limits, and the limit that decides it, in 2D (`max_particles_in`).
 pub fn max_particles(limits: &wgpu::Limits) -> (u64, String) {
-    const WIDEST: u64 = 16;
+    max_particles_in(limits, Dim::Two)
+}
+
+/// `max_particles` in dimension `dim`. The widest per-particle array has two vectors (the
+/// shifting remedy's (δr, δv): 16 bytes in 2D, 32 in 3D; x, v, v*, a^p are one); the
+/// sort's (cell, index) pairs (8 bytes) are padded to the next power of two ≥ n; every
+/// particle pass is a one-dimensional dispatch of 256-invocation workgroups over up to
+/// that padded length; the mirrors (src/sim/mirror.rs) are `MIRROR_WIDTH` texels wide and
+/// n / width rows high, twice that for a mirror of pairs in 3D.
+pub fn max_particles_in(limits: &wgpu::Limits, dim: Dim) -> (u64, String) {
+    let widest = 2 * dim.vector_bytes();
     let floor_pow2 = |x: u64| if x == 0 { 0 } else { 1u64 << (63 - x.leading_zeros()) };
     let binding = limits.max_storage_buffer_binding_size.min(limits.max_buffer_size);
-    // n ≤ P (a power of two) ⇒ n_padded ≤ P: WIDEST·n ≤ binding and 8·n_padded ≤ binding.
-    let by_binding = floor_pow2(binding / WIDEST);
+    // n ≤ P (a power of two) ⇒ n_padded ≤ P: widest·n ≤ binding and 8·n_padded ≤ binding.
+    let by_binding = floor_pow2(binding / widest);
     let groups = limits.max_compute_workgroups_per_dimension as u64;
     let by_dispatch = floor_pow2(groups * crate::sim::WORKGROUP as u64);
     let width = crate::sim::mirror::MIRROR_WIDTH as u64;
-    let by_texture = floor_pow2(width * limits.max_texture_dimension_2d as u64);
+    let pair = u64::from(dim.pair_texels());
+    let by_texture = floor_pow2(width * (limits.max_texture_dimension_2d as u64 / pair));
     let n = by_binding.min(by_dispatch).min(by_texture);
     let why = if n == by_binding {
         format!(
-            "max_storage_buffer_binding_size {} / max_buffer_size {} bytes hold {WIDEST} bytes per particle and a \
+            "max_storage_buffer_binding_size {} / max_buffer_size {} bytes hold {widest} bytes per particle and a \
              power-of-two sort",
             limits.max_storage_buffer_binding_size, limits.max_buffer_size
         )
@@ -227,8 +235,10 @@ pub fn max_particles(limits: &wgpu::Limits) -> (u64, String) {
             crate::sim::WORKGROUP
         )
     } else {
+        let rows = if pair > 1 { format!(" ({pair} per row of particles)") } else { String::new() };
         format!(
-            "max_texture_dimension_2d {} rows of {width} particles in the texture mirrors, rounded down to a power of two",
+            "max_texture_dimension_2d {} rows{rows} of {width} particles in the texture mirrors, rounded down to a \
+             power of two",
             limits.max_texture_dimension_2d
         )
     };
@@ -286,6 +296,14 @@ mod tests {
         let (n, why) = max_particles(&textures);
         assert_eq!(n, 1 << 21);
         assert!(why.contains("max_texture_dimension_2d 2048"), "{why}");
+        // 3D: 32 bytes per particle (2^22 in a 128 MiB binding) and two mirror rows per row
+        // of particles (1024 rows of 1024 at 2048 texels: 2^20).
+        let (n, why) = max_particles_in(&lavapipe, Dim::Three);
+        assert_eq!(n, 1 << 22, "{why}");
+        assert!(why.contains("hold 32 bytes per particle"), "{why}");
+        let (n, why) = max_particles_in(&textures, Dim::Three);
+        assert_eq!(n, 1 << 20);
+        assert!(why.contains("2048 rows (2 per row of particles)"), "{why}");
         for limits in [small, odd, big] {
             let (n, _) = max_particles(&limits);
             let padded = n.next_power_of_two().max(512);

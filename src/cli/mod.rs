@@ -127,6 +127,11 @@ pub struct BenchArgs {
     /// Time the neighbour searches (grid, hash) with each sort (bitonic, radix, counting).
     #[arg(long)]
     pub neighbors: bool,
+    /// The dimension of --neighbors: 2 (the Taylor–Green lattice) or 3 (the periodic
+    /// cube's lattice at h = dx, counts rounded to n³; default counts 10000,100000,1000000).
+    /// The solver and --frame-output modes are 2D.
+    #[arg(long, value_enum, default_value = "2", value_name = "2|3")]
+    pub dim: crate::dim::Dim,
     /// Time a frame's output part by part: the draw, the readback and the PNG encoding.
     #[arg(long)]
     pub frame_output: bool,
@@ -342,6 +347,7 @@ impl Cli {
                 },
                 solver: a.solver.is_some(),
                 neighbors: a.neighbors,
+                dim: a.dim,
                 frame_output: a.frame_output,
                 particles: a.particles,
                 repeats: a.repeats,
