@@ -4,9 +4,9 @@
 //! random particles, forced hash collisions (tiny tables), N not a power of two, N = 1,
 //! all particles in one cell, far from the origin and at negative coordinates (unbounded),
 //! periodic wrap — in 2D and in 3D (the cube, a bounded tank, a channel, the 3D hash's
-//! collisions, the cube's faces, edges and corners, and the 3D kernel sum on the lattice
-//! against its f64 value); and the same Taylor–Green run with each method gives the same
-//! physics.
+//! collisions, the cube's faces, edges and corners, the 3D kernel sum on the lattice
+//! against its f64 value, the 3D search's determinism); and the same Taylor–Green run with
+//! each method gives the same physics.
 mod common;
 
 use iisph::config::{Remedy, SimConfig, SimInput};
@@ -461,64 +461,104 @@ fn periodic_wrap_at_the_cube_faces_edges_and_corners() {
     check_in(&box_3d(CUBE, [true; 3], 0.3, 600, NeighborMethod::Hash, 3), &x, "3D hash m = 3, cube faces");
 }
 
-/// The benchmark's kernel-sum pass reads x_j from the two-texel (x, v) mirror the
-/// search's reorder wrote: on the periodic cubic lattice every particle's Σ_j W_ij dx³
-/// is the f64 lattice sum of the 3D kernel (0.99726 at h = 1.3 dx).
-#[test]
-fn the_3d_kernel_sum_on_the_lattice_matches_the_f64_sum() {
+/// One 3D search of the particles (x, v) in the periodic cube at smoothing length h by
+/// `method` and `sort`, then the benchmark's kernel-sum pass, which reads x_j from the
+/// two-texel (x, v) mirror the search's reorder wrote: Σ_j W_ij per sorted slot, and the
+/// reordered positions.
+fn kernel_sums_3d(x: &[f32], v: &[f32], h: f64, method: NeighborMethod, sort: SortMethod) -> (Vec<f32>, Vec<f32>) {
     use iisph::sim::neighbors::NeighborSearch;
     use iisph::sim::particles::ParticleBuffers;
     use iisph::sim::query::KernelSumPass;
     let gpu = &common::gpu();
     let device = &gpu.device;
-    let side = 12usize;
-    let dx = std::f64::consts::TAU / side as f64;
-    let h = iisph::kernel::H_OVER_DX * dx;
-    let n = side * side * side;
-    let x: Vec<f32> = (0..n)
+    let n = (x.len() / 3) as u32;
+    let p = box_params(Dim::Three, n, h, &CUBE, &[true; 3], method, n);
+    let params = iisph::gpu::util::uniform_init(device, "params", bytemuck::bytes_of(&p));
+    let particles = ParticleBuffers::in_dim(device, Dim::Three, x, v, false);
+    let search = NeighborSearch::new(device, &p, &params, &particles, sort);
+    let pass = KernelSumPass::new(device, &params, n, &particles, &search.cell_range);
+    let mut encoder = device.create_command_encoder(&Default::default());
+    {
+        let mut cpass = encoder.begin_compute_pass(&Default::default());
+        search.encode(&mut cpass, 0);
+        pass.encode(&mut cpass, 1);
+    }
+    gpu.queue.submit([encoder.finish()]);
+    let read = |b: &wgpu::Buffer| -> Vec<f32> {
+        bytemuck::cast_slice(&iisph::gpu::util::read_buffer(device, &gpu.queue, b)).to_vec()
+    };
+    (read(&pass.sums), Dim::Three.unpack(&read(&particles.sets[1].pos)))
+}
+
+/// The n³ lattice sites of the cube (x fastest).
+fn cube_lattice(side: usize) -> Vec<f32> {
+    let dx = CUBE[0] / side as f64;
+    (0..side.pow(3))
         .flat_map(|k| [k % side, (k / side) % side, k / (side * side)].map(|c| ((c as f64 + 0.5) * dx) as f32))
-        .collect();
-    // Velocities, which the mirror's second texel carries: x's permutation, to catch a mixed-up layout.
+        .collect()
+}
+
+/// On the periodic cubic lattice every particle's Σ_j W_ij dx³ is the f64 lattice sum of
+/// the 3D kernel (`lattice_density_factor`: 0.99997 at 3D's h = dx, 0.99726 at 1.3 dx),
+/// and the reordered set is the lattice.
+#[test]
+fn the_3d_kernel_sum_on_the_lattice_matches_the_f64_sum() {
+    use iisph::kernel::{lattice_density_factor, w_in, SUPPORT_OVER_H};
+    let side = 12usize;
+    let dx = CUBE[0] / side as f64;
+    let x = cube_lattice(side);
+    // Velocities, which the mirror's second texel carries: x reversed, so that a layout
+    // that read v for x would fail.
     let v: Vec<f32> = x.iter().rev().copied().collect();
-    let reach = (iisph::kernel::SUPPORT_OVER_H * iisph::kernel::H_OVER_DX).ceil() as i32;
-    let mut want = 0.0;
-    for a in -reach..=reach {
-        for b in -reach..=reach {
-            for c in -reach..=reach {
-                let r = dx * f64::from(a * a + b * b + c * c).sqrt();
-                want += iisph::kernel::w_in(3, r, h) * dx.powi(3);
+    for h_over_dx in [iisph::kernel::H_OVER_DX_3D, iisph::kernel::H_OVER_DX] {
+        let reach = (SUPPORT_OVER_H * h_over_dx).ceil() as i32;
+        let mut want = 0.0;
+        for a in -reach..=reach {
+            for b in -reach..=reach {
+                for c in -reach..=reach {
+                    want += w_in(3, dx * f64::from(a * a + b * b + c * c).sqrt(), h_over_dx * dx) * dx.powi(3);
+                }
             }
         }
-    }
-    for method in NeighborMethod::ALL {
-        let p = box_params(Dim::Three, n as u32, h, &CUBE, &[true; 3], method, n as u32);
-        let params = iisph::gpu::util::uniform_init(device, "params", bytemuck::bytes_of(&p));
-        let particles = ParticleBuffers::in_dim(device, Dim::Three, &x, &v, false);
-        let search = NeighborSearch::new(device, &p, &params, &particles, SortMethod::Counting);
-        let pass = KernelSumPass::new(device, &params, n as u32, &particles, &search.cell_range);
-        let mut encoder = device.create_command_encoder(&Default::default());
-        {
-            let mut cpass = encoder.begin_compute_pass(&Default::default());
-            search.encode(&mut cpass, 0);
-            pass.encode(&mut cpass, 1);
+        assert!((want - lattice_density_factor(3, h_over_dx)).abs() < 1e-12, "{want}");
+        for method in NeighborMethod::ALL {
+            let (sums, sorted) = kernel_sums_3d(&x, &v, h_over_dx * dx, method, SortMethod::Counting);
+            let worst = sums.iter().map(|&s| (s as f64 * dx.powi(3) - want).abs()).fold(0.0, f64::max);
+            eprintln!("h = {h_over_dx} dx, {method:?}: Σ W dx³ = {want:.6} (f64), worst GPU difference {worst:.2e}");
+            assert!(worst < 1e-5, "{method:?}: a lattice particle's Σ W dx³ is {worst} from {want}");
+            let bits = |q: &[f32]| -> Vec<[u32; 3]> {
+                let mut b: Vec<[u32; 3]> = q.chunks_exact(3).map(|c| [0, 1, 2].map(|k| c[k].to_bits())).collect();
+                b.sort_unstable();
+                b
+            };
+            assert_eq!(bits(&sorted), bits(&x), "{method:?}: the sorted set is not the lattice");
         }
-        gpu.queue.submit([encoder.finish()]);
-        let sums: Vec<f32> =
-            bytemuck::cast_slice(&iisph::gpu::util::read_buffer(device, &gpu.queue, &pass.sums)).to_vec();
-        let worst = sums.iter().map(|&s| (s as f64 * dx.powi(3) - want).abs()).fold(0.0, f64::max);
-        eprintln!("{method:?}: Σ W dx³ = {want:.6} (f64), worst GPU difference {worst:.2e}");
-        assert!((want - 0.99726).abs() < 1e-5, "{want}");
-        assert!(worst < 1e-5, "{method:?}: a lattice particle's Σ W dx³ is {worst} from {want}");
-        // The reorder's positions, read back, are the lattice's sites in sorted order.
-        let raw = iisph::gpu::util::read_buffer(device, &gpu.queue, &particles.sets[1].pos);
-        let sorted = Dim::Three.unpack(bytemuck::cast_slice(&raw));
-        let mut got: Vec<[u32; 3]> =
-            sorted.chunks_exact(3).map(|q| [q[0].to_bits(), q[1].to_bits(), q[2].to_bits()]).collect();
-        let mut sites: Vec<[u32; 3]> =
-            x.chunks_exact(3).map(|q| [q[0].to_bits(), q[1].to_bits(), q[2].to_bits()]).collect();
-        got.sort_unstable();
-        sites.sort_unstable();
-        assert_eq!(got, sites, "{method:?}: the sorted set is not the lattice");
+    }
+}
+
+/// The 3D search and query are deterministic: on a jittered lattice (cells of uneven
+/// counts) two runs give the same bits, and so do the three sorts, which give one order.
+#[test]
+fn the_3d_search_is_deterministic_and_the_sorts_agree() {
+    let side = 10usize;
+    let dx = CUBE[0] / side as f64;
+    let mut rng = rand::rngs::SmallRng::seed_from_u64(39);
+    let x: Vec<f32> = cube_lattice(side)
+        .iter()
+        .map(|&c| {
+            (c + 0.3 * dx as f32 * rng.random_range(-1.0f32..1.0))
+                .rem_euclid(TAU)
+                .min(f32::from_bits(TAU.to_bits() - 1))
+        })
+        .collect();
+    let v = vec![0.0; x.len()];
+    let h = iisph::kernel::H_OVER_DX_3D * dx;
+    for method in NeighborMethod::ALL {
+        let first = kernel_sums_3d(&x, &v, h, method, SortMethod::Counting);
+        assert_eq!(kernel_sums_3d(&x, &v, h, method, SortMethod::Counting), first, "{method:?}: two runs differ");
+        for sort in [SortMethod::Bitonic, SortMethod::Radix] {
+            assert_eq!(kernel_sums_3d(&x, &v, h, method, sort), first, "{method:?}: {sort:?} differs from counting");
+        }
     }
 }
 
