@@ -31,15 +31,6 @@ impl Dim {
         }
     }
 
-    /// The dimension of `n` (2 or 3) axes.
-    pub fn of(n: usize) -> Option<Dim> {
-        match n {
-            2 => Some(Dim::Two),
-            3 => Some(Dim::Three),
-            _ => None,
-        }
-    }
-
     /// The dimension's shader prelude (src/gpu/shader.rs).
     pub fn prelude(self) -> &'static str {
         match self {
@@ -106,7 +97,6 @@ mod tests {
         for d in Dim::ALL {
             assert_eq!(d.unpack(&d.pack(&v)), v);
             assert_eq!(d.pack(&v).len() * 4, v.len() / d.n() * d.vector_bytes() as usize);
-            assert_eq!(Dim::of(d.n()), Some(d));
         }
         assert_eq!(Dim::Three.cells(&[2, 3, 4, 0]), 24);
         assert_eq!(Dim::Two.cells(&[2, 3, 0, 0]), 6);

@@ -358,7 +358,8 @@ impl NeighborBench {
         NeighborBench::build(gpu, Dim::Two, &p, x.as_flattened(), v.as_flattened(), sort)
     }
 
-    /// The side³ lattice of the periodic cube [0, 2π)³ at h = dx (`H_OVER_DX_3D`), at rest.
+    /// The side³ lattice of the periodic cube [0, 2π)³ at h = dx (`H_OVER_DX_3D`), jittered as
+    /// the 2D one is, at rest.
     fn cube(gpu: &Gpu, side: u32, method: NeighborMethod, sort: SortMethod) -> Result<NeighborBench, AppError> {
         let l = std::f64::consts::TAU;
         let dx = l / f64::from(side);
