@@ -1,8 +1,8 @@
 //! The CPU f64 reference in 3D (its passes are generic over the dimension), at 3D's
 //! h = dx (`H_OVER_DX_3D`): on the periodic cubic lattice of [0, 2π)³ the summation
 //! density is the 3D kernel's lattice sum (0.99997, 27 neighbours; the particles' mass
-//! makes it ρ0) and the gradient sums cancel; a_ii is the operator applied to a unit
-//! pressure; the relaxed Jacobi's iteration matrix has D⁻¹A's largest eigenvalue below
+//! makes it ρ0) and the gradient sums cancel (a_ii as the operator applied to a unit
+//! pressure is src/reference's unit test, in 2D and 3D); the relaxed Jacobi's iteration matrix has D⁻¹A's largest eigenvalue below
 //! 2/ω = 4 at h = dx and above it at 2D's 1.3 dx, where the loop diverges; the viscous
 //! term of the ABC flow converges to ν∇²u = −νu at second order in h, and the β h²
 //! correction (3/40 in 3D) takes its h² term out; one substep of the ABC flow conserves
@@ -10,6 +10,7 @@
 use iisph::analysis::abc::Abc;
 use iisph::kernel::{laplacian_smoothing_coefficient, lattice_density_factor, H_OVER_DX, H_OVER_DX_3D};
 use iisph::reference::{iisph as r, neighbors, substep, RefParams};
+use iisph::scene::taylor_green_3d::cube_positions;
 use rand::{Rng, SeedableRng};
 use std::f64::consts::TAU;
 
@@ -33,13 +34,12 @@ fn cube_params(n: u32) -> RefParams {
 fn lattice(n: u32, jitter: f64, seed: u64) -> Vec<[f64; 3]> {
     let dx = TAU / f64::from(n);
     let mut rng = rand::rngs::SmallRng::seed_from_u64(seed);
-    let n = n as usize;
-    (0..n * n * n)
-        .map(|k| {
-            let c = [k % n, (k / n) % n, k / (n * n)];
-            c.map(|c| {
+    cube_positions(n)
+        .into_iter()
+        .map(|site| {
+            site.map(|c| {
                 let d = if jitter > 0.0 { rng.random_range(-jitter..jitter) } else { 0.0 };
-                r::wrap((c as f64 + 0.5 + d) * dx, TAU)
+                r::wrap(c + d * dx, TAU)
             })
         })
         .collect()
@@ -65,23 +65,6 @@ fn the_cubic_lattice_density_is_the_kernel_sum_and_its_gradients_cancel() {
     for (d, g) in d.iter().zip(&g) {
         assert!(d.iter().all(|c| c.abs() < 1e-12 * scale), "D_i = {d:?}");
         assert!(*g > 0.0);
-    }
-}
-
-#[test]
-fn the_3d_diagonal_is_the_operator_applied_to_a_unit_pressure() {
-    let p = cube_params(8);
-    let x = lattice(8, 0.2, 7);
-    let nb = neighbors::brute_force(&x, p.box_size, p.h);
-    let rho = r::density(&p, &nb);
-    let a_ii = r::diagonal(&p, &nb, &rho);
-    for i in [0usize, 9, 100, 321, 511] {
-        let mut unit = vec![0.0; x.len()];
-        unit[i] = 1.0;
-        let ap = r::pressure_laplacian(&p, &nb, &r::pressure_acceleration(&p, &nb, &rho, &unit));
-        assert!(a_ii[i] < 0.0);
-        let rel = (ap[i] - a_ii[i]).abs() / a_ii[i].abs();
-        assert!(rel < 1e-12, "i = {i}: (A e_i)_i = {}, a_ii = {}", ap[i], a_ii[i]);
     }
 }
 

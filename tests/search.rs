@@ -490,12 +490,9 @@ fn kernel_sums_3d(x: &[f32], v: &[f32], h: f64, method: NeighborMethod, sort: So
     (read(&pass.sums), Dim::Three.unpack(&read(&particles.sets[1].pos)))
 }
 
-/// The n³ lattice sites of the cube (x fastest).
+/// The n³ lattice sites of the cube (x fastest), as f32.
 fn cube_lattice(side: usize) -> Vec<f32> {
-    let dx = CUBE[0] / side as f64;
-    (0..side.pow(3))
-        .flat_map(|k| [k % side, (k / side) % side, k / (side * side)].map(|c| ((c as f64 + 0.5) * dx) as f32))
-        .collect()
+    iisph::scene::taylor_green_3d::cube_positions(side as u32).as_flattened().iter().map(|&c| c as f32).collect()
 }
 
 /// On the periodic cubic lattice every particle's Σ_j W_ij dx³ is the f64 lattice sum of

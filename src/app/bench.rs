@@ -21,6 +21,7 @@ use crate::dim::Dim;
 use crate::gpu::util::uniform_init;
 use crate::gpu::{Gpu, GpuOptions};
 use crate::scene::initial::initial_state;
+use crate::scene::taylor_green_3d::cube_positions;
 use crate::sim::neighbors::{NeighborMethod, NeighborSearch};
 use crate::sim::params::SimParams;
 use crate::sim::particles::ParticleBuffers;
@@ -364,10 +365,7 @@ impl NeighborBench {
         let l = std::f64::consts::TAU;
         let dx = l / f64::from(side);
         let n = side.pow(3);
-        let s = side as usize;
-        let mut x: Vec<f32> = (0..n as usize)
-            .flat_map(|k| [k % s, (k / s) % s, k / (s * s)].map(|c| ((c as f64 + 0.5) * dx) as f32))
-            .collect();
+        let mut x: Vec<f32> = cube_positions(side).as_flattened().iter().map(|&c| c as f32).collect();
         jitter(&mut x, 0.25 * dx as f32, l as f32);
         let h = crate::kernel::H_OVER_DX_3D * dx;
         let p = crate::sim::query::box_params(Dim::Three, n, h, &[l; 3], &[true; 3], method, n);

@@ -214,23 +214,39 @@ mod tests {
         assert_eq!(nb[0].len(), 21);
     }
 
+    /// a_ii is (A e_i)_i, the operator of Eq. 26 applied to a unit pressure at particle i
+    /// alone, for the particles `picks` of `x`.
+    fn assert_diagonal_is_the_unit_response<const D: usize>(params: &RefParams, x: &[[f64; D]], picks: &[usize]) {
+        let nb = neighbors::brute_force(x, params.box_size, params.h);
+        let rho = iisph::density(params, &nb);
+        let a_ii = iisph::diagonal(params, &nb, &rho);
+        for &i in picks {
+            let mut p = vec![0.0; x.len()];
+            p[i] = 1.0;
+            let a_p = iisph::pressure_acceleration(params, &nb, &rho, &p);
+            let ap = iisph::pressure_laplacian(params, &nb, &a_p);
+            assert!(a_ii[i] < 0.0);
+            let rel = (ap[i] - a_ii[i]).abs() / a_ii[i].abs();
+            assert!(rel < 1e-12, "{D}D, i = {i}: (A e_i)_i = {}, a_ii = {}, rel {rel}", ap[i], a_ii[i]);
+        }
+    }
+
     #[test]
     fn diagonal_is_the_operator_applied_to_a_unit_pressure() {
         let n = 12;
-        let params = lattice_params(n);
-        let x = perturbed(n, 0.2, 7);
-        let nb = neighbors::brute_force(&x, params.box_size, params.h);
-        let rho = iisph::density(&params, &nb);
-        let a_ii = iisph::diagonal(&params, &nb, &rho);
-        for i in [0usize, 5, 37, 77, 143] {
-            let mut p = vec![0.0; x.len()];
-            p[i] = 1.0;
-            let a_p = iisph::pressure_acceleration(&params, &nb, &rho, &p);
-            let ap = iisph::pressure_laplacian(&params, &nb, &a_p);
-            assert!(a_ii[i] < 0.0);
-            let rel = (ap[i] - a_ii[i]).abs() / a_ii[i].abs();
-            assert!(rel < 1e-12, "i = {i}: (A e_i)_i = {}, a_ii = {}, rel {rel}", ap[i], a_ii[i]);
-        }
+        assert_diagonal_is_the_unit_response(&lattice_params(n), &perturbed(n, 0.2, 7), &[0, 5, 37, 77, 143]);
+        // 3D: the 8³ lattice of the cube at h = dx, jittered by 0.2 dx.
+        let side = 8;
+        let dx = BOX_SIZE / f64::from(side);
+        let h_over_dx = crate::kernel::H_OVER_DX_3D;
+        let mass = dx.powi(3) / crate::kernel::lattice_density_factor(3, h_over_dx);
+        let params = RefParams { h: h_over_dx * dx, mass, ..lattice_params(side) };
+        let mut rng = SmallRng::seed_from_u64(7);
+        let x: Vec<[f64; 3]> = crate::scene::taylor_green_3d::cube_positions(side)
+            .into_iter()
+            .map(|q| q.map(|c| iisph::wrap(c + rng.random_range(-0.2..0.2) * dx, BOX_SIZE)))
+            .collect();
+        assert_diagonal_is_the_unit_response(&params, &x, &[0, 9, 100, 321, 511]);
     }
 
     #[test]

@@ -27,3 +27,12 @@ pub fn pressure(x: [f64; 3], v0: f64, rho0: f64) -> f64 {
 pub fn mean_kinetic_energy(v0: f64) -> f64 {
     v0 * v0 / 8.0
 }
+
+/// The side³ cell-centred lattice of the periodic cube [0, 2π)³: ((i + 0.5) dx,
+/// (j + 0.5) dx, (k + 0.5) dx), dx = 2π/side, x fastest, then y (the 3D twin of
+/// `taylor_green::initial_positions`).
+pub fn cube_positions(side: u32) -> Vec<[f64; 3]> {
+    let dx = std::f64::consts::TAU / f64::from(side);
+    let s = side as usize;
+    (0..s * s * s).map(|k| [k % s, (k / s) % s, k / (s * s)].map(|c| (c as f64 + 0.5) * dx)).collect()
+}
